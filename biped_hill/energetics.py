@@ -1,0 +1,138 @@
+"""Energetics and the scalar summary of a gait.
+
+COT = W / (M g L) with L the template step length and M the total mass. Muscle-end work
+``W_F = sum_i int |T_i dx_m,i/dt| dt`` and contractile work
+``W_Fh = sum_i int |F_h,i dx_a,i/dt| dt``, each integrated per phase (stance, flight) so
+that jumps at take-off carry no work. The joint-level work ``sum_j int |tau_j qd_j| dt``
+equals W_F exactly because each muscle spans one joint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import N_BASE
+from .quadrature import absolute_work
+
+
+def muscle_work(t: np.ndarray, force: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """Absolute work of each muscle over one phase, shape (4,), J.
+
+    Parameters
+    ----------
+    t : (n,) s;  force : (n, 4) N;  rate : (n, 4) m/s.
+    """
+    return absolute_work(t, force * rate)
+
+
+def joint_work(t: np.ndarray, tau: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Absolute work of each joint torque over one phase, shape (4,), J.
+
+    ``tau`` (n, 4) joint torques; ``v`` (n, 6) generalized velocities.
+    """
+    return absolute_work(t, tau * v[:, N_BASE:])
+
+
+def cost_of_transport(work: float, mass: float, g: float, step_length: float) -> float:
+    """W / (M g L), dimensionless."""
+    return float(work) / (mass * g * step_length)
+
+
+def signed_peak(*arrays: np.ndarray) -> np.ndarray:
+    """Per column, the value of largest magnitude over all rows of all arrays, shape (k,)."""
+    x = np.concatenate(arrays, axis=0)
+    idx = np.nanargmax(np.abs(x), axis=0) if np.isfinite(x).any() else np.zeros(x.shape[1], dtype=int)
+    return x[idx, np.arange(x.shape[1])]
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The scalar results of one gait (SI units; times from the start of the step).
+
+    Attributes
+    ----------
+    cot_pmb, cot_f, cot_fh, cot_joint : float
+        Template, muscle-end, contractile-element and joint-level costs of transport.
+    work_f, work_fh, work_joint : float
+        The corresponding absolute works, J.
+    f_max : float
+        max over muscles and time of |T|, N.
+    peak_tension, peak_fh : tuple of 4 float
+        Each muscle's signed T and F_h of largest magnitude, N (tension positive).
+    t_stance, t_flight, step_length : float
+        s, s, m (template).
+    min_swing_toe_height, min_swing_toe_height_time, min_flight_toe1_height : float
+        m, s, m.
+    min_grf_z : float
+        Lowest vertical ground reaction in stance, N.
+    max_friction_ratio : float
+        max |GRF_x| / GRF_z over stance (inf if GRF_z <= 0 somewhere).
+    takeoff_grf, touchdown_grf : tuple of 2 float
+        Ground reaction (x, z) at the last and first stance sample, N.
+    touchdown_hip_error, touchdown_toe_error : tuple of 2 float
+        Flight end minus the next step's planned hip and toe, m.
+    touchdown_impulse : tuple of 2 float
+        Ground impulse the planned touch-down needs, N s.
+    impact_energy_loss : float
+        Kinetic energy lost at the planned touch-down, J.
+    max_flight_base_residual : float
+        Largest unbalanced base force in flight, N (zero for a ballistic hip).
+    feasible : bool
+    infeasible_reasons : tuple of str
+    """
+
+    cot_pmb: float
+    cot_f: float
+    cot_fh: float
+    cot_joint: float
+    work_f: float
+    work_fh: float
+    work_joint: float
+    f_max: float
+    peak_tension: tuple
+    peak_fh: tuple
+    t_stance: float
+    t_flight: float
+    step_length: float
+    min_swing_toe_height: float
+    min_swing_toe_height_time: float
+    min_flight_toe1_height: float
+    min_grf_z: float
+    max_friction_ratio: float
+    takeoff_grf: tuple
+    touchdown_grf: tuple
+    touchdown_hip_error: tuple
+    touchdown_toe_error: tuple
+    touchdown_impulse: tuple
+    impact_energy_loss: float
+    max_flight_base_residual: float
+    feasible: bool
+    infeasible_reasons: tuple
+
+
+def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, grf_z: np.ndarray) -> list[str]:
+    """The reasons a gait is infeasible; these two rules are the only ones.
+
+    Parameters
+    ----------
+    t : (n,) sample times of the whole step (stance then flight), s.
+    moment_arms : (n, 4) moment arms over the whole step, m/rad.
+    t_stance : (n_s,) stance sample times, s.
+    grf_z : (n_s,) vertical ground reaction in stance, N.
+    """
+    reasons = []
+    for i in range(moment_arms.shape[1]):
+        m = moment_arms[:, i]
+        if np.any(m == 0.0) or (np.any(m > 0.0) and np.any(m < 0.0)):
+            k = int(np.argmin(np.abs(m)))
+            reasons.append(
+                f"muscle {i + 1}: moment arm changes sign or vanishes (|dx_m/dq| = {abs(m[k]):.3g} m/rad at t = {t[k]:.4f} s)"
+            )
+    if np.any(grf_z < 0.0):
+        k = int(np.argmin(grf_z))
+        reasons.append(
+            f"stance vertical ground reaction negative ({grf_z[k]:.6g} N at t = {t_stance[k]:.4f} s): the toe would lift off"
+        )
+    return reasons

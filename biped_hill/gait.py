@@ -1,0 +1,178 @@
+"""One gait from parameters to cost of transport: :func:`run_gait` and :class:`GaitResult`.
+
+The expensive half (template, plan, Pinocchio dynamics) depends only on the gait
+parameters; the muscle layer (geometry, Hill model, energetics) is cheap. :func:`plan_gait`
+and :func:`muscle_layer` expose the two halves so that sweeps and optimizers can reuse a
+plan across many geometries and muscle parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import StepDynamics, step_dynamics
+from .energetics import Summary, cost_of_transport, infeasibility, joint_work, muscle_work, signed_peak
+from .model import Robot, load_robot
+from .muscle import Contractile, MuscleForces, hill_contractile, muscle_forces, slack_lengths
+from .params import GaitParams, Geometry, HillParams, Sampling
+from .plan import Plan, plan_step
+from .template import Template
+
+
+@dataclass(frozen=True)
+class PlannedGait:
+    """The muscle-independent half of a gait: plan and inverse dynamics."""
+
+    plan: Plan
+    dynamics: StepDynamics
+    cot_pmb: float
+
+
+@dataclass(frozen=True)
+class PhaseMuscles:
+    """Muscle quantities along one phase (arrays of shape (n, 4), muscles 1..4)."""
+
+    forces: MuscleForces
+    contractile: Contractile
+
+
+@dataclass(frozen=True)
+class GaitResult:
+    """Everything computed for one gait.
+
+    Attributes
+    ----------
+    gait, geometry, hill, sampling : the parameters used.
+    plan : Plan
+        ``plan.stance`` / ``plan.flight``: t (n,), q, v, a, j (n, 6).
+    dynamics : StepDynamics
+        Joint torques (n, 4), ground reaction (n_stance, 2) and their rates.
+    stance, flight : PhaseMuscles
+        Tensions T, dT/dt, x_m, dx_m/dt, moment arms; x_a, dx_a/dt, F_h.
+    x_b0 : ndarray, shape (4,)
+        Tendon slack lengths used, m.
+    summary : Summary
+    """
+
+    gait: GaitParams
+    geometry: Geometry
+    hill: HillParams
+    sampling: Sampling
+    plan: Plan
+    dynamics: StepDynamics
+    stance: PhaseMuscles
+    flight: PhaseMuscles
+    x_b0: np.ndarray
+    summary: Summary
+
+    @property
+    def template(self) -> Template:
+        return self.plan.template
+
+
+def plan_gait(
+    robot: Robot, gait: GaitParams | None = None, sampling: Sampling | None = None, template: Template | None = None
+) -> PlannedGait:
+    """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
+    sampling = sampling or Sampling()
+    plan = plan_step(robot, gait, sampling, template)
+    return PlannedGait(plan, step_dynamics(robot, plan), plan.template.cot())
+
+
+def muscle_layer(
+    robot: Robot,
+    planned: PlannedGait,
+    geometry: Geometry | None = None,
+    hill: HillParams | None = None,
+    sampling: Sampling | None = None,
+) -> GaitResult:
+    """Muscle geometry, Hill model, energetics and feasibility on a planned gait."""
+    geometry = geometry or Geometry()
+    hill = hill or HillParams()
+    sampling = sampling or Sampling()
+    plan, dyn = planned.plan, planned.dynamics
+    tpl = plan.template
+    g = plan.params.template.g
+    phases = []
+    for traj, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
+        phases.append((traj, inv, muscle_forces(robot, geometry, traj, inv.tau, inv.dtau)))
+    x_b0 = slack_lengths(phases[0][2], hill)
+    results = [PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for _, _, f in phases]
+
+    work_f = sum(float(muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum()) for (tr, _, _), pm in zip(phases, results))
+    work_fh = sum(float(muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum()) for (tr, _, _), pm in zip(phases, results))
+    work_joint = sum(float(joint_work(tr.t, inv.tau, tr.v).sum()) for tr, inv, _ in phases)
+
+    st, fl = results
+    grf = dyn.grf
+    with np.errstate(divide="ignore", invalid="ignore"):
+        friction = np.where(grf[:, 1] > 0.0, np.abs(grf[:, 0]) / grf[:, 1], np.inf)
+    t_all = np.concatenate([plan.stance.t, plan.flight.t])
+    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])
+    reasons = infeasibility(t_all, arms, plan.stance.t, grf[:, 1])
+    res = plan.residuals
+    cot = lambda w: cost_of_transport(w, robot.mass, g, tpl.step_length)  # noqa: E731
+    tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
+    summary = Summary(
+        cot_pmb=planned.cot_pmb,
+        cot_f=cot(work_f),
+        cot_fh=cot(work_fh),
+        cot_joint=cot(work_joint),
+        work_f=work_f,
+        work_fh=work_fh,
+        work_joint=work_joint,
+        f_max=float(np.max(np.abs(tension_peak))),
+        peak_tension=tuple(float(x) for x in tension_peak),
+        peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
+        t_stance=tpl.t_stance,
+        t_flight=tpl.t_flight,
+        step_length=tpl.step_length,
+        min_swing_toe_height=res.min_swing_toe_height,
+        min_swing_toe_height_time=res.min_swing_toe_height_time,
+        min_flight_toe1_height=res.min_flight_toe1_height,
+        min_grf_z=float(np.min(grf[:, 1])),
+        max_friction_ratio=float(np.max(friction)),
+        takeoff_grf=tuple(float(x) for x in grf[-1]),
+        touchdown_grf=tuple(float(x) for x in grf[0]),
+        touchdown_hip_error=tuple(float(x) for x in res.touchdown_hip_error),
+        touchdown_toe_error=tuple(float(x) for x in res.touchdown_toe_error),
+        touchdown_impulse=tuple(float(x) for x in plan.touchdown_impulse),
+        impact_energy_loss=float(plan.impact_energy_loss),
+        max_flight_base_residual=float(np.max(np.abs(dyn.flight.base_residual))),
+        feasible=not reasons,
+        infeasible_reasons=tuple(reasons),
+    )
+    return GaitResult(plan.params, geometry, hill, sampling, plan, dyn, st, fl, x_b0, summary)
+
+
+def run_gait(
+    gait: GaitParams | None = None,
+    geometry: Geometry | None = None,
+    hill: HillParams | None = None,
+    sampling: Sampling | None = None,
+    robot: Robot | None = None,
+) -> GaitResult:
+    """Plan, solve and score one running gait.
+
+    Parameters
+    ----------
+    gait : GaitParams, optional
+        Swing-knee flexion and template (defaults: the paper's optimum, 84 deg).
+    geometry : Geometry, optional
+        Bone extensions (default: L_ex 0.15 m, 175 deg, 155 deg).
+    hill : HillParams, optional
+        Muscle parameters (default: the paper's Table 1).
+    sampling : Sampling, optional
+        Samples per phase and ODE tolerance.
+    robot : Robot, optional
+        A loaded model (default: the shipped biped5); pass one to reuse its Data.
+
+    Returns
+    -------
+    GaitResult
+    """
+    robot = robot or load_robot()
+    sampling = sampling or Sampling()
+    return muscle_layer(robot, plan_gait(robot, gait, sampling), geometry, hill, sampling)

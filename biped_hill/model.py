@@ -1,0 +1,255 @@
+"""The robot: the biped5 URDF, its Pinocchio model, and planar kinematics with derivatives.
+
+Configuration layout (nq = nv = 6), the same for positions q, velocities v, accelerations
+a and jerks j::
+
+    q = [x_E, z_E, phi_th1, beta_1, phi_th2, beta_2]
+
+``x_E, z_E`` is the hip (torso origin) in metres; ``phi_th`` the absolute thigh angle from
+the downward vertical (positive: knee ahead of the hip) and ``beta`` the knee flexion
+``phi_th - phi_sh`` (positive: knee forward), in radians. Leg 1 is the stance leg of the
+planned step. The torso never rotates.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from . import jets
+from .errors import ModelError
+
+JOINT_NAMES = ("base_x", "base_z", "hip_1", "knee_1", "hip_2", "knee_2")
+TOE_FRAMES = ("toe_1", "toe_2")
+# index of each named coordinate in q
+IX, IZ, HIP1, KNEE1, HIP2, KNEE2 = range(6)
+BASE = slice(0, 2)
+JOINTS = slice(2, 6)
+
+
+def default_urdf_path() -> Path:
+    """Path of the shipped ``biped5.urdf`` (package data, via importlib.resources)."""
+    return Path(str(resources.files("biped_hill").joinpath("models/biped5.urdf")))
+
+
+@dataclass(frozen=True)
+class PlanarChain:
+    """Planar (x-z) description of a Pinocchio kinematic tree, read from the model.
+
+    Supports prismatic joints along x or z and revolute joints about +-y with joint
+    placements that do not rotate; ``sign`` is +1 when the joint angle turns a link's
+    distal end toward +x from the downward vertical (axis -y), -1 for axis +y.
+    """
+
+    parent: tuple[int, ...]
+    kind: tuple[str, ...]  # "px", "pz", "r" per joint (index 0 = universe, unused)
+    sign: tuple[float, ...]
+    idx_q: tuple[int, ...]
+    placement: np.ndarray  # (njoints, 2) translation (x, z) in the parent frame
+    mass: np.ndarray  # (njoints,)
+    lever: np.ndarray  # (njoints, 2) body COM in the joint frame
+    total_mass: float
+
+    @classmethod
+    def from_model(cls, model: pin.Model) -> PlanarChain:
+        parent, kind, sign, idx_q = [0], ["universe"], [0.0], [-1]
+        placement = np.zeros((model.njoints, 2))
+        lever = np.zeros((model.njoints, 2))
+        mass = np.zeros(model.njoints)
+        for i in range(1, model.njoints):
+            joint = model.joints[i]
+            name = model.names[i]
+            short = joint.shortname()
+            if short == "JointModelPX":
+                k, s = "px", 0.0
+            elif short == "JointModelPZ":
+                k, s = "pz", 0.0
+            elif short == "JointModelRY":
+                k, s = "r", -1.0
+            elif short == "JointModelRevoluteUnaligned":
+                axis = np.asarray(joint.extract().axis).ravel()
+                if not np.allclose(np.abs(axis), [0.0, 1.0, 0.0]):
+                    raise ModelError(f"joint {name}: revolute axis {axis.tolist()} is not +-y (planar model)")
+                k, s = "r", (1.0 if axis[1] < 0 else -1.0)
+            else:
+                raise ModelError(f"joint {name}: type {short} is not planar (x/z prismatic or y revolute)")
+            m = model.jointPlacements[i]
+            if not np.allclose(m.rotation, np.eye(3)) or abs(m.translation[1]) > 1e-12:
+                raise ModelError(f"joint {name}: placement leaves the x-z plane or rotates")
+            inertia = model.inertias[i]
+            if abs(inertia.lever[1]) > 1e-12:
+                raise ModelError(f"body of joint {name}: centre of mass off the x-z plane")
+            parent.append(model.parents[i])
+            kind.append(k)
+            sign.append(s)
+            idx_q.append(model.idx_qs[i])
+            placement[i] = m.translation[[0, 2]]
+            lever[i] = inertia.lever[[0, 2]]
+            mass[i] = inertia.mass
+        return cls(
+            tuple(parent), tuple(kind), tuple(sign), tuple(idx_q), placement, mass, lever, float(mass.sum())
+        )
+
+
+def _rotate(phi: jets.Jet | float, b: np.ndarray) -> tuple:
+    """A vector ``b = (x, z)`` fixed in a link at angle ``phi``, expressed in the world."""
+    if isinstance(phi, float):
+        c, s = math.cos(phi), math.sin(phi)
+    else:
+        c, s = jets.cos(phi), jets.sin(phi)
+    return c * b[0] - s * b[1], s * b[0] + c * b[1]
+
+
+def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
+    """Positions and link angles of every joint frame, with time derivatives.
+
+    Parameters
+    ----------
+    chain : PlanarChain
+    q : Jet, d of shape (order + 1, n_samples, nq)
+
+    Returns
+    -------
+    pos : list of (Jet, Jet), the (x, z) of each joint frame origin, m
+    phi : list of Jet or float, the absolute angle of each joint frame, rad
+    """
+    pos: list = [(0.0, 0.0)]
+    phi: list = [0.0]
+    for i in range(1, len(chain.parent)):
+        p = chain.parent[i]
+        dx, dz = _rotate(phi[p], chain.placement[i])
+        x, z = pos[p][0] + dx, pos[p][1] + dz
+        qi = q[:, chain.idx_q[i]]
+        angle = phi[p]
+        if chain.kind[i] == "px":
+            ux, uz = _rotate(phi[p], np.array([1.0, 0.0]))
+            x, z = x + qi * ux, z + qi * uz
+        elif chain.kind[i] == "pz":
+            ux, uz = _rotate(phi[p], np.array([0.0, 1.0]))
+            x, z = x + qi * ux, z + qi * uz
+        else:
+            angle = qi * chain.sign[i] + phi[p]
+        pos.append((x, z))
+        phi.append(angle)
+    return pos, phi
+
+
+def com_jet(chain: PlanarChain, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
+    """Centre of mass (x, z) of the whole model with its time derivatives, m."""
+    pos, phi = joint_kinematics(chain, q)
+    cx = cz = 0.0
+    for i in range(1, len(chain.parent)):
+        if chain.mass[i] == 0.0:
+            continue
+        dx, dz = _rotate(phi[i], chain.lever[i])
+        cx = cx + (pos[i][0] + dx) * chain.mass[i]
+        cz = cz + (pos[i][1] + dz) * chain.mass[i]
+    return cx / chain.total_mass, cz / chain.total_mass
+
+
+def frame_jet(model: pin.Model, chain: PlanarChain, frame_id: int, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
+    """Position (x, z) of a frame with its time derivatives, m."""
+    frame = model.frames[frame_id]
+    pos, phi = joint_kinematics(chain, q)
+    j = frame.parentJoint
+    t = frame.placement.translation[[0, 2]]
+    dx, dz = _rotate(phi[j], t)
+    return pos[j][0] + dx, pos[j][1] + dz
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A loaded robot: one Pinocchio model and one reused Data.
+
+    Attributes
+    ----------
+    model, data : pin.Model, pin.Data
+        Build once; every algorithm of the package reuses ``data``.
+    urdf_path : Path
+    toe_ids : tuple of int
+        Frame ids of toe_1 and toe_2.
+    chain : PlanarChain
+        Planar kinematics read from the model (for analytic derivatives of positions).
+    link_length : float
+        Thigh and shin length l, m (equal for every link of the legs).
+    mass : float
+        Total mass M, kg.
+    """
+
+    model: pin.Model
+    data: pin.Data
+    urdf_path: Path
+    toe_ids: tuple[int, int]
+    chain: PlanarChain
+    link_length: float
+    mass: float
+
+
+def _require(cond: bool, path: Path, message: str):
+    if not cond:
+        raise ModelError(f"{path}: {message}")
+
+
+def load_robot(urdf_path: str | Path | None = None) -> Robot:
+    """Load the biped (default: the shipped biped5.urdf) into Pinocchio and check it.
+
+    Raises
+    ------
+    ModelError
+        One line naming the file and the problem when the file is missing, not a URDF,
+        or lacks a joint, a toe frame or the expected leg geometry.
+    """
+    path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    _require(path.is_file(), path, "no such file")
+    try:
+        ET.parse(path)
+    except ET.ParseError as exc:
+        raise ModelError(f"{path}: not valid XML ({exc})") from None
+    try:
+        model = pin.buildModelFromUrdf(str(path))
+    except Exception as exc:  # pinocchio raises ValueError/RuntimeError with multi-line text
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ModelError(f"{path}: Pinocchio cannot load it ({first})") from None
+    names = tuple(model.names[1:])
+    _require(names == JOINT_NAMES, path, f"joints must be {list(JOINT_NAMES)} in this order, found {list(names)}")
+    for name in TOE_FRAMES:
+        _require(model.existFrame(name), path, f"missing toe frame '{name}'")
+    chain = PlanarChain.from_model(model)
+    _require(chain.kind[1:3] == ("px", "pz"), path, "base_x and base_z must be prismatic along x and z")
+    for i in range(3, model.njoints):
+        _require(chain.kind[i] == "r", path, f"joint {model.names[i]} must be revolute about y")
+    for i in range(2, model.njoints):
+        inertia = model.inertias[i]
+        _require(inertia.mass > 0, path, f"body of joint {model.names[i]} has mass {inertia.mass} (must be > 0)")
+        _require(
+            inertia.inertia[1, 1] > 0, path, f"body of joint {model.names[i]} has inertia Iyy {inertia.inertia[1, 1]}"
+        )
+    toe_ids = tuple(model.getFrameId(n) for n in TOE_FRAMES)
+    # hips at the torso origin; knees and toes straight below their parent joints
+    l = float(np.linalg.norm(chain.placement[4]))
+    for i in (3, 5):
+        _require(np.allclose(chain.placement[i], 0.0), path, f"joint {model.names[i]} must sit at the torso origin")
+    below = [chain.placement[i] for i in (4, 6)] + [model.frames[f].placement.translation[[0, 2]] for f in toe_ids]
+    for p in below:
+        _require(
+            np.allclose(p, [0.0, -l], atol=1e-9),
+            path,
+            f"thighs and shins must be equal links along -z of length {l}, found offset {p.tolist()}",
+        )
+    for f in toe_ids:
+        _require(model.frames[f].parentJoint in (4, 6), path, "toe frames must hang from the knee joints' shins")
+    return Robot(
+        model=model,
+        data=model.createData(),
+        urdf_path=path,
+        toe_ids=toe_ids,
+        chain=chain,
+        link_length=l,
+        mass=float(pin.computeTotalMass(model)),
+    )

@@ -1,0 +1,182 @@
+"""Muscles: geometry (lengths, moment arms, attachment points) and the Hill-type model.
+
+One massless muscle spans each joint; muscle i acts on joint coordinate ``MUSCLE_JOINT[i]``
+of the configuration layout of :mod:`biped_hill.model`:
+
+====== ============ ============================ ==========================
+muscle spans        ends                         joint angle it depends on
+====== ============ ============================ ==========================
+1      stance knee  toe A - thigh-1 tip B        beta_1  (alpha = beta - delta_k)
+2      stance hip   knee C - torso tip D         phi_th1 (alpha = phi + delta_h)
+3      swing hip    torso tip D - knee F         phi_th2 (alpha = phi + delta_h)
+4      swing knee   thigh-2 tip P - toe S        beta_2  (alpha = beta - delta_k)
+====== ============ ============================ ==========================
+
+Length ``x_m = sqrt(L_ex^2 + l^2 - 2 L_ex l cos(alpha))``. Tension T > 0 pulls the ends
+together; the joint torque is ``tau_j = -T dx_m/dq_j``.
+
+Hill model (tension positive): ``T = k2 (x_m - x_a - x_b0)``,
+``F_h = T - k1 (x_a - x_a0) - c1 dx_a/dt``, ``dT/dt = k2 (dx_m/dt - dx_a/dt)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import N_BASE, StepDynamics
+from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
+from .params import Geometry, HillParams
+from .plan import Trajectory
+
+MUSCLE_JOINT = np.array([KNEE1, HIP1, HIP2, KNEE2])  # configuration index per muscle
+IS_KNEE = np.array([True, False, False, True])
+
+
+@dataclass(frozen=True)
+class MuscleKinematics:
+    """Muscle lengths and moment arms along one phase, arrays of shape (n, 4).
+
+    Attributes
+    ----------
+    x_m : muscle length, m
+    dx_m : its rate, m/s
+    ddx_m : its second derivative, m/s^2
+    moment_arm : dx_m/dq of the spanned joint, m/rad
+    dmoment_arm : d(moment_arm)/dt, m/(rad s)
+    """
+
+    x_m: np.ndarray
+    dx_m: np.ndarray
+    ddx_m: np.ndarray
+    moment_arm: np.ndarray
+    dmoment_arm: np.ndarray
+
+
+def muscle_angles(geometry: Geometry, q: np.ndarray) -> np.ndarray:
+    """The angle alpha of each muscle's triangle, shape (n, 4), rad."""
+    offset = np.where(IS_KNEE, -geometry.delta_k, geometry.delta_h)
+    return np.asarray(q)[..., MUSCLE_JOINT] + offset
+
+
+def muscle_kinematics(robot: Robot, geometry: Geometry, traj: Trajectory) -> MuscleKinematics:
+    """Lengths, rates and moment arms of the four muscles along a phase."""
+    le, l = geometry.l_ex, robot.link_length
+    alpha = muscle_angles(geometry, traj.q)
+    qd = traj.v[:, MUSCLE_JOINT]
+    qdd = traj.a[:, MUSCLE_JOINT]
+    x = np.sqrt(le * le + l * l - 2.0 * le * l * np.cos(alpha))
+    arm = le * l * np.sin(alpha) / x  # dx/dalpha
+    curvature = (le * l * np.cos(alpha) - arm * arm) / x  # d2x/dalpha2
+    return MuscleKinematics(
+        x_m=x,
+        dx_m=arm * qd,
+        ddx_m=curvature * qd * qd + arm * qdd,
+        moment_arm=arm,
+        dmoment_arm=curvature * qd,
+    )
+
+
+def attachment_points(robot: Robot, geometry: Geometry, q: np.ndarray) -> np.ndarray:
+    """Both ends of each muscle in the world (x, z), shape (n, 4, 2, 2), m.
+
+    ``[:, i, 0]`` and ``[:, i, 1]`` are the ends of muscle i+1 in the order of the module
+    table (A-B, C-D, D-F, P-S).
+    """
+    q = np.atleast_2d(q)
+    l, le, dk, dh = robot.link_length, geometry.l_ex, geometry.delta_k, geometry.delta_h
+
+    def along(angle, length):
+        return length * np.stack([np.sin(angle), -np.cos(angle)], axis=-1)
+
+    hip = q[:, :2]
+    th1, th2 = q[:, HIP1], q[:, HIP2]
+    sh1, sh2 = th1 - q[:, KNEE1], th2 - q[:, KNEE2]
+    knee1, knee2 = hip + along(th1, l), hip + along(th2, l)
+    toe1, toe2 = knee1 + along(sh1, l), knee2 + along(sh2, l)
+    tip_b, tip_p = knee1 + along(th1 - dk, le), knee2 + along(th2 - dk, le)
+    tip_d = hip + along(np.full_like(th1, -dh), le)
+    return np.stack(
+        [np.stack(pair, axis=1) for pair in ((toe1, tip_b), (knee1, tip_d), (tip_d, knee2), (tip_p, toe2))], axis=1
+    )
+
+
+@dataclass(frozen=True)
+class MuscleForces:
+    """Muscle-end forces along one phase, arrays of shape (n, 4).
+
+    Attributes
+    ----------
+    kinematics : MuscleKinematics
+    tension : T, N (positive pulls the ends together)
+    dtension : dT/dt, N/s (exact, from the torque rates)
+    """
+
+    kinematics: MuscleKinematics
+    tension: np.ndarray
+    dtension: np.ndarray
+
+
+def tensions_from_torques(kin: MuscleKinematics, tau: np.ndarray, dtau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """T = -tau_j / (dx_m/dq_j) and its rate dT/dt, each shape (n, 4).
+
+    ``tau`` and ``dtau`` are joint torques and their rates, shape (n, 4), in the model's
+    joint order hip_1, knee_1, hip_2, knee_2 (N m, N m/s). A zero moment arm gives an
+    infinite tension, which the feasibility check reports.
+    """
+    cols = MUSCLE_JOINT - N_BASE
+    t, dt = tau[:, cols], dtau[:, cols]
+    m, dm = kin.moment_arm, kin.dmoment_arm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tension = -t / m
+        dtension = -(dt * m - t * dm) / (m * m)
+    return tension, dtension
+
+
+def torques_from_tensions(kin: MuscleKinematics, tension: np.ndarray) -> np.ndarray:
+    """Joint torques (n, 4) in the model's joint order hip_1, knee_1, hip_2, knee_2, N m."""
+    tau = np.zeros_like(tension)
+    tau[:, MUSCLE_JOINT - N_BASE] = -tension * kin.moment_arm
+    return tau
+
+
+def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau) -> MuscleForces:
+    kin = muscle_kinematics(robot, geometry, traj)
+    tension, dtension = tensions_from_torques(kin, tau, dtau)
+    return MuscleForces(kin, tension, dtension)
+
+
+@dataclass(frozen=True)
+class Contractile:
+    """Hill-model state along one phase, arrays of shape (n, 4).
+
+    Attributes
+    ----------
+    x_a : length of the parallel group (contractile element || k1 || c1), m
+    dx_a : its rate, m/s
+    f_h : contractile element force F_h, N (positive: tension)
+    """
+
+    x_a: np.ndarray
+    dx_a: np.ndarray
+    f_h: np.ndarray
+
+
+def slack_lengths(first: MuscleForces, hill: HillParams) -> np.ndarray:
+    """Tendon slack lengths x_b0, shape (4,), m: Hill's value, or the default that puts the
+    parallel spring at its free length at the first sample of ``first`` (the step's start)."""
+    p = hill.arrays()
+    if "x_b0" in p:
+        return p["x_b0"]
+    return first.kinematics.x_m[0] - p["x_a0"] - first.tension[0] / p["k2"]
+
+
+def hill_contractile(forces: MuscleForces, hill: HillParams, x_b0: np.ndarray) -> Contractile:
+    """Solve the Hill model algebraically for x_a, dx_a/dt and F_h."""
+    p = hill.arrays()
+    kin = forces.kinematics
+    x_a = kin.x_m - x_b0 - forces.tension / p["k2"]
+    dx_a = kin.dx_m - forces.dtension / p["k2"]
+    f_h = forces.tension - p["k1"] * (x_a - p["x_a0"]) - p["c1"] * dx_a
+    return Contractile(x_a, dx_a, f_h)

@@ -1,0 +1,270 @@
+"""Frozen, validated parameter sets.
+
+Angles are radians everywhere in the library. The paper quotes its gait parameters in
+degrees; :meth:`GaitParams.from_degrees` and :meth:`Geometry.from_degrees` convert at the
+boundary, and nowhere else in the package converts units.
+
+Every ``__post_init__`` checks that each value is a finite real number inside its
+physical range and raises :class:`~biped_hill.errors.ParameterError` (a ``ValueError``)
+naming the parameter and the value otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from numbers import Real
+
+import numpy as np
+
+from .errors import ParameterError
+
+N_MUSCLES = 4
+
+
+def _fmt(value: float, unit: str) -> str:
+    """The value with its unit (angles also in degrees)."""
+    if unit == "rad" and math.isfinite(value):
+        return f"{math.degrees(value):.6g} deg ({value:.6g} rad)"
+    return f"{value:.6g} {unit}".rstrip()
+
+
+def check_real(name: str, value, unit: str = "") -> float:
+    """Return ``value`` as a float, or raise ParameterError if it is not a finite real."""
+    if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
+        raise ParameterError(name, value, "must be a real number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(name, value, "must be finite", _fmt(value, unit))
+    return value
+
+
+def check_range(
+    name: str,
+    value,
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    lo_open: bool = True,
+    hi_open: bool = True,
+    unit: str = "",
+) -> float:
+    """Check that a finite real lies in the interval given by ``lo``, ``hi``.
+
+    The message names the parameter and states the interval in the parameter's unit
+    (angles in degrees as well as radians).
+    """
+    value = check_real(name, value, unit)
+    bad = (lo is not None and (value <= lo if lo_open else value < lo)) or (
+        hi is not None and (value >= hi if hi_open else value > hi)
+    )
+    if bad:
+        scale, shown_unit = (180.0 / math.pi, "deg") if unit == "rad" else (1.0, unit)
+        left = "-inf" if lo is None else f"{lo * scale:.6g}"
+        right = "inf" if hi is None else f"{hi * scale:.6g}"
+        interval = ("(" if lo_open or lo is None else "[") + f"{left}, {right}" + (
+            ")" if hi_open or hi is None else "]"
+        )
+        raise ParameterError(name, value, f"must lie in {interval} {shown_unit}".rstrip(), _fmt(value, unit)) from None
+    return value
+
+
+def _set(obj, name, value):
+    object.__setattr__(obj, name, value)
+
+
+@dataclass(frozen=True)
+class TemplateParams:
+    """The point-mass-biped (PMB) template at touch-down.
+
+    Parameters
+    ----------
+    r0 : float
+        Leg length at touch-down, m (toe to hip). Default 0.823.
+    theta0 : float
+        Leg angle from the vertical at touch-down, rad, toe ahead of the hip. Default 0.360.
+    xd0, zd0 : float
+        Hip velocity at touch-down, m/s; forward speed > 0, vertical speed < 0.
+        Defaults 3.0 and -0.5.
+    g : float
+        Gravity, m/s^2, acting along -z. Default 9.81.
+    """
+
+    r0: float = 0.823
+    theta0: float = 0.360
+    xd0: float = 3.0
+    zd0: float = -0.5
+    g: float = 9.81
+
+    def __post_init__(self):
+        _set(self, "r0", check_range("r0", self.r0, 0.0, None, unit="m"))
+        _set(self, "theta0", check_range("theta0", self.theta0, 0.0, math.pi / 2, unit="rad"))
+        _set(self, "xd0", check_range("xd0", self.xd0, 0.0, None, unit="m/s"))
+        _set(self, "zd0", check_range("zd0", self.zd0, None, 0.0, unit="m/s"))
+        _set(self, "g", check_range("g", self.g, 0.0, None, unit="m/s^2"))
+
+    @property
+    def x0(self) -> float:
+        """Initial hip x relative to the stance toe, m (negative: toe ahead)."""
+        return -self.r0 * math.sin(self.theta0)
+
+    @property
+    def z0(self) -> float:
+        """Initial hip height, m."""
+        return self.r0 * math.cos(self.theta0)
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """Gait-planning choices that shape the multibody motion.
+
+    Parameters
+    ----------
+    theta_knee : float
+        Swing-leg knee flexion held through stance, rad, in (0, pi). Default 84 deg.
+    template : TemplateParams
+        The point-mass template the hip follows.
+    """
+
+    theta_knee: float = math.radians(84.0)
+    template: TemplateParams = field(default_factory=TemplateParams)
+
+    def __post_init__(self):
+        _set(self, "theta_knee", check_range("theta_knee", self.theta_knee, 0.0, math.pi, unit="rad"))
+        if not isinstance(self.template, TemplateParams):
+            raise ParameterError("template", self.template, "must be a TemplateParams")
+
+    @classmethod
+    def from_degrees(cls, theta_knee_deg: float = 84.0, **kwargs) -> GaitParams:
+        """Build from the paper's units (swing-knee flexion in degrees)."""
+        check_real("theta_knee", theta_knee_deg, "deg")
+        return cls(theta_knee=math.radians(theta_knee_deg), **kwargs)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Bone extensions that give the muscles their moment arms.
+
+    Parameters
+    ----------
+    l_ex : float
+        Length of each of the three extensions, m, > 0. Default 0.15.
+    theta_ex_knee : float
+        Angle between a thigh's knee extension and the knee->hip thigh axis, rad,
+        in (0, pi]. Default 175 deg.
+    theta_ex_hip : float
+        Angle between the torso's hip extension and the upward torso axis, rad,
+        in (0, pi]. Default 155 deg.
+    """
+
+    l_ex: float = 0.15
+    theta_ex_knee: float = math.radians(175.0)
+    theta_ex_hip: float = math.radians(155.0)
+
+    def __post_init__(self):
+        _set(self, "l_ex", check_range("l_ex", self.l_ex, 0.0, None, unit="m"))
+        for name in ("theta_ex_knee", "theta_ex_hip"):
+            _set(self, name, check_range(name, getattr(self, name), 0.0, math.pi, hi_open=False, unit="rad"))
+
+    @classmethod
+    def from_degrees(
+        cls, l_ex: float = 0.15, theta_ex_knee_deg: float = 175.0, theta_ex_hip_deg: float = 155.0
+    ) -> Geometry:
+        """Build from the paper's units (extension angles in degrees)."""
+        check_real("theta_ex_knee", theta_ex_knee_deg, "deg")
+        check_real("theta_ex_hip", theta_ex_hip_deg, "deg")
+        return cls(l_ex, math.radians(theta_ex_knee_deg), math.radians(theta_ex_hip_deg))
+
+    @property
+    def delta_k(self) -> float:
+        """Backward rotation of the knee extension from the thigh's distal axis, rad."""
+        return math.pi - self.theta_ex_knee
+
+    @property
+    def delta_h(self) -> float:
+        """Backward rotation of the hip extension from the downward vertical, rad."""
+        return math.pi - self.theta_ex_hip
+
+
+def _per_muscle(name: str, value, lo, lo_open: bool, unit: str):
+    """A scalar shared by the four muscles, or a 4-sequence of per-muscle values."""
+    if np.ndim(value) == 0:
+        return check_range(name, value, lo, None, lo_open=lo_open, unit=unit)
+    values = tuple(value)
+    if len(values) != N_MUSCLES:
+        raise ParameterError(name, value, f"must be one number or {N_MUSCLES} numbers (one per muscle)")
+    return tuple(
+        check_range(f"{name}[{i}]", v, lo, None, lo_open=lo_open, unit=unit) for i, v in enumerate(values)
+    )
+
+
+@dataclass(frozen=True)
+class HillParams:
+    """Hill-type muscle: tendon k2 in series with (contractile element || k1 || c1).
+
+    Each field is one number shared by the four muscles or a sequence of four
+    (muscles 1..4). Defaults are the paper's Table 1.
+
+    Parameters
+    ----------
+    k1 : float
+        Parallel spring stiffness, N/m, >= 0. Default 1e3.
+    k2 : float
+        Series (tendon) stiffness, N/m, > 0. Default 3e4.
+    c1 : float
+        Parallel damping, N s/m, >= 0. Default 10.
+    x_a0 : float
+        Free length of the parallel spring, m, > 0. Default 0.25.
+    x_b0 : None or float or sequence of 4
+        Tendon slack length, m. None (default) sets each muscle's slack length so that
+        the parallel spring is at its free length at the first instant of the step:
+        ``x_b0 = x_m(0) - x_a0 - T(0) / k2``.
+    """
+
+    k1: float | tuple = 1.0e3
+    k2: float | tuple = 3.0e4
+    c1: float | tuple = 10.0
+    x_a0: float | tuple = 0.25
+    x_b0: float | tuple | None = None
+
+    def __post_init__(self):
+        _set(self, "k1", _per_muscle("k1", self.k1, 0.0, False, "N/m"))
+        _set(self, "k2", _per_muscle("k2", self.k2, 0.0, True, "N/m"))
+        _set(self, "c1", _per_muscle("c1", self.c1, 0.0, False, "N s/m"))
+        _set(self, "x_a0", _per_muscle("x_a0", self.x_a0, 0.0, True, "m"))
+        if self.x_b0 is not None:
+            _set(self, "x_b0", _per_muscle("x_b0", self.x_b0, None, True, "m"))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Each parameter as a shape-(4,) array (muscles 1..4); x_b0 omitted when None."""
+        out = {
+            name: np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (N_MUSCLES,)).copy()
+            for name in ("k1", "k2", "c1", "x_a0")
+        }
+        if self.x_b0 is not None:
+            out["x_b0"] = np.broadcast_to(np.asarray(self.x_b0, dtype=float), (N_MUSCLES,)).copy()
+        return out
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """Time discretisation and integrator tolerances.
+
+    Parameters
+    ----------
+    samples : int
+        Samples per phase (stance and flight each), endpoints included, >= 8. Default 400.
+    ode_rtol : float
+        Relative tolerance of the template ODE integration, in (0, 1e-3]. Default 1e-12.
+    """
+
+    samples: int = 400
+    ode_rtol: float = 1e-12
+
+    def __post_init__(self):
+        if isinstance(self.samples, bool) or not isinstance(self.samples, int | np.integer):
+            raise ParameterError("samples", self.samples, "must be an integer")
+        if self.samples < 8:
+            raise ParameterError("samples", self.samples, "must be at least 8")
+        _set(self, "samples", int(self.samples))
+        _set(self, "ode_rtol", check_range("ode_rtol", self.ode_rtol, 0.0, 1e-3, hi_open=False))

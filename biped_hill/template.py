@@ -1,0 +1,157 @@
+"""The point-mass biped (PMB) template: a massless force-actuated leg and a point mass.
+
+In stance the mass (at the hip E, toe at the origin) follows the degree-4 path
+``z = f(x) = a2 x^4 + a1 x^2 + a0``. A massless leg carries force only along itself,
+which gives the ODE ``x'' = x (f''(x) x'^2 + g) / (f(x) - x f'(x))``; it is integrated from
+touch-down (x0 < 0) to the symmetric take-off ``x = -x0``. Flight is ballistic for
+``t_f = 2 |zd0| / g``, and the step length is ``L = 2 |x0| + xd0 t_f``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import jets
+from .errors import PlanError
+from .params import TemplateParams
+from .quadrature import absolute_work
+
+
+@dataclass(frozen=True)
+class Template:
+    """A solved PMB stance and flight.
+
+    Attributes
+    ----------
+    params : TemplateParams
+    mass : float
+        Point mass M, kg (the robot's total mass).
+    coefficients : ndarray, shape (3,)
+        Path coefficients (a2, a1, a0): z = a2 x^4 + a1 x^2 + a0, m.
+    t_stance, t_flight : float
+        Stance and flight durations, s.
+    step_length : float
+        L = 2 |x0| + xd0 t_flight, m.
+    """
+
+    params: TemplateParams
+    mass: float
+    coefficients: np.ndarray
+    t_stance: float
+    t_flight: float
+    step_length: float
+    _solution: object  # scipy OdeSolution (dense output of (x, xdot))
+
+    # ------------------------------------------------------------------ the path
+    def path(self, x: jets.Jet) -> tuple[jets.Jet, jets.Jet, jets.Jet]:
+        """f(x), f'(x), f''(x) as jets."""
+        a2, a1, a0 = self.coefficients
+        return (
+            jets.polyval([a0, 0.0, a1, 0.0, a2], x),
+            jets.polyval([0.0, 2 * a1, 0.0, 4 * a2], x),
+            jets.polyval([2 * a1, 0.0, 12 * a2], x),
+        )
+
+    def _xddot(self, x: jets.Jet, xd: jets.Jet) -> jets.Jet:
+        f, f1, f2 = self.path(x)
+        return x * (f2 * xd * xd + self.params.g) / (f - x * f1)
+
+    # ------------------------------------------------------------------ sampling
+    def stance_state(self, t) -> tuple[jets.Jet, jets.Jet]:
+        """Hip position (x, z) in stance with derivatives up to jerk, toe at the origin.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            Times from touch-down, s, within [0, t_stance].
+
+        Returns
+        -------
+        x, z : Jet of order 3, d of shape (4, n): position, velocity, acceleration, jerk.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        x, xd = self._solution(t)
+        x0 = jets.Jet([x, xd])
+        xdd0 = self._xddot(jets.Jet([x]), jets.Jet([xd])).value
+        # d/dt of x'' = F(x, x') with x' and x'' known: an order-1 jet of F
+        xdd = self._xddot(x0, jets.Jet([xd, xdd0]))
+        xj = jets.Jet(np.stack([x, xd, xdd.d[0], xdd.d[1]]))
+        return xj, self.path(xj)[0]
+
+    def leg_force(self, t) -> np.ndarray:
+        """Template leg force F_r = M (z'' + g) r / z, N, shape (n,) (compression positive)."""
+        x, z = self.stance_state(t)
+        r = np.hypot(x.value, z.value)
+        return self.mass * (z.d[2] + self.params.g) * r / z.value
+
+    def leg_length(self, t) -> jets.Jet:
+        """Leg length r = |E - toe| with derivatives, m."""
+        x, z = self.stance_state(t)
+        return jets.sqrt(x * x + z * z)
+
+    def cot(self, samples: int = 2001) -> float:
+        """Template cost of transport W_PMB / (M g L), W_PMB = int |F_r dr/dt| dt over stance."""
+        t = np.linspace(0.0, self.t_stance, samples)
+        r = self.leg_length(t)
+        power = self.leg_force(t) * r.d[1]
+        return absolute_work(t, power) / (self.mass * self.params.g * self.step_length)
+
+
+def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> Template:
+    """Fit the degree-4 path to the touch-down state and integrate the stance ODE.
+
+    Parameters
+    ----------
+    params : TemplateParams
+    mass : float
+        Point mass M, kg.
+    rtol : float
+        Relative (and absolute, in m and m/s) tolerance of the ODE integration.
+
+    Raises
+    ------
+    PlanError
+        When the path does not carry the mass to the symmetric take-off point.
+    """
+    p = params
+    x0, z0, xd0, zd0, g = p.x0, p.z0, p.xd0, p.zd0, p.g
+    # z(x0) = z0, z'(x0) = zd0 / xd0, z''(x0) xd0^2 = -g  (zero leg force at touch-down)
+    a = np.array(
+        [
+            [x0**4, x0**2, 1.0],
+            [4 * x0**3, 2 * x0, 0.0],
+            [12 * x0**2, 2.0, 0.0],
+        ]
+    )
+    b = np.array([z0, zd0 / xd0, -g / xd0**2])
+    coefficients = np.linalg.solve(a, b)
+    a2, a1, a0 = coefficients
+
+    def rhs(_t, y):
+        x, xd = y
+        f = a2 * x**4 + a1 * x**2 + a0
+        f1 = 4 * a2 * x**3 + 2 * a1 * x
+        f2 = 12 * a2 * x**2 + 2 * a1
+        return [xd, x * (f2 * xd * xd + g) / (f - x * f1)]
+
+    def take_off(_t, y):
+        return y[0] + x0
+
+    take_off.terminal = True
+    take_off.direction = 1.0
+    # generous time horizon: the mass crosses 2|x0| at no less than a tenth of its speed
+    horizon = 20.0 * abs(x0) / xd0 + 1.0
+    sol = solve_ivp(
+        rhs, (0.0, horizon), [x0, xd0], method="DOP853", rtol=rtol, atol=rtol, dense_output=True, events=take_off
+    )
+    if sol.status != 1 or len(sol.t_events[0]) != 1:
+        raise PlanError(
+            f"template: the path from x0 = {x0:.6g} m with xd0 = {xd0:.6g} m/s never reaches take-off x = {-x0:.6g} m"
+        )
+    t_stance = float(sol.t_events[0][0])
+    t_flight = 2.0 * abs(zd0) / g
+    step_length = 2.0 * abs(x0) + xd0 * t_flight
+    return Template(p, float(mass), coefficients, t_stance, t_flight, step_length, sol.sol)

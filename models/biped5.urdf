@@ -1,0 +1,1 @@
+../biped_hill/models/biped5.urdf
