@@ -128,11 +128,13 @@ def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, 
         if np.any(m == 0.0) or (np.any(m > 0.0) and np.any(m < 0.0)):
             k = int(np.argmin(np.abs(m)))
             reasons.append(
-                f"muscle {i + 1}: moment arm changes sign or vanishes (|dx_m/dq| = {abs(m[k]):.3g} m/rad at t = {t[k]:.4f} s)"
+                f"muscle {i + 1}: moment arm changes sign or vanishes "
+                f"(|dx_m/dq| = {abs(m[k]):.3g} m/rad at t = {t[k]:.4f} s)"
             )
     if np.any(grf_z < 0.0):
         k = int(np.argmin(grf_z))
         reasons.append(
-            f"stance vertical ground reaction negative ({grf_z[k]:.6g} N at t = {t_stance[k]:.4f} s): the toe would lift off"
+            f"stance vertical ground reaction negative ({grf_z[k]:.6g} N at t = {t_stance[k]:.4f} s): "
+            "the toe would lift off"
         )
     return reasons

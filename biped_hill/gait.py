@@ -95,17 +95,18 @@ def muscle_layer(
     plan, dyn = planned.plan, planned.dynamics
     tpl = plan.template
     g = plan.params.template.g
-    phases = []
-    for traj, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
-        phases.append((traj, inv, muscle_forces(robot, geometry, traj, inv.tau, inv.dtau)))
-    x_b0 = slack_lengths(phases[0][2], hill)
-    results = [PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for _, _, f in phases]
+    # one phase at a time: the Hill quantities and the work integrals are per phase, so
+    # jumps of T at take-off carry no work; x_b0 belongs to the first instant of the step
+    trajs, invs = (plan.stance, plan.flight), (dyn.stance, dyn.flight)
+    forces = [muscle_forces(robot, geometry, tr, inv.tau, inv.dtau) for tr, inv in zip(trajs, invs, strict=True)]
+    x_b0 = slack_lengths(forces[0], hill)
+    st, fl = (PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for f in forces)
+    work_f = work_fh = work_joint = 0.0
+    for tr, inv, pm in zip(trajs, invs, (st, fl), strict=True):
+        work_f += float(muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum())
+        work_fh += float(muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum())
+        work_joint += float(joint_work(tr.t, inv.tau, tr.v).sum())
 
-    work_f = sum(float(muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum()) for (tr, _, _), pm in zip(phases, results))
-    work_fh = sum(float(muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum()) for (tr, _, _), pm in zip(phases, results))
-    work_joint = sum(float(joint_work(tr.t, inv.tau, tr.v).sum()) for tr, inv, _ in phases)
-
-    st, fl = results
     grf = dyn.grf
     with np.errstate(divide="ignore", invalid="ignore"):
         friction = np.where(grf[:, 1] > 0.0, np.abs(grf[:, 0]) / grf[:, 1], np.inf)

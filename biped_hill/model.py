@@ -92,9 +92,7 @@ class PlanarChain:
             placement[i] = m.translation[[0, 2]]
             lever[i] = inertia.lever[[0, 2]]
             mass[i] = inertia.mass
-        return cls(
-            tuple(parent), tuple(kind), tuple(sign), tuple(idx_q), placement, mass, lever, float(mass.sum())
-        )
+        return cls(tuple(parent), tuple(kind), tuple(sign), tuple(idx_q), placement, mass, lever, float(mass.sum()))
 
 
 def _rotate(phi: jets.Jet | float, b: np.ndarray) -> tuple:

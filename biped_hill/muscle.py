@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import N_BASE, StepDynamics
+from .dynamics import N_BASE
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
 from .params import Geometry, HillParams
 from .plan import Trajectory

@@ -62,8 +62,8 @@ def check_range(
         scale, shown_unit = (180.0 / math.pi, "deg") if unit == "rad" else (1.0, unit)
         left = "-inf" if lo is None else f"{lo * scale:.6g}"
         right = "inf" if hi is None else f"{hi * scale:.6g}"
-        interval = ("(" if lo_open or lo is None else "[") + f"{left}, {right}" + (
-            ")" if hi_open or hi is None else "]"
+        interval = (
+            ("(" if lo_open or lo is None else "[") + f"{left}, {right}" + (")" if hi_open or hi is None else "]")
         )
         raise ParameterError(name, value, f"must lie in {interval} {shown_unit}".rstrip(), _fmt(value, unit)) from None
     return value
@@ -193,9 +193,7 @@ def _per_muscle(name: str, value, lo, lo_open: bool, unit: str):
     values = tuple(value)
     if len(values) != N_MUSCLES:
         raise ParameterError(name, value, f"must be one number or {N_MUSCLES} numbers (one per muscle)")
-    return tuple(
-        check_range(f"{name}[{i}]", v, lo, None, lo_open=lo_open, unit=unit) for i, v in enumerate(values)
-    )
+    return tuple(check_range(f"{name}[{i}]", v, lo, None, lo_open=lo_open, unit=unit) for i, v in enumerate(values))
 
 
 @dataclass(frozen=True)

@@ -21,8 +21,8 @@ import numpy as np
 
 from . import jets
 from .contact import com_state, inverse_impact_map
-from .model import BASE, HIP1, HIP2, IX, IZ, JOINTS, KNEE1, KNEE2, Robot, com_jet, frame_jet
 from .errors import ParameterError
+from .model import BASE, HIP1, HIP2, IX, IZ, JOINTS, KNEE1, KNEE2, Robot, com_jet, frame_jet
 from .params import GaitParams, Sampling
 from .template import Template, solve_template
 
@@ -129,7 +129,7 @@ def _stance_jet(robot: Robot, template: Template, theta_knee: float, t: np.ndarr
     l = robot.link_length
     x, z = template.stance_state(t)
     r = jets.sqrt(x * x + z * z)
-    too_long = np.max(r.value)
+    too_long = max(float(np.max(r.value)), template.params.r0)
     if too_long >= 2.0 * l:
         raise ParameterError(
             "r0",

@@ -140,13 +140,29 @@ def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> 
     def take_off(_t, y):
         return y[0] + x0
 
+    def ground(_t, y):
+        return a2 * y[0] ** 4 + a1 * y[0] ** 2 + a0
+
     take_off.terminal = True
     take_off.direction = 1.0
+    ground.terminal = True
+    ground.direction = -1.0
     # generous time horizon: the mass crosses 2|x0| at no less than a tenth of its speed
     horizon = 20.0 * abs(x0) / xd0 + 1.0
     sol = solve_ivp(
-        rhs, (0.0, horizon), [x0, xd0], method="DOP853", rtol=rtol, atol=rtol, dense_output=True, events=take_off
+        rhs,
+        (0.0, horizon),
+        [x0, xd0],
+        method="DOP853",
+        rtol=rtol,
+        atol=rtol,
+        dense_output=True,
+        events=(take_off, ground),
     )
+    if sol.status == 1 and len(sol.t_events[1]):
+        raise PlanError(
+            f"template: the hip path reaches the ground at x = {sol.y_events[1][0][0]:.6g} m before take-off"
+        )
     if sol.status != 1 or len(sol.t_events[0]) != 1:
         raise PlanError(
             f"template: the path from x0 = {x0:.6g} m with xd0 = {xd0:.6g} m/s never reaches take-off x = {-x0:.6g} m"

@@ -1,0 +1,110 @@
+"""The biped-hill command."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from biped_hill.cli import main
+
+KEYS = {
+    "cot_pmb",
+    "cot_f",
+    "cot_fh",
+    "cot_joint",
+    "f_max",
+    "peak_tension",
+    "peak_fh",
+    "t_stance",
+    "t_flight",
+    "step_length",
+    "min_swing_toe_height",
+    "min_grf_z",
+    "max_friction_ratio",
+    "touchdown_hip_error",
+    "feasible",
+    "infeasible_reasons",
+}
+
+
+def test_gait_json_has_every_key_and_matches_the_library(capsys, result):
+    assert main(["gait", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert KEYS <= set(out)
+    assert len(out["peak_tension"]) == 4 and len(out["peak_fh"]) == 4 and len(out["touchdown_hip_error"]) == 2
+    assert out["feasible"] is True and out["infeasible_reasons"] == []
+    assert out["cot_f"] == pytest.approx(result.summary.cot_f, rel=1e-12)
+    assert out["cot_fh"] == pytest.approx(result.summary.cot_fh, rel=1e-12)
+    assert out["inputs"]["theta_knee_deg"] == pytest.approx(84.0)
+
+
+def test_gait_options_change_the_result(capsys):
+    assert (
+        main(
+            [
+                "gait",
+                "--json",
+                "--theta-knee",
+                "48",
+                "--l-ex",
+                "0.1",
+                "--k2",
+                "1e10",
+                "--k1",
+                "0",
+                "--c1",
+                "0",
+                "--samples",
+                "200",
+            ]
+        )
+        == 0
+    )
+    out = json.loads(capsys.readouterr().out)
+    assert out["inputs"]["theta_knee_deg"] == pytest.approx(48.0) and out["inputs"]["samples"] == 200
+    assert out["cot_fh"] == pytest.approx(out["cot_f"], rel=1e-4)
+
+
+def test_infeasible_gait_exits_zero_and_reports(capsys):
+    assert main(["gait", "--json", "--theta-knee", "30", "--theta-ex-hip", "175"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["feasible"] is False and any("moment arm" in r for r in out["infeasible_reasons"])
+
+
+def test_readable_summary_shows_paper_numbers(capsys):
+    assert main(["gait"]) == 0
+    text = capsys.readouterr().out
+    for needle in ("COT_F", "COT_Fh", "0.46", "1.45", "3341", "3478", "feasible: yes"):
+        assert needle in text
+
+
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        (["--theta-knee", "200"], "theta_knee"),
+        (["--l-ex", "-0.1"], "l_ex"),
+        (["--k2", "0"], "k2"),
+        (["--c1", "-1"], "c1"),
+        (["--xa0", "nan"], "x_a0"),
+        (["--samples", "2"], "samples"),
+        (["--k1", "abc"], "--k1"),
+        (["--urdf", "/nonexistent.urdf"], "/nonexistent.urdf"),
+    ],
+)
+def test_bad_parameter_exits_2_with_one_line(args, name):
+    proc = subprocess.run(
+        [sys.executable, "-m", "biped_hill.cli", "gait", *args], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert name in lines[0] and "Traceback" not in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_console_script_entry_point():
+    from importlib.metadata import entry_points
+
+    (ep,) = [e for e in entry_points(group="console_scripts") if e.name == "biped-hill"]
+    assert ep.value == "biped_hill.cli:main"
