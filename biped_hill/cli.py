@@ -144,6 +144,89 @@ def _cmd_gait(args) -> int:
     return 0
 
 
+def verify_dict(verification) -> dict:
+    """The JSON object of ``biped-hill verify --json``."""
+    levels = {}
+    for name, lv in verification.levels.items():
+        levels[name] = {
+            "max_angle_error_stance": lv.max_angle_error_stance,
+            "max_angle_error_flight": lv.max_angle_error_flight,
+            "max_hip_error": lv.max_hip_error,
+            "touchdown_time": lv.touchdown_time,
+            "touchdown_time_error": lv.touchdown_time_error,
+            "touchdown_hip_error": None if lv.touchdown_hip_error is None else list(lv.touchdown_hip_error),
+            "touchdown_toe_error": None if lv.touchdown_toe_error is None else list(lv.touchdown_toe_error),
+            "first_grf_zero_time": lv.first_grf_zero_time,
+            "min_grf_z": lv.min_grf_z,
+            "impact_energy_loss": lv.impact_energy_loss,
+            "takeoff_fh_impulse": list(lv.takeoff_fh_impulse),
+            "evaluations": lv.evaluations,
+            "passed": lv.passed,
+        }
+    st = verification.settings
+    return _jsonable(
+        {
+            "levels": levels,
+            "passed": verification.passed,
+            "target": st.target,
+            "settings": {"rtol": st.rtol, "atol": st.atol, "method": st.method, "takeoff_jump": st.takeoff_jump},
+            "version": __version__,
+        }
+    )
+
+
+def format_verification(verification) -> str:
+    def num(x, fmt, unit):
+        return "never" if x is None else f"{format(x, fmt)} {unit}"
+
+    lines = [
+        f"biped-hill verify: open-loop forward dynamics against the plan (target {verification.settings.target:g} rad)"
+    ]
+    for name, lv in verification.levels.items():
+        lines += [
+            "",
+            f"level {name}: {'PASS' if lv.passed else 'FAIL'}",
+            f"  max joint-angle error, stance / flight  {lv.max_angle_error_stance:.3e} / "
+            f"{lv.max_angle_error_flight:.3e} rad",
+            f"  max hip-position error                  {lv.max_hip_error:.3e} m",
+            f"  touch-down time error (sim - plan)      {num(lv.touchdown_time_error, '.5f', 's')}",
+            "  touch-down hip error (dx, dz)           "
+            + ("none" if lv.touchdown_hip_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_hip_error)),
+            f"  first zero of stance GRF_z              {num(lv.first_grf_zero_time, '.5f', 's')}"
+            f"  (min {lv.min_grf_z:.2f} N)",
+            f"  kinetic energy lost at touch-down       {num(lv.impact_energy_loss, '.3f', 'J')}",
+            f"  integrator evaluations                  {lv.evaluations}",
+        ]
+        if name == "contractile":
+            lines.append(
+                "  contractile impulse at take-off [N s]   " + " ".join(f"{x:.4g}" for x in lv.takeoff_fh_impulse)
+            )
+    return "\n".join(lines)
+
+
+def _cmd_verify(args) -> int:
+    from .gait import run_gait
+    from .model import load_robot
+    from .verify import LEVELS, VerifySettings, verify_gait
+
+    settings = VerifySettings(rtol=args.rtol, atol=args.atol, method=args.method)
+    robot = load_robot(args.urdf)
+    result = run_gait(robot=robot, **_gait_inputs(args))
+    levels = LEVELS if args.level == "both" else (args.level,)
+    verification = verify_gait(robot, result, levels, settings)
+    if args.plot:
+        from .figures import plot_verification
+
+        plot_verification(result, verification).savefig(args.plot, dpi=110)
+    if args.json:
+        print(json.dumps(verify_dict(verification), allow_nan=False))
+    else:
+        print(format_verification(verification))
+        if args.plot:
+            print(f"\nplot written to {args.plot}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped-hill", description="Running gaits of a Hill-muscle-actuated 5-link planar biped.")
     parser.add_argument("--version", action="version", version=f"biped-hill {__version__}")
@@ -152,6 +235,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_gait_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=_cmd_gait)
+
+    p = sub.add_parser(
+        "verify",
+        help="check the plan by forward dynamics driven by the planned muscle inputs",
+        description="Simulate one step open loop with the planned muscle inputs and compare it with the plan.",
+    )
+    _add_gait_options(p)
+    p.add_argument("--level", choices=["muscle-end", "contractile", "both"], default="both")
+    p.add_argument("--rtol", type=float, default=1e-10, help="integrator relative tolerance (1e-10)")
+    p.add_argument("--atol", type=float, default=1e-11, help="integrator absolute tolerance (1e-11)")
+    p.add_argument("--method", default="DOP853", help="scipy solve_ivp method (DOP853)")
+    p.add_argument("--plot", metavar="FILE", help="write planned against simulated joint angles (PNG)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_verify)
     return parser
 
 

@@ -60,15 +60,30 @@ def muscle_angles(geometry: Geometry, q: np.ndarray) -> np.ndarray:
     return np.asarray(q)[..., MUSCLE_JOINT] + offset
 
 
-def muscle_kinematics(robot: Robot, geometry: Geometry, traj: Trajectory) -> MuscleKinematics:
-    """Lengths, rates and moment arms of the four muscles along a phase."""
+def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Length, moment arm and its derivative for the four muscles at configurations ``q``.
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 6)
+
+    Returns
+    -------
+    x_m : (..., 4) m;  moment_arm dx_m/dq : (..., 4) m/rad;  d2x_m/dq2 : (..., 4) m/rad^2.
+    """
     le, l = geometry.l_ex, robot.link_length
-    alpha = muscle_angles(geometry, traj.q)
-    qd = traj.v[:, MUSCLE_JOINT]
-    qdd = traj.a[:, MUSCLE_JOINT]
+    alpha = muscle_angles(geometry, q)
     x = np.sqrt(le * le + l * l - 2.0 * le * l * np.cos(alpha))
     arm = le * l * np.sin(alpha) / x  # dx/dalpha
     curvature = (le * l * np.cos(alpha) - arm * arm) / x  # d2x/dalpha2
+    return x, arm, curvature
+
+
+def muscle_kinematics(robot: Robot, geometry: Geometry, traj: Trajectory) -> MuscleKinematics:
+    """Lengths, rates and moment arms of the four muscles along a phase."""
+    x, arm, curvature = muscle_geometry(robot, geometry, traj.q)
+    qd = traj.v[:, MUSCLE_JOINT]
+    qdd = traj.a[:, MUSCLE_JOINT]
     return MuscleKinematics(
         x_m=x,
         dx_m=arm * qd,
@@ -134,10 +149,11 @@ def tensions_from_torques(kin: MuscleKinematics, tau: np.ndarray, dtau: np.ndarr
     return tension, dtension
 
 
-def torques_from_tensions(kin: MuscleKinematics, tension: np.ndarray) -> np.ndarray:
-    """Joint torques (n, 4) in the model's joint order hip_1, knee_1, hip_2, knee_2, N m."""
-    tau = np.zeros_like(tension)
-    tau[:, MUSCLE_JOINT - N_BASE] = -tension * kin.moment_arm
+def torques_from_tensions(moment_arm: np.ndarray, tension: np.ndarray) -> np.ndarray:
+    """Joint torques tau_j = -T dx_m/dq_j, shape (..., 4), in the model's joint order
+    hip_1, knee_1, hip_2, knee_2, N m; ``moment_arm`` and ``tension`` (..., 4) per muscle."""
+    tau = np.zeros(np.broadcast_shapes(np.shape(tension), np.shape(moment_arm)))
+    tau[..., MUSCLE_JOINT - N_BASE] = -np.asarray(tension) * moment_arm
     return tau
 
 

@@ -84,7 +84,7 @@ def test_torques_to_tensions_and_back(robot, result):
     traj, inv = result.plan.stance, result.dynamics.stance
     kin = muscle_kinematics(robot, Geometry(), traj)
     t, _ = tensions_from_torques(kin, inv.tau, inv.dtau)
-    assert_close(torques_from_tensions(kin, t), inv.tau, 1e-9, "tau -> T -> tau", traj.t)
+    assert_close(torques_from_tensions(kin.moment_arm, t), inv.tau, 1e-9, "tau -> T -> tau", traj.t)
     # the knee muscle of the stance leg pulls (tension) to carry the body
     assert np.max(t[:, 0]) > 1000.0
 

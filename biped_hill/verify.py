@@ -1,0 +1,403 @@
+"""Forward-dynamics verification: drive the robot open loop with the planned muscle inputs.
+
+Two levels, both integrated from the planned initial state through one step (stance with
+the toe pinned by Pinocchio's constrained forward dynamics, take-off at the planned time,
+flight with ABA, touch-down found by event detection when the swing toe reaches the ground,
+then the plastic impact):
+
+``muscle-end``
+    The inputs are the planned tensions T_i(t) (cubic Hermite interpolation through the
+    exact T and dT/dt samples), mapped to joint torques through the muscle geometry at the
+    *simulated* configuration: tau_j = -T_i dx_m,i/dq_j(q_sim).
+``contractile``
+    Each muscle is a dynamic element with state x_a: the input is the planned contractile
+    force F_h(t) (cubic spline); T = k2 (x_m(q_sim) - x_a - x_b0) and
+    c1 dx_a/dt = T - k1 (x_a - x_a0) - F_h, integrated together with the skeleton.
+    c1 = 0 makes this singular and is refused with a ParameterError.
+
+Inputs are held at their final planned value if the simulated touch-down comes after the
+planned one. State vector layout of the integrator: ``y = [q (6), v (6)]`` and, at the
+contractile level, ``y = [q (6), v (6), x_a (4)]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
+
+from .contact import LWA, contact_jacobian, impact_map
+from .errors import ParameterError
+from .gait import GaitResult
+from .model import BASE, JOINTS, Robot
+from .muscle import muscle_geometry, torques_from_tensions
+from .params import check_range
+
+LEVELS = ("muscle-end", "contractile")
+DEFAULT_TARGET = 1e-3  # rad: largest joint-angle error over the step for a pass
+
+
+@dataclass(frozen=True)
+class VerifySettings:
+    """Integrator settings of the verification.
+
+    Parameters
+    ----------
+    rtol, atol : float
+        Tolerances of scipy's solve_ivp, in (0, 1e-2]. Defaults 1e-10 and 1e-11.
+    method : str
+        solve_ivp method. Default "DOP853" (explicit); use "Radau" for very stiff muscles.
+    target : float
+        Joint-angle error (rad) below which a level passes. Default 1e-3.
+    tension_scale : float
+        Factor on every planned input (1 = the plan). A value other than 1 deliberately
+        perturbs the inputs, to show that the check can fail.
+    takeoff_jump : bool
+        Contractile level only. The planned tension jumps at take-off (the multibody ground
+        reaction is not zero there), so the plan's x_a jumps by -dT/k2, which takes an
+        impulsive contractile force of -c1 dx_a. True (default) applies that impulse: x_a
+        jumps as planned. False keeps x_a continuous, and the simulated tension then cannot
+        follow the planned jump.
+    """
+
+    rtol: float = 1e-10
+    atol: float = 1e-11
+    method: str = "DOP853"
+    target: float = DEFAULT_TARGET
+    tension_scale: float = 1.0
+    takeoff_jump: bool = True
+
+    def __post_init__(self):
+        object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 0.0, 1e-2, hi_open=False))
+        object.__setattr__(self, "atol", check_range("atol", self.atol, 0.0, 1e-2, hi_open=False))
+        object.__setattr__(self, "target", check_range("target", self.target, 0.0, None, unit="rad"))
+        object.__setattr__(self, "tension_scale", check_range("tension_scale", self.tension_scale, None, None))
+        if self.method not in ("RK45", "DOP853", "Radau", "BDF", "LSODA"):
+            raise ParameterError("method", self.method, "must be one of RK45, DOP853, Radau, BDF, LSODA")
+
+
+@dataclass(frozen=True)
+class LevelVerification:
+    """One level of the forward check.
+
+    Attributes
+    ----------
+    level : str
+        "muscle-end" or "contractile".
+    t_stance, t_flight : ndarray, shape (n_s,), (n_f,)
+        Plan sample times the simulation is compared at, s (flight: up to the simulated
+        touch-down).
+    q_stance, q_flight : ndarray, shape (n_s, 6), (n_f, 6)
+        Simulated configurations at those times.
+    max_angle_error_stance, max_angle_error_flight : float
+        Largest |joint angle - plan| in each phase, rad.
+    max_hip_error : float
+        Largest |hip position - plan| over the step, m.
+    touchdown_time : float or None
+        Simulated touch-down, s from the start of the step (None: no touch-down found).
+    touchdown_time_error : float or None
+        Simulated minus planned touch-down time, s.
+    touchdown_hip_error, touchdown_toe_error : ndarray, shape (2,), or None
+        Simulated hip and swing toe at touch-down minus the plan's flight end, m.
+    first_grf_zero_time : float or None
+        First time in stance the simulated vertical ground reaction reaches zero (None: never).
+    min_grf_z : float
+        Lowest simulated vertical ground reaction in stance, N.
+    impact_energy_loss : float or None
+        Kinetic energy lost in the simulated touch-down, J.
+    takeoff_fh_impulse : ndarray, shape (4,)
+        Impulse of the contractile forces applied at take-off, N s (zero at the muscle-end
+        level or without ``takeoff_jump``).
+    v_plus : ndarray, shape (6,), or None
+        Velocity after the simulated touch-down.
+    evaluations : int
+        Right-hand-side evaluations of the integrator.
+    passed : bool
+        Joint-angle error below the target over the whole step, and a touch-down found.
+    """
+
+    level: str
+    t_stance: np.ndarray
+    t_flight: np.ndarray
+    q_stance: np.ndarray
+    q_flight: np.ndarray
+    max_angle_error_stance: float
+    max_angle_error_flight: float
+    max_hip_error: float
+    touchdown_time: float | None
+    touchdown_time_error: float | None
+    touchdown_hip_error: np.ndarray | None
+    touchdown_toe_error: np.ndarray | None
+    first_grf_zero_time: float | None
+    min_grf_z: float
+    impact_energy_loss: float | None
+    takeoff_fh_impulse: np.ndarray
+    v_plus: np.ndarray | None
+    evaluations: int
+    passed: bool
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The forward check of one gait at one or both levels."""
+
+    settings: VerifySettings
+    levels: dict = field(default_factory=dict)  # level name -> LevelVerification
+
+    @property
+    def passed(self) -> bool:
+        return all(v.passed for v in self.levels.values())
+
+
+# ---------------------------------------------------------------------------- dynamics
+def _stance_accel(robot: Robot, q, v, tau_joints):
+    """Constrained forward dynamics with toe 1 pinned; returns (a, contact force)."""
+    m, d = robot.model, robot.data
+    tau = np.concatenate([np.zeros(2), tau_joints])
+    jac = contact_jacobian(m, d, q, robot.toe_ids[0])
+    pin.forwardKinematics(m, d, q, v, np.zeros(m.nv))
+    gamma = pin.getFrameClassicalAcceleration(m, d, robot.toe_ids[0], LWA).linear[[0, 2]]
+    a = pin.forwardDynamics(m, d, q, v, tau, jac, gamma, 0.0)
+    return np.array(a), np.array(d.lambda_c)
+
+
+def _flight_accel(robot: Robot, q, v, tau_joints):
+    return np.array(pin.aba(robot.model, robot.data, q, v, np.concatenate([np.zeros(2), tau_joints])))
+
+
+def simulate_flight(
+    robot: Robot, q0, v0, duration: float, tau_joints=None, settings: VerifySettings | None = None, n_eval: int = 101
+):
+    """Free flight (no contact) from (q0, v0) for ``duration`` s with ABA.
+
+    Parameters
+    ----------
+    tau_joints : callable ``(t, q, v) -> (4,)`` joint torques (N m), or None for zero inputs.
+
+    Returns
+    -------
+    scipy OdeResult with ``t`` (n_eval,) and ``y`` (12, n_eval), ``y = [q, v]``.
+    """
+    settings = settings or VerifySettings()
+
+    def rhs(t, y):
+        q, v = y[:6], y[6:]
+        tau = np.zeros(4) if tau_joints is None else tau_joints(t, q, v)
+        return np.concatenate([v, _flight_accel(robot, q, v, tau)])
+
+    y0 = np.concatenate([np.asarray(q0, float), np.asarray(v0, float)])
+    t_eval = np.linspace(0.0, duration, n_eval)
+    return solve_ivp(
+        rhs, (0.0, duration), y0, t_eval=t_eval, method=settings.method, rtol=settings.rtol, atol=settings.atol
+    )
+
+
+def _toe_height(robot: Robot, q, which: int) -> float:
+    pin.forwardKinematics(robot.model, robot.data, q)
+    return float(pin.updateFramePlacement(robot.model, robot.data, robot.toe_ids[which]).translation[2])
+
+
+class _Inputs:
+    """Planned inputs of one phase as smooth functions of time, held outside the phase."""
+
+    def __init__(self, t, values, rates=None):
+        self.t0, self.t1 = float(t[0]), float(t[-1])
+        self.spline = CubicHermiteSpline(t, values, rates, axis=0) if rates is not None else CubicSpline(t, values)
+
+    def __call__(self, t):
+        return self.spline(min(max(t, self.t0), self.t1))
+
+
+def _rhs_factory(robot, result: GaitResult, level: str, phase: str, scale: float):
+    traj = getattr(result.plan, phase)
+    pm = getattr(result, phase)
+    geo = result.geometry
+    if phase == "stance":
+
+        def accel(robot, q, v, tau_joints):
+            return _stance_accel(robot, q, v, tau_joints)[0]
+    else:
+        accel = _flight_accel
+    if level == "muscle-end":
+        tension = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
+
+        def rhs(t, y):
+            q, v = y[:6], y[6:12]
+            _, arm, _ = muscle_geometry(robot, geo, q)
+            a = accel(robot, q, v, torques_from_tensions(arm, tension(t)))
+            return np.concatenate([v, a])
+
+        return rhs
+    p = result.hill.arrays()
+    k1, k2, c1, xa0, xb0 = p["k1"], p["k2"], p["c1"], p["x_a0"], result.x_b0
+    f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
+
+    def rhs(t, y):
+        q, v, x_a = y[:6], y[6:12], y[12:]
+        x_m, arm, _ = muscle_geometry(robot, geo, q)
+        tension = k2 * (x_m - x_a - xb0)
+        dx_a = (tension - k1 * (x_a - xa0) - f_h(t)) / c1
+        a = accel(robot, q, v, torques_from_tensions(arm, tension))
+        return np.concatenate([v, a, dx_a])
+
+    return rhs
+
+
+def _grf_along(robot, result, level, ys, ts, scale):
+    """Simulated stance ground reaction at the sample states, (n, 2), N."""
+    geo = result.geometry
+    pm = result.stance
+    traj = result.plan.stance
+    out = np.empty((len(ts), 2))
+    if level == "muscle-end":
+        tension = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
+    for i, (t, y) in enumerate(zip(ts, ys, strict=True)):
+        q, v = y[:6], y[6:12]
+        x_m, arm, _ = muscle_geometry(robot, geo, q)
+        if level == "muscle-end":
+            tens = tension(t)
+        else:
+            tens = result.hill.arrays()["k2"] * (x_m - y[12:] - result.x_b0)
+        _, out[i] = _stance_accel(robot, q, v, torques_from_tensions(arm, tens))
+    return out
+
+
+def _first_zero(t, f):
+    """First time f reaches zero (linear interpolation between samples), or None."""
+    idx = np.nonzero(f <= 0.0)[0]
+    if len(idx) == 0:
+        return None
+    k = int(idx[0])
+    if k == 0:
+        return float(t[0])
+    return float(t[k - 1] + (t[k] - t[k - 1]) * f[k - 1] / (f[k - 1] - f[k]))
+
+
+def _check_level(result: GaitResult, level: str) -> None:
+    if level not in LEVELS:
+        raise ParameterError("level", level, f"must be one of {', '.join(LEVELS)}")
+    if level == "contractile" and np.any(result.hill.arrays()["c1"] <= 0.0):
+        raise ParameterError(
+            "c1",
+            result.hill.c1,
+            "must be > 0 for the contractile-level verification (c1 dx_a/dt = T - k1 (x_a - x_a0) - F_h "
+            "is singular at c1 = 0)",
+        )
+
+
+def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None):
+    """Simulate one step open loop at one level and compare it with the plan.
+
+    Parameters
+    ----------
+    robot : Robot
+        The model the gait was planned on (its Data is reused).
+    result : GaitResult
+    level : {"muscle-end", "contractile"}
+    settings : VerifySettings, optional
+
+    Returns
+    -------
+    LevelVerification
+    """
+    settings = settings or VerifySettings()
+    _check_level(result, level)
+    c1 = result.hill.arrays()["c1"]
+    plan = result.plan
+    s, f = plan.stance, plan.flight
+    opts = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol)
+    y0 = np.concatenate([s.q[0], s.v[0]])
+    if level == "contractile":
+        y0 = np.concatenate([y0, result.stance.contractile.x_a[0]])
+    scale = settings.tension_scale
+
+    # ---- stance, toe pinned, until the planned take-off
+    rhs = _rhs_factory(robot, result, level, "stance", scale)
+    sol_s = solve_ivp(rhs, (s.t[0], s.t[-1]), y0, t_eval=s.t, **opts)
+    grf = _grf_along(robot, result, level, sol_s.y.T, sol_s.t, scale)
+
+    # ---- flight until the swing toe reaches the ground
+    def touchdown(_t, y):
+        return _toe_height(robot, y[:6], 1)
+
+    touchdown.terminal = True
+    touchdown.direction = -1.0
+    y_takeoff = sol_s.y[:, -1].copy()
+    fh_impulse = np.zeros(4)
+    if level == "contractile" and settings.takeoff_jump:
+        jump = result.flight.contractile.x_a[0] - result.stance.contractile.x_a[-1]
+        y_takeoff[12:] += jump
+        fh_impulse = -c1 * jump
+    rhs = _rhs_factory(robot, result, level, "flight", scale)
+    horizon = f.t[0] + 2.0 * (f.t[-1] - f.t[0])
+    t_eval = np.concatenate([f.t, np.linspace(f.t[-1], horizon, 50)[1:]])
+    sol_f = solve_ivp(rhs, (f.t[0], horizon), y_takeoff, t_eval=t_eval, events=touchdown, dense_output=True, **opts)
+    found = len(sol_f.t_events[0]) > 0
+    n_f = min(len(sol_f.t), len(f.t))
+    q_flight = sol_f.y[:6, :n_f].T
+
+    err_s = np.abs(sol_s.y[:6].T - s.q)
+    err_f = np.abs(q_flight - f.q[:n_f])
+    hip_err = max(
+        np.max(np.linalg.norm(sol_s.y[:2].T - s.q[:, BASE], axis=1)),
+        np.max(np.linalg.norm(q_flight[:, BASE] - f.q[:n_f, BASE], axis=1)),
+    )
+    td_time = td_hip = td_toe = loss = v_plus = None
+    if found:
+        td_time = float(sol_f.t_events[0][0])
+        y_td = sol_f.y_events[0][0]
+        q_td, v_td = y_td[:6], y_td[6:12]
+        td_hip = q_td[BASE] - f.q[-1, BASE]
+        pin.framesForwardKinematics(robot.model, robot.data, q_td)
+        toe = robot.data.oMf[robot.toe_ids[1]].translation[[0, 2]]
+        pin.framesForwardKinematics(robot.model, robot.data, f.q[-1])
+        td_toe = toe - robot.data.oMf[robot.toe_ids[1]].translation[[0, 2]]
+        impact = impact_map(robot.model, robot.data, q_td, v_td, robot.toe_ids[1])
+        loss, v_plus = impact.energy_loss, impact.v_plus
+    max_s = float(np.max(err_s[:, JOINTS]))
+    max_f = float(np.max(err_f[:, JOINTS]))
+    return LevelVerification(
+        level=level,
+        t_stance=sol_s.t,
+        t_flight=sol_f.t[:n_f],
+        q_stance=sol_s.y[:6].T,
+        q_flight=q_flight,
+        max_angle_error_stance=max_s,
+        max_angle_error_flight=max_f,
+        max_hip_error=float(hip_err),
+        touchdown_time=td_time,
+        touchdown_time_error=None if td_time is None else td_time - float(f.t[-1]),
+        touchdown_hip_error=td_hip,
+        touchdown_toe_error=td_toe,
+        first_grf_zero_time=_first_zero(sol_s.t, grf[:, 1]),
+        min_grf_z=float(np.min(grf[:, 1])),
+        impact_energy_loss=loss,
+        takeoff_fh_impulse=fh_impulse,
+        v_plus=v_plus,
+        evaluations=int(sol_s.nfev + sol_f.nfev),
+        passed=bool(found and max(max_s, max_f) < settings.target),
+    )
+
+
+def verify_gait(
+    robot: Robot, result: GaitResult, levels=LEVELS, settings: VerifySettings | None = None
+) -> Verification:
+    """Run the forward check at each of ``levels`` (default both)."""
+    settings = settings or VerifySettings()
+    if isinstance(levels, str):
+        levels = (levels,)
+    for level in levels:  # refuse bad input before any level is computed
+        _check_level(result, level)
+    return Verification(settings, {lv: verify_level(robot, result, lv, settings) for lv in levels})
+
+
+def angle_error(result: GaitResult, level: LevelVerification) -> np.ndarray:
+    """|simulated - planned| joint angles over the compared samples, (n, 4), rad."""
+    plan = result.plan
+    return np.abs(
+        np.concatenate([level.q_stance, level.q_flight])[:, JOINTS]
+        - np.concatenate([plan.stance.q, plan.flight.q[: len(level.q_flight)]])[:, JOINTS]
+    )
