@@ -18,13 +18,13 @@ from .quadrature import absolute_work
 
 
 def muscle_work(t: np.ndarray, force: np.ndarray, rate: np.ndarray) -> np.ndarray:
-    """Absolute work of each muscle over one phase, shape (4,), J.
+    """Absolute work of each muscle over one phase, shape (..., 4), J.
 
     Parameters
     ----------
-    t : (n,) s;  force : (n, 4) N;  rate : (n, 4) m/s.
+    t : (n,) s;  force : (..., n, 4) N;  rate : (..., n, 4) m/s (time on the second-last axis).
     """
-    return absolute_work(t, force * rate)
+    return absolute_work(t, force * rate, axis=-2)
 
 
 def joint_work(t: np.ndarray, tau: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -41,10 +41,19 @@ def cost_of_transport(work: float, mass: float, g: float, step_length: float) ->
 
 
 def signed_peak(*arrays: np.ndarray) -> np.ndarray:
-    """Per column, the value of largest magnitude over all rows of all arrays, shape (k,)."""
-    x = np.concatenate(arrays, axis=0)
-    idx = np.nanargmax(np.abs(x), axis=0) if np.isfinite(x).any() else np.zeros(x.shape[1], dtype=int)
-    return x[idx, np.arange(x.shape[1])]
+    """Per column, the value of largest magnitude over the time axis (second-last) of all
+    arrays together: (..., n, k) -> (..., k). NaN only if a column is all NaN."""
+    x = np.concatenate(arrays, axis=-2)
+    mag = np.where(np.isnan(x), -np.inf, np.abs(x))
+    idx = np.argmax(mag, axis=-2)
+    return np.take_along_axis(x, idx[..., None, :], axis=-2)[..., 0, :]
+
+
+def moment_arm_fails(moment_arms: np.ndarray) -> np.ndarray:
+    """Per muscle, whether its moment arm changes sign or vanishes over the step:
+    (..., n, 4) -> (..., 4) bool. This is the geometric infeasibility rule."""
+    m = moment_arms
+    return np.any(m == 0.0, axis=-2) | (np.any(m > 0.0, axis=-2) & np.any(m < 0.0, axis=-2))
 
 
 @dataclass(frozen=True)
@@ -123,14 +132,14 @@ def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, 
     grf_z : (n_s,) vertical ground reaction in stance, N.
     """
     reasons = []
-    for i in range(moment_arms.shape[1]):
+    fails = moment_arm_fails(moment_arms)
+    for i in np.nonzero(fails)[0]:
         m = moment_arms[:, i]
-        if np.any(m == 0.0) or (np.any(m > 0.0) and np.any(m < 0.0)):
-            k = int(np.argmin(np.abs(m)))
-            reasons.append(
-                f"muscle {i + 1}: moment arm changes sign or vanishes "
-                f"(|dx_m/dq| = {abs(m[k]):.3g} m/rad at t = {t[k]:.4f} s)"
-            )
+        k = int(np.argmin(np.abs(m)))
+        reasons.append(
+            f"muscle {i + 1}: moment arm changes sign or vanishes "
+            f"(|dx_m/dq| = {abs(m[k]):.3g} m/rad at t = {t[k]:.4f} s)"
+        )
     if np.any(grf_z < 0.0):
         k = int(np.argmin(grf_z))
         reasons.append(

@@ -13,9 +13,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import StepDynamics, step_dynamics
-from .energetics import Summary, cost_of_transport, infeasibility, joint_work, muscle_work, signed_peak
+from .energetics import (
+    Summary,
+    cost_of_transport,
+    infeasibility,
+    joint_work,
+    moment_arm_fails,
+    muscle_work,
+    signed_peak,
+)
 from .model import Robot, load_robot
-from .muscle import Contractile, MuscleForces, hill_contractile, muscle_forces, slack_lengths
+from .muscle import Contractile, GeometryBatch, MuscleForces, hill_contractile, muscle_forces, slack_lengths
 from .params import GaitParams, Geometry, HillParams, Sampling
 from .plan import Plan, plan_step
 from .template import Template
@@ -23,11 +31,22 @@ from .template import Template
 
 @dataclass(frozen=True)
 class PlannedGait:
-    """The muscle-independent half of a gait: plan and inverse dynamics."""
+    """The muscle-independent half of a gait: plan and inverse dynamics.
+
+    Attributes
+    ----------
+    plan : Plan
+    dynamics : StepDynamics
+    cot_pmb : float
+        Template cost of transport.
+    work_joint : float
+        Joint-level absolute work over the step, J (independent of the muscles).
+    """
 
     plan: Plan
     dynamics: StepDynamics
     cot_pmb: float
+    work_joint: float
 
 
 @dataclass(frozen=True)
@@ -78,7 +97,101 @@ def plan_gait(
     """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
-    return PlannedGait(plan, step_dynamics(robot, plan), plan.template.cot())
+    dyn = step_dynamics(robot, plan)
+    work_joint = sum(
+        float(joint_work(tr.t, inv.tau, tr.v).sum())
+        for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
+    )
+    return PlannedGait(plan, dyn, plan.template.cot(), work_joint)
+
+
+def _muscle_phases(robot: Robot, planned: PlannedGait, geometry, hill: HillParams):
+    """Muscle forces and Hill quantities per phase, and the slack lengths.
+
+    One phase at a time: the Hill quantities and the work integrals are per phase, so a jump
+    of T at take-off carries no work; x_b0 belongs to the first instant of the step. With a
+    GeometryBatch every array gains a leading geometry axis.
+    """
+    plan, dyn = planned.plan, planned.dynamics
+    forces = [
+        muscle_forces(robot, geometry, tr, inv.tau, inv.dtau)
+        for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
+    ]
+    x_b0 = slack_lengths(forces[0], hill)
+    return tuple(PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for f in forces), x_b0
+
+
+def _muscle_works(planned: PlannedGait, phases) -> tuple[np.ndarray, np.ndarray]:
+    """Muscle-end and contractile absolute work over the step, summed over muscles, J."""
+    work_f = work_fh = 0.0
+    for tr, pm in zip((planned.plan.stance, planned.plan.flight), phases, strict=True):
+        work_f = work_f + muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum(axis=-1)
+        work_fh = work_fh + muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum(axis=-1)
+    return work_f, work_fh
+
+
+@dataclass(frozen=True)
+class GeometryScores:
+    """Scores of one planned gait for many geometries (one muscle parameter set).
+
+    Attributes
+    ----------
+    geometries : GeometryBatch, size G
+    hill : HillParams
+    f_max, cot_f, cot_fh : ndarray, shape (G,)
+    peak_tension, peak_fh : ndarray, shape (G, 4)
+        Signed values of largest magnitude, N.
+    moment_arm_fails : ndarray of bool, shape (G, 4)
+        Muscles whose moment arm changes sign or vanishes.
+    feasible : ndarray of bool, shape (G,)
+    """
+
+    geometries: GeometryBatch
+    hill: HillParams
+    f_max: np.ndarray
+    cot_f: np.ndarray
+    cot_fh: np.ndarray
+    peak_tension: np.ndarray
+    peak_fh: np.ndarray
+    moment_arm_fails: np.ndarray
+    feasible: np.ndarray
+
+
+def score_geometries(
+    robot: Robot, planned: PlannedGait, geometries: GeometryBatch, hill: HillParams | None = None, chunk: int = 512
+) -> GeometryScores:
+    """The muscle layer of :func:`muscle_layer`, vectorized over many geometries.
+
+    Equal to calling :func:`muscle_layer` once per geometry (the tests hold it to that), at
+    a fraction of the cost; memory is bounded by processing ``chunk`` geometries at a time.
+    """
+    hill = hill or HillParams()
+    plan = planned.plan
+    scale = robot.mass * plan.params.template.g * plan.template.step_length
+    grf_ok = not np.any(planned.dynamics.grf[:, 1] < 0.0)
+    parts = []
+    for start in range(0, len(geometries), chunk):
+        batch = geometries[start : start + chunk]
+        (st, fl), _ = _muscle_phases(robot, planned, batch, hill)
+        work_f, work_fh = _muscle_works(planned, (st, fl))
+        peak = signed_peak(st.forces.tension, fl.forces.tension)
+        fails = moment_arm_fails(
+            np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
+        )
+        parts.append(
+            (
+                np.max(np.abs(peak), axis=-1),
+                work_f / scale,
+                work_fh / scale,
+                peak,
+                signed_peak(st.contractile.f_h, fl.contractile.f_h),
+                fails,
+            )
+        )
+    f_max, cot_f, cot_fh, peak_t, peak_fh, fails = (np.concatenate(x) for x in zip(*parts, strict=True))
+    return GeometryScores(
+        geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, ~np.any(fails, axis=-1) & grf_ok
+    )
 
 
 def muscle_layer(
@@ -95,17 +208,9 @@ def muscle_layer(
     plan, dyn = planned.plan, planned.dynamics
     tpl = plan.template
     g = plan.params.template.g
-    # one phase at a time: the Hill quantities and the work integrals are per phase, so
-    # jumps of T at take-off carry no work; x_b0 belongs to the first instant of the step
-    trajs, invs = (plan.stance, plan.flight), (dyn.stance, dyn.flight)
-    forces = [muscle_forces(robot, geometry, tr, inv.tau, inv.dtau) for tr, inv in zip(trajs, invs, strict=True)]
-    x_b0 = slack_lengths(forces[0], hill)
-    st, fl = (PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for f in forces)
-    work_f = work_fh = work_joint = 0.0
-    for tr, inv, pm in zip(trajs, invs, (st, fl), strict=True):
-        work_f += float(muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum())
-        work_fh += float(muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum())
-        work_joint += float(joint_work(tr.t, inv.tau, tr.v).sum())
+    (st, fl), x_b0 = _muscle_phases(robot, planned, geometry, hill)
+    work_f, work_fh = (float(w) for w in _muscle_works(planned, (st, fl)))
+    work_joint = planned.work_joint
 
     grf = dyn.grf
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -26,8 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import N_BASE
+from .errors import ParameterError
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
-from .params import Geometry, HillParams
+from .params import Geometry, HillParams, check_range
 from .plan import Trajectory
 
 MUSCLE_JOINT = np.array([KNEE1, HIP1, HIP2, KNEE2])  # configuration index per muscle
@@ -54,9 +55,72 @@ class MuscleKinematics:
     dmoment_arm: np.ndarray
 
 
-def muscle_angles(geometry: Geometry, q: np.ndarray) -> np.ndarray:
-    """The angle alpha of each muscle's triangle, shape (n, 4), rad."""
-    offset = np.where(IS_KNEE, -geometry.delta_k, geometry.delta_h)
+@dataclass(frozen=True)
+class GeometryBatch:
+    """Many extension geometries at once (for sweeps), arrays of shape (G,).
+
+    Every function of this module that takes a :class:`Geometry` also takes a batch; its
+    results then gain a leading axis of size G.
+
+    Attributes
+    ----------
+    l_ex : m;  theta_ex_knee, theta_ex_hip : rad (the same ranges as Geometry).
+    """
+
+    l_ex: np.ndarray
+    theta_ex_knee: np.ndarray
+    theta_ex_hip: np.ndarray
+
+    def __post_init__(self):
+        names = ("l_ex", "theta_ex_knee", "theta_ex_hip")
+        arrays = [np.atleast_1d(np.asarray(getattr(self, n), dtype=float)) for n in names]
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+        if len(shape) != 1:
+            raise ParameterError("geometries", shape, "must be one-dimensional arrays")
+        limits = {"l_ex": (None, "m"), "theta_ex_knee": (np.pi, "rad"), "theta_ex_hip": (np.pi, "rad")}
+        for name, a in zip(names, arrays, strict=True):
+            a = np.broadcast_to(a, shape)
+            hi, unit = limits[name]
+            bad = ~np.isfinite(a) | (a <= 0.0) | ((a > hi) if hi is not None else False)
+            if np.any(bad):  # the first offending value, with the scalar check's message
+                i = int(np.argmax(bad))
+                check_range(f"{name}[{i}]", float(a[i]), 0.0, hi, hi_open=False, unit=unit)
+            object.__setattr__(self, name, np.array(a))
+
+    @classmethod
+    def from_geometries(cls, geometries) -> GeometryBatch:
+        g = list(geometries)
+        return cls(
+            np.array([x.l_ex for x in g]), np.array([x.theta_ex_knee for x in g]), np.array([x.theta_ex_hip for x in g])
+        )
+
+    def __len__(self) -> int:
+        return len(self.l_ex)
+
+    def __getitem__(self, index) -> GeometryBatch:
+        return GeometryBatch(self.l_ex[index], self.theta_ex_knee[index], self.theta_ex_hip[index])
+
+    def geometry(self, i: int) -> Geometry:
+        return Geometry(float(self.l_ex[i]), float(self.theta_ex_knee[i]), float(self.theta_ex_hip[i]))
+
+    @property
+    def delta_k(self) -> np.ndarray:
+        return np.pi - self.theta_ex_knee
+
+    @property
+    def delta_h(self) -> np.ndarray:
+        return np.pi - self.theta_ex_hip
+
+
+def _per_geometry(x) -> np.ndarray | float:
+    """A geometry value shaped to broadcast against (n, 4) sample arrays: (G, 1, 1) for a batch."""
+    x = np.asarray(x, dtype=float)
+    return x.reshape(x.shape + (1, 1)) if x.ndim else float(x)
+
+
+def muscle_angles(geometry: Geometry | GeometryBatch, q: np.ndarray) -> np.ndarray:
+    """The angle alpha of each muscle's triangle, shape (n, 4) (or (G, n, 4)), rad."""
+    offset = np.where(IS_KNEE, -_per_geometry(geometry.delta_k), _per_geometry(geometry.delta_h))
     return np.asarray(q)[..., MUSCLE_JOINT] + offset
 
 
@@ -71,7 +135,7 @@ def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np
     -------
     x_m : (..., 4) m;  moment_arm dx_m/dq : (..., 4) m/rad;  d2x_m/dq2 : (..., 4) m/rad^2.
     """
-    le, l = geometry.l_ex, robot.link_length
+    le, l = _per_geometry(geometry.l_ex), robot.link_length
     alpha = muscle_angles(geometry, q)
     x = np.sqrt(le * le + l * l - 2.0 * le * l * np.cos(alpha))
     arm = le * l * np.sin(alpha) / x  # dx/dalpha
@@ -180,19 +244,19 @@ class Contractile:
 
 
 def slack_lengths(first: MuscleForces, hill: HillParams) -> np.ndarray:
-    """Tendon slack lengths x_b0, shape (4,), m: Hill's value, or the default that puts the
+    """Tendon slack lengths x_b0, shape (4,) (or (G, 4)), m: Hill's value, or the default that puts the
     parallel spring at its free length at the first sample of ``first`` (the step's start)."""
     p = hill.arrays()
     if "x_b0" in p:
-        return p["x_b0"]
-    return first.kinematics.x_m[0] - p["x_a0"] - first.tension[0] / p["k2"]
+        return np.broadcast_to(p["x_b0"], first.tension[..., 0, :].shape).copy()
+    return first.kinematics.x_m[..., 0, :] - p["x_a0"] - first.tension[..., 0, :] / p["k2"]
 
 
 def hill_contractile(forces: MuscleForces, hill: HillParams, x_b0: np.ndarray) -> Contractile:
     """Solve the Hill model algebraically for x_a, dx_a/dt and F_h."""
     p = hill.arrays()
     kin = forces.kinematics
-    x_a = kin.x_m - x_b0 - forces.tension / p["k2"]
+    x_a = kin.x_m - np.asarray(x_b0)[..., None, :] - forces.tension / p["k2"]
     dx_a = kin.dx_m - forces.dtension / p["k2"]
     f_h = forces.tension - p["k1"] * (x_a - p["x_a0"]) - p["c1"] * dx_a
     return Contractile(x_a, dx_a, f_h)
