@@ -227,6 +227,136 @@ def _cmd_verify(args) -> int:
     return 0
 
 
+def _grid_values(text: str) -> list[float]:
+    """A grid option item: a number, or START:STOP:NUM for NUM evenly spaced values."""
+    import numpy as np
+
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:NUM")
+        try:
+            start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:NUM") from None
+        if num < 1:
+            raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at least 1")
+        return [float(x) for x in np.linspace(start, stop, num)]
+    try:
+        return [float(text)]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: not a number") from None
+
+
+def _add_grid_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("grid (values or START:STOP:NUM; defaults: the paper's 108 gaits, Table 1 muscle)")
+    for flag, default, unit in (
+        ("--theta-knee", "30 48 66 84", "DEG"),
+        ("--l-ex", "0.10 0.15 0.20", "M"),
+        ("--theta-ex-knee", "155 165 175", "DEG"),
+        ("--theta-ex-hip", "155 165 175", "DEG"),
+        ("--k1", "1000", "N/M"),
+        ("--k2", "30000", "N/M"),
+        ("--c1", "10", "NS/M"),
+        ("--xa0", "0.25", "M"),
+    ):
+        g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"({default})")
+    s = p.add_argument_group("numerics")
+    s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
+    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--json", action="store_true", help="print one JSON object: the optimum and the counts")
+
+
+def _grid_from(args):
+    from .params import Sampling
+    from .sweep import SweepGrid
+
+    names = {
+        "theta_knee": "theta_knee",
+        "l_ex": "l_ex",
+        "theta_ex_knee": "theta_ex_knee",
+        "theta_ex_hip": "theta_ex_hip",
+        "k1": "k1",
+        "k2": "k2",
+        "c1": "c1",
+        "xa0": "x_a0",
+    }
+    values = {}
+    for attr, field_name in names.items():
+        given = getattr(args, attr)
+        if given is not None:
+            values[field_name] = [v for chunk in given for v in chunk]
+    return SweepGrid(**values), Sampling(samples=args.samples)
+
+
+def _print_sweep(result, out_dir, extra_files=()) -> None:
+    o = result.optimum
+    print(
+        f"biped-hill: {result.n_gaits} gaits, {result.n_feasible} feasible, {result.n_failed} failed, "
+        f"computed in {result.elapsed:.2f} s"
+    )
+    if o is None:
+        print("no feasible gait: no optimum")
+    else:
+        print(
+            f"optimum (smallest COT_Fh among feasible gaits): theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, "
+            f"theta_ex_knee {o.theta_ex_knee:g} deg, theta_ex_hip {o.theta_ex_hip:g} deg; "
+            f"COT_F {o.cot_f:.4f} (paper 0.46), COT_Fh {o.cot_fh:.4f} (paper 1.45), F_max {o.f_max:.0f} N"
+        )
+        print("paper's optimum: theta_knee 84 deg, L_ex 0.15 m, theta_ex_knee 175 deg, theta_ex_hip 155 deg")
+    print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
+
+
+def _cmd_sweep(args) -> int:
+    from pathlib import Path
+
+    from .sweep import optimum_dict, run_sweep, write_csv, write_netcdf
+
+    grid, sampling = _grid_from(args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = run_sweep(grid, sampling, urdf=args.urdf, jobs=args.jobs, progress=None)
+    files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
+    if args.json:
+        print(json.dumps(_jsonable(optimum_dict(result)), allow_nan=False))
+    else:
+        _print_sweep(result, out, files)
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .report import reproduce
+
+    grid, sampling = _grid_from(args)
+    rep = reproduce(args.out, grid, sampling, jobs=args.jobs, progress=None)
+    if args.json:
+        from .sweep import optimum_dict
+
+        out = optimum_dict(rep.sweep)
+        out["verification_passed"] = None if rep.verification is None else rep.verification.passed
+        out["files"] = {k: str(v) for k, v in rep.files.items()}
+        print(json.dumps(_jsonable(out), allow_nan=False))
+        return 0
+    _print_sweep(rep.sweep, args.out, rep.files.values())
+    if rep.optimum_result is not None:
+        s = rep.optimum_result.summary
+        print(
+            f"optimum gait: peak T_1 {s.peak_tension[0]:.0f} N (paper 3341), peak F_h,1 {s.peak_fh[0]:.0f} N "
+            f"(paper 3478), PMB COT {s.cot_pmb:.3f} (paper 0.24)"
+        )
+        worst = {
+            n: max(lv.max_angle_error_stance, lv.max_angle_error_flight) for n, lv in rep.verification.levels.items()
+        }
+        verdicts = [
+            f"{n} {'pass' if lv.passed else 'FAIL'} (max angle error {worst[n]:.1e} rad)"
+            for n, lv in rep.verification.levels.items()
+        ]
+        print("verification of the optimum: " + ", ".join(verdicts))
+    print(f"report: {rep.files['report_html']} and {rep.files['report_md']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped-hill", description="Running gaits of a Hill-muscle-actuated 5-link planar biped.")
     parser.add_argument("--version", action="version", version=f"biped-hill {__version__}")
@@ -249,6 +379,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE", help="write planned against simulated joint angles (PNG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_verify)
+
+    p = sub.add_parser(
+        "sweep",
+        help="the grid of gaits: F_max, COT_F, COT_Fh, feasibility, residuals",
+        description="Sweep gait, geometry and muscle parameters; write sweep.nc and sweep.csv.",
+    )
+    _add_grid_options(p)
+    p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "reproduce",
+        help="the paper's study: sweep, optimum, verification, figures 6-12, report",
+        description="Reproduce the study: sweep, optimum, its verification, figures and the report.",
+    )
+    _add_grid_options(p)
+    p.set_defaults(func=_cmd_reproduce)
     return parser
 
 

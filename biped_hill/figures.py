@@ -68,3 +68,257 @@ def plot_verification(result, verification):
         fontsize=11,
     )
     return fig
+
+
+# ---------------------------------------------------------------------------- the sweep (Figs. 6-8)
+def _first_hill_set(ds):
+    """The sweep restricted to its first muscle parameter set (and a note if there were more)."""
+    sizes = {d: ds.sizes[d] for d in ("k1", "k2", "c1", "x_a0")}
+    sub = ds.isel(k1=0, k2=0, c1=0, x_a0=0)
+    note = "" if all(n == 1 for n in sizes.values()) else " (first muscle parameter set)"
+    return sub, note
+
+
+def _grid_figure(ds, var: str, ylabel: str, title: str):
+    """Rows theta_ex_knee, columns theta_ex_hip, x theta_knee, one labelled curve per L_ex.
+
+    Feasible gaits are filled markers, infeasible ones hollow: nothing is hidden. A log
+    y axis is used when the values span more than two decades.
+    """
+    plt = _pyplot()
+    sub, note = _first_hill_set(ds)
+    rows, cols = sub["theta_ex_knee"].values, sub["theta_ex_hip"].values
+    fig, axes = plt.subplots(
+        len(rows),
+        len(cols),
+        figsize=(3.6 * len(cols), 2.9 * len(rows)),
+        sharex=True,
+        sharey=True,
+        squeeze=False,
+        constrained_layout=True,
+    )
+    values = sub[var].values
+    finite = values[np.isfinite(values) & (values > 0)]
+    logy = finite.size and finite.max() / finite.min() > 100.0
+    x = sub["theta_knee"].values
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, tk in enumerate(rows):
+        for j, th in enumerate(cols):
+            ax = axes[i, j]
+            for n, l_ex in enumerate(sub["L_ex"].values):
+                sel = sub.sel(theta_ex_knee=tk, theta_ex_hip=th, L_ex=l_ex)
+                y = sel[var].values
+                ok = sel["feasible"].values
+                c = colors[n % len(colors)]
+                ax.plot(x, y, color=c, lw=1.2, label=f"L_ex = {l_ex:g} m")
+                ax.plot(x[ok], y[ok], "o", color=c, ms=5)
+                ax.plot(x[~ok], y[~ok], "o", mfc="none", color=c, ms=6)
+                if np.isfinite(y[-1]):
+                    ax.annotate(
+                        f"{l_ex:g}",
+                        (x[-1], y[-1]),
+                        textcoords="offset points",
+                        xytext=(4, 0),
+                        fontsize=7,
+                        color=c,
+                        va="center",
+                    )
+            if logy:
+                ax.set_yscale("log")
+            ax.set_title(f"theta_ex_knee {tk:g} deg, theta_ex_hip {th:g} deg", fontsize=8)
+            ax.grid(alpha=0.3)
+            if i == len(rows) - 1:
+                ax.set_xlabel("theta_knee [deg]")
+            if j == 0:
+                ax.set_ylabel(ylabel)
+    axes[0, 0].legend(fontsize=7, loc="best")
+    fig.suptitle(f"{title}{note}\nfilled: feasible; hollow: infeasible (moment arm through zero)", fontsize=10)
+    return fig
+
+
+def fig6_fmax(ds):
+    """Fig. 6: F_max over the grid."""
+    return _grid_figure(ds, "F_max", "F_max [N]", "Fig. 6  Largest muscle force F_max = max |T|")
+
+
+def fig8_cot_fh(ds):
+    """Fig. 8: COT_Fh over the grid."""
+    return _grid_figure(ds, "COT_Fh", "COT_Fh", "Fig. 8  Contractile-element cost of transport COT_Fh")
+
+
+def fig7_cot_f(ds):
+    """Fig. 7: COT_F against theta_knee, every geometry of the grid overlaid."""
+    plt = _pyplot()
+    sub, note = _first_hill_set(ds)
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    x = sub["theta_knee"].values
+    stacked = sub["COT_F"].stack(geometry=("L_ex", "theta_ex_knee", "theta_ex_hip")).transpose("theta_knee", ...)
+    ax.plot(x, stacked.values, color="tab:blue", alpha=0.35, lw=1)
+    ax.plot(x, sub["COT_joint"].values, "ks--", ms=5, lw=1, label="joint-level COT")
+    ax.plot([], [], color="tab:blue", label=f"COT_F, all {stacked.sizes['geometry']} geometries")
+    spread = float(np.nanmax(np.ptp(stacked.values, axis=1) / np.abs(np.nanmean(stacked.values, axis=1))))
+    ax.set_xlabel("theta_knee [deg]")
+    ax.set_ylabel("COT_F")
+    ax.set_title(
+        f"Fig. 7  COT_F against the swing-knee angle{note}\nlargest relative spread across geometries {spread:.1e}",
+        fontsize=10,
+    )
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+# ---------------------------------------------------------------------------- one gait (Figs. 9-12)
+def _step_times(result):
+    p = result.plan
+    return p.stance.t, p.flight.t
+
+
+def fig9_stick(result, robot, frames: int = 14):
+    """Fig. 9: stick diagram of the step with the COM path and the template hip path."""
+    plt = _pyplot()
+    from .contact import com_state
+
+    p = result.plan
+    q_all = np.concatenate([p.stance.q, p.flight.q])
+    t_all = np.concatenate([p.stance.t, p.flight.t])
+    fig, ax = plt.subplots(figsize=(10, 4.5), constrained_layout=True)
+    picks = np.unique(np.linspace(0, len(t_all) - 1, frames).astype(int))
+    l = robot.link_length
+    for k in picks:
+        q = q_all[k]
+        hip = q[:2]
+        phase_color = ("tab:blue", "tab:orange") if t_all[k] <= p.stance.t[-1] else ("tab:cyan", "tab:red")
+        for leg, (ith, ibeta) in enumerate(((2, 3), (4, 5))):
+            th, sh = q[ith], q[ith] - q[ibeta]
+            knee = hip + l * np.array([np.sin(th), -np.cos(th)])
+            toe = knee + l * np.array([np.sin(sh), -np.cos(sh)])
+            ax.plot(*np.stack([hip, knee, toe]).T, "-o", color=phase_color[leg], ms=2.5, lw=1.2, alpha=0.8)
+        ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6)
+    com = np.array([com_state(robot.model, robot.data, q, np.zeros(6))[0][[0, 2]] for q in q_all])
+    ax.plot(com[:, 0], com[:, 1], "k-", lw=1.5, label="multibody COM")
+    ax.plot(p.stance.q[:, 0], p.stance.q[:, 1], "g--", lw=1.5, label="hip on the degree-4 template path")
+    ax.axhline(0.0, color="saddlebrown", lw=1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("Fig. 9  Stick diagram of the step (stance: leg 1 blue, leg 2 orange; flight: cyan, red)", fontsize=10)
+    return fig
+
+
+def _phase_plot(ax, t_s, y_s, t_f, y_f, color, label):
+    ax.plot(t_s, y_s, color=color, lw=1.5, label=label)
+    ax.plot(t_f, y_f, color=color, lw=1.5, ls="--")
+
+
+def fig10_tensions(result):
+    """Fig. 10: the four muscle tensions over the step (stance solid, flight dashed)."""
+    plt = _pyplot()
+    t_s, t_f = _step_times(result)
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+    for i in range(4):
+        _phase_plot(
+            ax,
+            t_s,
+            result.stance.forces.tension[:, i],
+            t_f,
+            result.flight.forces.tension[:, i],
+            colors[i],
+            f"T_{i + 1}",
+        )
+    ax.axvline(t_s[-1], color="grey", lw=0.8)
+    ax.set_xlabel("time from touch-down [s]")
+    ax.set_ylabel("muscle tension T [N] (tension > 0)")
+    ax.set_title("Fig. 10  Muscle-end forces (stance solid, flight dashed)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def fig11_muscle1_forces(result):
+    """Fig. 11: muscle 1 tension and contractile force."""
+    plt = _pyplot()
+    t_s, t_f = _step_times(result)
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    _phase_plot(
+        ax,
+        t_s,
+        result.stance.forces.tension[:, 0],
+        t_f,
+        result.flight.forces.tension[:, 0],
+        "tab:blue",
+        "muscle end T_1",
+    )
+    _phase_plot(
+        ax,
+        t_s,
+        result.stance.contractile.f_h[:, 0],
+        t_f,
+        result.flight.contractile.f_h[:, 0],
+        "tab:red",
+        "contractile element F_h,1",
+    )
+    ax.axvline(t_s[-1], color="grey", lw=0.8)
+    ax.set_xlabel("time from touch-down [s]")
+    ax.set_ylabel("force [N] (tension > 0)")
+    ax.set_title("Fig. 11  Muscle 1: muscle-end and contractile forces (stance solid, flight dashed)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def fig12_muscle1_velocities(result):
+    """Fig. 12: muscle 1 muscle-end and contractile-element velocities."""
+    plt = _pyplot()
+    t_s, t_f = _step_times(result)
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    _phase_plot(
+        ax,
+        t_s,
+        result.stance.forces.kinematics.dx_m[:, 0],
+        t_f,
+        result.flight.forces.kinematics.dx_m[:, 0],
+        "tab:blue",
+        "muscle end dx_m/dt",
+    )
+    _phase_plot(
+        ax,
+        t_s,
+        result.stance.contractile.dx_a[:, 0],
+        t_f,
+        result.flight.contractile.dx_a[:, 0],
+        "tab:red",
+        "contractile element dx_a/dt",
+    )
+    ax.axvline(t_s[-1], color="grey", lw=0.8)
+    ax.set_xlabel("time from touch-down [s]")
+    ax.set_ylabel("velocity [m/s] (> 0: lengthening)")
+    ax.set_title("Fig. 12  Muscle 1: muscle-end and contractile velocities (stance solid, flight dashed)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def fig_grf(result):
+    """Ground reaction on the stance toe with the template leg force's components."""
+    plt = _pyplot()
+    p = result.plan
+    t = p.stance.t
+    grf = result.dynamics.grf
+    x, z = p.template.stance_state(t)
+    r = np.hypot(x.value, z.value)
+    fr = p.template.leg_force(t)
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    ax.plot(t, grf[:, 0], color="tab:blue", lw=1.5, label="GRF_x (multibody)")
+    ax.plot(t, grf[:, 1], color="tab:red", lw=1.5, label="GRF_z (multibody)")
+    ax.plot(t, fr * x.value / r, color="tab:blue", ls=":", label="template leg force, x")
+    ax.plot(t, fr * z.value / r, color="tab:red", ls=":", label="template leg force, z")
+    ax.axhline(0.0, color="grey", lw=0.8)
+    ax.set_xlabel("time from touch-down [s]")
+    ax.set_ylabel("force on the robot [N]")
+    ax.set_title("Ground reaction of the gait in stance", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig

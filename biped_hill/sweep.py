@@ -1,0 +1,514 @@
+"""The parameter sweep of the study: many gaits, each plan's dynamics solved once.
+
+The plan and the joint torques depend only on theta_knee (and the template); the extension
+geometry and the muscle parameters change only the cheap muscle layer. A sweep therefore
+has one *unit* of work per theta_knee: plan and solve the dynamics once, then score every
+geometry with :func:`~biped_hill.gait.score_geometries` (vectorized) for each muscle
+parameter set. Units run in worker processes.
+
+Results are an ``xarray.Dataset`` with one dimension per swept parameter, in the paper's
+units (theta in degrees, L_ex in metres)::
+
+    dims: theta_knee, L_ex, theta_ex_knee, theta_ex_hip, k1, k2, c1, x_a0 [, muscle]
+
+Gait-level variables (F_max, COT_F, COT_Fh, feasible, peaks, infeasible_reasons, error)
+span all of them; the plan's residuals depend on theta_knee alone and carry only that
+dimension. Attributes record the package version and every parameter value used.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import multiprocessing as mp
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import BipedHillError, ParameterError
+from .gait import plan_gait, score_geometries
+from .model import load_robot
+from .muscle import GeometryBatch
+from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+
+GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
+HILL_DIMS = ("k1", "k2", "c1", "x_a0")
+DIMS = GAIT_DIMS + HILL_DIMS
+UNITS = {
+    "theta_knee": "deg",
+    "L_ex": "m",
+    "theta_ex_knee": "deg",
+    "theta_ex_hip": "deg",
+    "k1": "N/m",
+    "k2": "N/m",
+    "c1": "N s/m",
+    "x_a0": "m",
+}
+# the plan's residuals (MODEL section 5), per theta_knee: name -> (description, unit)
+RESIDUALS = {
+    "touchdown_hip_error_x": ("flight hip at t_f minus the next step's planned hip, x", "m"),
+    "touchdown_hip_error_z": ("flight hip at t_f minus the next step's planned hip, z", "m"),
+    "touchdown_toe_error_x": ("swing toe at t_f minus (L, 0), x", "m"),
+    "touchdown_toe_error_z": ("swing toe at t_f minus (L, 0), z", "m"),
+    "min_swing_toe_height": ("lowest height of leg 2's toe over the step", "m"),
+    "min_flight_toe1_height": ("lowest height of leg 1's toe in flight", "m"),
+    "min_grf_z": ("lowest vertical ground reaction in stance", "N"),
+    "max_friction_ratio": ("max |GRF_x| / GRF_z over stance", "1"),
+    "takeoff_grf_z": ("vertical ground reaction at the planned take-off", "N"),
+    "touchdown_impulse_x": ("ground impulse of the planned touch-down, x", "N s"),
+    "touchdown_impulse_z": ("ground impulse of the planned touch-down, z (negative: pulls)", "N s"),
+    "impact_energy_loss": ("kinetic energy lost at the planned touch-down", "J"),
+    "max_flight_base_residual": ("largest unbalanced base force in flight", "N"),
+}
+PLAN_VARS = {
+    "COT_joint": ("joint-level absolute-work cost of transport", "1"),
+    "COT_PMB": ("template cost of transport", "1"),
+}
+
+
+def _values(name: str, values) -> tuple[float, ...]:
+    if np.ndim(values) == 0:
+        values = (values,)
+    out = tuple(float(v) for v in values)
+    if not out:
+        raise ParameterError(name, values, "needs at least one value")
+    if len(set(out)) != len(out):
+        raise ParameterError(name, values, "values must be distinct")
+    return out
+
+
+@dataclass(frozen=True)
+class SweepGrid:
+    """The values of each swept parameter, in the paper's units (deg, m) and SI.
+
+    Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles.
+    """
+
+    theta_knee: tuple = (30.0, 48.0, 66.0, 84.0)
+    l_ex: tuple = (0.10, 0.15, 0.20)
+    theta_ex_knee: tuple = (155.0, 165.0, 175.0)
+    theta_ex_hip: tuple = (155.0, 165.0, 175.0)
+    k1: tuple = (1.0e3,)
+    k2: tuple = (3.0e4,)
+    c1: tuple = (10.0,)
+    x_a0: tuple = (0.25,)
+
+    def __post_init__(self):
+        for name in ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0"):
+            object.__setattr__(self, name, _values(name, getattr(self, name)))
+        # every value through the parameter classes' own checks
+        for v in self.theta_knee:
+            GaitParams.from_degrees(v)
+        for v in self.l_ex:
+            Geometry(l_ex=v)
+        for v in self.theta_ex_knee:
+            Geometry.from_degrees(theta_ex_knee_deg=v)
+        for v in self.theta_ex_hip:
+            Geometry.from_degrees(theta_ex_hip_deg=v)
+        for k1, k2, c1, xa0 in self.hill_sets():
+            HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
+
+    def coords(self) -> dict[str, tuple]:
+        """Coordinate values per dimension name of the Dataset."""
+        return dict(
+            zip(
+                DIMS,
+                (
+                    self.theta_knee,
+                    self.l_ex,
+                    self.theta_ex_knee,
+                    self.theta_ex_hip,
+                    self.k1,
+                    self.k2,
+                    self.c1,
+                    self.x_a0,
+                ),
+                strict=True,
+            )
+        )
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(v) for v in self.coords().values())
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    def hill_sets(self):
+        return list(itertools.product(self.k1, self.k2, self.c1, self.x_a0))
+
+    def geometry_batch(self) -> GeometryBatch:
+        """All (L_ex, theta_ex_knee, theta_ex_hip) combinations, C order."""
+        l, k, h = (np.array(v) for v in (self.l_ex, self.theta_ex_knee, self.theta_ex_hip))
+        L, K, H = np.meshgrid(l, np.radians(k), np.radians(h), indexing="ij")
+        return GeometryBatch(L.ravel(), K.ravel(), H.ravel())
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The feasible grid point with the smallest COT_Fh (paper units)."""
+
+    theta_knee: float
+    l_ex: float
+    theta_ex_knee: float
+    theta_ex_hip: float
+    k1: float
+    k2: float
+    c1: float
+    x_a0: float
+    f_max: float
+    cot_f: float
+    cot_fh: float
+
+    def params(self) -> tuple[GaitParams, Geometry, HillParams]:
+        return (
+            GaitParams.from_degrees(self.theta_knee),
+            Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
+            HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0),
+        )
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A finished sweep.
+
+    Attributes
+    ----------
+    dataset : xarray.Dataset
+    optimum : Optimum or None (None when no gait is feasible)
+    n_gaits, n_feasible, n_failed : int
+    elapsed : float
+        Wall time of the computation, s.
+    """
+
+    dataset: object
+    optimum: Optimum | None
+    n_gaits: int
+    n_feasible: int
+    n_failed: int
+    elapsed: float = field(default=0.0, compare=False)
+
+
+# ---------------------------------------------------------------------------- one unit of work
+_ROBOTS: dict = {}
+
+
+def _robot(urdf):
+    key = None if urdf is None else str(urdf)
+    if key not in _ROBOTS:
+        _ROBOTS[key] = load_robot(urdf)
+    return _ROBOTS[key]
+
+
+def _reasons(fails: np.ndarray, grf_negative: bool) -> str:
+    parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
+    if grf_negative:
+        parts.append("stance vertical ground reaction negative")
+    return "; ".join(parts)
+
+
+def _run_unit(args) -> dict:
+    """Plan one theta_knee and score every geometry and muscle set. Returns plain arrays."""
+    theta_knee, grid, sampling, template, urdf = args
+    n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
+    n_hill = len(grid.hill_sets())
+    out = {"theta_knee": theta_knee, "error": ""}
+    try:
+        robot = _robot(urdf)
+        planned = plan_gait(robot, GaitParams.from_degrees(theta_knee, template=template), sampling)
+    except BipedHillError as exc:
+        out["error"] = str(exc)
+        return out
+    geos = grid.geometry_batch()
+    scores = [
+        score_geometries(robot, planned, geos, HillParams(k1=a, k2=b, c1=c, x_a0=d)) for a, b, c, d in grid.hill_sets()
+    ]
+    # arrays shaped (n_geo, n_hill[, 4]) in C order of (L_ex, theta_ex_knee, theta_ex_hip) x hill sets
+    for name in ("f_max", "cot_f", "cot_fh", "feasible"):
+        out[name] = np.stack([getattr(s, name) for s in scores], axis=1)
+    for name in ("peak_tension", "peak_fh", "moment_arm_fails"):
+        out[name] = np.stack([getattr(s, name) for s in scores], axis=1)
+    grf_negative = bool(np.any(planned.dynamics.grf[:, 1] < 0.0))
+    out["infeasible_reasons"] = np.array(
+        [[_reasons(out["moment_arm_fails"][g, h], grf_negative) for h in range(n_hill)] for g in range(n_geo)],
+        dtype=object,
+    )
+    plan, dyn = planned.plan, planned.dynamics
+    res = plan.residuals
+    grf = dyn.grf
+    scale = robot.mass * plan.params.template.g * plan.template.step_length
+    with np.errstate(divide="ignore", invalid="ignore"):
+        friction = np.where(grf[:, 1] > 0.0, np.abs(grf[:, 0]) / grf[:, 1], np.inf)
+    out["plan"] = {
+        "touchdown_hip_error_x": res.touchdown_hip_error[0],
+        "touchdown_hip_error_z": res.touchdown_hip_error[1],
+        "touchdown_toe_error_x": res.touchdown_toe_error[0],
+        "touchdown_toe_error_z": res.touchdown_toe_error[1],
+        "min_swing_toe_height": res.min_swing_toe_height,
+        "min_flight_toe1_height": res.min_flight_toe1_height,
+        "min_grf_z": float(np.min(grf[:, 1])),
+        "max_friction_ratio": float(np.max(friction)),
+        "takeoff_grf_z": float(grf[-1, 1]),
+        "touchdown_impulse_x": plan.touchdown_impulse[0],
+        "touchdown_impulse_z": plan.touchdown_impulse[1],
+        "impact_energy_loss": plan.impact_energy_loss,
+        "max_flight_base_residual": float(np.max(np.abs(dyn.flight.base_residual))),
+        "COT_joint": planned.work_joint / scale,
+        "COT_PMB": planned.cot_pmb,
+    }
+    return out
+
+
+# ---------------------------------------------------------------------------- assembling
+def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf) -> dict:
+    return {
+        "title": "biped_hill parameter sweep",
+        "biped_hill_version": __version__,
+        "grid": json.dumps(asdict(grid)),
+        "sampling": json.dumps(asdict(sampling)),
+        "template": json.dumps(asdict(template)),
+        "urdf": "biped5 (package data)" if urdf is None else str(urdf),
+        "optimum_rule": "feasible grid point with the smallest COT_Fh",
+    }
+
+
+def _assemble(grid: SweepGrid, units: list[dict], attrs: dict):
+    import xarray as xr
+
+    coords = grid.coords()
+    shape = grid.shape
+    n_k = len(grid.theta_knee)
+    geo_shape = shape[1:4]
+    hill_shape = shape[4:]
+    full = {
+        "F_max": np.full(shape, np.nan),
+        "COT_F": np.full(shape, np.nan),
+        "COT_Fh": np.full(shape, np.nan),
+        "feasible": np.zeros(shape, dtype=bool),
+        "peak_tension": np.full(shape + (4,), np.nan),
+        "peak_Fh": np.full(shape + (4,), np.nan),
+        "infeasible_reasons": np.full(shape, "", dtype=object),
+        "error": np.full(shape, "", dtype=object),
+    }
+    plan_vars = {name: np.full(n_k, np.nan) for name in list(RESIDUALS) + list(PLAN_VARS)}
+    index = {v: i for i, v in enumerate(grid.theta_knee)}
+    src = {
+        "F_max": "f_max",
+        "COT_F": "cot_f",
+        "COT_Fh": "cot_fh",
+        "feasible": "feasible",
+        "peak_tension": "peak_tension",
+        "peak_Fh": "peak_fh",
+        "infeasible_reasons": "infeasible_reasons",
+    }
+    for unit in units:
+        i = index[unit["theta_knee"]]
+        if unit["error"]:
+            full["error"][i] = unit["error"]
+            continue
+        for name, key in src.items():
+            a = unit[key]
+            full[name][i] = a.reshape(geo_shape + hill_shape + a.shape[2:])
+        for name, value in unit["plan"].items():
+            plan_vars[name][i] = value
+    data_vars = {}
+    descr = {
+        "F_max": ("max over muscles and time of |T|", "N"),
+        "COT_F": ("muscle-end cost of transport", "1"),
+        "COT_Fh": ("contractile-element cost of transport", "1"),
+        "feasible": ("moment arms keep their sign and the stance GRF_z >= 0", "1"),
+        "peak_tension": ("each muscle's signed tension of largest magnitude", "N"),
+        "peak_Fh": ("each muscle's signed contractile force of largest magnitude", "N"),
+        "infeasible_reasons": ("why a gait is infeasible (empty: feasible)", ""),
+        "error": ("error that stopped a gait (empty: none)", ""),
+    }
+    for name, array in full.items():
+        dims = DIMS + (("muscle",) if array.ndim > len(DIMS) else ())
+        data_vars[name] = (dims, array, {"long_name": descr[name][0], "units": descr[name][1]})
+    for name, array in plan_vars.items():
+        d, u = RESIDUALS.get(name) or PLAN_VARS[name]
+        data_vars[name] = (("theta_knee",), array, {"long_name": d, "units": u})
+    ds = xr.Dataset(
+        data_vars,
+        coords={**{k: (k, list(v), {"units": UNITS[k]}) for k, v in coords.items()}, "muscle": [1, 2, 3, 4]},
+        attrs=attrs,
+    )
+    return ds
+
+
+def find_optimum(ds) -> Optimum | None:
+    """The feasible, error-free gait with the smallest COT_Fh."""
+    ok = ds["feasible"].values & (ds["error"].values == "") & np.isfinite(ds["COT_Fh"].values)
+    if not ok.any():
+        return None
+    cot = np.where(ok, ds["COT_Fh"].values, np.inf)
+    idx = np.unravel_index(int(np.argmin(cot)), cot.shape)
+    point = {d: float(ds[d].values[i]) for d, i in zip(DIMS, idx, strict=True)}
+    return Optimum(
+        theta_knee=point["theta_knee"],
+        l_ex=point["L_ex"],
+        theta_ex_knee=point["theta_ex_knee"],
+        theta_ex_hip=point["theta_ex_hip"],
+        k1=point["k1"],
+        k2=point["k2"],
+        c1=point["c1"],
+        x_a0=point["x_a0"],
+        f_max=float(ds["F_max"].values[idx]),
+        cot_f=float(ds["COT_F"].values[idx]),
+        cot_fh=float(ds["COT_Fh"].values[idx]),
+    )
+
+
+def run_sweep(
+    grid: SweepGrid | None = None,
+    sampling: Sampling | None = None,
+    template: TemplateParams | None = None,
+    urdf=None,
+    jobs: int | None = None,
+    progress: bool | None = False,
+) -> SweepResult:
+    """Run a sweep.
+
+    Parameters
+    ----------
+    grid : SweepGrid, optional
+        Default: the paper's 108 gaits.
+    sampling, template : optional
+        Shared by every gait.
+    urdf : path, optional
+        Robot model (default: the shipped biped5).
+    jobs : int, optional
+        Worker processes (default: all cores; 1 runs in this process).
+    progress : bool or None
+        Show a tqdm progress bar on stderr (None: only when stderr is a terminal).
+    """
+    grid = grid or SweepGrid()
+    sampling = sampling or Sampling()
+    template = template or TemplateParams()
+    if jobs is None:
+        jobs = os.cpu_count() or 1
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ParameterError("jobs", jobs, "must be a positive integer")
+    from tqdm import tqdm
+
+    start = time.perf_counter()
+    tasks = [(k, grid, sampling, template, urdf) for k in grid.theta_knee]
+    per_unit = grid.size // len(grid.theta_knee)
+    units = []
+    bar = tqdm(
+        total=grid.size,
+        unit="gait",
+        desc="sweep",
+        disable=(None if progress is None else not progress),
+        file=sys.stderr,
+    )
+    try:
+        jobs = min(jobs, len(tasks))
+        if jobs == 1:
+            for task in tasks:
+                units.append(_run_unit(task))
+                bar.update(per_unit)
+        else:
+            context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+            with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+                for unit in pool.map(_run_unit, tasks):
+                    units.append(unit)
+                    bar.update(per_unit)
+    finally:
+        bar.close()
+    ds = _assemble(grid, units, _attrs(grid, sampling, template, urdf))
+    elapsed = time.perf_counter() - start
+    return SweepResult(
+        dataset=ds,
+        optimum=find_optimum(ds),
+        n_gaits=grid.size,
+        n_feasible=int((ds["feasible"].values & (ds["error"].values == "")).sum()),
+        n_failed=int((ds["error"].values != "").sum()),
+        elapsed=elapsed,
+    )
+
+
+# ---------------------------------------------------------------------------- files
+def atomic_write(path, write) -> Path:
+    """Write through a temporary file in the same folder, then rename over ``path``."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def write_netcdf(ds, path) -> Path:
+    """Write the Dataset as NetCDF (scipy engine, no extra dependency), atomically."""
+    return atomic_write(path, lambda p: ds.to_netcdf(p, engine="scipy"))
+
+
+def read_netcdf(path):
+    import xarray as xr
+
+    return xr.load_dataset(path, engine="scipy")
+
+
+CSV_FIRST = list(GAIT_DIMS) + ["F_max", "COT_F", "COT_Fh", "feasible"]
+
+
+def tidy_table(ds):
+    """One row per gait, columns named as in the paper, then the residuals and the rest."""
+    df = ds[["F_max", "COT_F", "COT_Fh", "feasible", "infeasible_reasons", "error"]].to_dataframe().reset_index()
+    peaks = ds[["peak_tension", "peak_Fh"]].to_dataframe().unstack("muscle")
+    peaks.columns = [f"{name}_{m}" for name, m in peaks.columns]
+    df = df.merge(peaks.reset_index(), on=list(DIMS))
+    plan = ds[list(RESIDUALS) + list(PLAN_VARS)].to_dataframe().reset_index()
+    df = df.merge(plan, on="theta_knee")
+    rest = [c for c in df.columns if c not in CSV_FIRST + list(RESIDUALS) + ["infeasible_reasons", "error"]]
+    return df[CSV_FIRST + list(RESIDUALS) + rest + ["infeasible_reasons", "error"]]
+
+
+def write_csv(ds, path) -> Path:
+    """The tidy table as CSV; a first comment line records the version and all parameters."""
+    meta = {k: ds.attrs[k] for k in ("biped_hill_version", "grid", "sampling", "template", "urdf")}
+
+    def write(p):
+        with open(p, "w", newline="") as fh:
+            fh.write("# " + json.dumps(meta) + "\n")
+            tidy_table(ds).to_csv(fh, index=False, float_format="%.17g")
+
+    return atomic_write(path, write)
+
+
+def read_csv(path):
+    """The tidy table back (pandas DataFrame); empty strings stay empty strings."""
+    import pandas as pd
+
+    return pd.read_csv(path, comment=None, skiprows=1, keep_default_na=False, na_values=["nan", "NaN"])
+
+
+def csv_metadata(path) -> dict:
+    with open(path) as fh:
+        first = fh.readline()
+    if not first.startswith("# "):
+        raise BipedHillError(f"{path}: not a biped_hill sweep table (no metadata line)")
+    return json.loads(first[2:])
+
+
+def optimum_dict(result: SweepResult) -> dict:
+    opt = None if result.optimum is None else asdict(result.optimum)
+    return {
+        "optimum": opt,
+        "n_gaits": result.n_gaits,
+        "n_feasible": result.n_feasible,
+        "n_failed": result.n_failed,
+        "elapsed_s": result.elapsed,
+        "version": __version__,
+    }

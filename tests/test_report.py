@@ -1,0 +1,170 @@
+"""Figures, the report and the reproduce / sweep commands."""
+
+import json
+
+import numpy as np
+import pytest
+
+from biped_hill import figures as F
+from biped_hill.cli import main
+from biped_hill.params import Sampling
+from biped_hill.report import PAPER, TABLE2, check_trends, reproduce
+from biped_hill.sweep import SweepGrid, run_sweep
+
+SAMPLING = Sampling(samples=120)
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    return reproduce(out, SweepGrid(), SAMPLING, jobs=2), out
+
+
+def test_every_file_is_written_and_non_empty(study):
+    rep, out = study
+    for name in ("sweep.nc", "sweep.csv", "report.md", "report.html", "optimum.json"):
+        assert (out / name).stat().st_size > 100, name
+    pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
+    assert pngs == sorted(
+        [
+            "fig06_fmax.png",
+            "fig07_cot_f.png",
+            "fig08_cot_fh.png",
+            "fig09_stick.png",
+            "fig10_tensions.png",
+            "fig11_muscle1_forces.png",
+            "fig12_muscle1_velocities.png",
+            "grf.png",
+            "verification.png",
+        ]
+    )
+    for p in (out / "figures").glob("*.png"):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000, p.name
+
+
+def test_report_holds_every_paper_number(study):
+    rep, out = study
+    md = (out / "report.md").read_text()
+    html = (out / "report.html").read_text()
+    numbers = ["0.24", "0.46", "1.45", "3341", "3478", "84 deg, 0.15 m, 175 deg, 155 deg"]
+    numbers += [f"{cot:g}" for _, cot in TABLE2] + [name for name, _ in TABLE2]
+    for text in (md, html):
+        for n in numbers:
+            assert n in text, n
+    # our numbers too, as computed
+    o = rep.sweep.optimum
+    assert f"{o.cot_fh:.3f}" in md and f"{o.cot_f:.3f}" in md
+    for trend in check_trends(rep.sweep.dataset):
+        assert trend.claim in md
+    assert html.count("data:image/png;base64,") == 9
+    assert "http://" not in html and "https://" not in html
+
+
+def test_trend_checks_count_real_pairs(study):
+    rep, _ = study
+    trends = {t.claim: t for t in check_trends(rep.sweep.dataset)}
+    assert trends["COT_F depends on theta_knee alone"].verdict == "holds"
+    assert trends["F_max falls with L_ex"].held > 0
+    for t in trends.values():
+        assert t.verdict in ("holds", "holds mostly", "does not hold", "not testable")
+
+
+def test_trend_check_detects_a_reversed_trend(study):
+    """The check can fail: flip F_max along L_ex and the claim no longer holds."""
+    from biped_hill.report import monotone_trend
+
+    ds = study[0].sweep.dataset.copy(deep=True)
+    ds["F_max"] = ds.F_max.isel(L_ex=slice(None, None, -1)).assign_coords(L_ex=ds.L_ex.values)
+    assert monotone_trend(ds, "F_max", "L_ex", -1, "x").verdict == "does not hold"
+
+
+def test_grid_figures_layout(study):
+    ds = study[0].sweep.dataset
+    for fig in (F.fig6_fmax(ds), F.fig8_cot_fh(ds)):
+        axes = fig.get_axes()
+        assert len(axes) == 9
+        assert axes[0].get_title() == "theta_ex_knee 155 deg, theta_ex_hip 155 deg"
+        assert axes[-1].get_xlabel() == "theta_knee [deg]"
+        assert len(axes[0].get_lines()) == 3 * 3  # per L_ex: curve, feasible and infeasible markers
+        labels = [t.get_text() for t in axes[0].get_legend().get_texts()]
+        assert labels == ["L_ex = 0.1 m", "L_ex = 0.15 m", "L_ex = 0.2 m"]
+    fig = F.fig7_cot_f(ds)
+    (ax,) = fig.get_axes()
+    assert ax.get_ylabel() == "COT_F" and ax.get_xlabel() == "theta_knee [deg]"
+
+
+def test_gait_figures_layout(study, robot):
+    result = study[0].optimum_result
+    for make, n_lines, ylabel in (
+        (F.fig10_tensions, 8, "muscle tension T [N] (tension > 0)"),
+        (F.fig11_muscle1_forces, 4, "force [N] (tension > 0)"),
+        (F.fig12_muscle1_velocities, 4, "velocity [m/s] (> 0: lengthening)"),
+        (F.fig_grf, 4, "force on the robot [N]"),
+    ):
+        (ax,) = make(result).get_axes()
+        assert ax.get_ylabel() == ylabel
+        assert len([ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]) == n_lines
+    (ax,) = F.fig9_stick(result, robot).get_axes()
+    assert ax.get_xlabel() == "x [m]" and ax.get_aspect() == 1.0
+
+
+def test_fig10_stance_solid_flight_dashed(study):
+    result = study[0].optimum_result
+    (ax,) = F.fig10_tensions(result).get_axes()
+    styles = [ln.get_linestyle() for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+    assert styles == ["-", "--"] * 4
+    ydata = ax.get_lines()[0].get_ydata()
+    np.testing.assert_array_equal(ydata, result.stance.forces.tension[:, 0])
+
+
+def test_sweep_command_json(tmp_path, capsys):
+    assert (
+        main(
+            [
+                "sweep",
+                "--out",
+                str(tmp_path),
+                "--json",
+                "--theta-knee",
+                "66",
+                "84",
+                "--l-ex",
+                "0.1:0.2:3",
+                "--samples",
+                "100",
+                "--jobs",
+                "1",
+            ]
+        )
+        == 0
+    )
+    out = json.loads(capsys.readouterr().out)
+    assert out["n_gaits"] == 2 * 3 * 9 and out["n_failed"] == 0
+    assert 0 < out["n_feasible"] <= out["n_gaits"]
+    assert set(out["optimum"]) >= {"theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "cot_fh", "cot_f", "f_max"}
+    assert (tmp_path / "sweep.nc").exists() and (tmp_path / "sweep.csv").exists()
+
+
+def test_sweep_command_bad_grid_exits_2(tmp_path, capsys):
+    assert main(["sweep", "--out", str(tmp_path), "--theta-knee", "200"]) == 2
+    assert "theta_knee" in capsys.readouterr().err
+
+
+def test_reproduce_command_small(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path), "--theta-knee", "84", "--samples", "100", "--jobs", "1"]) == 0
+    text = capsys.readouterr().out
+    assert "optimum" in text and "report:" in text
+    assert (tmp_path / "report.html").exists()
+
+
+def test_paper_constants_are_the_papers():
+    assert PAPER["cot_f"] == 0.46 and PAPER["cot_fh"] == 1.45 and PAPER["peak_t1"] == 3341.0
+
+
+def test_no_feasible_gait_gives_no_optimum_but_a_report(tmp_path):
+    grid = SweepGrid(theta_knee=(30.0,), l_ex=(0.1,), theta_ex_knee=(155.0,), theta_ex_hip=(175.0,))
+    r = run_sweep(grid, SAMPLING, jobs=1)
+    assert r.n_feasible == 0 and r.optimum is None
+    rep = reproduce(tmp_path, grid, SAMPLING, jobs=1)
+    assert "No gait of the grid is feasible" in (tmp_path / "report.md").read_text()
+    assert rep.optimum_result is None

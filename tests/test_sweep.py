@@ -1,0 +1,170 @@
+"""The sweep: equal to per-gait results, geometry invariance, files round-trip, optimum."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from biped_hill.errors import ParameterError
+from biped_hill.gait import run_gait
+from biped_hill.params import GaitParams, Geometry, HillParams, Sampling
+from biped_hill.sweep import (
+    DIMS,
+    RESIDUALS,
+    SweepGrid,
+    csv_metadata,
+    find_optimum,
+    read_csv,
+    read_netcdf,
+    run_sweep,
+    tidy_table,
+    write_csv,
+    write_netcdf,
+)
+
+SMALL = SweepGrid(
+    theta_knee=(48.0, 84.0), l_ex=(0.1, 0.2), theta_ex_knee=(165.0, 175.0), theta_ex_hip=(155.0, 175.0), k2=(3e4, 1e5)
+)
+SAMPLING = Sampling(samples=200)
+
+
+@pytest.fixture(scope="module")
+def small(robot):
+    return run_sweep(SMALL, SAMPLING, jobs=1)
+
+
+@pytest.fixture(scope="module")
+def paper_sweep():
+    return run_sweep(SweepGrid(), Sampling(samples=200), jobs=2)
+
+
+def test_small_sweep_equals_per_gait_results(robot, small):
+    ds = small.dataset
+    for tk in SMALL.theta_knee:
+        for l_ex in SMALL.l_ex:
+            for th_k in SMALL.theta_ex_knee:
+                for th_h in SMALL.theta_ex_hip:
+                    for k2 in SMALL.k2:
+                        r = run_gait(
+                            GaitParams.from_degrees(tk),
+                            Geometry.from_degrees(l_ex, th_k, th_h),
+                            HillParams(k2=k2),
+                            SAMPLING,
+                            robot=robot,
+                        ).summary
+                        point = dict(theta_knee=tk, L_ex=l_ex, theta_ex_knee=th_k, theta_ex_hip=th_h, k2=k2)
+                        sel = ds.sel(point).isel(k1=0, c1=0, x_a0=0)
+                        where = f"at {point}"
+                        assert float(sel.COT_F) == pytest.approx(r.cot_f, rel=1e-12), where
+                        assert float(sel.COT_Fh) == pytest.approx(r.cot_fh, rel=1e-12), where
+                        assert float(sel.F_max) == pytest.approx(r.f_max, rel=1e-12), where
+                        assert bool(sel.feasible) == r.feasible, where
+                        assert np.allclose(sel.peak_Fh.values, r.peak_fh, rtol=1e-12), where
+                        assert float(ds.sel(theta_knee=tk).min_swing_toe_height) == r.min_swing_toe_height
+                        assert float(ds.sel(theta_knee=tk).COT_joint) == pytest.approx(r.cot_joint, rel=1e-12)
+
+
+def test_cot_f_is_invariant_across_geometry_and_muscles(paper_sweep):
+    cot = paper_sweep.dataset.COT_F
+    for tk in cot.theta_knee.values:
+        v = cot.sel(theta_knee=tk).values
+        assert np.ptp(v) <= 1e-9 * np.abs(v).max(), f"COT_F spread at theta_knee {tk}"
+    # while F_max does change with the geometry
+    assert float(paper_sweep.dataset.F_max.sel(theta_knee=84.0).std()) > 10.0
+
+
+def test_the_paper_grid_is_108_gaits_from_4_plans(paper_sweep):
+    ds = paper_sweep.dataset
+    assert paper_sweep.n_gaits == 108 and ds.F_max.size == 108
+    assert paper_sweep.n_failed == 0
+    assert 0 < paper_sweep.n_feasible < 108  # some geometries put a moment arm through zero
+    for name in RESIDUALS:
+        assert ds[name].dims == ("theta_knee",)
+    assert ds.attrs["biped_hill_version"]
+    assert json.loads(ds.attrs["grid"])["theta_knee"] == [30.0, 48.0, 66.0, 84.0]
+
+
+def test_optimum_is_the_smallest_feasible_cot_fh(paper_sweep):
+    ds = paper_sweep.dataset
+    opt = paper_sweep.optimum
+    feasible = ds.COT_Fh.where(ds.feasible)
+    assert opt.cot_fh == pytest.approx(float(feasible.min()))
+    assert bool(
+        ds.feasible.sel(
+            theta_knee=opt.theta_knee, L_ex=opt.l_ex, theta_ex_knee=opt.theta_ex_knee, theta_ex_hip=opt.theta_ex_hip
+        ).item()
+    )
+    assert find_optimum(ds) == opt
+
+
+def test_netcdf_and_csv_round_trip(tmp_path, small):
+    ds = small.dataset
+    nc = write_netcdf(ds, tmp_path / "s.nc")
+    assert read_netcdf(nc).identical(ds)
+    csv = write_csv(ds, tmp_path / "s.csv")
+    table = read_csv(csv)
+    expected = tidy_table(ds)
+    assert list(table.columns[:8]) == [
+        "theta_knee",
+        "L_ex",
+        "theta_ex_knee",
+        "theta_ex_hip",
+        "F_max",
+        "COT_F",
+        "COT_Fh",
+        "feasible",
+    ]
+    assert len(table) == SMALL.size
+    for col in expected.columns:
+        a, b = table[col].to_numpy(), expected[col].to_numpy()
+        if a.dtype.kind in "fi":
+            np.testing.assert_array_equal(a, b.astype(float), err_msg=col)
+        else:
+            assert [str(x) for x in a] == [str(x) for x in b], col
+    meta = csv_metadata(csv)
+    assert meta["biped_hill_version"] and json.loads(meta["grid"])["k2"] == [3e4, 1e5]
+    assert not list(tmp_path.glob(".*tmp*")), "temporary files left behind"
+
+
+def test_parallel_sweep_equals_serial(small):
+    par = run_sweep(SMALL, SAMPLING, jobs=2)
+    assert par.dataset.identical(small.dataset)
+
+
+def test_dims_in_paper_units(small):
+    assert tuple(small.dataset.F_max.dims) == DIMS
+    assert small.dataset.theta_knee.attrs["units"] == "deg" and small.dataset.L_ex.attrs["units"] == "m"
+
+
+def test_bad_grids_are_parameter_errors():
+    with pytest.raises(ParameterError, match="theta_knee"):
+        SweepGrid(theta_knee=(30.0, 190.0))
+    with pytest.raises(ParameterError, match="l_ex"):
+        SweepGrid(l_ex=(-0.1,))
+    with pytest.raises(ParameterError, match="k2"):
+        SweepGrid(k2=(0.0,))
+    with pytest.raises(ParameterError, match="distinct"):
+        SweepGrid(l_ex=(0.1, 0.1))
+    with pytest.raises(ParameterError, match="jobs"):
+        run_sweep(SMALL, jobs=0)
+
+
+def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
+    """A unit whose planning raises is recorded with its message; the other units go on."""
+    import biped_hill.sweep as sw
+
+    real = sw.plan_gait
+
+    def failing(robot, gait, sampling):
+        if math.isclose(math.degrees(gait.theta_knee), 48.0):
+            raise sw.BipedHillError("planted failure for theta_knee 48")
+        return real(robot, gait, sampling)
+
+    monkeypatch.setattr(sw, "plan_gait", failing)
+    r = run_sweep(SMALL, SAMPLING, jobs=1)
+    assert r.n_failed == SMALL.size // 2
+    assert (r.dataset.error.sel(theta_knee=48.0) == "planted failure for theta_knee 48").all()
+    assert (r.dataset.error.sel(theta_knee=84.0) == "").all()
+    assert np.isfinite(r.dataset.COT_Fh.sel(theta_knee=84.0)).all()
+    assert r.optimum is not None and r.optimum.theta_knee == 84.0
