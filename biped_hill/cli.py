@@ -357,6 +357,21 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_replay(args) -> int:
+    from .gait import run_gait
+    from .model import load_robot
+    from .replay import export_html, replay
+
+    robot = load_robot(args.urdf)
+    result = run_gait(robot=robot, **_gait_inputs(args))
+    if args.html:
+        path = export_html(result, args.html, robot, speed=args.speed, steps=args.steps, loop=True)
+        print(f"self-contained animation written to {path}")
+        return 0
+    replay(result, robot, speed=args.speed, loop=args.loop, steps=args.steps, wait_for_viewer=args.wait)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped-hill", description="Running gaits of a Hill-muscle-actuated 5-link planar biped.")
     parser.add_argument("--version", action="version", version=f"biped-hill {__version__}")
@@ -396,6 +411,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_grid_options(p)
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "replay",
+        help="play the gait in a browser through Meshcat, or export a self-contained HTML animation",
+        description="Play the gait in a browser (Meshcat server on 127.0.0.1), or write it as HTML with --html.",
+    )
+    _add_gait_options(p)
+    p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
+    p.add_argument("--loop", action="store_true", help="play until Ctrl-C")
+    p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating (1)")
+    p.add_argument(
+        "--wait",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="seconds to wait for a browser to open the URL before playing (30; 0: do not wait)",
+    )
+    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML animation instead of serving")
+    p.set_defaults(func=_cmd_replay)
     return parser
 
 
