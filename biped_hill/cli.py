@@ -264,7 +264,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--out", metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--json", action="store_true", help="print one JSON object: the optimum and the counts")
 
 
@@ -309,15 +309,23 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
 
 
 def _cmd_sweep(args) -> int:
+    import shutil
     from pathlib import Path
 
-    from .sweep import optimum_dict, run_sweep, write_csv, write_netcdf
+    from .sweep import PARTIAL, optimum_dict, resume_sweep, run_sweep, write_csv, write_netcdf
 
-    grid, sampling = _grid_from(args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    result = run_sweep(grid, sampling, urdf=args.urdf, jobs=args.jobs, progress=None)
+    if args.resume:
+        out = Path(args.resume)
+        result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=None)
+    else:
+        if not args.out:
+            raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
+        grid, sampling = _grid_from(args)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        result = run_sweep(grid, sampling, urdf=args.urdf, jobs=args.jobs, progress=None, checkpoint=out / PARTIAL)
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
+    shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
     if args.json:
         print(json.dumps(_jsonable(optimum_dict(result)), allow_nan=False))
     else:
@@ -402,6 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_grid_options(p)
     p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+    p.add_argument("--resume", metavar="DIR", help="finish the interrupted sweep in DIR (its parameters are kept)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser(
@@ -434,9 +443,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from .sweep import SweepIncomplete
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except SweepIncomplete as exc:
+        hint = f"; resume with: biped-hill sweep --resume {exc.folder.parent}" if exc.folder is not None else ""
+        print(f"biped-hill: {exc}{hint}", file=sys.stderr)
+        return 130 if "interrupted" in str(exc) else 1
+    except KeyboardInterrupt:
+        print("biped-hill: interrupted", file=sys.stderr)
+        return 130
     except BipedHillError as exc:
         print(f"biped-hill: error: {exc}", file=sys.stderr)
         return 2

@@ -13,7 +13,11 @@ planned step. The torso never rotates.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from importlib import resources
@@ -189,6 +193,35 @@ class Robot:
     mass: float
 
 
+class _Captured:
+    text = ""
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Capture what C++ code writes to file descriptor 2 (urdfdom reports its errors there)."""
+    out = _Captured()
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            out.text = tmp.read().decode("utf-8", errors="replace")
+
+
+def _link_of_joint(model: pin.Model, joint: int) -> str:
+    """The name of the link a joint moves (its body frame)."""
+    for frame in model.frames:
+        if frame.parentJoint == joint and frame.type == pin.FrameType.BODY:
+            return frame.name
+    return model.names[joint]
+
+
 def _require(cond: bool, path: Path, message: str):
     if not cond:
         raise ModelError(f"{path}: {message}")
@@ -209,24 +242,35 @@ def load_robot(urdf_path: str | Path | None = None) -> Robot:
         ET.parse(path)
     except ET.ParseError as exc:
         raise ModelError(f"{path}: not valid XML ({exc})") from None
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-    except Exception as exc:  # pinocchio raises ValueError/RuntimeError with multi-line text
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ModelError(f"{path}: Pinocchio cannot load it ({first})") from None
+    with _captured_stderr() as captured:
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except Exception:  # pinocchio raises with multi-line text; urdfdom explains on stderr
+            model = None
+    if model is None:
+        why = [ln.strip() for ln in captured.text.splitlines() if ln.strip().startswith("Error:")]
+        detail = why[0].removeprefix("Error:").strip() if why else "not a URDF model"
+        raise ModelError(f"{path}: Pinocchio cannot load it: {detail}")
     names = tuple(model.names[1:])
     _require(names == JOINT_NAMES, path, f"joints must be {list(JOINT_NAMES)} in this order, found {list(names)}")
     for name in TOE_FRAMES:
         _require(model.existFrame(name), path, f"missing toe frame '{name}'")
-    chain = PlanarChain.from_model(model)
+    try:
+        chain = PlanarChain.from_model(model)
+    except ModelError as exc:
+        raise ModelError(f"{path}: {exc}") from None
     _require(chain.kind[1:3] == ("px", "pz"), path, "base_x and base_z must be prismatic along x and z")
     for i in range(3, model.njoints):
         _require(chain.kind[i] == "r", path, f"joint {model.names[i]} must be revolute about y")
     for i in range(2, model.njoints):
         inertia = model.inertias[i]
-        _require(inertia.mass > 0, path, f"body of joint {model.names[i]} has mass {inertia.mass} (must be > 0)")
+        link = _link_of_joint(model, i)
+        _require(inertia.mass > 0, path, f"link {link} has mass {inertia.mass:g} kg (must be > 0)")
+        moments = np.linalg.eigvalsh(inertia.inertia)
         _require(
-            inertia.inertia[1, 1] > 0, path, f"body of joint {model.names[i]} has inertia Iyy {inertia.inertia[1, 1]}"
+            bool(np.all(moments > 0)),
+            path,
+            f"link {link} has a zero or negative inertia (principal moments {np.round(moments, 9).tolist()} kg m^2)",
         )
     toe_ids = tuple(model.getFrameId(n) for n in TOE_FRAMES)
     # hips at the torso origin; knees and toes straight below their parent joints

@@ -28,7 +28,7 @@ import numpy as np
 from .dynamics import N_BASE
 from .errors import ParameterError
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
-from .params import Geometry, HillParams, check_range
+from .params import L_EX_MAX, Geometry, HillParams, check_range
 from .plan import Trajectory
 
 MUSCLE_JOINT = np.array([KNEE1, HIP1, HIP2, KNEE2])  # configuration index per muscle
@@ -77,11 +77,11 @@ class GeometryBatch:
         shape = np.broadcast_shapes(*(a.shape for a in arrays))
         if len(shape) != 1:
             raise ParameterError("geometries", shape, "must be one-dimensional arrays")
-        limits = {"l_ex": (None, "m"), "theta_ex_knee": (np.pi, "rad"), "theta_ex_hip": (np.pi, "rad")}
+        limits = {"l_ex": (L_EX_MAX, "m"), "theta_ex_knee": (np.pi, "rad"), "theta_ex_hip": (np.pi, "rad")}
         for name, a in zip(names, arrays, strict=True):
             a = np.broadcast_to(a, shape)
             hi, unit = limits[name]
-            bad = ~np.isfinite(a) | (a <= 0.0) | ((a > hi) if hi is not None else False)
+            bad = ~np.isfinite(a) | (a <= 0.0) | (a > hi)
             if np.any(bad):  # the first offending value, with the scalar check's message
                 i = int(np.argmax(bad))
                 check_range(f"{name}[{i}]", float(a[i]), 0.0, hi, hi_open=False, unit=unit)
@@ -222,7 +222,29 @@ def torques_from_tensions(moment_arm: np.ndarray, tension: np.ndarray) -> np.nda
 
 
 def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau) -> MuscleForces:
+    """Muscle kinematics and tensions along a phase.
+
+    Raises
+    ------
+    ParameterError
+        When a moment arm is exactly zero at a sample (the extension lies along the link):
+        the tension needed there is unbounded. A moment arm that changes sign *between*
+        samples is not an error; the gait is then reported infeasible.
+    """
     kin = muscle_kinematics(robot, geometry, traj)
+    singular = ~np.isfinite(kin.moment_arm) | (kin.moment_arm == 0.0)
+    if np.any(singular):
+        idx = np.argwhere(singular)[0]
+        muscle, sample = int(idx[-1]), int(idx[-2])
+        which = "theta_ex_knee" if IS_KNEE[muscle] else "theta_ex_hip"
+        g = geometry if isinstance(geometry, Geometry) else geometry.geometry(int(idx[0]))
+        raise ParameterError(
+            which,
+            getattr(g, which),
+            f"puts the extension of muscle {muscle + 1} exactly along its link at t = {traj.t[sample]:.4f} s "
+            f"(zero moment arm: the tension would be unbounded)",
+            f"{np.degrees(getattr(g, which)):.6g} deg",
+        )
     tension, dtension = tensions_from_torques(kin, tau, dtau)
     return MuscleForces(kin, tension, dtension)
 

@@ -20,6 +20,7 @@ import numpy as np
 from .errors import ParameterError
 
 N_MUSCLES = 4
+L_EX_MAX = 10.0  # m
 
 
 def _fmt(value: float, unit: str) -> str:
@@ -97,11 +98,13 @@ class TemplateParams:
     g: float = 9.81
 
     def __post_init__(self):
+        # upper and lower bounds are physical ranges wide enough for any running robot; they
+        # keep the template's ODE and the flight quintics well conditioned
         _set(self, "r0", check_range("r0", self.r0, 0.0, None, unit="m"))
         _set(self, "theta0", check_range("theta0", self.theta0, 0.0, math.pi / 2, unit="rad"))
-        _set(self, "xd0", check_range("xd0", self.xd0, 0.0, None, unit="m/s"))
-        _set(self, "zd0", check_range("zd0", self.zd0, None, 0.0, unit="m/s"))
-        _set(self, "g", check_range("g", self.g, 0.0, None, unit="m/s^2"))
+        _set(self, "xd0", check_range("xd0", self.xd0, 0.01, 100.0, lo_open=False, hi_open=False, unit="m/s"))
+        _set(self, "zd0", check_range("zd0", self.zd0, -100.0, -0.001, lo_open=False, hi_open=False, unit="m/s"))
+        _set(self, "g", check_range("g", self.g, 0.0, 1000.0, hi_open=False, unit="m/s^2"))
 
     @property
     def x0(self) -> float:
@@ -162,7 +165,8 @@ class Geometry:
     theta_ex_hip: float = math.radians(155.0)
 
     def __post_init__(self):
-        _set(self, "l_ex", check_range("l_ex", self.l_ex, 0.0, None, unit="m"))
+        # no geometric limit is applied (the paper gives none); 10 m bounds the arithmetic
+        _set(self, "l_ex", check_range("l_ex", self.l_ex, 0.0, L_EX_MAX, hi_open=False, unit="m"))
         for name in ("theta_ex_knee", "theta_ex_hip"):
             _set(self, name, check_range(name, getattr(self, name), 0.0, math.pi, hi_open=False, unit="rad"))
 
@@ -186,10 +190,10 @@ class Geometry:
         return math.pi - self.theta_ex_hip
 
 
-def _per_muscle(name: str, value, lo, lo_open: bool, unit: str):
+def _per_muscle(name: str, value, lo, lo_open: bool, unit: str, hi=None):
     """A scalar shared by the four muscles, or a 4-sequence of per-muscle values."""
     if np.ndim(value) == 0:
-        return check_range(name, value, lo, None, lo_open=lo_open, unit=unit)
+        return check_range(name, value, lo, hi, lo_open=lo_open, hi_open=False, unit=unit)
     values = tuple(value)
     if len(values) != N_MUSCLES:
         raise ParameterError(name, value, f"must be one number or {N_MUSCLES} numbers (one per muscle)")
@@ -226,12 +230,13 @@ class HillParams:
     x_b0: float | tuple | None = None
 
     def __post_init__(self):
-        _set(self, "k1", _per_muscle("k1", self.k1, 0.0, False, "N/m"))
-        _set(self, "k2", _per_muscle("k2", self.k2, 0.0, True, "N/m"))
-        _set(self, "c1", _per_muscle("c1", self.c1, 0.0, False, "N s/m"))
-        _set(self, "x_a0", _per_muscle("x_a0", self.x_a0, 0.0, True, "m"))
+        # upper bounds far beyond any muscle or actuator keep the Hill arithmetic finite
+        _set(self, "k1", _per_muscle("k1", self.k1, 0.0, False, "N/m", 1e12))
+        _set(self, "k2", _per_muscle("k2", self.k2, 0.0, True, "N/m", 1e15))
+        _set(self, "c1", _per_muscle("c1", self.c1, 0.0, False, "N s/m", 1e9))
+        _set(self, "x_a0", _per_muscle("x_a0", self.x_a0, 0.0, True, "m", 100.0))
         if self.x_b0 is not None:
-            _set(self, "x_b0", _per_muscle("x_b0", self.x_b0, None, True, "m"))
+            _set(self, "x_b0", _per_muscle("x_b0", self.x_b0, -100.0, False, "m", 100.0))
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Each parameter as a shape-(4,) array (muscles 1..4); x_b0 omitted when None."""
@@ -262,7 +267,7 @@ class Sampling:
     def __post_init__(self):
         if isinstance(self.samples, bool) or not isinstance(self.samples, int | np.integer):
             raise ParameterError("samples", self.samples, "must be an integer")
-        if self.samples < 8:
-            raise ParameterError("samples", self.samples, "must be at least 8")
+        if not 8 <= self.samples <= 1_000_000:
+            raise ParameterError("samples", self.samples, "must lie in [8, 1000000]")
         _set(self, "samples", int(self.samples))
         _set(self, "ode_rtol", check_range("ode_rtol", self.ode_rtol, 0.0, 1e-3, hi_open=False))

@@ -471,21 +471,23 @@ def reproduce(out_dir, grid=None, sampling=None, jobs=None, progress=False, veri
     Every file is written through a temporary name and renamed.
     """
     import json
+    import shutil
     from dataclasses import asdict
 
     from . import figures as F
     from .gait import run_gait
     from .model import load_robot
-    from .sweep import atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
+    from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    sweep = run_sweep(grid, sampling, jobs=jobs, progress=progress)
+    sweep = run_sweep(grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL)
     files = {
         "netcdf": write_netcdf(sweep.dataset, out / "sweep.nc"),
         "csv": write_csv(sweep.dataset, out / "sweep.csv"),
     }
+    shutil.rmtree(out / PARTIAL, ignore_errors=True)
     robot = load_robot()
     result = verification = None
     figs = {}

@@ -197,7 +197,13 @@ class SweepResult:
 
 
 # ---------------------------------------------------------------------------- one unit of work
+# ---------------------------------------------------------------------------- tasks
+# A task is one theta_knee and one chunk of the geometry combinations (all muscle sets).
+# Workers cache their robot and their last plans, so a theta_knee is planned once per
+# worker; with the default chunk size the paper's grid is 4 tasks and 4 dynamics solves.
+DEFAULT_CHUNK = 4096
 _ROBOTS: dict = {}
+_PLANS: dict = {}
 
 
 def _robot(urdf):
@@ -207,6 +213,15 @@ def _robot(urdf):
     return _ROBOTS[key]
 
 
+def _planned(theta_knee, sampling, template, urdf):
+    key = (theta_knee, sampling, template, None if urdf is None else str(urdf))
+    if key not in _PLANS:
+        if len(_PLANS) >= 4:
+            _PLANS.pop(next(iter(_PLANS)))
+        _PLANS[key] = plan_gait(_robot(urdf), GaitParams.from_degrees(theta_knee, template=template), sampling)
+    return _PLANS[key]
+
+
 def _reasons(fails: np.ndarray, grf_negative: bool) -> str:
     parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
     if grf_negative:
@@ -214,39 +229,38 @@ def _reasons(fails: np.ndarray, grf_negative: bool) -> str:
     return "; ".join(parts)
 
 
-def _run_unit(args) -> dict:
-    """Plan one theta_knee and score every geometry and muscle set. Returns plain arrays."""
-    theta_knee, grid, sampling, template, urdf = args
-    n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
-    n_hill = len(grid.hill_sets())
-    out = {"theta_knee": theta_knee, "error": ""}
-    try:
-        robot = _robot(urdf)
-        planned = plan_gait(robot, GaitParams.from_degrees(theta_knee, template=template), sampling)
-    except BipedHillError as exc:
-        out["error"] = str(exc)
-        return out
-    geos = grid.geometry_batch()
-    scores = [
-        score_geometries(robot, planned, geos, HillParams(k1=a, k2=b, c1=c, x_a0=d)) for a, b, c, d in grid.hill_sets()
-    ]
-    # arrays shaped (n_geo, n_hill[, 4]) in C order of (L_ex, theta_ex_knee, theta_ex_hip) x hill sets
-    for name in ("f_max", "cot_f", "cot_fh", "feasible"):
-        out[name] = np.stack([getattr(s, name) for s in scores], axis=1)
-    for name in ("peak_tension", "peak_fh", "moment_arm_fails"):
-        out[name] = np.stack([getattr(s, name) for s in scores], axis=1)
-    grf_negative = bool(np.any(planned.dynamics.grf[:, 1] < 0.0))
-    out["infeasible_reasons"] = np.array(
-        [[_reasons(out["moment_arm_fails"][g, h], grf_negative) for h in range(n_hill)] for g in range(n_geo)],
-        dtype=object,
-    )
+def _error_text(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return text if isinstance(exc, BipedHillError) else f"{type(exc).__name__}: {text}"
+
+
+@dataclass(frozen=True)
+class _Task:
+    k: int  # index of theta_knee
+    g0: int  # geometry slice [g0, g1) of the C-ordered (L_ex, theta_ex_knee, theta_ex_hip) combinations
+    g1: int
+    grid: SweepGrid
+    sampling: Sampling
+    template: TemplateParams
+    urdf: object
+
+    @property
+    def name(self) -> str:
+        return f"task-{self.k:04d}-{self.g0:09d}"
+
+    @property
+    def size(self) -> int:
+        return (self.g1 - self.g0) * len(self.grid.hill_sets())
+
+
+def _plan_values(planned, robot) -> dict:
     plan, dyn = planned.plan, planned.dynamics
     res = plan.residuals
     grf = dyn.grf
     scale = robot.mass * plan.params.template.g * plan.template.step_length
     with np.errstate(divide="ignore", invalid="ignore"):
         friction = np.where(grf[:, 1] > 0.0, np.abs(grf[:, 0]) / grf[:, 1], np.inf)
-    out["plan"] = {
+    return {
         "touchdown_hip_error_x": res.touchdown_hip_error[0],
         "touchdown_hip_error_z": res.touchdown_hip_error[1],
         "touchdown_toe_error_x": res.touchdown_toe_error[0],
@@ -263,7 +277,120 @@ def _run_unit(args) -> dict:
         "COT_joint": planned.work_joint / scale,
         "COT_PMB": planned.cot_pmb,
     }
+
+
+def _run_task(task: _Task) -> dict:
+    """Score one task. Never raises for a failing gait: errors are recorded per gait."""
+    grid = task.grid
+    n_geo, hills = task.g1 - task.g0, grid.hill_sets()
+    n_hill = len(hills)
+    out = {
+        "f_max": np.full((n_geo, n_hill), np.nan),
+        "cot_f": np.full((n_geo, n_hill), np.nan),
+        "cot_fh": np.full((n_geo, n_hill), np.nan),
+        "feasible": np.zeros((n_geo, n_hill), dtype=bool),
+        "peak_tension": np.full((n_geo, n_hill, 4), np.nan),
+        "peak_fh": np.full((n_geo, n_hill, 4), np.nan),
+        "infeasible_reasons": np.full((n_geo, n_hill), "", dtype=object),
+        "error": np.full((n_geo, n_hill), "", dtype=object),
+        "plan": {},
+    }
+    theta_knee = grid.theta_knee[task.k]
+    try:
+        robot = _robot(task.urdf)
+        planned = _planned(theta_knee, task.sampling, task.template, task.urdf)
+    except Exception as exc:  # recorded for every gait of the task; the sweep goes on
+        out["error"][:] = _error_text(exc)
+        return out
+    out["plan"] = _plan_values(planned, robot)
+    grf_negative = bool(np.any(planned.dynamics.grf[:, 1] < 0.0))
+    geos = grid.geometry_batch()[task.g0 : task.g1]
+    for h, (k1, k2, c1, xa0) in enumerate(hills):
+        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
+        try:
+            parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill))]
+        except Exception:  # isolate the failing gaits: score them one by one
+            parts = []
+            for g in range(n_geo):
+                try:
+                    parts.append((np.array([g]), score_geometries(robot, planned, geos[g : g + 1], hill)))
+                except Exception as exc:
+                    out["error"][g, h] = _error_text(exc)
+        for idx, sc in parts:
+            out["f_max"][idx, h] = sc.f_max
+            out["cot_f"][idx, h] = sc.cot_f
+            out["cot_fh"][idx, h] = sc.cot_fh
+            out["feasible"][idx, h] = sc.feasible
+            out["peak_tension"][idx, h] = sc.peak_tension
+            out["peak_fh"][idx, h] = sc.peak_fh
+            for j, g in enumerate(idx):
+                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], grf_negative)
     return out
+
+
+def _tasks(grid, sampling, template, urdf, chunk) -> list[_Task]:
+    n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
+    return [
+        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf)
+        for k in range(len(grid.theta_knee))
+        for g0 in range(0, n_geo, chunk)
+    ]
+
+
+# ---------------------------------------------------------------------------- checkpoints
+PARTIAL = "partial"
+
+
+def _manifest(grid, sampling, template, urdf, chunk) -> dict:
+    return {
+        "biped_hill_version": __version__,
+        "grid": asdict(grid),
+        "sampling": asdict(sampling),
+        "template": asdict(template),
+        "urdf": None if urdf is None else str(urdf),
+        "chunk": chunk,
+    }
+
+
+def _save_task(folder: Path, task: _Task, out: dict) -> None:
+    arrays = {k: v for k, v in out.items() if k != "plan"}
+    arrays["infeasible_reasons"] = np.asarray(arrays["infeasible_reasons"], dtype=str)
+    arrays["error"] = np.asarray(arrays["error"], dtype=str)
+    arrays["plan_names"] = np.array(list(out["plan"]), dtype=str)
+    arrays["plan_values"] = np.array(list(out["plan"].values()), dtype=float)
+
+    def write(p):
+        with open(p, "wb") as fh:
+            np.savez(fh, **arrays)
+
+    atomic_write(folder / f"{task.name}.npz", write)
+
+
+def _load_task(path: Path) -> dict:
+    with np.load(path, allow_pickle=False) as z:
+        out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
+        out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
+    for k in ("infeasible_reasons", "error"):
+        out[k] = out[k].astype(object)
+    return out
+
+
+class SweepIncomplete(BipedHillError):
+    """A sweep stopped before every gait was computed (interrupt or a dead worker).
+
+    Every finished gait is kept in the checkpoint folder; ``resume_sweep`` finishes it.
+    """
+
+    def __init__(self, message: str, done: int, total: int, folder):
+        super().__init__(message)
+        self.done, self.total, self.folder = done, total, folder
+
+
+def _worker_init():  # pragma: no cover - runs in worker processes
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt does
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # and stops workers with SIGTERM
 
 
 # ---------------------------------------------------------------------------- assembling
@@ -279,26 +406,24 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf) 
     }
 
 
-def _assemble(grid: SweepGrid, units: list[dict], attrs: dict):
+def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict):
     import xarray as xr
 
     coords = grid.coords()
     shape = grid.shape
-    n_k = len(grid.theta_knee)
-    geo_shape = shape[1:4]
-    hill_shape = shape[4:]
-    full = {
-        "F_max": np.full(shape, np.nan),
-        "COT_F": np.full(shape, np.nan),
-        "COT_Fh": np.full(shape, np.nan),
-        "feasible": np.zeros(shape, dtype=bool),
-        "peak_tension": np.full(shape + (4,), np.nan),
-        "peak_Fh": np.full(shape + (4,), np.nan),
-        "infeasible_reasons": np.full(shape, "", dtype=object),
-        "error": np.full(shape, "", dtype=object),
+    n_geo = shape[1] * shape[2] * shape[3]
+    n_hill = len(grid.hill_sets())
+    flat = {
+        "F_max": np.full((shape[0], n_geo, n_hill), np.nan),
+        "COT_F": np.full((shape[0], n_geo, n_hill), np.nan),
+        "COT_Fh": np.full((shape[0], n_geo, n_hill), np.nan),
+        "feasible": np.zeros((shape[0], n_geo, n_hill), dtype=bool),
+        "peak_tension": np.full((shape[0], n_geo, n_hill, 4), np.nan),
+        "peak_Fh": np.full((shape[0], n_geo, n_hill, 4), np.nan),
+        "infeasible_reasons": np.full((shape[0], n_geo, n_hill), "", dtype=object),
+        "error": np.full((shape[0], n_geo, n_hill), "not computed", dtype=object),
     }
-    plan_vars = {name: np.full(n_k, np.nan) for name in list(RESIDUALS) + list(PLAN_VARS)}
-    index = {v: i for i, v in enumerate(grid.theta_knee)}
+    plan_vars = {name: np.full(shape[0], np.nan) for name in list(RESIDUALS) + list(PLAN_VARS)}
     src = {
         "F_max": "f_max",
         "COT_F": "cot_f",
@@ -307,18 +432,13 @@ def _assemble(grid: SweepGrid, units: list[dict], attrs: dict):
         "peak_tension": "peak_tension",
         "peak_Fh": "peak_fh",
         "infeasible_reasons": "infeasible_reasons",
+        "error": "error",
     }
-    for unit in units:
-        i = index[unit["theta_knee"]]
-        if unit["error"]:
-            full["error"][i] = unit["error"]
-            continue
+    for task, out in results:
         for name, key in src.items():
-            a = unit[key]
-            full[name][i] = a.reshape(geo_shape + hill_shape + a.shape[2:])
-        for name, value in unit["plan"].items():
-            plan_vars[name][i] = value
-    data_vars = {}
+            flat[name][task.k, task.g0 : task.g1] = out[key]
+        for name, value in out["plan"].items():
+            plan_vars[name][task.k] = value
     descr = {
         "F_max": ("max over muscles and time of |T|", "N"),
         "COT_F": ("muscle-end cost of transport", "1"),
@@ -329,18 +449,20 @@ def _assemble(grid: SweepGrid, units: list[dict], attrs: dict):
         "infeasible_reasons": ("why a gait is infeasible (empty: feasible)", ""),
         "error": ("error that stopped a gait (empty: none)", ""),
     }
-    for name, array in full.items():
-        dims = DIMS + (("muscle",) if array.ndim > len(DIMS) else ())
+    data_vars = {}
+    for name, array in flat.items():
+        extra = array.shape[3:]
+        array = array.reshape(shape + extra)
+        dims = DIMS + (("muscle",) if extra else ())
         data_vars[name] = (dims, array, {"long_name": descr[name][0], "units": descr[name][1]})
     for name, array in plan_vars.items():
         d, u = RESIDUALS.get(name) or PLAN_VARS[name]
         data_vars[name] = (("theta_knee",), array, {"long_name": d, "units": u})
-    ds = xr.Dataset(
+    return xr.Dataset(
         data_vars,
         coords={**{k: (k, list(v), {"units": UNITS[k]}) for k, v in coords.items()}, "muscle": [1, 2, 3, 4]},
         attrs=attrs,
     )
-    return ds
 
 
 def find_optimum(ds) -> Optimum | None:
@@ -366,6 +488,58 @@ def find_optimum(ds) -> Optimum | None:
     )
 
 
+def _execute(tasks, jobs, folder, bar) -> list:
+    """Run tasks (in worker processes when jobs > 1), saving each to ``folder`` as it finishes."""
+    import signal
+
+    results = []
+
+    def finished(task, out):
+        if folder is not None:
+            _save_task(folder, task, out)
+        results.append((task, out))
+        bar.update(task.size)
+
+    def on_term(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_term)
+    pool = None
+    stopped = True
+    try:
+        if jobs == 1:
+            for task in tasks:
+                finished(task, _run_task(task))
+        else:
+            from concurrent.futures import as_completed
+            from concurrent.futures.process import BrokenProcessPool
+
+            context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+            pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
+            futures = {pool.submit(_run_task, t): t for t in tasks}
+            try:
+                for fut in as_completed(futures):
+                    finished(futures[fut], fut.result())
+            except BrokenProcessPool:
+                raise _Stopped("a worker process died") from None
+        stopped = False
+    except KeyboardInterrupt:
+        raise _Stopped("interrupted") from None
+    finally:
+        if pool is not None:
+            if stopped:  # do not wait for running tasks: their results would be lost anyway
+                for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                    if proc.is_alive():
+                        proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+        signal.signal(signal.SIGTERM, previous)
+    return results
+
+
+class _Stopped(Exception):
+    pass
+
+
 def run_sweep(
     grid: SweepGrid | None = None,
     sampling: Sampling | None = None,
@@ -373,6 +547,8 @@ def run_sweep(
     urdf=None,
     jobs: int | None = None,
     progress: bool | None = False,
+    checkpoint=None,
+    chunk: int = DEFAULT_CHUNK,
 ) -> SweepResult:
     """Run a sweep.
 
@@ -388,6 +564,15 @@ def run_sweep(
         Worker processes (default: all cores; 1 runs in this process).
     progress : bool or None
         Show a tqdm progress bar on stderr (None: only when stderr is a terminal).
+    checkpoint : path, optional
+        Folder for finished tasks. Each task is saved there (atomically) as it finishes;
+        tasks already there (from an interrupted run with the same parameters) are loaded,
+        not recomputed. Raises SweepIncomplete on an interrupt or a dead worker.
+    chunk : int
+        Geometry combinations per task.
+
+    A gait that raises is recorded in the ``error`` variable with its message, and the
+    sweep goes on; ``n_failed`` counts them.
     """
     grid = grid or SweepGrid()
     sampling = sampling or Sampling()
@@ -396,46 +581,76 @@ def run_sweep(
         jobs = os.cpu_count() or 1
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ParameterError("jobs", jobs, "must be a positive integer")
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise ParameterError("chunk", chunk, "must be a positive integer")
     from tqdm import tqdm
 
     start = time.perf_counter()
-    tasks = [(k, grid, sampling, template, urdf) for k in grid.theta_knee]
-    per_unit = grid.size // len(grid.theta_knee)
-    units = []
+    tasks = _tasks(grid, sampling, template, urdf, chunk)
+    done, folder = [], None
+    if checkpoint is not None:
+        folder = Path(checkpoint)
+        folder.mkdir(parents=True, exist_ok=True)
+        manifest = _manifest(grid, sampling, template, urdf, chunk)
+        mpath = folder / "manifest.json"
+        if mpath.exists():
+            if json.loads(mpath.read_text()) != json.loads(json.dumps(manifest)):
+                raise BipedHillError(f"{folder}: holds a sweep with other parameters; use another folder")
+        else:
+            atomic_write(mpath, lambda p: p.write_text(json.dumps(manifest, indent=1)))
+        for task in tasks:
+            path = folder / f"{task.name}.npz"
+            if path.exists():
+                done.append((task, _load_task(path)))
+    remaining = [t for t in tasks if not any(t is d for d, _ in done)]
     bar = tqdm(
         total=grid.size,
+        initial=sum(t.size for t, _ in done),
         unit="gait",
         desc="sweep",
         disable=(None if progress is None else not progress),
         file=sys.stderr,
     )
     try:
-        jobs = min(jobs, len(tasks))
-        if jobs == 1:
-            for task in tasks:
-                units.append(_run_unit(task))
-                bar.update(per_unit)
-        else:
-            context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-            with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-                for unit in pool.map(_run_unit, tasks):
-                    units.append(unit)
-                    bar.update(per_unit)
+        results = done + _execute(remaining, min(jobs, max(1, len(remaining))), folder, bar)
+    except _Stopped as why:
+        kept = sum(t.size for t in tasks if folder is not None and (folder / f"{t.name}.npz").exists())
+        where = f"; {kept} of {grid.size} gaits are kept in {folder}" if folder is not None else ""
+        raise SweepIncomplete(f"sweep {why}{where}", kept, grid.size, folder) from None
     finally:
         bar.close()
-    ds = _assemble(grid, units, _attrs(grid, sampling, template, urdf))
-    elapsed = time.perf_counter() - start
+    results.sort(key=lambda r: (r[0].k, r[0].g0))
+    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf))
     return SweepResult(
         dataset=ds,
         optimum=find_optimum(ds),
         n_gaits=grid.size,
         n_feasible=int((ds["feasible"].values & (ds["error"].values == "")).sum()),
         n_failed=int((ds["error"].values != "").sum()),
-        elapsed=elapsed,
+        elapsed=time.perf_counter() - start,
     )
 
 
-# ---------------------------------------------------------------------------- files
+def resume_sweep(checkpoint, jobs: int | None = None, progress: bool | None = False) -> SweepResult:
+    """Finish an interrupted sweep from its checkpoint folder (parameters from its manifest)."""
+    folder = Path(checkpoint)
+    mpath = folder / "manifest.json"
+    if not mpath.is_file():
+        raise BipedHillError(f"{folder}: no sweep to resume (no manifest.json)")
+    m = json.loads(mpath.read_text())
+    grid = SweepGrid(**{k: tuple(v) for k, v in m["grid"].items()})
+    return run_sweep(
+        grid,
+        Sampling(**m["sampling"]),
+        TemplateParams(**m["template"]),
+        urdf=m["urdf"],
+        jobs=jobs,
+        progress=progress,
+        checkpoint=folder,
+        chunk=m["chunk"],
+    )
+
+
 def atomic_write(path, write) -> Path:
     """Write through a temporary file in the same folder, then rename over ``path``."""
     path = Path(path)

@@ -1,6 +1,9 @@
 """The URDF and its Pinocchio model; planar jet kinematics against Pinocchio."""
 
 import filecmp
+import re
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -117,20 +120,55 @@ def test_jet_kinematics_matches_pinocchio(robot):
         assert_close([tx.d[2][i], tz.d[2][i]], acc[[0, 2]], 1e-11, f"toe_2 acceleration, sample {i}")
 
 
-@pytest.mark.parametrize(
-    "edit, message",
-    [
-        (lambda s: s.replace('"toe_2"', '"foot_2"'), "missing toe frame 'toe_2'"),
-        (lambda s: s.replace('<mass value="58"/>', '<mass value="-58"/>'), "mass"),
-        (lambda s: "this is not xml <", "not valid XML"),
-    ],
-)
-def test_bad_urdf_is_one_line_model_error(tmp_path, edit, message):
+MALFORMED = [
+    (
+        "missing link",
+        lambda s: re.sub(r'<link name="shin_2">.*?</link>', "", s, flags=re.S),
+        "child link [shin_2] of joint [knee_2] not found",
+    ),
+    ("missing toe frame", lambda s: s.replace('"toe_2"', '"foot_2"'), "missing toe frame 'toe_2'"),
+    (
+        "wrong joint type",
+        lambda s: s.replace('<joint name="knee_1" type="revolute">', '<joint name="knee_1" type="prismatic">'),
+        "joint knee_1: type",
+    ),
+    ("negative mass", lambda s: s.replace('<mass value="58"/>', '<mass value="-58"/>'), "link torso has mass -58"),
+    (
+        "zero inertia",
+        lambda s: s.replace(
+            'ixx="0.041666666666666664" ixy="0" ixz="0" iyy="0.041666666666666664"',
+            'ixx="0" ixy="0" ixz="0" iyy="0"',
+            1,
+        ),
+        "link thigh_1 has a zero",
+    ),
+    ("not XML", lambda s: "this is not xml <", "not valid XML"),
+    ("XML but not URDF", lambda s: "<html></html>", "Could not find the 'robot' element"),
+]
+
+
+@pytest.mark.parametrize("what, edit, message", MALFORMED, ids=[m[0] for m in MALFORMED])
+def test_bad_urdf_is_one_line_model_error(tmp_path, what, edit, message):
     text = default_urdf_path().read_text()
     bad = tmp_path / "bad.urdf"
     bad.write_text(edit(text))
     with pytest.raises(ModelError) as info:
         load_robot(bad)
-    assert message in str(info.value)
+    assert message in str(info.value), what
     assert str(bad) in str(info.value)
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("what, edit, message", MALFORMED[:1] + MALFORMED[4:5], ids=["missing link", "zero inertia"])
+def test_bad_urdf_on_the_command_line_is_one_line_on_stderr(tmp_path, what, edit, message):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(edit(default_urdf_path().read_text()))
+    proc = subprocess.run(
+        [sys.executable, "-m", "biped_hill.cli", "gait", "--urdf", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and str(bad) in lines[0], proc.stderr

@@ -162,6 +162,7 @@ def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
         return real(robot, gait, sampling)
 
     monkeypatch.setattr(sw, "plan_gait", failing)
+    monkeypatch.setattr(sw, "_PLANS", {})  # no plan cached from an earlier sweep
     r = run_sweep(SMALL, SAMPLING, jobs=1)
     assert r.n_failed == SMALL.size // 2
     assert (r.dataset.error.sel(theta_knee=48.0) == "planted failure for theta_knee 48").all()
