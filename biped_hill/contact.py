@@ -92,44 +92,54 @@ def inverse_dynamics(
     """
     q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
     n, nv = v.shape
-    k = 0 if frame_id is None else len(axes)
-    tau = np.empty((n, nv - n_base))
-    force = np.zeros((n, k))
-    residual = np.empty((n, n_base))
     with_rate = j is not None
+    rows = list(axes)
+    # Pinocchio, one call per quantity and sample, into preallocated arrays; then the
+    # linear algebra for all samples at once
+    b = np.empty((n, nv))
+    jac = np.empty((n, 6, nv))
     if with_rate:
         j = np.atleast_2d(np.asarray(j, dtype=float))
-        dtau = np.empty_like(tau)
-        dforce = np.zeros_like(force)
-    rows = list(axes)
+        dtau_dq = np.empty((n, nv, nv))
+        dtau_dv = np.empty((n, nv, nv))
+        mass = np.empty((n, nv, nv))
+        djac = np.empty((n, 6, nv))
     for i in range(n):
-        b = pin.rnea(model, data, q[i], v[i], a[i])
         if with_rate:
-            dq, dv, _ = pin.computeRNEADerivatives(model, data, q[i], v[i], a[i])
-            mass_matrix = pin.crba(model, data, q[i])
-            db = dq @ v[i] + dv @ a[i] + mass_matrix @ j[i]
-        if frame_id is None:
-            tau[i] = b[n_base:]
-            residual[i] = b[:n_base]
-            if with_rate:
-                dtau[i] = db[n_base:]
-            continue
-        jac = pin.computeFrameJacobian(model, data, q[i], frame_id, LWA)[rows, :]
-        jb, ja = jac[:, :n_base], jac[:, n_base:]
-        lam = np.linalg.lstsq(jb.T, b[:n_base], rcond=None)[0]
-        force[i] = lam
-        residual[i] = b[:n_base] - jb.T @ lam
-        tau[i] = b[n_base:] - ja.T @ lam
+            dtau_dq[i], dtau_dv[i], mass[i] = pin.computeRNEADerivatives(model, data, q[i], v[i], a[i])
+            b[i] = data.tau
+            if frame_id is not None:
+                pin.computeJointJacobiansTimeVariation(model, data, q[i], v[i])
+                jac[i] = pin.getFrameJacobian(model, data, frame_id, LWA)
+                djac[i] = pin.getFrameJacobianTimeVariation(model, data, frame_id, LWA)
+        else:
+            b[i] = pin.rnea(model, data, q[i], v[i], a[i])
+            if frame_id is not None:
+                jac[i] = pin.computeFrameJacobian(model, data, q[i], frame_id, LWA)
+    if with_rate:
+        db = (
+            np.einsum("nij,nj->ni", dtau_dq, v) + np.einsum("nij,nj->ni", dtau_dv, a) + np.einsum("nij,nj->ni", mass, j)
+        )
+        djac = djac[:, rows, :]
+    jac = jac[:, rows, :]
+    if frame_id is None:
+        force = np.zeros((n, 0))
+        out = InverseDynamics(b[:, n_base:].copy(), force, b[:, :n_base].copy())
         if with_rate:
-            pin.computeJointJacobiansTimeVariation(model, data, q[i], v[i])
-            djac = pin.getFrameJacobianTimeVariation(model, data, frame_id, LWA)[rows, :]
-            djb, dja = djac[:, :n_base], djac[:, n_base:]
-            dlam = np.linalg.lstsq(jb.T, db[:n_base] - djb.T @ lam, rcond=None)[0]
-            dforce[i] = dlam
-            dtau[i] = db[n_base:] - dja.T @ lam - ja.T @ dlam
+            out = InverseDynamics(out.tau, force, out.base_residual, db[:, n_base:].copy(), np.zeros((n, 0)))
+        return out
+    jb_t = np.swapaxes(jac[:, :, :n_base], 1, 2)  # (n, n_base, k): J_base^T
+    ja = jac[:, :, n_base:]
+    pinv = np.linalg.pinv(jb_t)  # (n, k, n_base): least squares, exact for a consistent motion
+    lam = np.einsum("nkb,nb->nk", pinv, b[:, :n_base])
+    residual = b[:, :n_base] - np.einsum("nbk,nk->nb", jb_t, lam)
+    tau = b[:, n_base:] - np.einsum("nka,nk->na", ja, lam)
     if not with_rate:
-        return InverseDynamics(tau, force, residual)
-    return InverseDynamics(tau, force, residual, dtau, dforce)
+        return InverseDynamics(tau, lam, residual)
+    djb_t = np.swapaxes(djac[:, :, :n_base], 1, 2)
+    dlam = np.einsum("nkb,nb->nk", pinv, db[:, :n_base] - np.einsum("nbk,nk->nb", djb_t, lam))
+    dtau = db[:, n_base:] - np.einsum("nka,nk->na", djac[:, :, n_base:], lam) - np.einsum("nka,nk->na", ja, dlam)
+    return InverseDynamics(tau, lam, residual, dtau, dlam)
 
 
 @dataclass(frozen=True)

@@ -2,9 +2,9 @@
 
 A :class:`Jet` of order ``n`` holds a quantity and its first ``n`` time derivatives,
 ``d[k] = d^k u / dt^k``, each an array over samples. Arithmetic and the elementary
-functions propagate all derivatives exactly (Leibniz rule for products; for a function
-``f(u)`` whose derivative is algebraic in ``f`` and ``u``, the derivative jet is built
-recursively at one order less). This is forward-mode automatic differentiation in time:
+functions propagate all derivatives exactly: the Leibniz rule for products, a recursion
+at one order less for quotients and atan2, and Faa di Bruno's formula (to order 3) for
+sin, cos, sqrt and arccos. This is forward-mode automatic differentiation in time:
 the plan's positions, velocities, accelerations and jerks come out analytic, with no
 finite differences.
 """
@@ -83,31 +83,38 @@ class Jet:
     def _coerce(other, order: int) -> Jet:
         return other if isinstance(other, Jet) else Jet.constant(other, order)
 
-    def _common(self, other) -> tuple[Jet, Jet]:
-        """Both operands at the lower of their orders, sample axes aligned for broadcasting."""
+    def _common(self, other) -> tuple[np.ndarray, np.ndarray]:
+        """Both operands' derivative arrays at the lower of their orders, sample axes aligned."""
         other = self._coerce(other, self.order)
-        n = min(self.order, other.order)
-        a, b = self.d[: n + 1], other.d[: n + 1]
+        a, b = self.d, other.d
+        if a.shape[0] != b.shape[0]:
+            n = min(a.shape[0], b.shape[0])
+            a, b = a[:n], b[:n]
         extra = a.ndim - b.ndim
         if extra > 0:
-            b = b.reshape((n + 1,) + (1,) * extra + b.shape[1:])
+            b = b.reshape(b.shape[:1] + (1,) * extra + b.shape[1:])
         elif extra < 0:
-            a = a.reshape((n + 1,) + (1,) * (-extra) + a.shape[1:])
-        return Jet(a), Jet(b)
+            a = a.reshape(a.shape[:1] + (1,) * (-extra) + a.shape[1:])
+        return a, b
 
     def __add__(self, other):
+        if not isinstance(other, Jet):  # a constant changes the value only
+            d = self.d.copy()
+            d[0] = d[0] + other
+            return Jet(d)
         a, b = self._common(other)
-        return Jet(a.d + b.d)
+        return Jet(a + b)
 
     __radd__ = __add__
 
     def __sub__(self, other):
+        if not isinstance(other, Jet):
+            return self + (-np.asarray(other, dtype=float))
         a, b = self._common(other)
-        return Jet(a.d - b.d)
+        return Jet(a - b)
 
     def __rsub__(self, other):
-        a, b = self._common(other)
-        return Jet(b.d - a.d)
+        return (-self) + other
 
     def __neg__(self):
         return Jet(-self.d)
@@ -116,12 +123,23 @@ class Jet:
         if not isinstance(other, Jet):
             return Jet(self.d * np.asarray(other, dtype=float)[None, ...])
         a, b = self._common(other)
-        n = a.order
-        shape = np.broadcast_shapes(a.d.shape[1:], b.d.shape[1:])
+        n = a.shape[0] - 1
+        if n == 3:  # the common case, written out (Leibniz rule)
+            return Jet(
+                np.stack(
+                    [
+                        a[0] * b[0],
+                        a[1] * b[0] + a[0] * b[1],
+                        a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2],
+                        a[3] * b[0] + 3.0 * (a[2] * b[1] + a[1] * b[2]) + a[0] * b[3],
+                    ]
+                )
+            )
+        shape = np.broadcast_shapes(a.shape[1:], b.shape[1:])
         out = np.zeros((n + 1,) + shape)
         for k in range(n + 1):
             for i in range(k + 1):
-                out[k] += comb(k, i) * a.d[i] * b.d[k - i]
+                out[k] += comb(k, i) * a[i] * b[k - i]
         return Jet(out)
 
     __rmul__ = __mul__
@@ -129,7 +147,7 @@ class Jet:
     def __truediv__(self, other):
         if not isinstance(other, Jet):
             return Jet(self.d / np.asarray(other, dtype=float)[None, ...])
-        a, b = self._common(other)
+        a, b = (Jet(x) for x in self._common(other))
         h0 = a.d[0] / b.d[0]
         if a.order == 0:
             return Jet(h0[None, ...])
@@ -155,36 +173,64 @@ def _lower(u: Jet) -> Jet:
     return u.truncate(u.order - 1)
 
 
+def compose(u: Jet, f: list) -> Jet:
+    """phi(u) from phi and its first three derivatives at u's value (Faa di Bruno).
+
+    Parameters
+    ----------
+    u : Jet of order <= 3
+    f : list of 4 arrays: phi, and its first, second and third derivatives, at u.value
+    """
+    n = u.order
+    if n > 3:
+        raise ValueError("compose supports jets up to order 3")
+    d = u.d
+    out = np.empty((n + 1,) + np.broadcast_shapes(d.shape[1:], np.shape(f[0])))
+    out[0] = f[0]
+    if n >= 1:
+        out[1] = f[1] * d[1]
+    if n >= 2:
+        out[2] = f[2] * d[1] * d[1] + f[1] * d[2]
+    if n >= 3:
+        out[3] = f[3] * d[1] ** 3 + 3.0 * f[2] * d[1] * d[2] + f[1] * d[3]
+    return Jet(out)
+
+
+def sincos(u: Jet) -> tuple[Jet, Jet]:
+    """sin(u) and cos(u) together (one evaluation of each)."""
+    s, c = np.sin(u.value), np.cos(u.value)
+    return compose(u, [s, c, -s, -c]), compose(u, [c, -s, -c, s])
+
+
 def sin(u: Jet) -> Jet:
-    """sin(u); d/dt sin u = cos(u) u'."""
-    rate = None if u.order == 0 else cos(_lower(u)) * u.rate()
-    return Jet._from_value_and_rate(np.sin(u.value), rate)
+    """sin(u)."""
+    s, c = np.sin(u.value), np.cos(u.value)
+    return compose(u, [s, c, -s, -c])
 
 
 def cos(u: Jet) -> Jet:
-    """cos(u); d/dt cos u = -sin(u) u'."""
-    rate = None if u.order == 0 else -sin(_lower(u)) * u.rate()
-    return Jet._from_value_and_rate(np.cos(u.value), rate)
+    """cos(u)."""
+    s, c = np.sin(u.value), np.cos(u.value)
+    return compose(u, [c, -s, -c, s])
 
 
 def sqrt(u: Jet) -> Jet:
-    """sqrt(u); d/dt sqrt u = u' / (2 sqrt u)."""
-    rate = None if u.order == 0 else u.rate() / (2.0 * sqrt(_lower(u)))
-    return Jet._from_value_and_rate(np.sqrt(u.value), rate)
+    """sqrt(u): derivatives x^(1/2), x^(-1/2)/2, -x^(-3/2)/4, 3 x^(-5/2)/8."""
+    x = u.value
+    r = np.sqrt(x)
+    return compose(u, [r, 0.5 / r, -0.25 / (r * x), 0.375 / (r * x * x)])
 
 
 def arccos(u: Jet) -> Jet:
-    """arccos(u); d/dt arccos u = -u' / sqrt(1 - u^2)."""
-    rate = None
-    if u.order > 0:
-        low = _lower(u)
-        rate = -u.rate() / sqrt(1.0 - low * low)
-    return Jet._from_value_and_rate(np.arccos(u.value), rate)
+    """arccos(u): derivatives -w, -x w^3, -(1 + 2 x^2) w^5 with w = (1 - x^2)^(-1/2)."""
+    x = u.value
+    w = 1.0 / np.sqrt(1.0 - x * x)
+    return compose(u, [np.arccos(x), -w, -x * w**3, -(1.0 + 2.0 * x * x) * w**5])
 
 
 def arctan2(y: Jet, x: Jet) -> Jet:
     """atan2(y, x); d/dt = (x y' - y x') / (x^2 + y^2)."""
-    y, x = y._common(x)
+    y, x = (Jet(a) for a in y._common(x))
     rate = None
     if y.order > 0:
         yl, xl = _lower(y), _lower(x)

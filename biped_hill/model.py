@@ -99,12 +99,17 @@ class PlanarChain:
         return cls(tuple(parent), tuple(kind), tuple(sign), tuple(idx_q), placement, mass, lever, float(mass.sum()))
 
 
-def _rotate(phi: jets.Jet | float, b: np.ndarray) -> tuple:
-    """A vector ``b = (x, z)`` fixed in a link at angle ``phi``, expressed in the world."""
-    if isinstance(phi, float):
-        c, s = math.cos(phi), math.sin(phi)
+def _rotate(phi, b: np.ndarray, sc=None) -> tuple:
+    """A vector ``b = (x, z)`` fixed in a link at angle ``phi``, expressed in the world.
+
+    ``sc`` = (sin phi, cos phi) when already known.
+    """
+    if sc is not None:
+        s, c = sc
+    elif isinstance(phi, float):
+        s, c = math.sin(phi), math.cos(phi)
     else:
-        c, s = jets.cos(phi), jets.sin(phi)
+        s, c = jets.sincos(phi)
     return c * b[0] - s * b[1], s * b[0] + c * b[1]
 
 
@@ -120,49 +125,57 @@ def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
     -------
     pos : list of (Jet, Jet), the (x, z) of each joint frame origin, m
     phi : list of Jet or float, the absolute angle of each joint frame, rad
+    trig : list of (sin phi, cos phi)
     """
     pos: list = [(0.0, 0.0)]
     phi: list = [0.0]
+    trig: list = [(0.0, 1.0)]  # (sin, cos) of each frame's angle, computed once
     for i in range(1, len(chain.parent)):
         p = chain.parent[i]
-        dx, dz = _rotate(phi[p], chain.placement[i])
+        dx, dz = _rotate(phi[p], chain.placement[i], trig[p])
         x, z = pos[p][0] + dx, pos[p][1] + dz
         qi = q[:, chain.idx_q[i]]
-        angle = phi[p]
-        if chain.kind[i] == "px":
-            ux, uz = _rotate(phi[p], np.array([1.0, 0.0]))
-            x, z = x + qi * ux, z + qi * uz
-        elif chain.kind[i] == "pz":
-            ux, uz = _rotate(phi[p], np.array([0.0, 1.0]))
+        angle, sc = phi[p], trig[p]
+        if chain.kind[i] in ("px", "pz"):
+            ux, uz = _rotate(phi[p], np.array([1.0, 0.0] if chain.kind[i] == "px" else [0.0, 1.0]), trig[p])
             x, z = x + qi * ux, z + qi * uz
         else:
             angle = qi * chain.sign[i] + phi[p]
+            sc = jets.sincos(angle)
         pos.append((x, z))
         phi.append(angle)
-    return pos, phi
+        trig.append(sc)
+    return pos, phi, trig
 
 
 def com_jet(chain: PlanarChain, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
     """Centre of mass (x, z) of the whole model with its time derivatives, m."""
-    pos, phi = joint_kinematics(chain, q)
+    pos, phi, trig = joint_kinematics(chain, q)
     cx = cz = 0.0
     for i in range(1, len(chain.parent)):
         if chain.mass[i] == 0.0:
             continue
-        dx, dz = _rotate(phi[i], chain.lever[i])
+        dx, dz = _rotate(phi[i], chain.lever[i], trig[i])
         cx = cx + (pos[i][0] + dx) * chain.mass[i]
         cz = cz + (pos[i][1] + dz) * chain.mass[i]
     return cx / chain.total_mass, cz / chain.total_mass
 
 
+def frame_jets(model: pin.Model, chain: PlanarChain, frame_ids, q: jets.Jet) -> list[tuple[jets.Jet, jets.Jet]]:
+    """Positions (x, z) of several frames with their time derivatives, m (one kinematics pass)."""
+    pos, phi, trig = joint_kinematics(chain, q)
+    out = []
+    for frame_id in frame_ids:
+        frame = model.frames[frame_id]
+        j = frame.parentJoint
+        dx, dz = _rotate(phi[j], frame.placement.translation[[0, 2]], trig[j])
+        out.append((pos[j][0] + dx, pos[j][1] + dz))
+    return out
+
+
 def frame_jet(model: pin.Model, chain: PlanarChain, frame_id: int, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
     """Position (x, z) of a frame with its time derivatives, m."""
-    frame = model.frames[frame_id]
-    pos, phi = joint_kinematics(chain, q)
-    j = frame.parentJoint
-    t = frame.placement.translation[[0, 2]]
-    dx, dz = _rotate(phi[j], t)
-    return pos[j][0] + dx, pos[j][1] + dz
+    return frame_jets(model, chain, [frame_id], q)[0]
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ import numpy as np
 from . import jets
 from .contact import com_state, inverse_impact_map
 from .errors import ParameterError
-from .model import BASE, HIP1, HIP2, IX, IZ, JOINTS, KNEE1, KNEE2, Robot, com_jet, frame_jet
+from .model import BASE, HIP1, HIP2, IX, IZ, JOINTS, KNEE1, KNEE2, Robot, com_jet, frame_jet, frame_jets
 from .params import GaitParams, Sampling
 from .template import Template, solve_template
 
@@ -239,8 +239,7 @@ def plan_step(
     # ---- residuals
     x0, z0 = params.template.x0, params.template.z0
     toe2_s = frame_jet(model, robot.chain, robot.toe_ids[1], jets.Jet(stance.q[None]))
-    toe2_f = frame_jet(model, robot.chain, robot.toe_ids[1], jets.Jet(flight.q[None]))
-    toe1_f = frame_jet(model, robot.chain, robot.toe_ids[0], jets.Jet(flight.q[None]))
+    toe1_f, toe2_f = frame_jets(model, robot.chain, robot.toe_ids, jets.Jet(flight.q[None]))
     heights = np.concatenate([toe2_s[1].value, toe2_f[1].value])
     times = np.concatenate([stance.t, flight.t])
     k = int(np.argmin(heights))

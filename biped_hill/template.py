@@ -73,6 +73,18 @@ class Template:
         x, z : Jet of order 3, d of shape (4, n): position, velocity, acceleration, jerk.
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        cache = self.__dict__.setdefault("_state_cache", {})
+        key = t.tobytes()
+        if key not in cache:  # plans sharing this template sample it at the same times
+            if len(cache) >= 8:
+                cache.pop(next(iter(cache)))
+            state = self._stance_state(t)
+            for jet in state:
+                jet.d.flags.writeable = False  # shared by every caller: read-only
+            cache[key] = state
+        return cache[key]
+
+    def _stance_state(self, t: np.ndarray) -> tuple[jets.Jet, jets.Jet]:
         x, xd = self._solution(t)
         x0 = jets.Jet([x, xd])
         xdd0 = self._xddot(jets.Jet([x]), jets.Jet([xd])).value
@@ -93,7 +105,17 @@ class Template:
         return jets.sqrt(x * x + z * z)
 
     def cot(self, samples: int = 2001) -> float:
-        """Template cost of transport W_PMB / (M g L), W_PMB = int |F_r dr/dt| dt over stance."""
+        """Template cost of transport W_PMB / (M g L), W_PMB = int |F_r dr/dt| dt over stance.
+
+        Computed once per template and sample count, then remembered (plans that share a
+        template share it).
+        """
+        cache = self.__dict__.setdefault("_cot_cache", {})
+        if samples not in cache:
+            cache[samples] = self._cot(samples)
+        return cache[samples]
+
+    def _cot(self, samples: int) -> float:
         t = np.linspace(0.0, self.t_stance, samples)
         r = self.leg_length(t)
         power = self.leg_force(t) * r.d[1]
