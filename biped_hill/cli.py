@@ -264,6 +264,12 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on Dask: 'local' starts a LocalCluster of --jobs workers, or a scheduler address",
+    )
     p.add_argument("--out", metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--json", action="store_true", help="print one JSON object: the optimum and the counts")
 
@@ -316,14 +322,22 @@ def _cmd_sweep(args) -> int:
 
     if args.resume:
         out = Path(args.resume)
-        result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=None)
+        result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=None, scheduler=args.scheduler)
     else:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
         grid, sampling = _grid_from(args)
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        result = run_sweep(grid, sampling, urdf=args.urdf, jobs=args.jobs, progress=None, checkpoint=out / PARTIAL)
+        result = run_sweep(
+            grid,
+            sampling,
+            urdf=args.urdf,
+            jobs=args.jobs,
+            progress=None,
+            checkpoint=out / PARTIAL,
+            scheduler=args.scheduler,
+        )
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
     shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
     if args.json:
@@ -337,7 +351,9 @@ def _cmd_reproduce(args) -> int:
     from .report import reproduce
 
     grid, sampling = _grid_from(args)
-    rep = reproduce(args.out, grid, sampling, jobs=args.jobs, progress=None)
+    if not args.out:
+        raise BipedHillError("reproduce needs --out DIR")
+    rep = reproduce(args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler)
     if args.json:
         from .sweep import optimum_dict
 

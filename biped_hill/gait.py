@@ -158,7 +158,7 @@ class GeometryScores:
 
 
 def score_geometries(
-    robot: Robot, planned: PlannedGait, geometries: GeometryBatch, hill: HillParams | None = None, chunk: int = 512
+    robot: Robot, planned: PlannedGait, geometries: GeometryBatch, hill: HillParams | None = None, chunk: int = 128
 ) -> GeometryScores:
     """The muscle layer of :func:`muscle_layer`, vectorized over many geometries.
 

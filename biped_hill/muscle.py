@@ -136,10 +136,17 @@ def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np
     x_m : (..., 4) m;  moment_arm dx_m/dq : (..., 4) m/rad;  d2x_m/dq2 : (..., 4) m/rad^2.
     """
     le, l = _per_geometry(geometry.l_ex), robot.link_length
-    alpha = muscle_angles(geometry, q)
-    x = np.sqrt(le * le + l * l - 2.0 * le * l * np.cos(alpha))
-    arm = le * l * np.sin(alpha) / x  # dx/dalpha
-    curvature = (le * l * np.cos(alpha) - arm * arm) / x  # d2x/dalpha2
+    # alpha = joint angle + geometry offset; its sine and cosine by the addition theorem, so
+    # that a batch of G geometries costs products, not G new transcendental evaluations
+    qj = np.asarray(q)[..., MUSCLE_JOINT]
+    offset = np.where(IS_KNEE, -_per_geometry(geometry.delta_k), _per_geometry(geometry.delta_h))
+    cq, sq, co, so = np.cos(qj), np.sin(qj), np.cos(offset), np.sin(offset)
+    cos_a = cq * co - sq * so
+    sin_a = sq * co + cq * so
+    lel = le * l
+    x = np.sqrt(le * le + l * l - 2.0 * lel * cos_a)
+    arm = lel * sin_a / x  # dx/dalpha
+    curvature = (lel * cos_a - arm * arm) / x  # d2x/dalpha2
     return x, arm, curvature
 
 

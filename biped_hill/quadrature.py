@@ -24,14 +24,19 @@ def absolute_work(t: np.ndarray, power: np.ndarray, axis: int = 0) -> np.ndarray
     -------
     ndarray of the remaining shape, J.
     """
-    p = np.moveaxis(np.asarray(power, dtype=float), axis, 0)
-    h = np.diff(np.asarray(t, dtype=float)).reshape((-1,) + (1,) * (p.ndim - 1))
-    a, b = p[:-1], p[1:]
-    same = a * b >= 0.0
-    plain = 0.5 * (np.abs(a) + np.abs(b))
-    denom = np.where(same, 1.0, np.abs(a) + np.abs(b))
-    crossing = 0.5 * (a * a + b * b) / denom
-    return np.sum(h * np.where(same, plain, crossing), axis=0)
+    p = np.asarray(power, dtype=float)
+    axis = axis % p.ndim
+    lo = (slice(None),) * axis + (slice(None, -1),)
+    hi = (slice(None),) * axis + (slice(1, None),)
+    h = np.diff(np.asarray(t, dtype=float)).reshape((-1,) + (1,) * (p.ndim - 1 - axis))
+    # per interval with ends a, b: h (|a| + |b|) / 2 without a sign change, and
+    # h (a^2 + b^2) / (2 (|a| + |b|)) with one; both are h/2 (s - 2 max(-ab, 0) / s), s = |a| + |b|
+    mag = np.abs(p)
+    s = mag[lo] + mag[hi]
+    cross = np.maximum(-(p[lo] * p[hi]), 0.0)
+    np.divide(cross, s, out=cross, where=s > 0.0)  # where s = 0, a = b = 0 and cross is 0
+    s -= 2.0 * cross
+    return 0.5 * np.sum(h * s, axis=axis)
 
 
 def signed_work(t: np.ndarray, power: np.ndarray, axis: int = 0) -> np.ndarray:

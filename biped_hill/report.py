@@ -465,7 +465,9 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def reproduce(out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None) -> Reproduction:
+def reproduce(
+    out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None, scheduler=None
+) -> Reproduction:
     """Run the study: sweep, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
     Every file is written through a temporary name and renamed.
@@ -482,7 +484,7 @@ def reproduce(out_dir, grid=None, sampling=None, jobs=None, progress=False, veri
 
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    sweep = run_sweep(grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL)
+    sweep = run_sweep(grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL, scheduler=scheduler)
     files = {
         "netcdf": write_netcdf(sweep.dataset, out / "sweep.nc"),
         "csv": write_csv(sweep.dataset, out / "sweep.csv"),

@@ -18,11 +18,13 @@ dimension. Attributes record the package version and every parameter value used.
 
 from __future__ import annotations
 
+import importlib
 import itertools
 import json
 import multiprocessing as mp
 import os
 import sys
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -202,8 +204,15 @@ class SweepResult:
 # Workers cache their robot and their last plans, so a theta_knee is planned once per
 # worker; with the default chunk size the paper's grid is 4 tasks and 4 dynamics solves.
 DEFAULT_CHUNK = 4096
+DASK_CONNECT_TIMEOUT = "20s"
 _ROBOTS: dict = {}
 _PLANS: dict = {}
+
+
+def clear_caches() -> None:
+    """Forget the robots and plans this process has cached for sweeps (benchmarks use it)."""
+    _ROBOTS.clear()
+    _PLANS.clear()
 
 
 def _robot(urdf):
@@ -488,8 +497,47 @@ def find_optimum(ds) -> Optimum | None:
     )
 
 
-def _execute(tasks, jobs, folder, bar) -> list:
-    """Run tasks (in worker processes when jobs > 1), saving each to ``folder`` as it finishes."""
+def _dask_client(scheduler: str, jobs: int):
+    """A distributed Client: a LocalCluster for "local", else the scheduler at that address."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise BipedHillError(
+            "--scheduler needs dask.distributed: pip install 'biped_hill[dask]' (or pip install 'dask[distributed]')"
+        ) from None
+    if scheduler == "local":
+        cluster = LocalCluster(
+            n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+        )
+        return Client(cluster), cluster
+    try:
+        return Client(scheduler, timeout=DASK_CONNECT_TIMEOUT), None
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise BipedHillError(f"scheduler = {scheduler!r}: cannot connect ({_error_text(exc)})") from None
+
+
+def _execute_dask(tasks, scheduler, jobs, finished) -> None:
+    client, cluster = _dask_client(scheduler, jobs)
+    futures = []
+    try:
+        from distributed import as_completed
+
+        futures = {client.submit(_run_task, t, pure=False): t for t in tasks}
+        for fut in as_completed(futures):
+            if fut.status == "error":
+                raise _Stopped(f"a Dask worker failed ({_error_text(fut.exception())})")
+            finished(futures[fut], fut.result())
+    finally:
+        for fut in futures:
+            fut.cancel()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
+    """Run tasks (in worker processes when jobs > 1, or on a Dask cluster), saving each to
+    ``folder`` as it finishes."""
     import signal
 
     results = []
@@ -507,7 +555,9 @@ def _execute(tasks, jobs, folder, bar) -> list:
     pool = None
     stopped = True
     try:
-        if jobs == 1:
+        if scheduler is not None:
+            _execute_dask(tasks, scheduler, jobs, finished)
+        elif jobs == 1:
             for task in tasks:
                 finished(task, _run_task(task))
         else:
@@ -517,6 +567,8 @@ def _execute(tasks, jobs, folder, bar) -> list:
             context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
             pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
             futures = {pool.submit(_run_task, t): t for t in tasks}
+            # the workers are forked now: import xarray (for the results) while they compute
+            threading.Thread(target=importlib.import_module, args=("xarray",), daemon=True).start()
             try:
                 for fut in as_completed(futures):
                     finished(futures[fut], fut.result())
@@ -549,6 +601,7 @@ def run_sweep(
     progress: bool | None = False,
     checkpoint=None,
     chunk: int = DEFAULT_CHUNK,
+    scheduler: str | None = None,
 ) -> SweepResult:
     """Run a sweep.
 
@@ -570,6 +623,10 @@ def run_sweep(
         not recomputed. Raises SweepIncomplete on an interrupt or a dead worker.
     chunk : int
         Geometry combinations per task.
+    scheduler : str, optional
+        Run the tasks on Dask instead of the local process pool: "local" starts a
+        LocalCluster of ``jobs`` worker processes on this machine, anything else is the
+        address of a running Dask scheduler ("tcp://host:8786"). Results are identical.
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
@@ -612,7 +669,8 @@ def run_sweep(
         file=sys.stderr,
     )
     try:
-        results = done + _execute(remaining, min(jobs, max(1, len(remaining))), folder, bar)
+        workers = jobs if scheduler is not None else min(jobs, max(1, len(remaining)))
+        results = done + _execute(remaining, workers, folder, bar, scheduler)
     except _Stopped as why:
         kept = sum(t.size for t in tasks if folder is not None and (folder / f"{t.name}.npz").exists())
         where = f"; {kept} of {grid.size} gaits are kept in {folder}" if folder is not None else ""
@@ -631,7 +689,9 @@ def run_sweep(
     )
 
 
-def resume_sweep(checkpoint, jobs: int | None = None, progress: bool | None = False) -> SweepResult:
+def resume_sweep(
+    checkpoint, jobs: int | None = None, progress: bool | None = False, scheduler: str | None = None
+) -> SweepResult:
     """Finish an interrupted sweep from its checkpoint folder (parameters from its manifest)."""
     folder = Path(checkpoint)
     mpath = folder / "manifest.json"
@@ -665,8 +725,21 @@ def atomic_write(path, write) -> Path:
 
 
 def write_netcdf(ds, path) -> Path:
-    """Write the Dataset as NetCDF (scipy engine, no extra dependency), atomically."""
-    return atomic_write(path, lambda p: ds.to_netcdf(p, engine="scipy"))
+    """Write the Dataset as NetCDF (scipy's writer, no extra dependency), atomically.
+
+    Through the data store directly, without a lock: ``Dataset.to_netcdf`` looks for a
+    Dask scheduler to pick its lock, which imports dask (when installed) for nothing here.
+    """
+    from xarray.backends import ScipyDataStore
+
+    def write(p):
+        store = ScipyDataStore(str(p), mode="w", lock=False)
+        try:
+            ds.dump_to_store(store)
+        finally:
+            store.close()
+
+    return atomic_write(path, write)
 
 
 def read_netcdf(path):

@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from . import jets
 from .errors import PlanError
@@ -138,6 +137,10 @@ def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> 
     PlanError
         When the path does not carry the mass to the symmetric take-off point.
     """
+    # imported here, not at module level: scipy.integrate takes a third of a second to
+    # import, which sweep workers then do in parallel with their parent's other imports
+    from scipy.integrate import solve_ivp
+
     p = params
     x0, z0, xd0, zd0, g = p.x0, p.z0, p.xd0, p.zd0, p.g
     # z(x0) = z0, z'(x0) = zd0 / xd0, z''(x0) xd0^2 = -g  (zero leg force at touch-down)

@@ -1,77 +1,55 @@
-"""Benchmark: the 108-gait sweep (plans shared, muscle layer vectorized) against a naive
-baseline (every gait from scratch, one after another), both measured in this run.
+"""Benchmark: the 108-gait sweep (plans shared, muscle layer vectorized) against the naive
+baseline of scripts/bench.py (every gait from scratch, one after another), both measured in
+this run, and the whole ``biped-hill sweep`` command with its start-up.
 
-    python scripts/bench_sweep.py [--samples N] [--jobs J] [--repeat R]
-
-Prints the wall times, the dynamics-solve counts and the ratio; the start-up of the whole
-``biped-hill sweep`` command is timed too (a subprocess).
+    python scripts/bench_sweep.py [--samples N] [--jobs J] [--repeat R] [--no-command]
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import subprocess
 import sys
 import tempfile
-import time
+from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-def _best(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+from bench import best, line, naive_gait  # noqa: E402
+
+from biped_hill.model import load_robot  # noqa: E402
+from biped_hill.params import GaitParams, Geometry, Sampling  # noqa: E402
+from biped_hill.sweep import SweepGrid, clear_caches, run_sweep  # noqa: E402
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--samples", type=int, default=400)
+    p.add_argument("--samples", type=int, default=100)
     p.add_argument("--jobs", type=int, default=None)
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--no-command", action="store_true", help="skip timing the biped-hill sweep command")
     args = p.parse_args(argv)
+    grid, sampling, robot = SweepGrid(), Sampling(samples=args.samples), load_robot()
 
-    import itertools
+    def sweep(jobs):
+        clear_caches()
+        return run_sweep(grid, sampling, jobs=jobs)
 
-    from biped_hill.gait import run_gait
-    from biped_hill.model import load_robot
-    from biped_hill.params import GaitParams, Geometry, HillParams, Sampling
-    from biped_hill.sweep import SweepGrid, run_sweep
-
-    grid = SweepGrid()
-    sampling = Sampling(samples=args.samples)
-    robot = load_robot()
-
-    def naive():
-        for tk, l_ex, k, h in itertools.product(grid.theta_knee, grid.l_ex, grid.theta_ex_knee, grid.theta_ex_hip):
-            run_gait(
-                GaitParams.from_degrees(tk), Geometry.from_degrees(l_ex, k, h), HillParams(), sampling, robot=robot
-            )
-
-    run_sweep(grid, sampling, jobs=args.jobs)  # warm-up (imports, first fork)
-    t_sweep = _best(lambda: run_sweep(grid, sampling, jobs=args.jobs), args.repeat)
-    t_serial = _best(lambda: run_sweep(grid, sampling, jobs=1), args.repeat)
-    t_naive = _best(naive, 1)
+    sweep(args.jobs)  # warm-up (imports, first fork)
+    t_sweep = best(lambda: sweep(args.jobs), args.repeat)
+    t_serial = best(lambda: sweep(1), args.repeat)
+    combos = itertools.product(grid.theta_knee, grid.l_ex, grid.theta_ex_knee, grid.theta_ex_hip)
+    gaits = [(GaitParams.from_degrees(k), Geometry.from_degrees(l_ex, ek, eh)) for k, l_ex, ek, eh in combos]
+    t_naive = best(lambda: [naive_gait(robot, g, geo, sampling) for g, geo in gaits], 1)
     print(f"108-gait sweep, {args.samples} samples per phase")
-    print(f"  naive baseline (108 plans + dynamics solves, serial): {t_naive:8.3f} s")
-    print(
-        f"  sweep, jobs=1 (4 dynamics solves, vectorized muscles): {t_serial:8.3f} s   ratio {t_naive / t_serial:6.1f}x"
-    )
-    print(
-        f"  sweep, jobs={args.jobs or 'all'}:                                  {t_sweep:8.3f} s   "
-        f"ratio {t_naive / t_sweep:6.1f}x"
-    )
+    line("sweep, all cores (4 dynamics solves, vectorized muscles)", t_sweep, t_naive, 0.1)
+    line("sweep, 1 process", t_serial, t_naive)
     if not args.no_command:
         with tempfile.TemporaryDirectory() as out:
             cmd = [sys.executable, "-m", "biped_hill.cli", "sweep", "--out", out, "--samples", str(args.samples)]
-            t_cmd = _best(lambda: subprocess.run(cmd, check=True, capture_output=True), args.repeat)
-            t_py = _best(lambda: subprocess.run([sys.executable, "-c", "pass"], check=True), args.repeat)
-        print(
-            f"  whole `biped-hill sweep` command, start-up included:  {t_cmd:8.3f} s "
-            f"(bare interpreter start {t_py:.3f} s)"
-        )
+            t_cmd = best(lambda: subprocess.run(cmd, check=True, capture_output=True), args.repeat)
+        line("whole `biped-hill sweep` command, start-up included", t_cmd, None, 1.0)
     return 0
 
 

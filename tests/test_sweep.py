@@ -169,3 +169,20 @@ def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
     assert (r.dataset.error.sel(theta_knee=84.0) == "").all()
     assert np.isfinite(r.dataset.COT_Fh.sel(theta_knee=84.0)).all()
     assert r.optimum is not None and r.optimum.theta_knee == 84.0
+
+
+def test_dask_local_cluster_gives_the_same_results(small):
+    pytest.importorskip("distributed")
+    r = run_sweep(SMALL, SAMPLING, jobs=2, scheduler="local")
+    assert r.dataset.identical(small.dataset)
+    assert r.n_gaits == small.n_gaits and r.optimum == small.optimum
+
+
+def test_unreachable_dask_scheduler_is_a_clear_error(monkeypatch):
+    pytest.importorskip("distributed")
+    import biped_hill.sweep as sw
+    from biped_hill.errors import BipedHillError
+
+    monkeypatch.setattr(sw, "DASK_CONNECT_TIMEOUT", "2s")
+    with pytest.raises(BipedHillError, match="scheduler = 'tcp://127.0.0.1:1'"):
+        run_sweep(SMALL, SAMPLING, scheduler="tcp://127.0.0.1:1")

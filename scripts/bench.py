@@ -1,0 +1,226 @@
+"""Benchmarks of biped_hill against a naive baseline measured in the same run.
+
+    python scripts/bench.py [--samples N] [--fine N] [--jobs J] [--quick]
+
+(a) one gait end to end (template shared), (b) the 108-gait sweep and the whole
+``biped-hill sweep`` command, (c) a fine geometry sweep of about 10^5 gaits with its peak
+memory, (d) the forward verification of one gait (both levels).
+
+The naive baseline is what the code looked like before it was made fast: every gait from
+scratch (its own template), the inverse dynamics as a plain Python loop over time
+samples with one Pinocchio call and one small least-squares solve at a time, and one
+muscle layer per geometry. For (c) the naive time is extrapolated from a few gaits.
+Targets (2 cores, warm process): (a) <= 5 ms, (b) <= 0.1 s and the command <= 1 s,
+(c) <= 10 s with peak memory <= 1 GB, (d) <= 2 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from biped_hill.contact import LWA, InverseDynamics
+from biped_hill.dynamics import N_BASE, StepDynamics
+from biped_hill.gait import PlannedGait, joint_work, muscle_layer, plan_gait, run_gait
+from biped_hill.model import load_robot
+from biped_hill.params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from biped_hill.plan import plan_step
+from biped_hill.sweep import SweepGrid, clear_caches, run_sweep
+from biped_hill.template import solve_template
+from biped_hill.verify import VerifySettings, verify_gait
+
+
+# ---------------------------------------------------------------------------- the naive baseline
+def naive_inverse_dynamics(model, data, traj, frame_id):
+    n, nv = traj.v.shape
+    tau, dtau = np.empty((n, nv - N_BASE)), np.empty((n, nv - N_BASE))
+    force, dforce = np.zeros((n, 2)), np.zeros((n, 2))
+    residual = np.empty((n, N_BASE))
+    for i in range(n):
+        q, v, a, j = traj.q[i], traj.v[i], traj.a[i], traj.j[i]
+        b = pin.rnea(model, data, q, v, a)
+        dq, dv, _ = pin.computeRNEADerivatives(model, data, q, v, a)
+        db = dq @ v + dv @ a + pin.crba(model, data, q) @ j
+        if frame_id is None:
+            tau[i], dtau[i], residual[i] = b[N_BASE:], db[N_BASE:], b[:N_BASE]
+            continue
+        jac = pin.computeFrameJacobian(model, data, q, frame_id, LWA)[[0, 2], :]
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        djac = pin.getFrameJacobianTimeVariation(model, data, frame_id, LWA)[[0, 2], :]
+        lam = np.linalg.lstsq(jac[:, :N_BASE].T, b[:N_BASE], rcond=None)[0]
+        dlam = np.linalg.lstsq(jac[:, :N_BASE].T, db[:N_BASE] - djac[:, :N_BASE].T @ lam, rcond=None)[0]
+        force[i], dforce[i] = lam, dlam
+        residual[i] = b[:N_BASE] - jac[:, :N_BASE].T @ lam
+        tau[i] = b[N_BASE:] - jac[:, N_BASE:].T @ lam
+        dtau[i] = db[N_BASE:] - djac[:, N_BASE:].T @ lam - jac[:, N_BASE:].T @ dlam
+    if frame_id is None:
+        force = dforce = np.zeros((n, 0))
+    return InverseDynamics(tau, force, residual, dtau, dforce)
+
+
+def naive_gait(robot, gait, geometry, sampling):
+    template = solve_template(gait.template, robot.mass, sampling.ode_rtol)  # every gait its own
+    plan = plan_step(robot, gait, sampling, template)
+    dyn = StepDynamics(
+        naive_inverse_dynamics(robot.model, robot.data, plan.stance, robot.toe_ids[0]),
+        naive_inverse_dynamics(robot.model, robot.data, plan.flight, None),
+    )
+    work = sum(
+        float(joint_work(t.t, d.tau, t.v).sum()) for t, d in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
+    )
+    return muscle_layer(robot, PlannedGait(plan, dyn, template.cot(), work), geometry, HillParams(), sampling)
+
+
+# ---------------------------------------------------------------------------- helpers
+def best(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def peak_rss_mb() -> tuple[float, float]:
+    """Peak resident memory of this process and of its largest child, MB."""
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+    return own, kids
+
+
+def line(label, seconds, baseline=None, target=None, unit="s"):
+    scale = 1e3 if unit == "ms" else 1.0
+    text = f"  {label:<58s} {seconds * scale:10.3f} {unit}"
+    if baseline is not None:
+        text += f"   naive {baseline * scale:10.3f} {unit}   ratio {baseline / seconds:7.1f}x"
+    if target is not None:
+        text += f"   target <= {target * scale:g} {unit}: {'met' if seconds <= target else 'NOT met'}"
+    print(text)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument(
+        "--samples", type=int, default=200, help="samples per phase (converged: doubling changes COT by < 0.1 %%) (200)"
+    )
+    p.add_argument("--fine", type=int, default=30, help="values per geometry axis in (c): 4 x N^3 gaits (30)")
+    p.add_argument("--jobs", type=int, default=None)
+    p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    args = p.parse_args(argv)
+    if args.quick:
+        args.fine, args.repeat, args.samples = 4, 1, 40
+    robot = load_robot()
+    sampling = Sampling(samples=args.samples)
+    gait, geometry = GaitParams(), Geometry()
+    print(f"biped_hill benchmarks: {args.samples} samples per phase, jobs={args.jobs or 'all cores'}")
+    one = {n: run_gait(sampling=Sampling(samples=n), robot=robot).summary for n in (args.samples, 2 * args.samples)}
+    change = max(
+        abs(one[2 * args.samples].cot_f / one[args.samples].cot_f - 1),
+        abs(one[2 * args.samples].cot_fh / one[args.samples].cot_fh - 1),
+    )
+    print(
+        f"  converged: doubling the samples changes COT_F and COT_Fh by at most {100 * change:.3f} % "
+        f"({'<' if change < 1e-3 else 'NOT <'} 0.1 %)"
+    )
+
+    # (a) one gait
+    template = solve_template(TemplateParams(), robot.mass)
+    print("(a) one gait: plan + dynamics + muscles + energetics, the template shared")
+    for n_a in sorted({args.samples, 2 * args.samples}):
+        s_a = Sampling(samples=n_a)
+        fast = lambda s_a=s_a: muscle_layer(robot, plan_gait(robot, gait, s_a, template), geometry)  # noqa: E731
+        fast()
+        t_a = best(fast, args.repeat * 4)
+        t_a_naive = best(lambda s_a=s_a: naive_gait(robot, gait, geometry, s_a), args.repeat)
+        a, b = fast().summary, naive_gait(robot, gait, geometry, s_a).summary
+        assert abs(a.cot_fh / b.cot_fh - 1) < 1e-9, "fast and naive gaits disagree"
+        line(f"{n_a} samples per phase", t_a, t_a_naive, 5e-3, "ms")
+
+    # (b) the paper's sweep
+    grid = SweepGrid()
+
+    def sweep(jobs, g=grid):
+        clear_caches()  # no plan remembered from the previous repetition
+        return run_sweep(g, sampling, jobs=jobs)
+
+    sweep(args.jobs)  # warm: imports, first fork
+    t_b = best(lambda: sweep(args.jobs), args.repeat)
+    t_b1 = best(lambda: sweep(1), args.repeat)
+    combos = list(itertools.product(grid.theta_knee, grid.l_ex, grid.theta_ex_knee, grid.theta_ex_hip))
+    t_b_naive = best(
+        lambda: [
+            naive_gait(robot, GaitParams.from_degrees(k), Geometry.from_degrees(l, ek, eh), sampling)
+            for k, l, ek, eh in combos
+        ],
+        1,
+    )
+    print(f"(b) the 108-gait sweep ({len(grid.theta_knee)} plans and dynamics solves instead of 108)")
+    line("run_sweep, all cores", t_b, t_b_naive, 0.1)
+    line("run_sweep, 1 process", t_b1, t_b_naive)
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [sys.executable, "-m", "biped_hill.cli", "sweep", "--out", out, "--samples", str(args.samples)]
+        if args.jobs:
+            cmd += ["--jobs", str(args.jobs)]
+        t_cmd = best(lambda: subprocess.run(cmd, check=True, capture_output=True), max(1, args.repeat // 2))
+        t_imp = best(
+            lambda: subprocess.run([sys.executable, "-c", "import biped_hill.sweep, xarray"], check=True),
+            max(1, args.repeat // 2),
+        )
+    line("whole `biped-hill sweep` command, start-up included", t_cmd, None, 1.0)
+    line("  of which importing biped_hill (pinocchio, scipy.integrate) and xarray", t_imp)
+
+    # (c) a fine geometry sweep
+    n = args.fine
+    fine = SweepGrid(
+        l_ex=tuple(np.linspace(0.05, 0.25, n)),
+        theta_ex_knee=tuple(np.linspace(150.0, 180.0, n)),
+        theta_ex_hip=tuple(np.linspace(150.0, 180.0, n)),
+    )
+    t0 = time.perf_counter()
+    res = sweep(args.jobs, fine)
+    t_c = time.perf_counter() - t0
+    few = 12
+    picks = [
+        (k, fine.l_ex[i % n], fine.theta_ex_knee[(3 * i) % n], fine.theta_ex_hip[(7 * i) % n])
+        for i, k in zip(range(few), itertools.cycle(fine.theta_knee), strict=False)
+    ]
+    t_few = best(
+        lambda: [
+            naive_gait(robot, GaitParams.from_degrees(k), Geometry.from_degrees(l, ek, eh), sampling)
+            for k, l, ek, eh in picks
+        ],
+        1,
+    )
+    own, kids = peak_rss_mb()
+    print(f"(c) fine geometry sweep: {fine.size} gaits ({res.n_feasible} feasible, {res.n_failed} failed)")
+    line("run_sweep", t_c, t_few / few * fine.size, 10.0)
+    print(
+        f"  naive time extrapolated from {few} gaits; peak memory: this process {own:.0f} MB, "
+        f"largest worker {kids:.0f} MB (target <= 1024 MB: {'met' if max(own, kids) <= 1024 else 'NOT met'})"
+    )
+
+    # (d) verification of one gait
+    result = fast()
+    settings = VerifySettings()
+    t_d = best(lambda: verify_gait(robot, result, settings=settings), max(1, args.repeat // 2))
+    naive_settings = VerifySettings(method="RK45")
+    t_d_naive = best(
+        lambda: verify_gait(robot, naive_gait(robot, gait, geometry, sampling), settings=naive_settings), 1
+    )
+    print("(d) forward verification of one gait, both levels")
+    line("verify_gait (DOP853)", t_d, t_d_naive, 2.0)
+    print("  naive: the gait from scratch and scipy's default RK45 at the same tolerances")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,38 @@
+"""The benchmark scripts run (smoke test at small sizes; they print, they do not time-test)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+
+
+def test_bench_quick_runs_and_prints_every_figure():
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPTS / "bench.py"), "--quick", "--jobs", "2"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    for label in (
+        "converged",
+        "(a) one gait",
+        "(b) the 108-gait sweep",
+        "(c) fine geometry sweep",
+        "(d) forward verification",
+        "ratio",
+        "peak memory",
+    ):
+        assert label in proc.stdout, label
+
+
+def test_bench_sweep_runs():
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPTS / "bench_sweep.py"), "--samples", "40", "--repeat", "1", "--no-command"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "ratio" in proc.stdout and "108-gait sweep" in proc.stdout
