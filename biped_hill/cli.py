@@ -55,6 +55,12 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     h.add_argument("--k2", type=float, default=3.0e4, metavar="N/M", help="series (tendon) stiffness (30000)")
     h.add_argument("--c1", type=float, default=10.0, metavar="NS/M", help="parallel damping (10)")
     h.add_argument("--xa0", type=float, default=0.25, metavar="M", help="parallel-spring free length (0.25)")
+    g.add_argument(
+        "--anchor",
+        choices=["hip", "com"],
+        default="hip",
+        help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
+    )
     s = p.add_argument_group("numerics and model")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
@@ -65,7 +71,7 @@ def _gait_inputs(args):
     from .params import GaitParams, Geometry, HillParams, Sampling
 
     return dict(
-        gait=GaitParams.from_degrees(args.theta_knee),
+        gait=GaitParams.from_degrees(args.theta_knee, anchor=args.anchor),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
         hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0),
         sampling=Sampling(samples=args.samples),
@@ -75,6 +81,7 @@ def _gait_inputs(args):
 def summary_dict(result) -> dict:
     """The JSON object of ``biped-hill gait --json``."""
     out = dataclasses.asdict(result.summary)
+    out["anchor"] = result.gait.anchor
     out["inputs"] = {
         "theta_knee_deg": math.degrees(result.gait.theta_knee),
         "l_ex": result.geometry.l_ex,
@@ -114,9 +121,10 @@ def format_summary(result) -> str:
     ]
     width = max(len(r[0]) for r in rows)
     lines = [
-        "biped-hill gait: theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, theta_ex_knee {theta_ex_knee_deg:g} deg, "
-        "theta_ex_hip {theta_ex_hip_deg:g} deg; k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m; "
-        "{samples} samples per phase".format(**inp),
+        "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
+        "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
+        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m; "
+        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp),
         "",
         f"{'quantity':<{width}}  {'this package':>22}  paper",
     ]
@@ -154,6 +162,7 @@ def verify_dict(verification) -> dict:
             "max_hip_error": lv.max_hip_error,
             "touchdown_time": lv.touchdown_time,
             "touchdown_time_error": lv.touchdown_time_error,
+            "touchdown_kind": lv.touchdown_kind,
             "touchdown_hip_error": None if lv.touchdown_hip_error is None else list(lv.touchdown_hip_error),
             "touchdown_toe_error": None if lv.touchdown_toe_error is None else list(lv.touchdown_toe_error),
             "first_grf_zero_time": lv.first_grf_zero_time,
@@ -261,6 +270,12 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
         ("--xa0", "0.25", "M"),
     ):
         g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"({default})")
+    g.add_argument(
+        "--anchor",
+        choices=["hip", "com"],
+        default="hip",
+        help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
+    )
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
@@ -337,6 +352,7 @@ def _cmd_sweep(args) -> int:
             progress=None,
             checkpoint=out / PARTIAL,
             scheduler=args.scheduler,
+            anchor=args.anchor,
         )
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
     shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
@@ -353,7 +369,9 @@ def _cmd_reproduce(args) -> int:
     grid, sampling = _grid_from(args)
     if not args.out:
         raise BipedHillError("reproduce needs --out DIR")
-    rep = reproduce(args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler)
+    rep = reproduce(
+        args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=args.anchor
+    )
     if args.json:
         from .sweep import optimum_dict
 

@@ -121,6 +121,32 @@ class Summary:
     infeasible_reasons: tuple
 
 
+GRF_TOL = 1e-9  # N: a vertical ground reaction above -GRF_TOL is zero to rounding (e.g. at touch-down)
+
+
+def grf_negative(grf_z: np.ndarray) -> np.ndarray:
+    """Where the vertical ground reaction is negative beyond rounding (the toe would lift off)."""
+    return np.asarray(grf_z) < -GRF_TOL
+
+
+LOADED = 1e-6  # fraction of body weight below which the stance toe counts as unloaded
+
+
+def friction_ratio(grf: np.ndarray, weight: float) -> np.ndarray:
+    """|GRF_x| / GRF_z per stance sample, shape (n,).
+
+    At an unloaded instant (GRF_z <= LOADED x weight, e.g. the impact-free touch-down of
+    the COM-anchored plan, where both components are zero to rounding) the ratio is
+    undefined and given as 0 when GRF_x is unloaded too; a sideways force on an unloaded or
+    pulling toe gives inf.
+    """
+    fx, fz = np.abs(grf[:, 0]), grf[:, 1]
+    unloaded = fz <= LOADED * weight
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(unloaded, np.where(fx <= LOADED * weight, 0.0, np.inf), fx / fz)
+    return ratio
+
+
 def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, grf_z: np.ndarray) -> list[str]:
     """The reasons a gait is infeasible; these two rules are the only ones.
 
@@ -140,7 +166,7 @@ def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, 
             f"muscle {i + 1}: moment arm changes sign or vanishes "
             f"(|dx_m/dq| = {abs(m[k]):.3g} m/rad at t = {t[k]:.4f} s)"
         )
-    if np.any(grf_z < 0.0):
+    if np.any(grf_negative(grf_z)):
         k = int(np.argmin(grf_z))
         reasons.append(
             f"stance vertical ground reaction negative ({grf_z[k]:.6g} N at t = {t_stance[k]:.4f} s): "

@@ -16,6 +16,8 @@ from .dynamics import StepDynamics, step_dynamics
 from .energetics import (
     Summary,
     cost_of_transport,
+    friction_ratio,
+    grf_negative,
     infeasibility,
     joint_work,
     moment_arm_fails,
@@ -168,7 +170,7 @@ def score_geometries(
     hill = hill or HillParams()
     plan = planned.plan
     scale = robot.mass * plan.params.template.g * plan.template.step_length
-    grf_ok = not np.any(planned.dynamics.grf[:, 1] < 0.0)
+    grf_ok = not np.any(grf_negative(planned.dynamics.grf[:, 1]))
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
@@ -213,8 +215,7 @@ def muscle_layer(
     work_joint = planned.work_joint
 
     grf = dyn.grf
-    with np.errstate(divide="ignore", invalid="ignore"):
-        friction = np.where(grf[:, 1] > 0.0, np.abs(grf[:, 0]) / grf[:, 1], np.inf)
+    friction = friction_ratio(grf, robot.mass * plan.params.template.g)
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
     arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])
     reasons = infeasibility(t_all, arms, plan.stance.t, grf[:, 1])

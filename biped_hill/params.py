@@ -20,6 +20,7 @@ import numpy as np
 from .errors import ParameterError
 
 N_MUSCLES = 4
+ANCHORS = ("hip", "com")
 L_EX_MAX = 10.0  # m
 
 
@@ -126,16 +127,23 @@ class GaitParams:
     theta_knee : float
         Swing-leg knee flexion held through stance, rad, in (0, pi). Default 84 deg.
     template : TemplateParams
-        The point-mass template the hip follows.
+        The point-mass template.
+    anchor : {"hip", "com"}
+        What follows the template in stance: "hip" (the paper's choice, default) puts the
+        hip E on the template path, treating it as the whole mass; "com" puts the
+        multibody centre of mass there and solves for the hip.
     """
 
     theta_knee: float = math.radians(84.0)
     template: TemplateParams = field(default_factory=TemplateParams)
+    anchor: str = "hip"
 
     def __post_init__(self):
         _set(self, "theta_knee", check_range("theta_knee", self.theta_knee, 0.0, math.pi, unit="rad"))
         if not isinstance(self.template, TemplateParams):
             raise ParameterError("template", self.template, "must be a TemplateParams")
+        if self.anchor not in ANCHORS:
+            raise ParameterError("anchor", self.anchor, f"must be one of {', '.join(ANCHORS)}")
 
     @classmethod
     def from_degrees(cls, theta_knee_deg: float = 84.0, **kwargs) -> GaitParams:

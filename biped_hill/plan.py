@@ -21,7 +21,7 @@ import numpy as np
 
 from . import jets
 from .contact import com_state, inverse_impact_map
-from .errors import ParameterError
+from .errors import ParameterError, PlanError
 from .model import BASE, HIP1, HIP2, IX, IZ, JOINTS, KNEE1, KNEE2, Robot, com_jet, frame_jet, frame_jets
 from .params import GaitParams, Sampling
 from .template import Template, solve_template
@@ -70,7 +70,8 @@ class Residuals:
     Attributes
     ----------
     touchdown_hip_error : ndarray, shape (2,)
-        Flight hip at t_f minus the next step's planned hip (L + x0, z0), m.
+        Flight hip at t_f minus the next step's planned hip, m (anchor "hip": (L + x0, z0);
+        anchor "com": the next start's hip, where the COM is on the template).
     touchdown_toe_error : ndarray, shape (2,)
         Swing toe at t_f minus the planned next stance toe (L, 0), m.
     min_swing_toe_height : float
@@ -124,24 +125,86 @@ class Plan:
     residuals: Residuals
 
 
-def _stance_jet(robot: Robot, template: Template, theta_knee: float, t: np.ndarray) -> jets.Jet:
-    """Stance configuration jet, d shape (4, n, 6)."""
+def _legs_from_hip(robot: Robot, x: jets.Jet, z: jets.Jet, theta_knee: float, r0: float) -> jets.Jet:
+    """Stance configuration (as a jet) for a hip at (x, z) over the stance toe at the origin.
+
+    Stance leg by two-link inverse kinematics with the knee forward; swing leg with knee
+    flexion ``theta_knee`` whose hip->toe line mirrors the stance leg's about the vertical.
+    """
     l = robot.link_length
-    x, z = template.stance_state(t)
     r = jets.sqrt(x * x + z * z)
-    too_long = max(float(np.max(r.value)), template.params.r0)
+    too_long = max(float(np.max(r.value)), r0)
     if too_long >= 2.0 * l:
         raise ParameterError(
             "r0",
-            template.params.r0,
+            r0,
             f"template leg reaches {too_long:.6g} m, as long as or longer than the leg can reach (2 l = {2 * l:.6g} m)",
         )
     psi1 = jets.arctan2(-x, z)  # hip->toe line, from the downward vertical, + toward +x
     beta1 = jets.arccos(r / (2.0 * l)) * 2.0
     phi1 = psi1 + beta1 * 0.5
     phi2 = -psi1 + 0.5 * theta_knee
-    beta2 = jets.Jet.constant(np.full_like(t, theta_knee), 3)
+    beta2 = jets.Jet.constant(np.full_like(x.value, theta_knee), x.order)
     return jets.Jet(np.stack([x.d, z.d, phi1.d, beta1.d, phi2.d, beta2.d], axis=-1))
+
+
+NEWTON_TOL = 1e-14  # m
+NEWTON_MAX = 30
+
+
+def _com_anchored_hip(robot: Robot, template: Template, theta_knee: float, t: np.ndarray):
+    """The hip (x, z) jets, order 3, that put the multibody COM on the template path.
+
+    The COM is c(E) = E + offset(legs(E)), the legs following from the hip by the stance
+    rules. The value solves c(E) = p(t) by Newton's method with the exact 2x2 Jacobian
+    dc/dE (directional jets); each derivative then follows by implicit differentiation,
+    order by order: the k-th derivative of c(E(t)) is J E^(k) plus terms of the lower
+    derivatives only, so E^(k) = J^-1 (p^(k) - [c^(k) with E^(k) = 0]).
+    """
+    chain, r0 = robot.chain, template.params.r0
+    px, pz = template.stance_state(t)
+
+    def com(ex: jets.Jet, ez: jets.Jet):
+        return com_jet(chain, _legs_from_hip(robot, ex, ez, theta_knee, r0))
+
+    def jacobian(ex0, ez0):
+        one, zero = np.ones_like(ex0), np.zeros_like(ex0)
+        cx_x, cz_x = com(jets.Jet([ex0, one]), jets.Jet([ez0, zero]))
+        cx_z, cz_z = com(jets.Jet([ex0, zero]), jets.Jet([ez0, one]))
+        return np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
+
+    target = np.stack([px.value, pz.value], axis=-1)
+    cx, cz = com(jets.Jet([px.value]), jets.Jet([pz.value]))
+    e = target - (np.stack([cx.value, cz.value], -1) - target)  # start: shift by the COM offset at the path
+    for _ in range(NEWTON_MAX):
+        cx, cz = com(jets.Jet([e[:, 0]]), jets.Jet([e[:, 1]]))
+        residual = np.stack([cx.value, cz.value], -1) - target
+        if np.max(np.abs(residual)) <= NEWTON_TOL:
+            break
+        e = e - np.linalg.solve(jacobian(e[:, 0], e[:, 1]), residual[..., None])[..., 0]
+    else:
+        raise PlanError(
+            f"COM-anchored stance: Newton's method did not converge (residual {np.max(np.abs(residual)):.3g} m)"
+        )
+    jac = jacobian(e[:, 0], e[:, 1])
+    dx, dz = [e[:, 0]], [e[:, 1]]
+    for k in range(1, 4):
+        zero = np.zeros_like(e[:, 0])
+        cx, cz = com(jets.Jet(dx + [zero]), jets.Jet(dz + [zero]))
+        rhs = np.stack([px.d[k] - cx.d[k], pz.d[k] - cz.d[k]], -1)
+        step = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        dx.append(step[:, 0])
+        dz.append(step[:, 1])
+    return jets.Jet(dx), jets.Jet(dz)
+
+
+def _stance_jet(robot: Robot, template: Template, params: GaitParams, t: np.ndarray) -> jets.Jet:
+    """Stance configuration jet, d shape (4, n, 6), for the plan's anchor."""
+    if params.anchor == "hip":
+        x, z = template.stance_state(t)
+    else:
+        x, z = _com_anchored_hip(robot, template, params.theta_knee, t)
+    return _legs_from_hip(robot, x, z, params.theta_knee, template.params.r0)
 
 
 def quintic_coefficients(duration: float, start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -214,7 +277,7 @@ def plan_step(
     # ---- stance
     t_s, t_f, L = template.t_stance, template.t_flight, template.step_length
     ts = np.linspace(0.0, t_s, n)
-    stance = Trajectory.from_jet(ts, _stance_jet(robot, template, params.theta_knee, ts))
+    stance = Trajectory.from_jet(ts, _stance_jet(robot, template, params, ts))
 
     # ---- the next step's start (legs swapped, one step ahead) and the inverse impact map
     q_plus = swap_legs(stance.q[0]).copy()
@@ -237,14 +300,13 @@ def plan_step(
     flight = Trajectory.from_jet(t_s + tau, _flight_jet(robot, tau, t_f, start, end, com0, vcom0, g))
 
     # ---- residuals
-    x0, z0 = params.template.x0, params.template.z0
     toe2_s = frame_jet(model, robot.chain, robot.toe_ids[1], jets.Jet(stance.q[None]))
     toe1_f, toe2_f = frame_jets(model, robot.chain, robot.toe_ids, jets.Jet(flight.q[None]))
     heights = np.concatenate([toe2_s[1].value, toe2_f[1].value])
     times = np.concatenate([stance.t, flight.t])
     k = int(np.argmin(heights))
     residuals = Residuals(
-        touchdown_hip_error=flight.q[-1, BASE] - np.array([L + x0, z0]),
+        touchdown_hip_error=flight.q[-1, BASE] - q_plus[BASE],
         touchdown_toe_error=np.array([toe2_f[0].value[-1] - L, toe2_f[1].value[-1]]),
         min_swing_toe_height=float(heights[k]),
         min_swing_toe_height_time=float(times[k]),

@@ -157,8 +157,102 @@ def _pct(ours, paper):
     return f"{100.0 * (ours - paper) / paper:+.0f} %"
 
 
-def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict) -> list:
-    """The report as blocks: ("h", level, text), ("p", text), ("table", header, rows), ("img", path, caption)."""
+def _our_values(sweep: SweepResult, result) -> dict:
+    """Our number for each row of the side-by-side table: key -> (text, difference to the paper)."""
+    ds, opt, s = sweep.dataset, sweep.optimum, result.summary
+    out = {
+        "cot_pmb": (f"{s.cot_pmb:.3f}", _pct(s.cot_pmb, PAPER["cot_pmb"])),
+        "optimum": (
+            f"{opt.theta_knee:g} deg, {opt.l_ex:g} m, {opt.theta_ex_knee:g} deg, {opt.theta_ex_hip:g} deg",
+            "same"
+            if (opt.theta_knee, opt.l_ex, opt.theta_ex_knee, opt.theta_ex_hip) == PAPER["optimum"]
+            else "differs",
+        ),
+        "cot_f": (f"{opt.cot_f:.3f}", _pct(opt.cot_f, PAPER["cot_f"])),
+        "cot_fh": (f"{opt.cot_fh:.3f}", _pct(opt.cot_fh, PAPER["cot_fh"])),
+        "peak_t1": (f"{s.peak_tension[0]:.0f}", _pct(s.peak_tension[0], PAPER["peak_t1"])),
+        "peak_fh1": (
+            f"{s.peak_fh[0]:.0f} ({100 * (s.peak_fh[0] / s.peak_tension[0] - 1):+.1f} % vs T_1)",
+            _pct(s.peak_fh[0], PAPER["peak_fh1"]),
+        ),
+    }
+    point = _paper_point(ds)
+    if point is not None:
+        feasible = "" if bool(_at(ds, point, "feasible")) else " (infeasible)"
+        t1 = float(ds["peak_tension"].sel(point).sel(muscle=1))
+        fh1 = float(ds["peak_Fh"].sel(point).sel(muscle=1))
+        cot_f, cot_fh = _at(ds, point, "COT_F"), _at(ds, point, "COT_Fh")
+        out["pp_cot_f"] = (f"{cot_f:.3f}{feasible}", _pct(cot_f, PAPER["cot_f"]))
+        out["pp_cot_fh"] = (f"{cot_fh:.3f}{feasible}", _pct(cot_fh, PAPER["cot_fh"]))
+        out["pp_peak_t1"] = (f"{t1:.0f}{feasible}", _pct(t1, PAPER["peak_t1"]))
+        out["pp_peak_fh1"] = (f"{fh1:.0f}{feasible}", _pct(fh1, PAPER["peak_fh1"]))
+    return out
+
+
+def _anchor_explanation(sweep: SweepResult, result, alt) -> list:
+    """What anchoring the template to the hip or to the COM changes, with the numbers."""
+    alt_sweep, alt_result = alt
+    runs = [
+        (sweep.dataset.attrs.get("anchor", "hip"), sweep, result.summary),
+        (alt_sweep.dataset.attrs.get("anchor"), alt_sweep, alt_result.summary),
+    ]
+    rows, trend = [], []
+    for name, sw, s in runs:
+        cot = sw.dataset["COT_F"].isel(L_ex=0, theta_ex_knee=0, theta_ex_hip=0, k1=0, k2=0, c1=0, x_a0=0)
+        trend.append((name, bool(np.all(np.diff(cot.values) < 0))))
+        impulse = sw.dataset["touchdown_impulse_z"].values
+        loss = sw.dataset["impact_energy_loss"].values
+        hip = np.hypot(sw.dataset["touchdown_hip_error_x"].values, sw.dataset["touchdown_hip_error_z"].values)
+        rows.append(
+            (
+                name,
+                ", ".join(f"{k:g}: {c:.4f}" for k, c in zip(cot["theta_knee"].values, cot.values, strict=True)),
+                f"{np.max(np.abs(impulse)):.3g}",
+                f"{np.max(loss):.3g}",
+                f"{np.max(hip):.2g}",
+                f"{s.f_max:.0f}",
+                f"{sw.optimum.cot_fh:.3f}",
+            )
+        )
+    text = (
+        "The paper plans the hip on the template path and treats it as the whole mass. The multibody centre of "
+        "mass then leaves the ground with another velocity than the template's: the flight misses the next "
+        "step's start, the periodic touch-down needs a ground impulse that pulls (negative vertical part) and "
+        "dissipates kinetic energy. With the COM on the template path, the hip follows from an implicit "
+        "equation solved by Newton's method (derivatives by implicit differentiation); the COM then leaves the "
+        "ground with exactly the template's take-off state, flies ballistically onto the next step's start and "
+        "needs no touch-down impulse, and the ground reaction is the template's leg force (zero at touch-down "
+        "and take-off). The hip sits lower under the COM, so the stance knee bends more and its peak force "
+        "changes (F_max of each optimum below). "
+        + " ".join(
+            f"With the {name} anchor COT_F {'falls' if falls else 'does not fall'} monotonically with theta_knee."
+            for name, falls in trend
+        )
+    )
+    return [
+        ("h", 3, "Anchoring the template to the hip or to the centre of mass"),
+        ("p", text),
+        (
+            "table",
+            (
+                "anchor",
+                "COT_F at theta_knee (deg: value)",
+                "largest |touch-down impulse z| [N s]",
+                "largest impact energy loss [J]",
+                "largest touch-down hip residual [m]",
+                "F_max of the optimum [N]",
+                "COT_Fh of the optimum",
+            ),
+            rows,
+        ),
+    ]
+
+
+def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict, alt=None) -> list:
+    """The report as blocks: ("h", level, text), ("p", text), ("table", header, rows), ("img", path, caption).
+
+    ``alt`` = (SweepResult, GaitResult of its optimum) for the other anchor, shown beside.
+    """
     ds = sweep.dataset
     opt = sweep.optimum
     blocks: list = [("h", 1, "biped_hill: reproduction of the Hill-muscle running study")]
@@ -174,106 +268,62 @@ def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict
         blocks.append(("p", "No gait of the grid is feasible: there is no optimum to report."))
         return blocks
     s = optimum_result.summary
-    paper_point = _paper_point(ds)
-    pp = {}
-    if paper_point is not None:
-        pp = {v: _at(ds, paper_point, v) for v in ("COT_F", "COT_Fh", "F_max", "feasible")}
-        pp["peak_t1"] = float(ds["peak_tension"].sel(paper_point).sel(muscle=1))
-        pp["peak_fh1"] = float(ds["peak_Fh"].sel(paper_point).sel(muscle=1))
+    mine = _our_values(sweep, optimum_result)
+    other = _our_values(*alt) if alt is not None and alt[0].optimum is not None else None
+    anchor = ds.attrs.get("anchor", "hip")
+    other_anchor = None if alt is None else alt[0].dataset.attrs.get("anchor")
     k2 = optimum_result.hill.arrays()["k2"][0]
     stretch = s.peak_tension[0] / k2
-    fh_ratio = s.peak_fh[0] / s.peak_tension[0] - 1.0
 
     # ---- the side-by-side table
     blocks.append(("h", 2, "The paper's numbers against ours"))
-    rows = [
-        (
-            "PMB template COT",
-            f"{PAPER['cot_pmb']:g}",
-            f"{s.cot_pmb:.3f}",
-            _pct(s.cot_pmb, PAPER["cot_pmb"]),
-            "Same template (our a_i, t_s, t_f, L match the stated sanity values); W_PMB = int |F_r dr/dt| dt "
-            "over stance. The paper does not say how it integrated the template work.",
+    causes = {
+        "cot_pmb": "Same template (our a_i, t_s, t_f, L match the stated sanity values); W_PMB = int |F_r dr/dt| dt "
+        "over stance. The paper does not say how it integrated the template work.",
+        "optimum": "The muscle geometry is a reconstruction (the paper's figures are missing); the COT_Fh "
+        "landscape depends on it through the moment arms.",
+        "cot_f": "COT_F = joint-level COT exactly (a closed-form identity the tests hold); it depends on the plan "
+        "only: the anchor of the template, the mirrored swing leg and the periodic flight quintics.",
+        "cot_fh": f"With Table 1's tendon (k2 = {k2:g} N/m) the peak muscle-1 tension stretches the tendon by "
+        f"{100 * stretch:.1f} cm: elastic storage changes the contractile work. "
+        + (
+            "Here COT_Fh < COT_F: the tendon returns stored energy, the opposite of the paper's conclusion."
+            if sweep.optimum.cot_fh < sweep.optimum.cot_f
+            else "Here COT_Fh > COT_F, as in the paper."
         ),
-        (
-            "optimum (theta_knee, L_ex, theta_ex_knee, theta_ex_hip)",
-            "84 deg, 0.15 m, 175 deg, 155 deg",
-            f"{opt.theta_knee:g} deg, {opt.l_ex:g} m, {opt.theta_ex_knee:g} deg, {opt.theta_ex_hip:g} deg",
-            "same"
-            if (opt.theta_knee, opt.l_ex, opt.theta_ex_knee, opt.theta_ex_hip) == PAPER["optimum"]
-            else "differs",
-            "The muscle geometry is a reconstruction (the paper's figures are missing); the COT_Fh landscape "
-            "depends on it through the moment arms.",
-        ),
-        (
-            "COT_F at the optimum",
-            f"{PAPER['cot_f']:g}",
-            f"{opt.cot_f:.3f}",
-            _pct(opt.cot_f, PAPER["cot_f"]),
-            "COT_F = joint-level COT exactly (a closed-form identity the tests hold); it depends on the plan "
-            "only. A higher value means our planned motion (mirrored swing leg, periodic flight quintics with "
-            "large pre-touch-down knee rates) does more joint work than the paper's.",
-        ),
-        (
-            "COT_Fh at the optimum",
-            f"{PAPER['cot_fh']:g}",
-            f"{opt.cot_fh:.3f}",
-            _pct(opt.cot_fh, PAPER["cot_fh"]),
-            f"With Table 1's tendon (k2 = {k2:g} N/m) the peak muscle-1 tension stretches the tendon by "
-            f"{100 * stretch:.1f} cm: elastic storage changes the contractile work. "
-            + (
-                "Here COT_Fh < COT_F: the tendon returns stored energy, the opposite of the paper's conclusion."
-                if opt.cot_fh < opt.cot_f
-                else "Here COT_Fh > COT_F, as in the paper."
-            ),
-        ),
-        (
-            "peak stance-knee tension T_1 at the optimum [N]",
-            f"{PAPER['peak_t1']:g}",
-            f"{s.peak_tension[0]:.0f}",
-            _pct(s.peak_tension[0], PAPER["peak_t1"]),
-            "Set by the body weight on the stance knee and the knee moment arm (L_ex, theta_ex_knee).",
-        ),
-        (
-            "peak contractile force of muscle 1 [N]",
-            f"{PAPER['peak_fh1']:g} (4 % above T_1)",
-            f"{s.peak_fh[0]:.0f} ({100 * fh_ratio:+.1f} % vs T_1)",
-            _pct(s.peak_fh[0], PAPER["peak_fh1"]),
-            "F_h = T - k1 (x_a - x_a0) - c1 dx_a/dt: the parallel spring and damper shift the peak.",
-        ),
-    ]
-    if paper_point is not None:
-        rows += [
-            (
-                "COT_F at the paper's optimum point",
-                f"{PAPER['cot_f']:g}",
-                f"{pp['COT_F']:.3f}",
-                _pct(pp["COT_F"], PAPER["cot_f"]),
-                f"The same point of our grid (feasible: {'yes' if pp['feasible'] else 'no'}).",
-            ),
-            (
-                "COT_Fh at the paper's optimum point",
-                f"{PAPER['cot_fh']:g}",
-                f"{pp['COT_Fh']:.3f}",
-                _pct(pp["COT_Fh"], PAPER["cot_fh"]),
-                "As above.",
-            ),
-            (
-                "peak T_1 at the paper's optimum point [N]",
-                f"{PAPER['peak_t1']:g}",
-                f"{pp['peak_t1']:.0f}",
-                _pct(pp["peak_t1"], PAPER["peak_t1"]),
-                "As above.",
-            ),
-            (
-                "peak F_h,1 at the paper's optimum point [N]",
-                f"{PAPER['peak_fh1']:g}",
-                f"{pp['peak_fh1']:.0f}",
-                _pct(pp["peak_fh1"], PAPER["peak_fh1"]),
-                "As above.",
-            ),
-        ]
-    blocks.append(("table", ("quantity", "paper", "ours", "difference", "likely cause"), rows))
+        "peak_t1": "Set by the body weight on the stance knee and the knee moment arm (L_ex, theta_ex_knee).",
+        "peak_fh1": "F_h = T - k1 (x_a - x_a0) - c1 dx_a/dt: the parallel spring and damper shift the peak.",
+        "pp": "The paper's optimum point of our grid.",
+    }
+    labels = {
+        "cot_pmb": ("PMB template COT", f"{PAPER['cot_pmb']:g}"),
+        "optimum": ("optimum (theta_knee, L_ex, theta_ex_knee, theta_ex_hip)", "84 deg, 0.15 m, 175 deg, 155 deg"),
+        "cot_f": ("COT_F at the optimum", f"{PAPER['cot_f']:g}"),
+        "cot_fh": ("COT_Fh at the optimum", f"{PAPER['cot_fh']:g}"),
+        "peak_t1": ("peak stance-knee tension T_1 at the optimum [N]", f"{PAPER['peak_t1']:g}"),
+        "peak_fh1": ("peak contractile force of muscle 1 at the optimum [N]", f"{PAPER['peak_fh1']:g} (4 % above T_1)"),
+        "pp_cot_f": ("COT_F at the paper's optimum point", f"{PAPER['cot_f']:g}"),
+        "pp_cot_fh": ("COT_Fh at the paper's optimum point", f"{PAPER['cot_fh']:g}"),
+        "pp_peak_t1": ("peak T_1 at the paper's optimum point [N]", f"{PAPER['peak_t1']:g}"),
+        "pp_peak_fh1": ("peak F_h,1 at the paper's optimum point [N]", f"{PAPER['peak_fh1']:g}"),
+    }
+    rows = []
+    for key, (label, paper_text) in labels.items():
+        if key not in mine:
+            continue
+        text, diff = mine[key]
+        row = [label, paper_text, text]
+        if other is not None:
+            row.append(other.get(key, ("", ""))[0])
+        row += [diff, causes.get(key, causes["pp"] if key.startswith("pp_") else "")]
+        rows.append(tuple(row))
+    header = ["quantity", "paper", f"ours, anchor {anchor}"]
+    if other is not None:
+        header.append(f"ours, anchor {other_anchor}")
+    header += [f"difference (anchor {anchor})", "likely cause"]
+    blocks.append(("table", tuple(header), rows))
+    if other is not None:
+        blocks += _anchor_explanation(sweep, optimum_result, alt)
 
     # ---- Table 2
     blocks.append(("h", 2, "Table 2: cost of transport of biped systems"))
@@ -386,7 +436,7 @@ def to_markdown(blocks, base: Path) -> str:
             out.append(b[1])
         elif b[0] == "table":
             header, rows = b[1], b[2]
-            out.append("| " + " | ".join(header) + " |")
+            out.append("| " + " | ".join(_md_cell(h) for h in header) + " |")
             out.append("|" + "---|" * len(header))
             out += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in rows]
         elif b[0] == "img":
@@ -466,11 +516,14 @@ def _save(fig, path: Path) -> Path:
 
 
 def reproduce(
-    out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None, scheduler=None
+    out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None, scheduler=None, anchor="hip"
 ) -> Reproduction:
     """Run the study: sweep, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
-    Every file is written through a temporary name and renamed.
+    ``anchor`` selects the plan of the main study (the paper's "hip" by default); the same
+    sweep with the other anchor is run beside it for the report's comparison column and
+    written as ``sweep_<anchor>.nc`` / ``.csv``. Every file is written through a temporary
+    name and renamed.
     """
     import json
     import shutil
@@ -479,17 +532,33 @@ def reproduce(
     from . import figures as F
     from .gait import run_gait
     from .model import load_robot
+    from .params import GaitParams
     from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    sweep = run_sweep(grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL, scheduler=scheduler)
+    other = "com" if anchor == "hip" else "hip"
+    sweep = run_sweep(
+        grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL, scheduler=scheduler, anchor=anchor
+    )
+    alt_sweep = run_sweep(
+        grid,
+        sampling,
+        jobs=jobs,
+        progress=progress,
+        checkpoint=out / f"{PARTIAL}_{other}",
+        scheduler=scheduler,
+        anchor=other,
+    )
     files = {
         "netcdf": write_netcdf(sweep.dataset, out / "sweep.nc"),
         "csv": write_csv(sweep.dataset, out / "sweep.csv"),
+        f"netcdf_{other}": write_netcdf(alt_sweep.dataset, out / f"sweep_{other}.nc"),
+        f"csv_{other}": write_csv(alt_sweep.dataset, out / f"sweep_{other}.csv"),
     }
-    shutil.rmtree(out / PARTIAL, ignore_errors=True)
+    for folder in (PARTIAL, f"{PARTIAL}_{other}"):
+        shutil.rmtree(out / folder, ignore_errors=True)
     robot = load_robot()
     result = verification = None
     figs = {}
@@ -499,7 +568,7 @@ def reproduce(
     figs["fig08_cot_fh"] = _save(F.fig8_cot_fh(ds), out / "figures" / "fig08_cot_fh.png")
     if sweep.optimum is not None:
         gait, geometry, hill = sweep.optimum.params()
-        result = run_gait(gait, geometry, hill, sampling, robot=robot)
+        result = run_gait(GaitParams(gait.theta_knee, gait.template, anchor), geometry, hill, sampling, robot=robot)
         verification = verify_gait(robot, result, settings=verify_settings)
         figs["fig09_stick"] = _save(F.fig9_stick(result, robot), out / "figures" / "fig09_stick.png")
         figs["fig10_tensions"] = _save(F.fig10_tensions(result), out / "figures" / "fig10_tensions.png")
@@ -512,7 +581,12 @@ def reproduce(
         figs["grf"] = _save(F.fig_grf(result), out / "figures" / "grf.png")
         figs["verification"] = _save(F.plot_verification(result, verification), out / "figures" / "verification.png")
     files.update({f"figure_{k}": v for k, v in figs.items()})
-    blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()})
+    alt = None
+    if alt_sweep.optimum is not None and result is not None:
+        g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
+        alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other)
+        alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot))
+    blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()}, alt)
     md = to_markdown(blocks, out)
     files["report_md"] = atomic_write(out / "report.md", lambda p: p.write_text(md))
     page = to_html(blocks)

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .energetics import friction_ratio, grf_negative
 from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
 from .model import load_robot
@@ -222,18 +223,19 @@ def _robot(urdf):
     return _ROBOTS[key]
 
 
-def _planned(theta_knee, sampling, template, urdf):
-    key = (theta_knee, sampling, template, None if urdf is None else str(urdf))
+def _planned(theta_knee, sampling, template, urdf, anchor="hip"):
+    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor)
     if key not in _PLANS:
         if len(_PLANS) >= 4:
             _PLANS.pop(next(iter(_PLANS)))
-        _PLANS[key] = plan_gait(_robot(urdf), GaitParams.from_degrees(theta_knee, template=template), sampling)
+        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor)
+        _PLANS[key] = plan_gait(_robot(urdf), gait, sampling)
     return _PLANS[key]
 
 
-def _reasons(fails: np.ndarray, grf_negative: bool) -> str:
+def _reasons(fails: np.ndarray, lifts_off: bool) -> str:
     parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
-    if grf_negative:
+    if lifts_off:
         parts.append("stance vertical ground reaction negative")
     return "; ".join(parts)
 
@@ -252,6 +254,7 @@ class _Task:
     sampling: Sampling
     template: TemplateParams
     urdf: object
+    anchor: str = "hip"
 
     @property
     def name(self) -> str:
@@ -267,8 +270,7 @@ def _plan_values(planned, robot) -> dict:
     res = plan.residuals
     grf = dyn.grf
     scale = robot.mass * plan.params.template.g * plan.template.step_length
-    with np.errstate(divide="ignore", invalid="ignore"):
-        friction = np.where(grf[:, 1] > 0.0, np.abs(grf[:, 0]) / grf[:, 1], np.inf)
+    friction = friction_ratio(grf, robot.mass * plan.params.template.g)
     return {
         "touchdown_hip_error_x": res.touchdown_hip_error[0],
         "touchdown_hip_error_z": res.touchdown_hip_error[1],
@@ -307,12 +309,12 @@ def _run_task(task: _Task) -> dict:
     theta_knee = grid.theta_knee[task.k]
     try:
         robot = _robot(task.urdf)
-        planned = _planned(theta_knee, task.sampling, task.template, task.urdf)
+        planned = _planned(theta_knee, task.sampling, task.template, task.urdf, task.anchor)
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
         return out
     out["plan"] = _plan_values(planned, robot)
-    grf_negative = bool(np.any(planned.dynamics.grf[:, 1] < 0.0))
+    lifts_off = bool(np.any(grf_negative(planned.dynamics.grf[:, 1])))
     geos = grid.geometry_batch()[task.g0 : task.g1]
     for h, (k1, k2, c1, xa0) in enumerate(hills):
         hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
@@ -333,14 +335,14 @@ def _run_task(task: _Task) -> dict:
             out["peak_tension"][idx, h] = sc.peak_tension
             out["peak_fh"][idx, h] = sc.peak_fh
             for j, g in enumerate(idx):
-                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], grf_negative)
+                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], lifts_off)
     return out
 
 
-def _tasks(grid, sampling, template, urdf, chunk) -> list[_Task]:
+def _tasks(grid, sampling, template, urdf, chunk, anchor) -> list[_Task]:
     n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
     return [
-        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf)
+        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor)
         for k in range(len(grid.theta_knee))
         for g0 in range(0, n_geo, chunk)
     ]
@@ -350,9 +352,10 @@ def _tasks(grid, sampling, template, urdf, chunk) -> list[_Task]:
 PARTIAL = "partial"
 
 
-def _manifest(grid, sampling, template, urdf, chunk) -> dict:
+def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
     return {
         "biped_hill_version": __version__,
+        "anchor": anchor,
         "grid": asdict(grid),
         "sampling": asdict(sampling),
         "template": asdict(template),
@@ -403,10 +406,11 @@ def _worker_init():  # pragma: no cover - runs in worker processes
 
 
 # ---------------------------------------------------------------------------- assembling
-def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf) -> dict:
+def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, anchor) -> dict:
     return {
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
+        "anchor": anchor,
         "grid": json.dumps(asdict(grid)),
         "sampling": json.dumps(asdict(sampling)),
         "template": json.dumps(asdict(template)),
@@ -602,6 +606,7 @@ def run_sweep(
     checkpoint=None,
     chunk: int = DEFAULT_CHUNK,
     scheduler: str | None = None,
+    anchor: str = "hip",
 ) -> SweepResult:
     """Run a sweep.
 
@@ -627,6 +632,8 @@ def run_sweep(
         Run the tasks on Dask instead of the local process pool: "local" starts a
         LocalCluster of ``jobs`` worker processes on this machine, anything else is the
         address of a running Dask scheduler ("tcp://host:8786"). Results are identical.
+    anchor : {"hip", "com"}
+        What follows the template in stance (see GaitParams).
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
@@ -640,15 +647,16 @@ def run_sweep(
         raise ParameterError("jobs", jobs, "must be a positive integer")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise ParameterError("chunk", chunk, "must be a positive integer")
+    GaitParams(anchor=anchor)  # validates it
     from tqdm import tqdm
 
     start = time.perf_counter()
-    tasks = _tasks(grid, sampling, template, urdf, chunk)
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor)
     done, folder = [], None
     if checkpoint is not None:
         folder = Path(checkpoint)
         folder.mkdir(parents=True, exist_ok=True)
-        manifest = _manifest(grid, sampling, template, urdf, chunk)
+        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor)
         mpath = folder / "manifest.json"
         if mpath.exists():
             if json.loads(mpath.read_text()) != json.loads(json.dumps(manifest)):
@@ -678,7 +686,7 @@ def run_sweep(
     finally:
         bar.close()
     results.sort(key=lambda r: (r[0].k, r[0].g0))
-    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf))
+    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor))
     return SweepResult(
         dataset=ds,
         optimum=find_optimum(ds),
@@ -708,6 +716,8 @@ def resume_sweep(
         progress=progress,
         checkpoint=folder,
         chunk=m["chunk"],
+        scheduler=scheduler,
+        anchor=m.get("anchor", "hip"),
     )
 
 
@@ -765,7 +775,7 @@ def tidy_table(ds):
 
 def write_csv(ds, path) -> Path:
     """The tidy table as CSV; a first comment line records the version and all parameters."""
-    meta = {k: ds.attrs[k] for k in ("biped_hill_version", "grid", "sampling", "template", "urdf")}
+    meta = {k: ds.attrs[k] for k in ("biped_hill_version", "anchor", "grid", "sampling", "template", "urdf")}
 
     def write(p):
         with open(p, "w", newline="") as fh:

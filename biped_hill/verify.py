@@ -30,6 +30,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from .contact import LWA, contact_jacobian, impact_map
+from .energetics import GRF_TOL
 from .errors import ParameterError
 from .gait import GaitResult
 from .model import BASE, JOINTS, Robot
@@ -38,6 +39,7 @@ from .params import check_range
 
 LEVELS = ("muscle-end", "contractile")
 DEFAULT_TARGET = 1e-3  # rad: largest joint-angle error over the step for a pass
+TANGENTIAL_TOL = 1e-6  # m: a toe this close to the ground at the planned touch-down has landed
 
 
 @dataclass(frozen=True)
@@ -115,6 +117,9 @@ class LevelVerification:
         Velocity after the simulated touch-down.
     evaluations : int
         Right-hand-side evaluations of the integrator.
+    touchdown_kind : str or None
+        "crossing" (the toe crossed the ground) or "tangential" (it reached the ground at the
+        planned time without crossing it, within TANGENTIAL_TOL).
     passed : bool
         Joint-angle error below the target over the whole step, and a touch-down found.
     """
@@ -137,6 +142,7 @@ class LevelVerification:
     takeoff_fh_impulse: np.ndarray
     v_plus: np.ndarray | None
     evaluations: int
+    touchdown_kind: str | None
     passed: bool
 
 
@@ -265,15 +271,18 @@ def _grf_along(robot, result, level, ys, ts, scale):
     return out
 
 
-def _first_zero(t, f):
-    """First time f reaches zero (linear interpolation between samples), or None."""
-    idx = np.nonzero(f <= 0.0)[0]
-    if len(idx) == 0:
-        return None
-    k = int(idx[0])
-    if k == 0:
+def _first_zero(t, f, tol: float = GRF_TOL):
+    """First time the reaction comes down to zero after having been positive (linear
+    interpolation between samples), or None. A reaction that starts at zero (a touch-down
+    without impact) does not count until it has risen above ``tol``."""
+    positive = np.nonzero(f > tol)[0]
+    if len(positive) == 0:
         return float(t[0])
-    return float(t[k - 1] + (t[k] - t[k - 1]) * f[k - 1] / (f[k - 1] - f[k]))
+    after = np.nonzero(f[positive[0] :] <= tol)[0]
+    if len(after) == 0:
+        return None
+    k = int(positive[0] + after[0])
+    return float(t[k - 1] + (t[k] - t[k - 1]) * (f[k - 1] - tol) / (f[k - 1] - f[k]))
 
 
 def _check_level(result: GaitResult, level: str) -> None:
@@ -332,10 +341,23 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         y_takeoff[12:] += jump
         fh_impulse = -c1 * jump
     rhs = _rhs_factory(robot, result, level, "flight", scale)
-    horizon = f.t[0] + 2.0 * (f.t[-1] - f.t[0])
-    t_eval = np.concatenate([f.t, np.linspace(f.t[-1], horizon, 50)[1:]])
-    sol_f = solve_ivp(rhs, (f.t[0], horizon), y_takeoff, t_eval=t_eval, events=touchdown, dense_output=True, **opts)
-    found = len(sol_f.t_events[0]) > 0
+    # to the planned touch-down; a toe that arrives on the ground without crossing it (the
+    # COM-anchored plan lands tangentially, at rest) touches down there; otherwise go on
+    sol_f = solve_ivp(rhs, (f.t[0], f.t[-1]), y_takeoff, t_eval=f.t, events=touchdown, **opts)
+    evaluations = sol_s.nfev + sol_f.nfev
+    y_td = t_td = None
+    kind = None
+    if len(sol_f.t_events[0]):
+        t_td, y_td, kind = float(sol_f.t_events[0][0]), sol_f.y_events[0][0], "crossing"
+    elif _toe_height(robot, sol_f.y[:6, -1], 1) <= TANGENTIAL_TOL:
+        t_td, y_td, kind = float(sol_f.t[-1]), sol_f.y[:, -1], "tangential"
+    else:
+        horizon = f.t[-1] + (f.t[-1] - f.t[0])
+        later = solve_ivp(rhs, (f.t[-1], horizon), sol_f.y[:, -1], events=touchdown, **opts)
+        evaluations += later.nfev
+        if len(later.t_events[0]):
+            t_td, y_td, kind = float(later.t_events[0][0]), later.y_events[0][0], "crossing"
+    found = y_td is not None
     n_f = min(len(sol_f.t), len(f.t))
     q_flight = sol_f.y[:6, :n_f].T
 
@@ -347,8 +369,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
     )
     td_time = td_hip = td_toe = loss = v_plus = None
     if found:
-        td_time = float(sol_f.t_events[0][0])
-        y_td = sol_f.y_events[0][0]
+        td_time = t_td
         q_td, v_td = y_td[:6], y_td[6:12]
         td_hip = q_td[BASE] - f.q[-1, BASE]
         pin.framesForwardKinematics(robot.model, robot.data, q_td)
@@ -377,7 +398,8 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         impact_energy_loss=loss,
         takeoff_fh_impulse=fh_impulse,
         v_plus=v_plus,
-        evaluations=int(sol_s.nfev + sol_f.nfev),
+        evaluations=int(evaluations),
+        touchdown_kind=kind,
         passed=bool(found and max(max_s, max_f) < settings.target),
     )
 

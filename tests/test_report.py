@@ -22,7 +22,7 @@ def study(tmp_path_factory):
 
 def test_every_file_is_written_and_non_empty(study):
     rep, out = study
-    for name in ("sweep.nc", "sweep.csv", "report.md", "report.html", "optimum.json"):
+    for name in ("sweep.nc", "sweep.csv", "sweep_com.nc", "sweep_com.csv", "report.md", "report.html", "optimum.json"):
         assert (out / name).stat().st_size > 100, name
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert pngs == sorted(
@@ -56,6 +56,8 @@ def test_report_holds_every_paper_number(study):
     assert f"{o.cot_fh:.3f}" in md and f"{o.cot_f:.3f}" in md
     for trend in check_trends(rep.sweep.dataset):
         assert trend.claim in md
+    # the COM-anchored column and its explanation
+    assert "ours, anchor com" in md and "Anchoring the template to the hip or to the centre of mass" in md
     assert html.count("data:image/png;base64,") == 9
     assert "http://" not in html and "https://" not in html
 
