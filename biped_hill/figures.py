@@ -322,3 +322,55 @@ def fig_grf(result):
     ax.grid(alpha=0.3)
     ax.legend()
     return fig
+
+
+def fig_sensitivity(sens, optimum=None):
+    """COT_Fh and peak |F_h| against k2 (log axis, one curve per k1), against k1 and against c1,
+    with the bare actuator (COT_F, max |T|) as a line.
+
+    Parameters
+    ----------
+    sens : Sensitivity
+    optimum : MuscleOptimum, optional (marked)
+
+    Returns
+    -------
+    Figure with 6 axes: row 1 COT_Fh, row 2 peak |F_h|; columns k2, k1, c1.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), constrained_layout=True)
+    b = sens.base.arrays()
+    for n, k1 in enumerate(sens.k1_values):
+        axes[0, 0].semilogx(sens.k2, sens.cot_fh_k2[n], label=f"k1 = {k1:g} N/m")
+        axes[1, 0].semilogx(sens.k2, sens.peak_fh_k2[n], label=f"k1 = {k1:g} N/m")
+    axes[0, 1].plot(sens.k1, sens.cot_fh_k1, color="tab:purple", label=f"k2 = {b['k2'][0]:g} N/m")
+    axes[1, 1].plot(sens.k1, sens.peak_fh_k1, color="tab:purple", label=f"k2 = {b['k2'][0]:g} N/m")
+    axes[0, 2].plot(sens.c1, sens.cot_fh_c1, color="tab:brown", label=f"k1 = {b['k1'][0]:g}, k2 = {b['k2'][0]:g}")
+    axes[1, 2].plot(sens.c1, sens.peak_fh_c1, color="tab:brown", label=f"k1 = {b['k1'][0]:g}, k2 = {b['k2'][0]:g}")
+    axes[0, 0].set_yscale("log")  # a soft tendon costs orders of magnitude more
+    axes[1, 0].set_yscale("log")
+    for ax in axes[0]:
+        ax.axhline(sens.cot_f, color="black", ls="--", lw=1.2, label=f"bare actuator COT_F = {sens.cot_f:.3f}")
+        ax.set_ylabel("COT_Fh")
+    for ax in axes[1]:
+        ax.axhline(sens.f_max, color="black", ls="--", lw=1.2, label=f"bare actuator max |T| = {sens.f_max:.0f} N")
+        ax.set_ylabel("peak |F_h| [N]")
+    if optimum is not None and np.ndim(optimum.hill.k2) == 0:
+        axes[0, 0].plot(
+            [optimum.hill.k2], [optimum.cot_fh], "k*", ms=12, label=f"optimum (k1 = {optimum.hill.k1:.0f} N/m)"
+        )
+    for ax, label in zip(
+        axes[1],
+        ("k2 [N/m] (series, tendon)", "k1 [N/m] (parallel spring)", "c1 [N s/m] (parallel damper)"),
+        strict=True,
+    ):
+        ax.set_xlabel(label)
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(
+        f"Sensitivity of the contractile cost and force to the Hill parameters (others at k1 "
+        f"{b['k1'][0]:g} N/m, k2 {b['k2'][0]:g} N/m, c1 {b['c1'][0]:g} N s/m, x_a0 {b['x_a0'][0]:g} m)",
+        fontsize=10,
+    )
+    return fig

@@ -277,15 +277,72 @@ def slack_lengths(first: MuscleForces, hill: HillParams) -> np.ndarray:
     parallel spring at its free length at the first sample of ``first`` (the step's start)."""
     p = hill.arrays()
     if "x_b0" in p:
-        return np.broadcast_to(p["x_b0"], first.tension[..., 0, :].shape).copy()
+        return np.broadcast_to(p["x_b0"], np.broadcast_shapes(first.tension[..., 0, :].shape, p["x_b0"].shape)).copy()
     return first.kinematics.x_m[..., 0, :] - p["x_a0"] - first.tension[..., 0, :] / p["k2"]
 
 
-def hill_contractile(forces: MuscleForces, hill: HillParams, x_b0: np.ndarray) -> Contractile:
-    """Solve the Hill model algebraically for x_a, dx_a/dt and F_h."""
-    p = hill.arrays()
+def hill_contractile(forces: MuscleForces, hill, x_b0: np.ndarray) -> Contractile:
+    """Solve the Hill model algebraically for x_a, dx_a/dt and F_h.
+
+    ``hill`` is a HillParams, or a HillBatch of P parameter sets (then ``x_b0`` is (P, 4)
+    and every result gains a leading axis of size P).
+    """
+    p = {k: np.asarray(v)[..., None, :] for k, v in hill.arrays().items()}  # (..., 1, 4): over time
     kin = forces.kinematics
     x_a = kin.x_m - np.asarray(x_b0)[..., None, :] - forces.tension / p["k2"]
     dx_a = kin.dx_m - forces.dtension / p["k2"]
     f_h = forces.tension - p["k1"] * (x_a - p["x_a0"]) - p["c1"] * dx_a
     return Contractile(x_a, dx_a, f_h)
+
+
+@dataclass(frozen=True)
+class HillBatch:
+    """P Hill parameter sets at once (for optimization), arrays of shape (P, 4).
+
+    Same meaning, units and ranges as HillParams; ``x_b0`` None means the default slack
+    lengths of each set.
+    """
+
+    k1: np.ndarray
+    k2: np.ndarray
+    c1: np.ndarray
+    x_a0: np.ndarray
+    x_b0: np.ndarray | None = None
+
+    def __post_init__(self):
+        ranges = {
+            "k1": (0.0, False, 1e12),
+            "k2": (0.0, True, 1e15),
+            "c1": (0.0, False, 1e9),
+            "x_a0": (0.0, True, 100.0),
+            "x_b0": (-100.0, False, 100.0),
+        }
+        for name, (lo, lo_open, hi) in ranges.items():
+            value = getattr(self, name)
+            if value is None:
+                continue
+            a = np.atleast_2d(np.asarray(value, dtype=float))
+            if a.ndim != 2 or a.shape[-1] not in (1, 4):
+                raise ParameterError(name, a.shape, "must have shape (P, 4) or (P, 1)")
+            a = np.broadcast_to(a, (a.shape[0], 4))
+            bad = ~np.isfinite(a) | ((a <= lo) if lo_open else (a < lo)) | (a > hi)
+            if np.any(bad):
+                i, j = np.argwhere(bad)[0]
+                check_range(f"{name}[{i}, {j}]", float(a[i, j]), lo, hi, lo_open=lo_open, hi_open=False)
+            object.__setattr__(self, name, np.array(a))
+
+    def __len__(self) -> int:
+        return self.k1.shape[0]
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {"k1": self.k1, "k2": self.k2, "c1": self.c1, "x_a0": self.x_a0}
+        if self.x_b0 is not None:
+            out["x_b0"] = self.x_b0
+        return out
+
+    def params(self, i: int) -> HillParams:
+        """Set i as a HillParams."""
+        pick = lambda a: tuple(float(x) for x in a[i])  # noqa: E731
+        return HillParams(
+            pick(self.k1), pick(self.k2), pick(self.c1), pick(self.x_a0), None if self.x_b0 is None else pick(self.x_b0)
+        )

@@ -248,10 +248,56 @@ def _anchor_explanation(sweep: SweepResult, result, alt) -> list:
     ]
 
 
-def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict, alt=None) -> list:
+def _muscle_section(opt) -> list:
+    """Whether the paper's claim (the best Hill muscle is a bare force actuator) holds."""
+    h = opt.hill
+    verdict = "holds" if opt.paper_claim_holds else "does not hold"
+    better = opt.cot_fh < opt.cot_f
+    text = (
+        f"The paper concludes that optimizing the stiffnesses drives the parallel spring to zero and the series "
+        f"spring to infinity, i.e. that the best Hill muscle is a bare force actuator. Searching k1 in "
+        f"[{opt.space.k1[0]:g}, {opt.space.k1[1]:g}] N/m and k2 in [{10 ** opt.space.log10_k2[0]:g}, "
+        f"{10 ** opt.space.log10_k2[1]:g}] N/m (c1 and x_a0 of Table 1) for the optimum gait, differential evolution "
+        f"(seed {opt.seed}) and a bounded local polish find k1 = {h.k1:.4g} N/m and k2 = {h.k2:.4g} N/m, where "
+        f"COT_Fh = {opt.cot_fh:.4f} against {opt.cot_fh_table1:.4f} with Table 1 and {opt.cot_f:.4f} for the bare "
+        f"actuator. The claim {verdict} here. At the peak muscle-end force ({opt.f_max:.0f} N) the optimum's "
+        f"tendon holds {opt.f_max**2 / (2 * h.k2):.0f} J of elastic energy. "
+        + (
+            "A compliant tendon makes the step cheaper than the bare actuator: in stance it stores elastic energy "
+            "while the knee muscle lengthens under load and returns it when the muscle shortens, so the "
+            "contractile element does less absolute work than the muscle ends. A soft tendon (small k2) costs "
+            "much more (the contractile element then travels far), a stiff one tends to the bare actuator."
+            if better
+            else "No compliant tendon beats the bare actuator for this gait: the stored elastic energy cannot be "
+            "returned at the right time, and the contractile element works against the springs."
+        )
+    )
+    rows = [
+        ("k1 [N/m]", f"{h.k1:.4g}"),
+        ("k2 [N/m]", f"{h.k2:.4g}"),
+        (
+            "COT_Fh at the optimum / with Table 1 / bare actuator COT_F",
+            f"{opt.cot_fh:.4f} / {opt.cot_fh_table1:.4f} / {opt.cot_f:.4f}",
+        ),
+        (
+            "peak |F_h| at the optimum / with Table 1 / bare max |T| [N]",
+            f"{opt.f_max_fh:.0f} / {opt.f_max_fh_table1:.0f} / {opt.f_max:.0f}",
+        ),
+        ("paper's claim (k1 -> 0, k2 -> upper bound)", verdict),
+        ("evaluations", str(opt.evaluations)),
+    ]
+    return [
+        ("h", 2, "Which muscle parameters make the Hill muscle pay off"),
+        ("p", text),
+        ("table", ("quantity", "value"), rows),
+    ]
+
+
+def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict, alt=None, muscles=None) -> list:
     """The report as blocks: ("h", level, text), ("p", text), ("table", header, rows), ("img", path, caption).
 
-    ``alt`` = (SweepResult, GaitResult of its optimum) for the other anchor, shown beside.
+    ``alt`` = (SweepResult, GaitResult of its optimum) for the other anchor, shown beside;
+    ``muscles`` = the MuscleOptimum of the optimum gait.
     """
     ds = sweep.dataset
     opt = sweep.optimum
@@ -416,6 +462,8 @@ def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict
                 "toe first crosses the ground, hence the negative touch-down time error.",
             )
         )
+    if muscles is not None:
+        blocks += _muscle_section(muscles)
     blocks.append(("h", 2, "Figures"))
     for path, caption in figures.values():
         blocks.append(("img", path, caption))
@@ -502,6 +550,7 @@ FIGURES = {
     "fig12_muscle1_velocities": "Fig. 12: muscle 1 muscle-end and contractile velocities",
     "grf": "Ground reaction of the optimum in stance, with the template leg force",
     "verification": "Planned against simulated joint angles of the optimum (both verification levels)",
+    "sensitivity": "COT_Fh and peak contractile force of the optimum gait against the Hill parameters",
 }
 
 
@@ -532,6 +581,7 @@ def reproduce(
     from . import figures as F
     from .gait import run_gait
     from .model import load_robot
+    from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
     from .params import GaitParams
     from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
@@ -560,7 +610,7 @@ def reproduce(
     for folder in (PARTIAL, f"{PARTIAL}_{other}"):
         shutil.rmtree(out / folder, ignore_errors=True)
     robot = load_robot()
-    result = verification = None
+    result = verification = muscles = None
     figs = {}
     ds = sweep.dataset
     figs["fig06_fmax"] = _save(F.fig6_fmax(ds), out / "figures" / "fig06_fmax.png")
@@ -580,13 +630,17 @@ def reproduce(
         )
         figs["grf"] = _save(F.fig_grf(result), out / "figures" / "grf.png")
         figs["verification"] = _save(F.plot_verification(result, verification), out / "figures" / "verification.png")
+        evaluator = MuscleEvaluator(robot, result.gait, result.geometry, sampling)
+        muscles = optimize_muscles(robot, result.gait, result.geometry, result.hill, sampling=sampling)
+        sens = sensitivity(evaluator, result.hill)
+        figs["sensitivity"] = _save(F.fig_sensitivity(sens, muscles), out / "figures" / "sensitivity.png")
     files.update({f"figure_{k}": v for k, v in figs.items()})
     alt = None
     if alt_sweep.optimum is not None and result is not None:
         g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
         alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other)
         alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot))
-    blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()}, alt)
+    blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()}, alt, muscles)
     md = to_markdown(blocks, out)
     files["report_md"] = atomic_write(out / "report.md", lambda p: p.write_text(md))
     page = to_html(blocks)

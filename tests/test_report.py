@@ -36,6 +36,7 @@ def test_every_file_is_written_and_non_empty(study):
             "fig12_muscle1_velocities.png",
             "grf.png",
             "verification.png",
+            "sensitivity.png",
         ]
     )
     for p in (out / "figures").glob("*.png"):
@@ -58,7 +59,8 @@ def test_report_holds_every_paper_number(study):
         assert trend.claim in md
     # the COM-anchored column and its explanation
     assert "ours, anchor com" in md and "Anchoring the template to the hip or to the centre of mass" in md
-    assert html.count("data:image/png;base64,") == 9
+    assert html.count("data:image/png;base64,") == 10
+    assert "Which muscle parameters make the Hill muscle pay off" in md and "paper's claim" in md
     assert "http://" not in html and "https://" not in html
 
 
