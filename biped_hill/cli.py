@@ -450,11 +450,14 @@ def optimum_json(opt) -> dict:
 def _cmd_optimize(args) -> int:
     from .model import load_robot
     from .optimize import MuscleEvaluator, SearchSpace, optimize_muscles, sensitivity
+    from .params import check_range
 
     inputs = _gait_inputs(args)
+    k2_min = check_range("k2_min", args.k2_min, 0.0, None, unit="N/m")
+    k2_max = check_range("k2_max", args.k2_max, 0.0, None, unit="N/m")
     space = SearchSpace(
         k1=(0.0, args.k1_max),
-        log10_k2=(math.log10(args.k2_min), math.log10(args.k2_max)),
+        log10_k2=(math.log10(k2_min), math.log10(k2_max)),
         free_c1=args.free_c1,
         free_xa0=args.free_xa0,
         free_slack=args.free_slack,

@@ -207,98 +207,62 @@ def fig9_stick(result, robot, frames: int = 14):
     return fig
 
 
-def _phase_plot(ax, t_s, y_s, t_f, y_f, color, label):
-    ax.plot(t_s, y_s, color=color, lw=1.5, label=label)
-    ax.plot(t_f, y_f, color=color, lw=1.5, ls="--")
+def _step_figure(result, curves, ylabel: str, title: str):
+    """One axes over the step: each curve (label, colour, stance values, flight values) solid
+    in stance and dashed in flight, with the take-off marked."""
+    plt = _pyplot()
+    t_s, t_f = _step_times(result)
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    for label, color, stance, flight in curves:
+        ax.plot(t_s, stance, color=color, lw=1.5, label=label)
+        ax.plot(t_f, flight, color=color, lw=1.5, ls="--")
+    ax.axvline(t_s[-1], color="grey", lw=0.8)
+    ax.set_xlabel("time from touch-down [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
 
 
 def fig10_tensions(result):
     """Fig. 10: the four muscle tensions over the step (stance solid, flight dashed)."""
-    plt = _pyplot()
-    t_s, t_f = _step_times(result)
-    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    st, fl = result.stance.forces.tension, result.flight.forces.tension
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
-    for i in range(4):
-        _phase_plot(
-            ax,
-            t_s,
-            result.stance.forces.tension[:, i],
-            t_f,
-            result.flight.forces.tension[:, i],
-            colors[i],
-            f"T_{i + 1}",
-        )
-    ax.axvline(t_s[-1], color="grey", lw=0.8)
-    ax.set_xlabel("time from touch-down [s]")
-    ax.set_ylabel("muscle tension T [N] (tension > 0)")
-    ax.set_title("Fig. 10  Muscle-end forces (stance solid, flight dashed)", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    return fig
+    curves = [(f"T_{i + 1}", colors[i], st[:, i], fl[:, i]) for i in range(4)]
+    return _step_figure(
+        result, curves, "muscle tension T [N] (tension > 0)", "Fig. 10  Muscle-end forces (stance solid, flight dashed)"
+    )
 
 
 def fig11_muscle1_forces(result):
     """Fig. 11: muscle 1 tension and contractile force."""
-    plt = _pyplot()
-    t_s, t_f = _step_times(result)
-    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
-    _phase_plot(
-        ax,
-        t_s,
-        result.stance.forces.tension[:, 0],
-        t_f,
-        result.flight.forces.tension[:, 0],
-        "tab:blue",
-        "muscle end T_1",
+    st, fl = result.stance, result.flight
+    curves = [
+        ("muscle end T_1", "tab:blue", st.forces.tension[:, 0], fl.forces.tension[:, 0]),
+        ("contractile element F_h,1", "tab:red", st.contractile.f_h[:, 0], fl.contractile.f_h[:, 0]),
+    ]
+    return _step_figure(
+        result,
+        curves,
+        "force [N] (tension > 0)",
+        "Fig. 11  Muscle 1: muscle-end and contractile forces (stance solid, flight dashed)",
     )
-    _phase_plot(
-        ax,
-        t_s,
-        result.stance.contractile.f_h[:, 0],
-        t_f,
-        result.flight.contractile.f_h[:, 0],
-        "tab:red",
-        "contractile element F_h,1",
-    )
-    ax.axvline(t_s[-1], color="grey", lw=0.8)
-    ax.set_xlabel("time from touch-down [s]")
-    ax.set_ylabel("force [N] (tension > 0)")
-    ax.set_title("Fig. 11  Muscle 1: muscle-end and contractile forces (stance solid, flight dashed)", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    return fig
 
 
 def fig12_muscle1_velocities(result):
     """Fig. 12: muscle 1 muscle-end and contractile-element velocities."""
-    plt = _pyplot()
-    t_s, t_f = _step_times(result)
-    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
-    _phase_plot(
-        ax,
-        t_s,
-        result.stance.forces.kinematics.dx_m[:, 0],
-        t_f,
-        result.flight.forces.kinematics.dx_m[:, 0],
-        "tab:blue",
-        "muscle end dx_m/dt",
+    st, fl = result.stance, result.flight
+    curves = [
+        ("muscle end dx_m/dt", "tab:blue", st.forces.kinematics.dx_m[:, 0], fl.forces.kinematics.dx_m[:, 0]),
+        ("contractile element dx_a/dt", "tab:red", st.contractile.dx_a[:, 0], fl.contractile.dx_a[:, 0]),
+    ]
+    return _step_figure(
+        result,
+        curves,
+        "velocity [m/s] (> 0: lengthening)",
+        "Fig. 12  Muscle 1: muscle-end and contractile velocities (stance solid, flight dashed)",
     )
-    _phase_plot(
-        ax,
-        t_s,
-        result.stance.contractile.dx_a[:, 0],
-        t_f,
-        result.flight.contractile.dx_a[:, 0],
-        "tab:red",
-        "contractile element dx_a/dt",
-    )
-    ax.axvline(t_s[-1], color="grey", lw=0.8)
-    ax.set_xlabel("time from touch-down [s]")
-    ax.set_ylabel("velocity [m/s] (> 0: lengthening)")
-    ax.set_title("Fig. 12  Muscle 1: muscle-end and contractile velocities (stance solid, flight dashed)", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    return fig
 
 
 def fig_grf(result):

@@ -330,8 +330,9 @@ def optimize_muscles(
     """Find the Hill parameters that minimize COT_Fh of a gait (see the module docstring)."""
     gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
     space = space or SearchSpace()
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise ParameterError("seed", seed, "must be an integer")
+    for name, value, lo in (("seed", seed, 0), ("maxiter", maxiter, 1), ("popsize", popsize, 1)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < lo:
+            raise ParameterError(name, value, f"must be an integer >= {lo}")
     ev = MuscleEvaluator(robot, gait, geometry, sampling)
     variables = space.variables()
 

@@ -72,28 +72,19 @@ def test_stiff_tendon_limit(robot, result):
     assert abs(result.summary.cot_fh / result.summary.cot_f - 1.0) > 0.05
 
 
-def test_stance_muscle_work_equals_change_of_mechanical_energy(robot, fine_result):
-    s = fine_result.plan.stance
-    f = fine_result.stance.forces
-    work = signed_work(s.t, -np.sum(f.tension * f.kinematics.dx_m, axis=1))
+# the flight's faster joint motion makes the trapezoidal error larger than in stance
+@pytest.mark.parametrize("phase, rel", [("stance", 1e-6), ("flight", 1e-5)])
+def test_muscle_work_equals_change_of_mechanical_energy(robot, fine_result, phase, rel):
+    traj = getattr(fine_result.plan, phase)
+    f = getattr(fine_result, phase).forces
+    work = signed_work(traj.t, -np.sum(f.tension * f.kinematics.dx_m, axis=1))
     m, d = robot.model, robot.data
     energy = [
-        pin.computeKineticEnergy(m, d, s.q[i], s.v[i]) + pin.computePotentialEnergy(m, d, s.q[i]) for i in (0, -1)
+        pin.computeKineticEnergy(m, d, traj.q[i], traj.v[i]) + pin.computePotentialEnergy(m, d, traj.q[i])
+        for i in (0, -1)
     ]
     delta = energy[1] - energy[0]
-    assert work == pytest.approx(delta, rel=1e-6), f"signed muscle work {work} J vs delta E {delta} J"
-
-
-def test_flight_muscle_work_equals_change_of_mechanical_energy(robot, fine_result):
-    f = fine_result.plan.flight
-    fm = fine_result.flight.forces
-    work = signed_work(f.t, -np.sum(fm.tension * fm.kinematics.dx_m, axis=1))
-    m, d = robot.model, robot.data
-    energy = [
-        pin.computeKineticEnergy(m, d, f.q[i], f.v[i]) + pin.computePotentialEnergy(m, d, f.q[i]) for i in (0, -1)
-    ]
-    # the flight's faster joint motion makes the trapezoidal error larger than in stance
-    assert work == pytest.approx(energy[1] - energy[0], rel=1e-5)
+    assert work == pytest.approx(delta, rel=rel), f"{phase}: signed muscle work {work} J vs delta E {delta} J"
 
 
 def test_doubling_samples_changes_cots_by_less_than_a_tenth_of_a_percent(robot):
