@@ -94,8 +94,9 @@ def inverse_dynamics(
     n, nv = v.shape
     with_rate = j is not None
     rows = list(axes)
-    # Pinocchio, one call per quantity and sample, into preallocated arrays; then the
-    # linear algebra for all samples at once
+    # Pinocchio, one call per quantity and sample, into preallocated arrays (it has no
+    # batched RNEA derivatives or frame Jacobians); then the linear algebra for all
+    # samples at once
     b = np.empty((n, nv))
     jac = np.empty((n, 6, nv))
     if with_rate:

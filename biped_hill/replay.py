@@ -27,9 +27,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .contact import com_state
+from . import jets
 from .errors import BipedHillError, ParameterError
-from .model import Robot, load_robot
+from .model import Robot, com_jet, load_robot
 from .muscle import attachment_points
 from .plan import swap_legs
 
@@ -135,11 +135,9 @@ def replay_frames(result, robot: Robot, steps: int = 1, speed: float = 1.0, fps:
         ends.append(e)
         toes.append(np.tile([k * L, 0.0], (len(local), 1)))
         ts.append(local + k * t_step)
-    com = []
-    for k in range(steps):
-        for q in q_plan[:: max(1, len(q_plan) // 200)]:
-            c = com_state(robot.model, robot.data, q, np.zeros(6))[0]
-            com.append([c[0] + k * L, c[2]])
+    cx, cz = com_jet(robot.chain, jets.Jet(q_plan[None]))  # the planned COM, all samples at once
+    one = np.stack([cx.value, cz.value], axis=1)
+    com = np.concatenate([one + np.array([k * L, 0.0]) for k in range(steps)])
     return ReplayFrames(
         t=np.concatenate(ts),
         q=np.concatenate(qs),
@@ -148,7 +146,7 @@ def replay_frames(result, robot: Robot, steps: int = 1, speed: float = 1.0, fps:
         grf=np.tile(grf, (steps, 1)),
         toe=np.concatenate(toes),
         stance=np.tile(stance, steps),
-        com_path=np.array(com),
+        com_path=com,
         duration=steps * n_step / fps,
     )
 

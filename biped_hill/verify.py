@@ -217,57 +217,56 @@ class _Inputs:
         return self.spline(min(max(t, self.t0), self.t1))
 
 
-def _rhs_factory(robot, result: GaitResult, level: str, phase: str, scale: float):
-    traj = getattr(result.plan, phase)
-    pm = getattr(result, phase)
-    geo = result.geometry
-    if phase == "stance":
+def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float):
+    """The muscle tensions a simulated state produces: ``(t, y) -> (T (4,), moment arms (4,), y_rate)``.
 
-        def accel(robot, q, v, tau_joints):
-            return _stance_accel(robot, q, v, tau_joints)[0]
-    else:
-        accel = _flight_accel
+    Muscle-end level: the planned tensions (Hermite through T and dT/dt). Contractile level:
+    the tendon law T = k2 (x_m - x_a - x_b0) of the state, and y_rate = dx_a/dt from the
+    force balance with the planned F_h.
+    """
+    traj, pm, geo = getattr(result.plan, phase), getattr(result, phase), result.geometry
     if level == "muscle-end":
-        tension = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
+        planned = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
 
-        def rhs(t, y):
-            q, v = y[:6], y[6:12]
-            _, arm, _ = muscle_geometry(robot, geo, q)
-            a = accel(robot, q, v, torques_from_tensions(arm, tension(t)))
-            return np.concatenate([v, a])
+        def law(t, y):
+            _, arm, _ = muscle_geometry(robot, geo, y[:6])
+            return planned(t), arm, None
 
-        return rhs
+        return law
     p = result.hill.arrays()
     k1, k2, c1, xa0, xb0 = p["k1"], p["k2"], p["c1"], p["x_a0"], result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
-    def rhs(t, y):
-        q, v, x_a = y[:6], y[6:12], y[12:]
-        x_m, arm, _ = muscle_geometry(robot, geo, q)
+    def law(t, y):
+        x_m, arm, _ = muscle_geometry(robot, geo, y[:6])
+        x_a = y[12:]
         tension = k2 * (x_m - x_a - xb0)
-        dx_a = (tension - k1 * (x_a - xa0) - f_h(t)) / c1
-        a = accel(robot, q, v, torques_from_tensions(arm, tension))
-        return np.concatenate([v, a, dx_a])
+        return tension, arm, (tension - k1 * (x_a - xa0) - f_h(t)) / c1
+
+    return law
+
+
+def _rhs_factory(robot, result: GaitResult, level: str, phase: str, scale: float):
+    """Right-hand side of the integrator, state layout y = [q, v (, x_a)]."""
+    law = _tension_law(robot, result, level, phase, scale)
+
+    def rhs(t, y):
+        q, v = y[:6], y[6:12]
+        tension, arm, dx_a = law(t, y)
+        tau = torques_from_tensions(arm, tension)
+        a = _stance_accel(robot, q, v, tau)[0] if phase == "stance" else _flight_accel(robot, q, v, tau)
+        return np.concatenate([v, a]) if dx_a is None else np.concatenate([v, a, dx_a])
 
     return rhs
 
 
 def _grf_along(robot, result, level, ys, ts, scale):
     """Simulated stance ground reaction at the sample states, (n, 2), N."""
-    geo = result.geometry
-    pm = result.stance
-    traj = result.plan.stance
+    law = _tension_law(robot, result, level, "stance", scale)
     out = np.empty((len(ts), 2))
-    if level == "muscle-end":
-        tension = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
     for i, (t, y) in enumerate(zip(ts, ys, strict=True)):
-        q, v = y[:6], y[6:12]
-        x_m, arm, _ = muscle_geometry(robot, geo, q)
-        if level == "muscle-end":
-            tens = tension(t)
-        else:
-            tens = result.hill.arrays()["k2"] * (x_m - y[12:] - result.x_b0)
-        _, out[i] = _stance_accel(robot, q, v, torques_from_tensions(arm, tens))
+        tension, arm, _ = law(t, y)
+        _, out[i] = _stance_accel(robot, y[:6], y[6:12], torques_from_tensions(arm, tension))
     return out
 
 
