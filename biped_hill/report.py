@@ -237,7 +237,7 @@ def _anchor_explanation(sweep: SweepResult, result, alt) -> list:
             (
                 "anchor",
                 "COT_F at theta_knee (deg: value)",
-                "largest |touch-down impulse z| [N s]",
+                "largest magnitude of the touch-down impulse z [N s]",
                 "largest impact energy loss [J]",
                 "largest touch-down hip residual [m]",
                 "F_max of the optimum [N]",
