@@ -39,6 +39,7 @@ from .gait import plan_gait, score_geometries
 from .model import load_robot
 from .muscle import GeometryBatch
 from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .template import solve_template
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
 HILL_DIMS = ("k1", "k2", "c1", "x_a0")
@@ -223,13 +224,14 @@ def _robot(urdf):
     return _ROBOTS[key]
 
 
-def _planned(theta_knee, sampling, template, urdf, anchor="hip"):
+def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None):
+    """The plan of one theta_knee (remembered); ``solved`` is the sweep's shared template."""
     key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor)
     if key not in _PLANS:
         if len(_PLANS) >= 4:
             _PLANS.pop(next(iter(_PLANS)))
         gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor)
-        _PLANS[key] = plan_gait(_robot(urdf), gait, sampling)
+        _PLANS[key] = plan_gait(_robot(urdf), gait, sampling, solved)
     return _PLANS[key]
 
 
@@ -255,6 +257,7 @@ class _Task:
     template: TemplateParams
     urdf: object
     anchor: str = "hip"
+    solved: object = field(default=None, compare=False, repr=False)  # the shared Template
 
     @property
     def name(self) -> str:
@@ -309,7 +312,7 @@ def _run_task(task: _Task) -> dict:
     theta_knee = grid.theta_knee[task.k]
     try:
         robot = _robot(task.urdf)
-        planned = _planned(theta_knee, task.sampling, task.template, task.urdf, task.anchor)
+        planned = _planned(theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved)
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
         return out
@@ -339,10 +342,10 @@ def _run_task(task: _Task) -> dict:
     return out
 
 
-def _tasks(grid, sampling, template, urdf, chunk, anchor) -> list[_Task]:
+def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None) -> list[_Task]:
     n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
     return [
-        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor)
+        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved)
         for k in range(len(grid.theta_knee))
         for g0 in range(0, n_geo, chunk)
     ]
@@ -651,7 +654,11 @@ def run_sweep(
     from tqdm import tqdm
 
     start = time.perf_counter()
-    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor)
+    try:  # one template for every plan of the sweep (workers get it with their task)
+        solved = solve_template(template, _robot(urdf).mass, sampling.ode_rtol)
+    except BipedHillError:
+        solved = None  # each task then records the error for its gaits
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved)
     done, folder = [], None
     if checkpoint is not None:
         folder = Path(checkpoint)

@@ -156,10 +156,10 @@ def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
 
     real = sw.plan_gait
 
-    def failing(robot, gait, sampling):
+    def failing(robot, gait, *args):
         if math.isclose(math.degrees(gait.theta_knee), 48.0):
             raise sw.BipedHillError("planted failure for theta_knee 48")
-        return real(robot, gait, sampling)
+        return real(robot, gait, *args)
 
     monkeypatch.setattr(sw, "plan_gait", failing)
     monkeypatch.setattr(sw, "_PLANS", {})  # no plan cached from an earlier sweep
@@ -186,3 +186,16 @@ def test_unreachable_dask_scheduler_is_a_clear_error(monkeypatch):
     monkeypatch.setattr(sw, "DASK_CONNECT_TIMEOUT", "2s")
     with pytest.raises(BipedHillError, match="scheduler = 'tcp://127.0.0.1:1'"):
         run_sweep(SMALL, SAMPLING, scheduler="tcp://127.0.0.1:1")
+
+
+def test_the_sweep_solves_its_template_once(monkeypatch):
+    import biped_hill.plan as plan_module
+    import biped_hill.sweep as sw
+
+    calls = []
+    real = sw.solve_template
+    monkeypatch.setattr(sw, "solve_template", lambda *a, **k: calls.append("sweep") or real(*a, **k))
+    monkeypatch.setattr(plan_module, "solve_template", lambda *a, **k: calls.append("plan") or real(*a, **k))
+    monkeypatch.setattr(sw, "_PLANS", {})
+    run_sweep(SweepGrid(theta_knee=(30.0, 48.0, 66.0)), SAMPLING, jobs=1)
+    assert calls == ["sweep"]
