@@ -15,16 +15,7 @@ import numpy as np
 
 from . import __version__
 from .errors import BipedHillError
-
-# The paper's reported numbers (its section 4 and Table 2), for side-by-side printing.
-PAPER = {
-    "cot_pmb": 0.24,
-    "cot_f": 0.46,
-    "cot_fh": 1.45,
-    "peak_tension_1": 3341.0,  # the paper's F_1 = -3341 N: a tension of 3341 N
-    "peak_fh_1": 3478.0,  # the paper's -3478 N contractile force of muscle 1
-    "optimum": {"theta_knee": 84.0, "l_ex": 0.15, "theta_ex_knee": 175.0, "theta_ex_hip": 155.0},
-}
+from .paper import PAPER
 
 
 class _Parser(argparse.ArgumentParser):
@@ -107,8 +98,8 @@ def format_summary(result) -> str:
         ("COT_joint (joint torques)", f"{s.cot_joint:.4f}", None),
         ("COT_Fh (contractile elements)", f"{s.cot_fh:.4f}", PAPER["cot_fh"]),
         ("F_max = max |T|  [N]", f"{s.f_max:.1f}", None),
-        ("peak tension muscle 1  [N]", f"{s.peak_tension[0]:.1f}", PAPER["peak_tension_1"]),
-        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh_1"]),
+        ("peak tension muscle 1  [N]", f"{s.peak_tension[0]:.1f}", PAPER["peak_t1"]),
+        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh1"]),
         ("peak tensions 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_tension), None),
         ("peak F_h 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_fh), None),
         ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),

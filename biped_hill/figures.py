@@ -177,7 +177,8 @@ def _step_times(result):
 def fig9_stick(result, robot, frames: int = 14):
     """Fig. 9: stick diagram of the step with the COM path and the template hip path."""
     plt = _pyplot()
-    from .contact import com_state
+    from . import jets
+    from .model import com_jet
 
     p = result.plan
     q_all = np.concatenate([p.stance.q, p.flight.q])
@@ -195,8 +196,8 @@ def fig9_stick(result, robot, frames: int = 14):
             toe = knee + l * np.array([np.sin(sh), -np.cos(sh)])
             ax.plot(*np.stack([hip, knee, toe]).T, "-o", color=phase_color[leg], ms=2.5, lw=1.2, alpha=0.8)
         ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6)
-    com = np.array([com_state(robot.model, robot.data, q, np.zeros(6))[0][[0, 2]] for q in q_all])
-    ax.plot(com[:, 0], com[:, 1], "k-", lw=1.5, label="multibody COM")
+    cx, cz = com_jet(robot.chain, jets.Jet(q_all[None]))  # all samples in one pass
+    ax.plot(cx.value, cz.value, "k-", lw=1.5, label="multibody COM")
     ax.plot(p.stance.q[:, 0], p.stance.q[:, 1], "g--", lw=1.5, label="hip on the degree-4 template path")
     ax.axhline(0.0, color="saddlebrown", lw=1)
     ax.set_aspect("equal")

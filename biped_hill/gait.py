@@ -50,6 +50,41 @@ class PlannedGait:
     cot_pmb: float
     work_joint: float
 
+    @classmethod
+    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics) -> PlannedGait:
+        """The muscle-independent summary of a solved plan."""
+        work = sum(
+            float(joint_work(tr.t, inv.tau, tr.v).sum())
+            for tr, inv in ((plan.stance, dynamics.stance), (plan.flight, dynamics.flight))
+        )
+        return cls(plan, dynamics, plan.template.cot(), work)
+
+    @property
+    def weight(self) -> float:
+        """M g, N."""
+        return float(self.plan.template.mass * self.plan.params.template.g)
+
+    @property
+    def cot_joint(self) -> float:
+        return self.work_joint / (self.weight * self.plan.template.step_length)
+
+    @property
+    def min_grf_z(self) -> float:
+        return float(np.min(self.dynamics.grf[:, 1]))
+
+    @property
+    def max_friction_ratio(self) -> float:
+        return float(np.max(friction_ratio(self.dynamics.grf, self.weight)))
+
+    @property
+    def max_flight_base_residual(self) -> float:
+        return float(np.max(np.abs(self.dynamics.flight.base_residual)))
+
+    @property
+    def lifts_off(self) -> bool:
+        """The stance vertical ground reaction goes negative (the gait is then infeasible)."""
+        return bool(np.any(grf_negative(self.dynamics.grf[:, 1])))
+
 
 @dataclass(frozen=True)
 class PhaseMuscles:
@@ -99,31 +134,32 @@ def plan_gait(
     """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
-    dyn = step_dynamics(robot, plan)
-    work_joint = sum(
-        float(joint_work(tr.t, inv.tau, tr.v).sum())
-        for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
-    )
-    return PlannedGait(plan, dyn, plan.template.cot(), work_joint)
+    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan))
 
 
-def _muscle_phases(robot: Robot, planned: PlannedGait, geometry, hill: HillParams):
-    """Muscle forces and Hill quantities per phase, and the slack lengths.
-
-    One phase at a time: the Hill quantities and the work integrals are per phase, so a jump
-    of T at take-off carries no work; x_b0 belongs to the first instant of the step. With a
-    GeometryBatch every array gains a leading geometry axis.
-    """
+def phase_forces(robot: Robot, planned: PlannedGait, geometry) -> list[MuscleForces]:
+    """Muscle-end forces of the stance and the flight (a GeometryBatch adds a leading axis)."""
     plan, dyn = planned.plan, planned.dynamics
-    forces = [
+    return [
         muscle_forces(robot, geometry, tr, inv.tau, inv.dtau)
         for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
     ]
+
+
+def hill_phases(forces: list[MuscleForces], hill, slack_offset=None) -> tuple[tuple, np.ndarray]:
+    """Hill quantities per phase and the slack lengths (a HillBatch adds a leading axis).
+
+    One phase at a time: the Hill quantities and the work integrals are per phase, so a jump
+    of T at take-off carries no work; x_b0 belongs to the first instant of the step
+    (``slack_offset`` is added to it).
+    """
     x_b0 = slack_lengths(forces[0], hill)
+    if slack_offset is not None:
+        x_b0 = x_b0 + slack_offset
     return tuple(PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for f in forces), x_b0
 
 
-def _muscle_works(planned: PlannedGait, phases) -> tuple[np.ndarray, np.ndarray]:
+def muscle_works(planned: PlannedGait, phases) -> tuple[np.ndarray, np.ndarray]:
     """Muscle-end and contractile absolute work over the step, summed over muscles, J."""
     work_f = work_fh = 0.0
     for tr, pm in zip((planned.plan.stance, planned.plan.flight), phases, strict=True):
@@ -170,12 +206,12 @@ def score_geometries(
     hill = hill or HillParams()
     plan = planned.plan
     scale = robot.mass * plan.params.template.g * plan.template.step_length
-    grf_ok = not np.any(grf_negative(planned.dynamics.grf[:, 1]))
+    grf_ok = not planned.lifts_off
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), _ = _muscle_phases(robot, planned, batch, hill)
-        work_f, work_fh = _muscle_works(planned, (st, fl))
+        (st, fl), _ = hill_phases(phase_forces(robot, planned, batch), hill)
+        work_f, work_fh = muscle_works(planned, (st, fl))
         peak = signed_peak(st.forces.tension, fl.forces.tension)
         fails = moment_arm_fails(
             np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
@@ -210,12 +246,11 @@ def muscle_layer(
     plan, dyn = planned.plan, planned.dynamics
     tpl = plan.template
     g = plan.params.template.g
-    (st, fl), x_b0 = _muscle_phases(robot, planned, geometry, hill)
-    work_f, work_fh = (float(w) for w in _muscle_works(planned, (st, fl)))
+    (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, geometry), hill)
+    work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
     work_joint = planned.work_joint
 
     grf = dyn.grf
-    friction = friction_ratio(grf, robot.mass * plan.params.template.g)
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
     arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])
     reasons = infeasibility(t_all, arms, plan.stance.t, grf[:, 1])
@@ -226,7 +261,7 @@ def muscle_layer(
         cot_pmb=planned.cot_pmb,
         cot_f=cot(work_f),
         cot_fh=cot(work_fh),
-        cot_joint=cot(work_joint),
+        cot_joint=planned.cot_joint,
         work_f=work_f,
         work_fh=work_fh,
         work_joint=work_joint,
@@ -239,15 +274,15 @@ def muscle_layer(
         min_swing_toe_height=res.min_swing_toe_height,
         min_swing_toe_height_time=res.min_swing_toe_height_time,
         min_flight_toe1_height=res.min_flight_toe1_height,
-        min_grf_z=float(np.min(grf[:, 1])),
-        max_friction_ratio=float(np.max(friction)),
+        min_grf_z=planned.min_grf_z,
+        max_friction_ratio=planned.max_friction_ratio,
         takeoff_grf=tuple(float(x) for x in grf[-1]),
         touchdown_grf=tuple(float(x) for x in grf[0]),
         touchdown_hip_error=tuple(float(x) for x in res.touchdown_hip_error),
         touchdown_toe_error=tuple(float(x) for x in res.touchdown_toe_error),
         touchdown_impulse=tuple(float(x) for x in plan.touchdown_impulse),
         impact_energy_loss=float(plan.impact_energy_loss),
-        max_flight_base_residual=float(np.max(np.abs(dyn.flight.base_residual))),
+        max_flight_base_residual=planned.max_flight_base_residual,
         feasible=not reasons,
         infeasible_reasons=tuple(reasons),
     )

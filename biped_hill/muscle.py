@@ -87,13 +87,6 @@ class GeometryBatch:
                 check_range(f"{name}[{i}]", float(a[i]), 0.0, hi, hi_open=False, unit=unit)
             object.__setattr__(self, name, np.array(a))
 
-    @classmethod
-    def from_geometries(cls, geometries) -> GeometryBatch:
-        g = list(geometries)
-        return cls(
-            np.array([x.l_ex for x in g]), np.array([x.theta_ex_knee for x in g]), np.array([x.theta_ex_hip for x in g])
-        )
-
     def __len__(self) -> int:
         return len(self.l_ex)
 

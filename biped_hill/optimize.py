@@ -18,11 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError
-from .gait import plan_gait
+from .gait import hill_phases, muscle_works, phase_forces, plan_gait
 from .model import Robot
-from .muscle import HillBatch, hill_contractile, muscle_forces, slack_lengths
+from .muscle import HillBatch
 from .params import GaitParams, Geometry, HillParams, Sampling, check_range
-from .quadrature import absolute_work
+from .template import solve_template
 
 CLAIM_TOL = 0.01  # fraction of a bound's range: "at the bound"
 
@@ -108,7 +108,14 @@ class MuscleEvaluator:
         self.sampling = sampling or Sampling()
         self._plans: dict = {}
         self._forces: dict = {}
+        self._solved = None
         self.evaluations = 0
+
+    def _template(self):
+        """The gait's template, solved once for every theta_knee tried."""
+        if self._solved is None:
+            self._solved = solve_template(self.gait.template, self.robot.mass, self.sampling.ode_rtol)
+        return self._solved
 
     def _muscles(self, theta_knee: float, geometry: Geometry):
         key = (theta_knee, geometry)
@@ -117,22 +124,12 @@ class MuscleEvaluator:
                 if len(self._plans) > 64:
                     self._plans.clear()
                 gait = GaitParams(theta_knee, self.gait.template, self.gait.anchor)
-                self._plans[theta_knee] = plan_gait(self.robot, gait, self.sampling)
+                self._plans[theta_knee] = plan_gait(self.robot, gait, self.sampling, self._template())
             planned = self._plans[theta_knee]
-            plan, dyn = planned.plan, planned.dynamics
-            forces = [
-                muscle_forces(self.robot, geometry, tr, inv.tau, inv.dtau)
-                for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
-            ]
             if len(self._forces) > 256:
                 self._forces.clear()
-            self._forces[key] = (planned, forces)
+            self._forces[key] = (planned, phase_forces(self.robot, planned, geometry))
         return self._forces[key]
-
-    def scale(self, theta_knee: float | None = None) -> float:
-        planned, _ = self._muscles(self.gait.theta_knee if theta_knee is None else theta_knee, self.geometry)
-        plan = planned.plan
-        return self.robot.mass * plan.params.template.g * plan.template.step_length
 
     def evaluate(self, hill: HillBatch, slack_offset=None, theta_knee=None, geometry=None) -> tuple:
         """Score P parameter sets.
@@ -151,19 +148,12 @@ class MuscleEvaluator:
         """
         tk = self.gait.theta_knee if theta_knee is None else theta_knee
         planned, forces = self._muscles(tk, geometry or self.geometry)
-        plan = planned.plan
-        x_b0 = slack_lengths(forces[0], hill)
-        if slack_offset is not None:
-            x_b0 = x_b0 + slack_offset
-        work_fh, work_f, peak_fh, peak_t = 0.0, 0.0, 0.0, 0.0
-        for tr, f in zip((plan.stance, plan.flight), forces, strict=True):
-            c = hill_contractile(f, hill, x_b0)
-            work_fh = work_fh + absolute_work(tr.t, c.f_h * c.dx_a, axis=-2).sum(axis=-1)
-            work_f = work_f + absolute_work(tr.t, f.tension * f.kinematics.dx_m, axis=-2).sum(axis=-1)
-            peak_fh = np.maximum(peak_fh, np.abs(c.f_h).max(axis=(-2, -1)))
-            peak_t = max(peak_t, float(np.abs(f.tension).max()))
+        phases, _ = hill_phases(forces, hill, slack_offset)
+        work_f, work_fh = muscle_works(planned, phases)
+        peak_fh = np.max([np.abs(pm.contractile.f_h).max(axis=(-2, -1)) for pm in phases], axis=0)
+        peak_t = max(float(np.abs(f.tension).max()) for f in forces)
         self.evaluations += len(hill)
-        scale = self.robot.mass * plan.params.template.g * plan.template.step_length
+        scale = planned.weight * planned.plan.template.step_length
         return work_fh / scale, peak_fh, float(work_f) / scale, peak_t
 
 

@@ -16,24 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .paper import PAPER, TABLE2
 from .sweep import DIMS, SweepResult
-
-PAPER = {
-    "cot_pmb": 0.24,
-    "cot_f": 0.46,
-    "cot_fh": 1.45,
-    "optimum": (84.0, 0.15, 175.0, 155.0),
-    "peak_t1": 3341.0,
-    "peak_fh1": 3478.0,
-}
-TABLE2 = [
-    ("Human", 0.28),
-    ("Monopod I", 0.7),
-    ("Monopod II", 0.22),
-    ("HRP-2L", 3.57),
-    ("Optimized gait for a biped model", 1.02),
-    ("Parallel elastic actuating model", 1.31),
-]
 
 
 # ---------------------------------------------------------------------------- trends

@@ -33,7 +33,6 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .energetics import friction_ratio, grf_negative
 from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
 from .model import load_robot
@@ -268,12 +267,9 @@ class _Task:
         return (self.g1 - self.g0) * len(self.grid.hill_sets())
 
 
-def _plan_values(planned, robot) -> dict:
-    plan, dyn = planned.plan, planned.dynamics
+def _plan_values(planned) -> dict:
+    plan = planned.plan
     res = plan.residuals
-    grf = dyn.grf
-    scale = robot.mass * plan.params.template.g * plan.template.step_length
-    friction = friction_ratio(grf, robot.mass * plan.params.template.g)
     return {
         "touchdown_hip_error_x": res.touchdown_hip_error[0],
         "touchdown_hip_error_z": res.touchdown_hip_error[1],
@@ -281,14 +277,14 @@ def _plan_values(planned, robot) -> dict:
         "touchdown_toe_error_z": res.touchdown_toe_error[1],
         "min_swing_toe_height": res.min_swing_toe_height,
         "min_flight_toe1_height": res.min_flight_toe1_height,
-        "min_grf_z": float(np.min(grf[:, 1])),
-        "max_friction_ratio": float(np.max(friction)),
-        "takeoff_grf_z": float(grf[-1, 1]),
+        "min_grf_z": planned.min_grf_z,
+        "max_friction_ratio": planned.max_friction_ratio,
+        "takeoff_grf_z": float(planned.dynamics.grf[-1, 1]),
         "touchdown_impulse_x": plan.touchdown_impulse[0],
         "touchdown_impulse_z": plan.touchdown_impulse[1],
         "impact_energy_loss": plan.impact_energy_loss,
-        "max_flight_base_residual": float(np.max(np.abs(dyn.flight.base_residual))),
-        "COT_joint": planned.work_joint / scale,
+        "max_flight_base_residual": planned.max_flight_base_residual,
+        "COT_joint": planned.cot_joint,
         "COT_PMB": planned.cot_pmb,
     }
 
@@ -316,8 +312,8 @@ def _run_task(task: _Task) -> dict:
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
         return out
-    out["plan"] = _plan_values(planned, robot)
-    lifts_off = bool(np.any(grf_negative(planned.dynamics.grf[:, 1])))
+    out["plan"] = _plan_values(planned)
+    lifts_off = planned.lifts_off
     geos = grid.geometry_batch()[task.g0 : task.g1]
     for h, (k1, k2, c1, xa0) in enumerate(hills):
         hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)

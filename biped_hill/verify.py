@@ -413,12 +413,3 @@ def verify_gait(
     for level in levels:  # refuse bad input before any level is computed
         _check_level(result, level)
     return Verification(settings, {lv: verify_level(robot, result, lv, settings) for lv in levels})
-
-
-def angle_error(result: GaitResult, level: LevelVerification) -> np.ndarray:
-    """|simulated - planned| joint angles over the compared samples, (n, 4), rad."""
-    plan = result.plan
-    return np.abs(
-        np.concatenate([level.q_stance, level.q_flight])[:, JOINTS]
-        - np.concatenate([plan.stance.q, plan.flight.q[: len(level.q_flight)]])[:, JOINTS]
-    )

@@ -29,7 +29,7 @@ import pinocchio as pin
 
 from biped_hill.contact import LWA, InverseDynamics
 from biped_hill.dynamics import N_BASE, StepDynamics
-from biped_hill.gait import PlannedGait, joint_work, muscle_layer, plan_gait, run_gait
+from biped_hill.gait import PlannedGait, muscle_layer, plan_gait, run_gait
 from biped_hill.model import load_robot
 from biped_hill.params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
 from biped_hill.plan import plan_step
@@ -73,10 +73,7 @@ def naive_gait(robot, gait, geometry, sampling):
         naive_inverse_dynamics(robot.model, robot.data, plan.stance, robot.toe_ids[0]),
         naive_inverse_dynamics(robot.model, robot.data, plan.flight, None),
     )
-    work = sum(
-        float(joint_work(t.t, d.tau, t.v).sum()) for t, d in ((plan.stance, dyn.stance), (plan.flight, dyn.flight))
-    )
-    return muscle_layer(robot, PlannedGait(plan, dyn, template.cot(), work), geometry, HillParams(), sampling)
+    return muscle_layer(robot, PlannedGait.from_dynamics(plan, dyn), geometry, HillParams(), sampling)
 
 
 # ---------------------------------------------------------------------------- helpers

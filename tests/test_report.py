@@ -7,8 +7,9 @@ import pytest
 
 from biped_hill import figures as F
 from biped_hill.cli import main
+from biped_hill.paper import TABLE2
 from biped_hill.params import Sampling
-from biped_hill.report import PAPER, TABLE2, check_trends, reproduce
+from biped_hill.report import check_trends, reproduce
 from biped_hill.sweep import SweepGrid, run_sweep
 
 SAMPLING = Sampling(samples=120)
@@ -159,10 +160,6 @@ def test_reproduce_command_small(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "optimum" in text and "report:" in text
     assert (tmp_path / "report.html").exists()
-
-
-def test_paper_constants_are_the_papers():
-    assert PAPER["cot_f"] == 0.46 and PAPER["cot_fh"] == 1.45 and PAPER["peak_t1"] == 3341.0
 
 
 def test_no_feasible_gait_gives_no_optimum_but_a_report(tmp_path):

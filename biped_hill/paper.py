@@ -1,0 +1,23 @@
+"""The source paper's reported numbers (its section 4 and Table 2), for side-by-side comparison.
+
+These are the paper's values, quoted, not computed; everything shown beside them is.
+The paper writes muscle forces with the opposite sign (F = -T): its F_1 = -3341 N is a
+tension of 3341 N, and its -3478 N the contractile force of muscle 1.
+"""
+
+PAPER = {
+    "cot_pmb": 0.24,  # PMB template
+    "cot_f": 0.46,  # 5-link biped, muscle ends, at its optimum
+    "cot_fh": 1.45,  # 5-link biped, contractile elements, at its optimum
+    "optimum": (84.0, 0.15, 175.0, 155.0),  # theta_knee deg, L_ex m, theta_ex_knee deg, theta_ex_hip deg
+    "peak_t1": 3341.0,  # N, peak stance-knee tension
+    "peak_fh1": 3478.0,  # N, peak contractile force of muscle 1
+}
+TABLE2 = [
+    ("Human", 0.28),
+    ("Monopod I", 0.7),
+    ("Monopod II", 0.22),
+    ("HRP-2L", 3.57),
+    ("Optimized gait for a biped model", 1.02),
+    ("Parallel elastic actuating model", 1.31),
+]
