@@ -37,6 +37,18 @@ def _jsonable(value):
     return value if math.isfinite(value) else None
 
 
+def _add_convention_option(group) -> None:
+    from .params import HILL_CONVENTIONS
+
+    group.add_argument(
+        "--hill-convention",
+        choices=list(HILL_CONVENTIONS),
+        default="physical",
+        help="the force fed to the Hill equations: the tension T (physical) or the paper's F = -T, its eqs. "
+        "(7)-(9) as printed (paper) (physical)",
+    )
+
+
 def _add_gait_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("gait (the paper's units; defaults are its optimum)")
     g.add_argument("--theta-knee", type=float, default=84.0, metavar="DEG", help="swing-knee flexion in stance (84)")
@@ -48,6 +60,7 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     h.add_argument("--k2", type=float, default=3.0e4, metavar="N/M", help="series (tendon) stiffness (30000)")
     h.add_argument("--c1", type=float, default=10.0, metavar="NS/M", help="parallel damping (10)")
     h.add_argument("--xa0", type=float, default=0.25, metavar="M", help="parallel-spring free length (0.25)")
+    _add_convention_option(h)
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
@@ -66,7 +79,7 @@ def _gait_inputs(args):
     return dict(
         gait=GaitParams.from_degrees(args.theta_knee, anchor=args.anchor),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
-        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0),
+        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0, convention=args.hill_convention),
         sampling=Sampling(samples=args.samples),
     )
 
@@ -99,7 +112,7 @@ def format_summary(result) -> str:
         ("COT_Fh (contractile elements)", f"{s.cot_fh:.4f}", PAPER["cot_fh"]),
         ("F_max = max |T|  [N]", f"{s.f_max:.1f}", None),
         ("peak tension muscle 1  [N]", f"{s.peak_tension[0]:.1f}", PAPER["peak_t1"]),
-        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh1"]),
+        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh1"] * result.hill.force_sign),
         ("peak tensions 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_tension), None),
         ("peak F_h 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_fh), None),
         ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),
@@ -116,7 +129,7 @@ def format_summary(result) -> str:
     lines = [
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
         "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
-        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m; "
+        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m, Hill convention {convention}; "
         "{samples} samples per phase".format(anchor=result.gait.anchor, **inp),
         "",
         f"{'quantity':<{width}}  {'this package':>22}  paper",
@@ -163,12 +176,15 @@ def verify_dict(verification) -> dict:
             "impact_energy_loss": lv.impact_energy_loss,
             "takeoff_fh_impulse": list(lv.takeoff_fh_impulse),
             "evaluations": lv.evaluations,
+            "early_touchdown_reason": lv.early_touchdown_reason,
             "passed": lv.passed,
         }
     st = verification.settings
     return _jsonable(
         {
             "levels": levels,
+            "planned_touchdown_time": verification.planned_touchdown_time,
+            "planned_first_contact_time": verification.planned_first_contact_time,
             "passed": verification.passed,
             "target": st.target,
             "settings": {"rtol": st.rtol, "atol": st.atol, "method": st.method, "takeoff_jump": st.takeoff_jump},
@@ -191,7 +207,11 @@ def format_verification(verification) -> str:
             f"  max joint-angle error, stance / flight  {lv.max_angle_error_stance:.3e} / "
             f"{lv.max_angle_error_flight:.3e} rad",
             f"  max hip-position error                  {lv.max_hip_error:.3e} m",
+            f"  touch-down time, sim / plan             {num(lv.touchdown_time, '.5f', 's')} / "
+            f"{num(verification.planned_touchdown_time, '.5f', 's')}",
             f"  touch-down time error (sim - plan)      {num(lv.touchdown_time_error, '.5f', 's')}",
+            "  touch-down foothold error (dx, dz)      "
+            + ("none" if lv.touchdown_toe_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_toe_error)),
             "  touch-down hip error (dx, dz)           "
             + ("none" if lv.touchdown_hip_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_hip_error)),
             f"  first zero of stance GRF_z              {num(lv.first_grf_zero_time, '.5f', 's')}"
@@ -199,6 +219,8 @@ def format_verification(verification) -> str:
             f"  kinetic energy lost at touch-down       {num(lv.impact_energy_loss, '.3f', 'J')}",
             f"  integrator evaluations                  {lv.evaluations}",
         ]
+        if lv.early_touchdown_reason is not None:
+            lines.append(f"  early touch-down: {lv.early_touchdown_reason}")
         if name == "contractile":
             lines.append(
                 "  contractile impulse at take-off [N s]   " + " ".join(f"{x:.4g}" for x in lv.takeoff_fh_impulse)
@@ -263,6 +285,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
         ("--xa0", "0.25", "M"),
     ):
         g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"({default})")
+    _add_convention_option(g)
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
@@ -301,7 +324,7 @@ def _grid_from(args):
         given = getattr(args, attr)
         if given is not None:
             values[field_name] = [v for chunk in given for v in chunk]
-    return SweepGrid(**values), Sampling(samples=args.samples)
+    return SweepGrid(**values, hill_convention=args.hill_convention), Sampling(samples=args.samples)
 
 
 def _print_sweep(result, out_dir, extra_files=()) -> None:

@@ -15,8 +15,10 @@ muscle spans        ends                         joint angle it depends on
 Length ``x_m = sqrt(L_ex^2 + l^2 - 2 L_ex l cos(alpha))``. Tension T > 0 pulls the ends
 together; the joint torque is ``tau_j = -T dx_m/dq_j``.
 
-Hill model (tension positive): ``T = k2 (x_m - x_a - x_b0)``,
-``F_h = T - k1 (x_a - x_a0) - c1 dx_a/dt``, ``dT/dt = k2 (dx_m/dt - dx_a/dt)``.
+Hill model on the force ``F = s T`` of the chosen convention (:class:`~biped_hill.params.HillConvention`:
+s = +1 "physical", tension positive, the default; s = -1 "paper", the paper's F = -T fed to its
+eqs. 7-9 as printed): ``F = k2 (x_m - x_a - x_b0)``, ``F_h = F - k1 (x_a - x_a0) - c1 dx_a/dt``,
+``dF/dt = k2 (dx_m/dt - dx_a/dt)``.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ import numpy as np
 from .dynamics import N_BASE
 from .errors import ParameterError
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
-from .params import L_EX_MAX, Geometry, HillParams, check_range
+from .params import HILL_CONVENTIONS, L_EX_MAX, Geometry, HillParams, check_convention, check_range
 from .plan import Trajectory
 
 MUSCLE_JOINT = np.array([KNEE1, HIP1, HIP2, KNEE2])  # configuration index per muscle
@@ -257,7 +259,8 @@ class Contractile:
     ----------
     x_a : length of the parallel group (contractile element || k1 || c1), m
     dx_a : its rate, m/s
-    f_h : contractile element force F_h, N (positive: tension)
+    f_h : contractile element force F_h, N, in the sign of the Hill convention's force
+        (physical: positive pulls; paper: positive pushes, as the paper's F)
     """
 
     x_a: np.ndarray
@@ -265,27 +268,58 @@ class Contractile:
     f_h: np.ndarray
 
 
+def hill_force(hill, tension):
+    """The force the Hill law is fed, F = s T (s: the convention's sign), same shape as ``tension``.
+
+    Exactly ``tension`` in the physical convention and ``-tension`` in the paper's.
+    """
+    return tension if hill.force_sign > 0 else -tension
+
+
 def slack_lengths(first: MuscleForces, hill: HillParams) -> np.ndarray:
     """Tendon slack lengths x_b0, shape (4,) (or (G, 4)), m: Hill's value, or the default that puts the
-    parallel spring at its free length at the first sample of ``first`` (the step's start)."""
+    parallel spring at its free length at the first sample of ``first`` (the step's start):
+    ``x_b0 = x_m(0) - x_a0 - F(0) / k2``."""
     p = hill.arrays()
     if "x_b0" in p:
         return np.broadcast_to(p["x_b0"], np.broadcast_shapes(first.tension[..., 0, :].shape, p["x_b0"].shape)).copy()
-    return first.kinematics.x_m[..., 0, :] - p["x_a0"] - first.tension[..., 0, :] / p["k2"]
+    return first.kinematics.x_m[..., 0, :] - p["x_a0"] - hill_force(hill, first.tension[..., 0, :]) / p["k2"]
 
 
 def hill_contractile(forces: MuscleForces, hill, x_b0: np.ndarray) -> Contractile:
-    """Solve the Hill model algebraically for x_a, dx_a/dt and F_h.
+    """Solve the Hill model algebraically for x_a, dx_a/dt and F_h (the inverse form).
 
+    ``x_a = x_m - x_b0 - F / k2``, ``dx_a/dt = dx_m/dt - (dF/dt) / k2``,
+    ``F_h = F - k1 (x_a - x_a0) - c1 dx_a/dt`` with F = s T of ``hill.convention``.
     ``hill`` is a HillParams, or a HillBatch of P parameter sets (then ``x_b0`` is (P, 4)
     and every result gains a leading axis of size P).
     """
     p = {k: np.asarray(v)[..., None, :] for k, v in hill.arrays().items()}  # (..., 1, 4): over time
     kin = forces.kinematics
-    x_a = kin.x_m - np.asarray(x_b0)[..., None, :] - forces.tension / p["k2"]
-    dx_a = kin.dx_m - forces.dtension / p["k2"]
-    f_h = forces.tension - p["k1"] * (x_a - p["x_a0"]) - p["c1"] * dx_a
+    force, dforce = hill_force(hill, forces.tension), hill_force(hill, forces.dtension)
+    x_a = kin.x_m - np.asarray(x_b0)[..., None, :] - force / p["k2"]
+    dx_a = kin.dx_m - dforce / p["k2"]
+    f_h = force - p["k1"] * (x_a - p["x_a0"]) - p["c1"] * dx_a
     return Contractile(x_a, dx_a, f_h)
+
+
+def hill_rate(hill, x_m, x_a, x_b0, f_h) -> tuple[np.ndarray, np.ndarray]:
+    """The forward form of the Hill law: the tension of a muscle state and dx_a/dt.
+
+    Parameters
+    ----------
+    hill : HillParams
+    x_m, x_a, x_b0, f_h : (..., 4) muscle length, parallel-group length, slack length (m) and
+        contractile force (N, in the convention's sign).
+
+    Returns
+    -------
+    tension : (..., 4) N, T = s F with F = k2 (x_m - x_a - x_b0)
+    dx_a : (..., 4) m/s, from c1 dx_a/dt = F - k1 (x_a - x_a0) - F_h
+    """
+    p = hill.arrays()
+    force = p["k2"] * (x_m - x_a - x_b0)
+    return hill_force(hill, force), (force - p["k1"] * (x_a - p["x_a0"]) - f_h) / p["c1"]
 
 
 @dataclass(frozen=True)
@@ -293,7 +327,7 @@ class HillBatch:
     """P Hill parameter sets at once (for optimization), arrays of shape (P, 4).
 
     Same meaning, units and ranges as HillParams; ``x_b0`` None means the default slack
-    lengths of each set.
+    lengths of each set; one ``convention`` for all sets.
     """
 
     k1: np.ndarray
@@ -301,8 +335,10 @@ class HillBatch:
     c1: np.ndarray
     x_a0: np.ndarray
     x_b0: np.ndarray | None = None
+    convention: str = "physical"
 
     def __post_init__(self):
+        check_convention(self.convention)
         ranges = {
             "k1": (0.0, False, 1e12),
             "k2": (0.0, True, 1e15),
@@ -327,15 +363,29 @@ class HillBatch:
     def __len__(self) -> int:
         return self.k1.shape[0]
 
+    @property
+    def force_sign(self) -> float:
+        return HILL_CONVENTIONS[self.convention].sign
+
     def arrays(self) -> dict[str, np.ndarray]:
         out = {"k1": self.k1, "k2": self.k2, "c1": self.c1, "x_a0": self.x_a0}
         if self.x_b0 is not None:
             out["x_b0"] = self.x_b0
         return out
 
+    def select(self, index) -> HillBatch:
+        """The sets at ``index`` (a slice or an index array) as a HillBatch."""
+        pick = lambda a: None if a is None else a[index]  # noqa: E731
+        return HillBatch(pick(self.k1), pick(self.k2), pick(self.c1), pick(self.x_a0), pick(self.x_b0), self.convention)
+
     def params(self, i: int) -> HillParams:
         """Set i as a HillParams."""
         pick = lambda a: tuple(float(x) for x in a[i])  # noqa: E731
         return HillParams(
-            pick(self.k1), pick(self.k2), pick(self.c1), pick(self.x_a0), None if self.x_b0 is None else pick(self.x_b0)
+            pick(self.k1),
+            pick(self.k2),
+            pick(self.c1),
+            pick(self.x_a0),
+            None if self.x_b0 is None else pick(self.x_b0),
+            self.convention,
         )

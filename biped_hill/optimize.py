@@ -272,7 +272,7 @@ class MuscleOptimum:
 def _shared(hill: HillParams) -> HillParams:
     """The same parameter set with one value per field (all four muscles share it)."""
     one = lambda v: v[0] if isinstance(v, tuple) and len(set(v)) == 1 else v  # noqa: E731
-    return HillParams(one(hill.k1), one(hill.k2), one(hill.c1), one(hill.x_a0), hill.x_b0)
+    return HillParams(one(hill.k1), one(hill.k2), one(hill.c1), one(hill.x_a0), hill.x_b0, hill.convention)
 
 
 def _decode(space: SearchSpace, base: HillParams, x: np.ndarray):
@@ -294,6 +294,7 @@ def _decode(space: SearchSpace, base: HillParams, x: np.ndarray):
         k2=group("log10_k2", table["k2"], lambda v: 10.0**v),
         c1=group("c1", table["c1"]),
         x_a0=group("x_a0", table["x_a0"]),
+        convention=base.convention,
     )
     slack = group("slack", np.zeros(4)) if space.free_slack else None
     tk = np.radians(vals["theta_knee"]) if "theta_knee" in vals else None
@@ -333,7 +334,7 @@ def optimize_muscles(
         else:  # the plan or the muscle forces change with each candidate
             cot, peak = np.empty(x.shape[1]), np.empty(x.shape[1])
             for s in range(x.shape[1]):
-                one = HillBatch(batch.k1[s : s + 1], batch.k2[s : s + 1], batch.c1[s : s + 1], batch.x_a0[s : s + 1])
+                one = batch.select(slice(s, s + 1))
                 c, p, _, _ = ev.evaluate(
                     one,
                     None if slack is None else slack[s : s + 1],
@@ -350,7 +351,10 @@ def optimize_muscles(
     theta_knee = gait.theta_knee if tk is None else float(tk[0])
     geo = geometry if geos is None else geos[0]
     cot, peak, cot_f, peak_t = ev.evaluate(batch, slack, theta_knee, geo)
-    t1 = HillBatch(*(np.asarray(v)[None] for v in (hill.arrays()[k] for k in ("k1", "k2", "c1", "x_a0"))))
+    t1 = HillBatch(
+        *(np.asarray(v)[None] for v in (hill.arrays()[k] for k in ("k1", "k2", "c1", "x_a0"))),
+        convention=hill.convention,
+    )
     cot_t1, peak_t1, _, _ = ev.evaluate(t1, None, theta_knee, geo)
     values = dict(zip([v[0] for v in variables], box.x, strict=True))
     claim = paper_claim_holds(space, values)
@@ -413,7 +417,9 @@ def sensitivity(
     def batch(k1, k2, c1):
         k1, k2, c1 = np.broadcast_arrays(np.asarray(k1, float), np.asarray(k2, float), np.asarray(c1, float))
         rep = lambda v: np.repeat(v.reshape(-1, 1), 4, axis=1)  # noqa: E731
-        return HillBatch(rep(k1), rep(k2), rep(c1), np.broadcast_to(b["x_a0"], (k1.size, 4)))
+        return HillBatch(
+            rep(k1), rep(k2), rep(c1), np.broadcast_to(b["x_a0"], (k1.size, 4)), convention=base.convention
+        )
 
     k2 = np.logspace(3, 9, n)
     rows = [evaluator.evaluate(batch(k1, k2, b["c1"][0])) for k1 in k1_values]

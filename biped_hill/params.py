@@ -24,6 +24,44 @@ ANCHORS = ("hip", "com")
 L_EX_MAX = 10.0  # m
 
 
+@dataclass(frozen=True)
+class HillConvention:
+    """Which muscle force the Hill equations (paper eqs. 7-9) are fed.
+
+    The Hill law acts on the force ``F = sign * T``: ``x_a = x_m - x_b0 - F / k2``,
+    ``F_h = F - k1 (x_a - x_a0) - c1 dx_a/dt``, ``x_b0 = x_m(0) - x_a0 - F(0) / k2``, where T is
+    the muscle tension (positive pulls). The contractile state (x_a, dx_a/dt, F_h) is reported
+    in that convention's own sign.
+
+    Attributes
+    ----------
+    name : str
+    sign : {+1.0, -1.0}
+    description : str
+    """
+
+    name: str
+    sign: float
+    description: str
+
+
+HILL_CONVENTIONS = {
+    c.name: c
+    for c in (
+        HillConvention(
+            "physical",
+            1.0,
+            "tension-positive (MODEL.md section 4): the tendon is stretched by a pulling muscle, F_h > 0 pulls",
+        ),
+        HillConvention(
+            "paper",
+            -1.0,
+            "the paper's eqs. (7)-(9) fed its compression-positive F = -T of eq. (2), literally as printed",
+        ),
+    )
+}
+
+
 def _fmt(value: float, unit: str) -> str:
     """The value with its unit (angles also in degrees)."""
     if unit == "rad" and math.isfinite(value):
@@ -69,6 +107,13 @@ def check_range(
         )
         raise ParameterError(name, value, f"must lie in {interval} {shown_unit}".rstrip(), _fmt(value, unit)) from None
     return value
+
+
+def check_convention(name) -> str:
+    """Return a Hill convention's name, or raise ParameterError naming the choices."""
+    if not isinstance(name, str) or name not in HILL_CONVENTIONS:
+        raise ParameterError("convention", name, f"must be one of {', '.join(HILL_CONVENTIONS)}")
+    return name
 
 
 def _set(obj, name, value):
@@ -228,7 +273,10 @@ class HillParams:
     x_b0 : None or float or sequence of 4
         Tendon slack length, m. None (default) sets each muscle's slack length so that
         the parallel spring is at its free length at the first instant of the step:
-        ``x_b0 = x_m(0) - x_a0 - T(0) / k2``.
+        ``x_b0 = x_m(0) - x_a0 - F(0) / k2`` with F the convention's force.
+    convention : {"physical", "paper"}
+        The force the Hill equations are fed (see :class:`HillConvention`): "physical"
+        (default) the tension T, "paper" the paper's F = -T.
     """
 
     k1: float | tuple = 1.0e3
@@ -236,6 +284,7 @@ class HillParams:
     c1: float | tuple = 10.0
     x_a0: float | tuple = 0.25
     x_b0: float | tuple | None = None
+    convention: str = "physical"
 
     def __post_init__(self):
         # upper bounds far beyond any muscle or actuator keep the Hill arithmetic finite
@@ -245,6 +294,12 @@ class HillParams:
         _set(self, "x_a0", _per_muscle("x_a0", self.x_a0, 0.0, True, "m", 100.0))
         if self.x_b0 is not None:
             _set(self, "x_b0", _per_muscle("x_b0", self.x_b0, -100.0, False, "m", 100.0))
+        check_convention(self.convention)
+
+    @property
+    def force_sign(self) -> float:
+        """The Hill law's force per unit tension: F = force_sign * T."""
+        return HILL_CONVENTIONS[self.convention].sign
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Each parameter as a shape-(4,) array (muscles 1..4); x_b0 omitted when None."""

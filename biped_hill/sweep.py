@@ -37,7 +37,7 @@ from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
 from .model import load_robot
 from .muscle import GeometryBatch
-from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams, check_convention
 from .template import solve_template
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
@@ -91,6 +91,8 @@ class SweepGrid:
     """The values of each swept parameter, in the paper's units (deg, m) and SI.
 
     Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles.
+    ``hill_convention`` (not swept) is the Hill sign convention of every gait
+    (:class:`~biped_hill.params.HillConvention`; default "physical").
     """
 
     theta_knee: tuple = (30.0, 48.0, 66.0, 84.0)
@@ -101,10 +103,12 @@ class SweepGrid:
     k2: tuple = (3.0e4,)
     c1: tuple = (10.0,)
     x_a0: tuple = (0.25,)
+    hill_convention: str = "physical"
 
     def __post_init__(self):
         for name in ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0"):
             object.__setattr__(self, name, _values(name, getattr(self, name)))
+        check_convention(self.hill_convention)
         # every value through the parameter classes' own checks
         for v in self.theta_knee:
             GaitParams.from_degrees(v)
@@ -169,12 +173,13 @@ class Optimum:
     f_max: float
     cot_f: float
     cot_fh: float
+    hill_convention: str = "physical"
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
         return (
             GaitParams.from_degrees(self.theta_knee),
             Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
-            HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0),
+            HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0, convention=self.hill_convention),
         )
 
 
@@ -316,7 +321,7 @@ def _run_task(task: _Task) -> dict:
     lifts_off = planned.lifts_off
     geos = grid.geometry_batch()[task.g0 : task.g1]
     for h, (k1, k2, c1, xa0) in enumerate(hills):
-        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
+        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0, convention=grid.hill_convention)
         try:
             parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill))]
         except Exception:  # isolate the failing gaits: score them one by one
@@ -410,6 +415,7 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, 
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
         "anchor": anchor,
+        "hill_convention": grid.hill_convention,
         "grid": json.dumps(asdict(grid)),
         "sampling": json.dumps(asdict(sampling)),
         "template": json.dumps(asdict(template)),
@@ -497,6 +503,7 @@ def find_optimum(ds) -> Optimum | None:
         f_max=float(ds["F_max"].values[idx]),
         cot_f=float(ds["COT_F"].values[idx]),
         cot_fh=float(ds["COT_Fh"].values[idx]),
+        hill_convention=ds.attrs.get("hill_convention", "physical"),
     )
 
 
@@ -709,7 +716,7 @@ def resume_sweep(
     if not mpath.is_file():
         raise BipedHillError(f"{folder}: no sweep to resume (no manifest.json)")
     m = json.loads(mpath.read_text())
-    grid = SweepGrid(**{k: tuple(v) for k, v in m["grid"].items()})
+    grid = SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in m["grid"].items()})
     return run_sweep(
         grid,
         Sampling(**m["sampling"]),
@@ -778,7 +785,8 @@ def tidy_table(ds):
 
 def write_csv(ds, path) -> Path:
     """The tidy table as CSV; a first comment line records the version and all parameters."""
-    meta = {k: ds.attrs[k] for k in ("biped_hill_version", "anchor", "grid", "sampling", "template", "urdf")}
+    keys = ("biped_hill_version", "anchor", "hill_convention", "grid", "sampling", "template", "urdf")
+    meta = {k: ds.attrs[k] for k in keys if k in ds.attrs}
 
     def write(p):
         with open(p, "w", newline="") as fh:

@@ -11,8 +11,9 @@ then the plastic impact):
     *simulated* configuration: tau_j = -T_i dx_m,i/dq_j(q_sim).
 ``contractile``
     Each muscle is a dynamic element with state x_a: the input is the planned contractile
-    force F_h(t) (cubic spline); T = k2 (x_m(q_sim) - x_a - x_b0) and
-    c1 dx_a/dt = T - k1 (x_a - x_a0) - F_h, integrated together with the skeleton.
+    force F_h(t) (cubic spline); F = k2 (x_m(q_sim) - x_a - x_b0) and
+    c1 dx_a/dt = F - k1 (x_a - x_a0) - F_h, integrated together with the skeleton, with the
+    tension T = s F of the gait's Hill convention (s = +1 physical, -1 the paper's F = -T).
     c1 = 0 makes this singular and is refused with a ParameterError.
 
 Inputs are held at their final planned value if the simulated touch-down comes after the
@@ -29,17 +30,19 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
+from . import jets
 from .contact import LWA, contact_jacobian, impact_map
 from .energetics import GRF_TOL
 from .errors import ParameterError
 from .gait import GaitResult
-from .model import BASE, JOINTS, Robot
-from .muscle import muscle_geometry, torques_from_tensions
+from .model import BASE, JOINTS, Robot, frame_jet
+from .muscle import hill_rate, muscle_geometry, torques_from_tensions
 from .params import check_range
 
 LEVELS = ("muscle-end", "contractile")
 DEFAULT_TARGET = 1e-3  # rad: largest joint-angle error over the step for a pass
 TANGENTIAL_TOL = 1e-6  # m: a toe this close to the ground at the planned touch-down has landed
+EARLY_TOL = 1e-4  # s: a simulated touch-down this much before the planned one is early
 
 
 @dataclass(frozen=True)
@@ -120,6 +123,9 @@ class LevelVerification:
     touchdown_kind : str or None
         "crossing" (the toe crossed the ground) or "tangential" (it reached the ground at the
         planned time without crossing it, within TANGENTIAL_TOL).
+    early_touchdown_reason : str or None
+        Why the simulated touch-down comes more than EARLY_TOL before the planned one (None
+        when it does not): the plan's own swing toe reaching the ground first, with the times.
     passed : bool
         Joint-angle error below the target over the whole step, and a touch-down found.
     """
@@ -143,15 +149,29 @@ class LevelVerification:
     v_plus: np.ndarray | None
     evaluations: int
     touchdown_kind: str | None
+    early_touchdown_reason: str | None
     passed: bool
 
 
 @dataclass(frozen=True)
 class Verification:
-    """The forward check of one gait at one or both levels."""
+    """The forward check of one gait at one or both levels.
+
+    Attributes
+    ----------
+    settings : VerifySettings
+    levels : dict of level name -> LevelVerification
+    planned_touchdown_time : float or None
+        The plan's touch-down, s from the start of the step.
+    planned_first_contact_time : float or None
+        First time in the planned flight that the plan's own swing toe reaches the ground from
+        above before the planned touch-down, s (None: it stays above the ground until then).
+    """
 
     settings: VerifySettings
     levels: dict = field(default_factory=dict)  # level name -> LevelVerification
+    planned_touchdown_time: float | None = None
+    planned_first_contact_time: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -201,6 +221,35 @@ def simulate_flight(
     )
 
 
+def planned_first_contact(robot: Robot, plan) -> float | None:
+    """First time the plan's swing toe comes down to the ground in flight before the planned
+    touch-down (linear interpolation between samples), s; None when it stays above the ground
+    (within TANGENTIAL_TOL) until the planned touch-down."""
+    f = plan.flight
+    height = frame_jet(robot.model, robot.chain, robot.toe_ids[1], jets.Jet(f.q[None]))[1].value
+    below = np.nonzero(height[1:-1] < -TANGENTIAL_TOL)[0]
+    if len(below) == 0:
+        return None
+    k = int(below[0]) + 1  # first sample below the ground; the toe starts above it at take-off
+    return float(f.t[k - 1] + (f.t[k] - f.t[k - 1]) * height[k - 1] / (height[k - 1] - height[k]))
+
+
+def _early_reason(time_error: float | None, touchdown: float | None, first_contact: float | None, t_f: float):
+    """Why a simulated touch-down comes early (None when it does not)."""
+    if time_error is None or time_error >= -EARLY_TOL:
+        return None
+    if first_contact is None:
+        return (
+            f"the simulated swing toe reaches the ground {-time_error * 1e3:.1f} ms before the planned touch-down "
+            "although the plan's toe stays above it: the simulation departs from the plan"
+        )
+    return (
+        f"the plan's own swing toe reaches the ground at t = {first_contact:.4f} s, "
+        f"{(t_f - first_contact) * 1e3:.1f} ms before the planned touch-down (it comes back up from below the "
+        f"ground at t_f); the simulation lands there (at t = {touchdown:.4f} s)"
+    )
+
+
 def _toe_height(robot: Robot, q, which: int) -> float:
     pin.forwardKinematics(robot.model, robot.data, q)
     return float(pin.updateFramePlacement(robot.model, robot.data, robot.toe_ids[which]).translation[2])
@@ -233,15 +282,13 @@ def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float
             return planned(t), arm, None
 
         return law
-    p = result.hill.arrays()
-    k1, k2, c1, xa0, xb0 = p["k1"], p["k2"], p["c1"], p["x_a0"], result.x_b0
+    hill, xb0 = result.hill, result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
     def law(t, y):
         x_m, arm, _ = muscle_geometry(robot, geo, y[:6])
-        x_a = y[12:]
-        tension = k2 * (x_m - x_a - xb0)
-        return tension, arm, (tension - k1 * (x_a - xa0) - f_h(t)) / c1
+        tension, dx_a = hill_rate(hill, x_m, y[12:], xb0, f_h(t))
+        return tension, arm, dx_a
 
     return law
 
@@ -296,7 +343,9 @@ def _check_level(result: GaitResult, level: str) -> None:
         )
 
 
-def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None):
+def verify_level(
+    robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None, first_contact="plan"
+):
     """Simulate one step open loop at one level and compare it with the plan.
 
     Parameters
@@ -306,6 +355,8 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
     result : GaitResult
     level : {"muscle-end", "contractile"}
     settings : VerifySettings, optional
+    first_contact : float or None, optional
+        The plan's :func:`planned_first_contact` when already known ("plan": compute it).
 
     Returns
     -------
@@ -379,6 +430,9 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         loss, v_plus = impact.energy_loss, impact.v_plus
     max_s = float(np.max(err_s[:, JOINTS]))
     max_f = float(np.max(err_f[:, JOINTS]))
+    time_error = None if td_time is None else td_time - float(f.t[-1])
+    if isinstance(first_contact, str):
+        first_contact = planned_first_contact(robot, plan)
     return LevelVerification(
         level=level,
         t_stance=sol_s.t,
@@ -389,7 +443,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         max_angle_error_flight=max_f,
         max_hip_error=float(hip_err),
         touchdown_time=td_time,
-        touchdown_time_error=None if td_time is None else td_time - float(f.t[-1]),
+        touchdown_time_error=time_error,
         touchdown_hip_error=td_hip,
         touchdown_toe_error=td_toe,
         first_grf_zero_time=_first_zero(sol_s.t, grf[:, 1]),
@@ -399,6 +453,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         v_plus=v_plus,
         evaluations=int(evaluations),
         touchdown_kind=kind,
+        early_touchdown_reason=_early_reason(time_error, td_time, first_contact, float(f.t[-1])),
         passed=bool(found and max(max_s, max_f) < settings.target),
     )
 
@@ -412,4 +467,10 @@ def verify_gait(
         levels = (levels,)
     for level in levels:  # refuse bad input before any level is computed
         _check_level(result, level)
-    return Verification(settings, {lv: verify_level(robot, result, lv, settings) for lv in levels})
+    first = planned_first_contact(robot, result.plan)
+    return Verification(
+        settings,
+        {lv: verify_level(robot, result, lv, settings, first) for lv in levels},
+        float(result.plan.flight.t[-1]),
+        first,
+    )

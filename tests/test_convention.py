@@ -1,0 +1,147 @@
+"""The Hill sign convention: "physical" (tension positive) and "paper" (its F = -T fed to eqs. 7-9).
+
+The oracle is the paper's equations written out here, literally, from the plan's tensions:
+x_a from the series spring, dx_a/dt by numerical differentiation of that x_a (not the code's
+analytic rate), F_h from the force balance, and the work integral by the trapezoidal rule.
+"""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from conftest import assert_close
+
+from biped_hill.cli import main
+from biped_hill.errors import ParameterError
+from biped_hill.gait import run_gait
+from biped_hill.muscle import HillBatch
+from biped_hill.optimize import MuscleEvaluator
+from biped_hill.params import GaitParams, Geometry, HillParams, Sampling
+from biped_hill.sweep import SweepGrid, run_sweep
+from biped_hill.verify import verify_gait
+
+G = 9.81
+MASS = 66.0
+
+
+@pytest.fixture(scope="module")
+def paper(robot):
+    return run_gait(hill=HillParams(convention="paper"), robot=robot)
+
+
+def _literal_paper_cot_fh(result, k1=1e3, k2=3e4, c1=10.0, x_a0=0.25):
+    """COT_Fh of the paper's eqs. (7)-(9) fed F = -T, evaluated independently of the package."""
+    phases = [(result.plan.stance.t, result.stance), (result.plan.flight.t, result.flight)]
+    first = result.stance.forces
+    f0 = -first.tension[0]
+    x_b0 = first.kinematics.x_m[0] - x_a0 - f0 / k2  # (4,)
+    work = 0.0
+    for t, pm in phases:
+        force = -pm.forces.tension  # the paper's F of eq. (2)
+        x_a = pm.forces.kinematics.x_m - x_b0 - force / k2  # eq. (7): F = k2 (x_m - x_a - x_b0)
+        dx_a = np.gradient(x_a, t, axis=0, edge_order=2)
+        f_h = force - k1 * (x_a - x_a0) - c1 * dx_a  # eq. (8)
+        power = np.abs(f_h * dx_a)
+        work += float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)[:, None]))
+    return work / (MASS * G * result.summary.step_length), x_b0
+
+
+def test_paper_convention_matches_the_literal_equations(result, paper):
+    cot_fh, x_b0 = _literal_paper_cot_fh(paper)
+    assert paper.summary.cot_fh == pytest.approx(cot_fh, rel=0.01), "COT_Fh, paper convention, vs literal eqs."
+    assert_close(paper.x_b0, x_b0, 1e-12, "slack lengths x_b0 = x_m(0) - x_a0 - F(0)/k2")
+    # the muscle ends do not depend on the Hill model
+    assert paper.summary.cot_f == result.summary.cot_f
+    assert paper.summary.peak_tension == result.summary.peak_tension
+    # and the two conventions differ where the paper says they do
+    assert paper.summary.cot_fh > 1.5 * result.summary.cot_fh
+    assert paper.summary.peak_fh[0] < 0 < result.summary.peak_fh[0]  # the paper's sign: F_h,1 = -3478 N
+
+
+def test_physical_convention_is_the_literal_tension_positive_law(result):
+    """The same oracle with F = +T gives the default model's COT_Fh (1 %)."""
+    phases = [(result.plan.stance.t, result.stance), (result.plan.flight.t, result.flight)]
+    x_b0 = result.stance.forces.kinematics.x_m[0] - 0.25 - result.stance.forces.tension[0] / 3e4
+    work = 0.0
+    for t, pm in phases:
+        x_a = pm.forces.kinematics.x_m - x_b0 - pm.forces.tension / 3e4
+        dx_a = np.gradient(x_a, t, axis=0, edge_order=2)
+        power = np.abs((pm.forces.tension - 1e3 * (x_a - 0.25) - 10.0 * dx_a) * dx_a)
+        work += float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)[:, None]))
+    assert result.summary.cot_fh == pytest.approx(work / (MASS * G * result.summary.step_length), rel=0.01)
+
+
+@pytest.mark.parametrize("convention", ["physical", "paper"])
+def test_stiff_tendon_limit_is_the_bare_actuator_in_both_conventions(robot, convention):
+    """k1 = c1 = 0, k2 -> infinity: F_h -> s T, x_a -> x_m - x_b0, COT_Fh -> COT_F."""
+    gaps = []
+    for k2 in (1e6, 1e8, 1e10):
+        r = run_gait(hill=HillParams(k1=0.0, k2=k2, c1=0.0, convention=convention), robot=robot)
+        sign = r.hill.force_sign
+        for name in ("stance", "flight"):
+            pm = getattr(r, name)
+            assert_close(pm.contractile.f_h, sign * pm.forces.tension, 1e-9, f"F_h = s T ({name}, k2 {k2:g})")
+        gaps.append(abs(r.summary.cot_fh - r.summary.cot_f) / r.summary.cot_f)
+    assert gaps[-1] < 1e-4, gaps
+    assert gaps[0] > gaps[1] > gaps[2], f"COT_Fh does not converge to COT_F as k2 grows: {gaps}"
+
+
+def test_verification_follows_the_convention(robot, paper):
+    """The contractile level simulates the muscle state of the chosen convention: it reproduces the
+    paper-convention plan, and fails when the same inputs are read with the other convention."""
+    ok = verify_gait(robot, paper, levels="contractile")
+    assert ok.passed, ok.levels["contractile"].max_angle_error_flight
+    swapped = dataclasses.replace(paper, hill=dataclasses.replace(paper.hill, convention="physical"))
+    wrong = verify_gait(robot, swapped, levels="contractile").levels["contractile"]
+    assert not wrong.passed
+    assert max(wrong.max_angle_error_stance, wrong.max_angle_error_flight) > 0.01
+
+
+def test_fast_optimizer_path_follows_the_convention(robot, paper):
+    ev = MuscleEvaluator(robot, GaitParams(), Geometry(), Sampling())
+    one = lambda a: np.full((1, 4), a)  # noqa: E731
+    cot, peak, cot_f, _ = ev.evaluate(HillBatch(one(1e3), one(3e4), one(10.0), one(0.25), convention="paper"))
+    assert cot[0] == pytest.approx(paper.summary.cot_fh, rel=1e-12)
+    assert peak[0] == pytest.approx(np.max(np.abs(paper.summary.peak_fh)), rel=1e-12)
+    assert HillBatch(one(1e3), one(3e4), one(10.0), one(0.25), convention="paper").params(0).convention == "paper"
+
+
+def test_bad_convention_is_a_parameter_error():
+    with pytest.raises(ParameterError, match="convention"):
+        HillParams(convention="tension")
+    with pytest.raises(ParameterError, match="convention"):
+        SweepGrid(hill_convention=None)
+
+
+def test_sweep_records_the_convention(robot):
+    grid = dict(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0, 165.0))
+    sampling = Sampling(samples=120)
+    phys = run_sweep(SweepGrid(**grid), sampling, jobs=1)
+    pap = run_sweep(SweepGrid(**grid, hill_convention="paper"), sampling, jobs=1)
+    assert pap.dataset.attrs["hill_convention"] == "paper"
+    assert json.loads(pap.dataset.attrs["grid"])["hill_convention"] == "paper"
+    assert pap.optimum.hill_convention == "paper" and pap.optimum.params()[2].convention == "paper"
+    np.testing.assert_array_equal(pap.dataset.COT_F.values, phys.dataset.COT_F.values)
+    single = run_gait(
+        GaitParams.from_degrees(84.0),
+        Geometry.from_degrees(0.15, 175.0, 165.0),
+        HillParams(convention="paper"),
+        sampling,
+        robot,
+    )
+    got = float(pap.dataset.COT_Fh.sel(theta_ex_hip=165.0).values.ravel()[0])
+    assert got == pytest.approx(single.summary.cot_fh, rel=1e-12)
+
+
+def test_cli_gait_and_sweep_take_the_convention(capsys, tmp_path, result, paper):
+    assert main(["gait", "--hill-convention", "paper", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["cot_f"] == pytest.approx(result.summary.cot_f, rel=1e-12)
+    assert out["cot_fh"] == pytest.approx(paper.summary.cot_fh, rel=1e-12)
+    assert out["inputs"]["convention"] == "paper"
+    args = ["sweep", "--out", str(tmp_path), "--theta-knee", "84", "--l-ex", "0.15", "--samples", "60"]
+    assert main(args + ["--hill-convention", "paper", "--json", "--jobs", "1"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["optimum"]["hill_convention"] == "paper"
+    assert out["optimum"]["cot_fh"] > 0
