@@ -10,7 +10,6 @@ import json
 
 import numpy as np
 import pytest
-from conftest import assert_close
 
 from biped_hill.cli import main
 from biped_hill.errors import ParameterError
@@ -20,6 +19,8 @@ from biped_hill.optimize import MuscleEvaluator
 from biped_hill.params import GaitParams, Geometry, HillParams, Sampling
 from biped_hill.sweep import SweepGrid, run_sweep
 from biped_hill.verify import verify_gait
+
+from conftest import assert_close
 
 G = 9.81
 MASS = 66.0
