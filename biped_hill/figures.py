@@ -59,11 +59,12 @@ def plot_verification(result, verification):
         ax.set_ylabel("angle [deg]")
         ax.grid(alpha=0.3)
     for ax in axes[1]:
-        ax.set_xlabel("time from touch-down [s]  (grey: take-off; dotted: simulated touch-down)")
+        ax.set_xlabel("time from touch-down [s]")
     axes[0, 0].legend(loc="best", fontsize=8)
     worst = {n: max(v.max_angle_error_stance, v.max_angle_error_flight) for n, v in verification.levels.items()}
     fig.suptitle(
-        "Forward dynamics driven by the planned muscle inputs against the plan\nmax joint-angle error: "
+        "Forward dynamics driven by the planned muscle inputs against the plan "
+        "(grey line: take-off; dotted: simulated touch-down)\nmax joint-angle error: "
         + ", ".join(f"{n} {e:.2e} rad" for n, e in worst.items()),
         fontsize=11,
     )
@@ -82,8 +83,10 @@ def _first_hill_set(ds):
 def _grid_figure(ds, var: str, ylabel: str, title: str):
     """Rows theta_ex_knee, columns theta_ex_hip, x theta_knee, one labelled curve per L_ex.
 
-    Feasible gaits are filled markers, infeasible ones hollow: nothing is hidden. A log
-    y axis is used when the values span more than two decades.
+    Feasible gaits are filled markers, infeasible ones hollow: nothing is hidden, but only
+    the feasible gaits set the y range; an infeasible value outside it is drawn as a hollow
+    triangle on the axes' edge, pointing the way it lies. A log y axis is used when the
+    feasible values span more than two decades.
     """
     plt = _pyplot()
     sub, note = _first_hill_set(ds)
@@ -97,9 +100,14 @@ def _grid_figure(ds, var: str, ylabel: str, title: str):
         squeeze=False,
         constrained_layout=True,
     )
-    values = sub[var].values
-    finite = values[np.isfinite(values) & (values > 0)]
-    logy = finite.size and finite.max() / finite.min() > 100.0
+    values = sub[var].transpose(*sub["feasible"].dims).values
+    ok_all = sub["feasible"].values & np.isfinite(values)
+    finite = values[ok_all & (values > 0)] if ok_all.any() else values[np.isfinite(values) & (values > 0)]
+    logy = bool(finite.size and finite.max() / finite.min() > 100.0)
+    ylim = None
+    if finite.size:
+        lo, hi = float(finite.min()), float(finite.max())
+        ylim = (lo / 1.15, hi * 1.15) if logy else (lo - 0.06 * (hi - lo or abs(hi)), hi + 0.06 * (hi - lo or abs(hi)))
     x = sub["theta_knee"].values
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, tk in enumerate(rows):
@@ -110,10 +118,23 @@ def _grid_figure(ds, var: str, ylabel: str, title: str):
                 y = sel[var].values
                 ok = sel["feasible"].values
                 c = colors[n % len(colors)]
-                ax.plot(x, y, color=c, lw=1.2, label=f"L_ex = {l_ex:g} m")
+                ax.plot(x, np.where(ok, y, np.nan), color=c, lw=1.2, label=f"L_ex = {l_ex:g} m")
                 ax.plot(x[ok], y[ok], "o", color=c, ms=5)
-                ax.plot(x[~ok], y[~ok], "o", mfc="none", color=c, ms=6)
-                if np.isfinite(y[-1]):
+                inside = ~ok if ylim is None else ~ok & (y >= ylim[0]) & (y <= ylim[1])
+                ax.plot(x[inside], y[inside], "o", mfc="none", color=c, ms=6)
+                if ylim is not None:
+                    # at the top / bottom edge: x in data, y in axes coordinates
+                    for out, edge, marker in ((~ok & (y > ylim[1]), 0.97, "^"), (~ok & (y < ylim[0]), 0.03, "v")):
+                        ax.plot(
+                            x[out],
+                            np.full(out.sum(), edge),
+                            marker,
+                            mfc="none",
+                            color=c,
+                            ms=6,
+                            transform=ax.get_xaxis_transform(),
+                        )
+                if np.isfinite(y[-1]) and (ylim is None or ylim[0] <= y[-1] <= ylim[1]):
                     ax.annotate(
                         f"{l_ex:g}",
                         (x[-1], y[-1]),
@@ -125,6 +146,8 @@ def _grid_figure(ds, var: str, ylabel: str, title: str):
                     )
             if logy:
                 ax.set_yscale("log")
+            if ylim is not None:
+                ax.set_ylim(*ylim)
             ax.set_title(f"theta_ex_knee {tk:g} deg, theta_ex_hip {th:g} deg", fontsize=8)
             ax.grid(alpha=0.3)
             if i == len(rows) - 1:
@@ -132,7 +155,11 @@ def _grid_figure(ds, var: str, ylabel: str, title: str):
             if j == 0:
                 ax.set_ylabel(ylabel)
     axes[0, 0].legend(fontsize=7, loc="best")
-    fig.suptitle(f"{title}{note}\nfilled: feasible; hollow: infeasible (moment arm through zero)", fontsize=10)
+    fig.suptitle(
+        f"{title}{note}\nfilled: feasible; hollow: infeasible (moment arm through zero), not used for the axis range; "
+        "triangles on the edge: infeasible values outside it",
+        fontsize=10,
+    )
     return fig
 
 
@@ -175,27 +202,61 @@ def _step_times(result):
 
 
 def fig9_stick(result, robot, frames: int = 14):
-    """Fig. 9: stick diagram of the step with the COM path and the template hip path."""
+    """Fig. 9: stick diagram of the step with the bone extensions, the muscles, the COM path and the
+    template hip path; the legend names the legs in each phase."""
     plt = _pyplot()
     from . import jets
     from .model import com_jet
+    from .muscle import attachment_points
 
     p = result.plan
     q_all = np.concatenate([p.stance.q, p.flight.q])
     t_all = np.concatenate([p.stance.t, p.flight.t])
-    fig, ax = plt.subplots(figsize=(10, 4.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(12, 4.5), constrained_layout=True)
     picks = np.unique(np.linspace(0, len(t_all) - 1, frames).astype(int))
-    l = robot.link_length
-    for k in picks:
-        q = q_all[k]
-        hip = q[:2]
-        phase_color = ("tab:blue", "tab:orange") if t_all[k] <= p.stance.t[-1] else ("tab:cyan", "tab:red")
-        for leg, (ith, ibeta) in enumerate(((2, 3), (4, 5))):
-            th, sh = q[ith], q[ith] - q[ibeta]
-            knee = hip + l * np.array([np.sin(th), -np.cos(th)])
-            toe = knee + l * np.array([np.sin(sh), -np.cos(sh)])
-            ax.plot(*np.stack([hip, knee, toe]).T, "-o", color=phase_color[leg], ms=2.5, lw=1.2, alpha=0.8)
-        ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6)
+    ends = attachment_points(robot, result.geometry, q_all[picks])  # (frames, 4 muscles, 2 ends, 2)
+    # ends of the bone extensions: (base, tip) of K1->B, E->D, K2->P (see attachment_points' order)
+    knee1, tip_b, tip_d, knee2, tip_p = ends[:, 1, 0], ends[:, 0, 1], ends[:, 1, 1], ends[:, 2, 1], ends[:, 3, 0]
+    styles = {
+        (0, True): ("tab:blue", "leg 1, stance"),
+        (1, True): ("tab:orange", "leg 2 (swing), stance"),
+        (0, False): ("tab:cyan", "leg 1, flight"),
+        (1, False): ("tab:red", "leg 2, flight"),
+    }
+    labelled = set()
+
+    def once(label):
+        if label in labelled:
+            return None
+        labelled.add(label)
+        return label
+
+    for n, k in enumerate(picks):
+        hip = q_all[k, :2]
+        stance = bool(t_all[k] <= p.stance.t[-1])
+        knees, toes = (knee1[n], knee2[n]), (ends[n, 0, 0], ends[n, 3, 1])
+        for leg in (0, 1):
+            color, label = styles[(leg, stance)]
+            ax.plot(
+                *np.stack([hip, knees[leg], toes[leg]]).T,
+                "-o",
+                color=color,
+                ms=2.5,
+                lw=1.2,
+                alpha=0.8,
+                label=once(label),
+            )
+        for base, tip in ((knee1[n], tip_b[n]), (hip, tip_d[n]), (knee2[n], tip_p[n])):
+            ax.plot(
+                *np.stack([base, tip]).T,
+                color="dimgrey",
+                lw=2.2,
+                alpha=0.8,
+                label=once(f"bone extensions (L_ex {result.geometry.l_ex:g} m)"),
+            )
+        for i in range(ends.shape[1]):
+            ax.plot(*ends[n, i].T, color="tab:purple", lw=0.8, alpha=0.7, label=once("muscles 1-4"))
+        ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6, label=once("torso"))
     cx, cz = com_jet(robot.chain, jets.Jet(q_all[None]))  # all samples in one pass
     ax.plot(cx.value, cz.value, "k-", lw=1.5, label="multibody COM")
     ax.plot(p.stance.q[:, 0], p.stance.q[:, 1], "g--", lw=1.5, label="hip on the degree-4 template path")
@@ -203,8 +264,8 @@ def fig9_stick(result, robot, frames: int = 14):
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    ax.legend(loc="upper right", fontsize=8)
-    ax.set_title("Fig. 9  Stick diagram of the step (stance: leg 1 blue, leg 2 orange; flight: cyan, red)", fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_title("Fig. 9  Stick diagram of the step with bone extensions and muscles", fontsize=10)
     return fig
 
 

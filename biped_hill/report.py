@@ -10,131 +10,22 @@ from __future__ import annotations
 
 import base64
 import html
+import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
+from .analysis import FLAT_TOL, check_trends, grid_statistics, paper_point
 from .paper import PAPER, TABLE2
-from .sweep import DIMS, SweepResult
-
-
-# ---------------------------------------------------------------------------- trends
-@dataclass(frozen=True)
-class Trend:
-    """One of the paper's trend claims, checked on the sweep.
-
-    Attributes
-    ----------
-    claim : str
-    held, against, unchanged : int
-        Adjacent grid pairs (both gaits feasible) that move in the claimed direction, against
-        it, or not at all (to 1e-12 relative: e.g. F_max set by a muscle that does not
-        depend on the parameter).
-    verdict : str
-        "holds" (no pair against, at least one with it), "holds mostly" (>= 75 % of the
-        pairs that move go with it), "does not hold", or "not testable".
-    detail : str
-    """
-
-    claim: str
-    held: int
-    against: int
-    unchanged: int
-    verdict: str
-    detail: str
-
-
-def _verdict(held: int, against: int) -> str:
-    if held + against == 0:
-        return "not testable"
-    if against == 0:
-        return "holds"
-    return "holds mostly" if held >= 0.75 * (held + against) else "does not hold"
-
-
-def monotone_trend(ds, var: str, dim: str, direction: int, claim: str) -> Trend:
-    """Count adjacent pairs along ``dim`` (other dims fixed, both gaits feasible) where ``var``
-    moves in ``direction`` (+1 rises, -1 falls)."""
-    v = ds[var].transpose(dim, ...).values
-    ok = (ds["feasible"] & (ds["error"] == "")).transpose(dim, ...).values
-    if v.shape[0] < 2:
-        return Trend(claim, 0, 0, 0, "not testable", f"only one value of {dim}")
-    diff = np.diff(v, axis=0) * direction
-    both = ok[1:] & ok[:-1] & np.isfinite(diff)
-    flat = np.abs(diff) <= 1e-12 * np.maximum(np.abs(v[1:]), np.abs(v[:-1]))
-    held = int(np.sum((diff > 0) & ~flat & both))
-    against = int(np.sum((diff < 0) & ~flat & both))
-    unchanged = int(np.sum(flat & both))
-    return Trend(
-        claim,
-        held,
-        against,
-        unchanged,
-        _verdict(held, against),
-        f"of {int(both.sum())} adjacent feasible pairs along {dim}: {held} with the claim, {against} against, "
-        f"{unchanged} unchanged",
-    )
-
-
-def check_trends(ds) -> list[Trend]:
-    """The trends of the paper's section 4, one by one."""
-    out = []
-    for var, name in (("F_max", "F_max"), ("COT_Fh", "COT_Fh")):
-        out += [
-            monotone_trend(ds, var, "theta_knee", -1, f"{name} falls with theta_knee"),
-            monotone_trend(ds, var, "L_ex", -1, f"{name} falls with L_ex"),
-            monotone_trend(ds, var, "theta_ex_knee", -1, f"{name} falls with theta_ex_knee"),
-            monotone_trend(ds, var, "theta_ex_hip", +1, f"{name} rises with theta_ex_hip"),
-        ]
-    cot = ds["COT_F"].stack(other=[d for d in DIMS if d != "theta_knee"]).transpose("theta_knee", "other").values
-    spread = float(np.nanmax(np.ptp(cot, axis=1) / np.abs(np.nanmean(cot, axis=1))))
-    ok = spread < 1e-9
-    out.append(
-        Trend(
-            "COT_F depends on theta_knee alone",
-            int(ok),
-            int(not ok),
-            0,
-            "holds" if ok else "does not hold",
-            f"largest relative spread of COT_F across geometries and muscles at one theta_knee: {spread:.1e}",
-        )
-    )
-    means = np.nanmean(cot, axis=1)
-    falls = int(np.sum(np.diff(means) < 0))
-    rises = int(np.sum(np.diff(means) > 0))
-    out.append(
-        Trend(
-            "COT_F falls with theta_knee",
-            falls,
-            rises,
-            len(means) - 1 - falls - rises,
-            _verdict(falls, rises),
-            "COT_F at theta_knee "
-            + ", ".join(f"{k:g}: {c:.4f}" for k, c in zip(ds["theta_knee"].values, means, strict=True)),
-        )
-    )
-    return out
+from .sweep import SweepResult
 
 
 # ---------------------------------------------------------------------------- content
 def _at(ds, point: dict, var: str):
     sel = ds[var].sel({k: v for k, v in point.items()})
     return sel.values.item() if sel.size == 1 else sel.values
-
-
-def _paper_point(ds) -> dict | None:
-    """The paper's optimum as a grid point of this sweep (first muscle set), if it is on the grid."""
-    names = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
-    point = dict(zip(names, PAPER["optimum"], strict=True))
-    for name, value in point.items():
-        if not np.any(np.isclose(ds[name].values, value)):
-            return None
-    point = {k: float(ds[k].values[np.isclose(ds[k].values, v)][0]) for k, v in point.items()}
-    for d in ("k1", "k2", "c1", "x_a0"):
-        point[d] = float(ds[d].values[0])
-    return point
 
 
 def _pct(ours, paper):
@@ -160,7 +51,7 @@ def _our_values(sweep: SweepResult, result) -> dict:
             _pct(s.peak_fh[0], PAPER["peak_fh1"]),
         ),
     }
-    point = _paper_point(ds)
+    point = paper_point(ds)
     if point is not None:
         feasible = "" if bool(_at(ds, point, "feasible")) else " (infeasible)"
         t1 = float(ds["peak_tension"].sel(point).sel(muscle=1))
@@ -277,11 +168,176 @@ def _muscle_section(opt) -> list:
     ]
 
 
-def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict, alt=None, muscles=None) -> list:
+def _fmt_gait(o, anchor: str) -> str:
+    """An Optimum's gait in the paper's units, with the anchor and the Hill convention."""
+    return (
+        f"{o.theta_knee:g} deg, {o.l_ex:g} m, {o.theta_ex_knee:g} deg, {o.theta_ex_hip:g} deg "
+        f"(optimum, anchor {anchor}, {o.hill_convention} convention)"
+    )
+
+
+def _fmt_best(best) -> str:
+    if best is None:
+        return "none feasible"
+    return (
+        f"{best.theta_knee:g} deg, {best.l_ex:g} m, {best.theta_ex_knee:g} deg, {best.theta_ex_hip:g} deg: "
+        f"COT_F {best.cot_f:.3f}, COT_Fh {best.cot_fh:.3f}, F_max {best.f_max:.0f} N"
+    )
+
+
+def _grid_section(stats: list) -> list:
+    """Conclusions over the whole feasible grid, for each anchor and convention (GridStats list)."""
+    rows, per = [], []
+    for st in stats:
+        w = st.whole
+        rows.append(
+            (
+                st.anchor,
+                st.hill_convention,
+                f"{w.n_feasible} of {w.n_gaits}",
+                f"{w.n_fh_above_f} of {w.n_feasible}",
+                f"{w.median_ratio:.3f}",
+                _fmt_best(w.best),
+            )
+        )
+        for sl in st.per_l_ex:
+            per.append(
+                (
+                    st.anchor,
+                    st.hill_convention,
+                    f"{sl.l_ex:g}",
+                    f"{sl.n_fh_above_f} of {sl.n_feasible}",
+                    f"{sl.median_ratio:.3f}",
+                    _fmt_best(sl.best),
+                )
+            )
+    first = stats[0]
+    ratios = [(sl.l_ex, sl.median_ratio) for sl in first.per_l_ex]
+    finite = sorted((l, r) for l, r in ratios if np.isfinite(r))
+    shrink = ""
+    if len(finite) > 1:
+        grows = all(a[1] > b[1] for a, b in itertools.pairwise(finite))  # L_ex ascending
+        shrink = (
+            f" With the {first.anchor} anchor and the {first.hill_convention} convention the median ratio "
+            + ("grows as L_ex shrinks" if grows else "does not grow monotonically as L_ex shrinks")
+            + " ("
+            + ", ".join(f"L_ex {l:g} m: {r:.3f}" for l, r in finite)
+            + ")."
+        )
+    edge = ""
+    best = first.whole.best
+    if best is not None and len(first.per_l_ex) > 1:
+        l_values = [sl.l_ex for sl in first.per_l_ex]
+        if best.l_ex == max(l_values):
+            limit = sorted(l_values)[-2]
+            capped = [sl.best for sl in first.per_l_ex if sl.l_ex <= limit and sl.best is not None]
+            capped_best = min(capped, key=lambda o: o.cot_fh) if capped else None
+            edge = (
+                f" The optimum sits on the grid's edge L_ex = {best.l_ex:g} m; the paper limits L_ex by the robot's "
+                "geometry without giving the limit, so the best gait of each L_ex value is listed. With L_ex limited "
+                f"to {limit:g} m the optimum is {_fmt_best(capped_best)}."
+            )
+    text = (
+        "A single optimum says little about whether the Hill muscle pays off. Over the feasible gaits of each "
+        "sweep: how many have COT_Fh > COT_F (the contractile elements cost more than a bare force actuator at the "
+        "muscle ends), and the median of COT_Fh / COT_F." + shrink + edge
+    )
+    header = ("anchor", "Hill convention", "feasible gaits", "COT_Fh > COT_F", "median COT_Fh / COT_F")
+    return [
+        ("h", 2, "Conclusions over the whole grid"),
+        ("p", text),
+        ("table", header + ("optimum (smallest COT_Fh)",), rows),
+        ("h", 3, "Per L_ex value"),
+        (
+            "table",
+            ("anchor", "Hill convention", "L_ex [m]", "COT_Fh > COT_F", "median COT_Fh / COT_F", "best gait"),
+            per,
+        ),
+    ]
+
+
+def _convention_section(cmp) -> list:
+    """The paper's two sign conventions side by side (a ConventionComparison)."""
+    names = list(cmp.facts)
+    text = (
+        "The paper mixes two sign conventions. Its eq. (2), Q = +F dx/dq, makes its muscle force F "
+        "compression-positive (it reports F_1 = -3341 N for a pulling knee muscle), while its Hill equations "
+        "(7)-(9) are written for a tension-positive force. The 'physical' convention (this package's default, "
+        "MODEL.md section 4) feeds the tension T into eqs. (7)-(9); the 'paper' convention feeds F = -T, literally "
+        "as printed, with the slack length by the same rule (x_b0 = x_m(0) - x_a0 - F(0)/k2). The muscle-end "
+        "quantities (COT_F, F_max) do not depend on the convention; the contractile ones do. The table evaluates "
+        "each of the paper's Hill statements at the paper's optimum gait (84 deg, 0.15 m, 175 deg, 155 deg, "
+        "Table 1 muscles) under both conventions."
+    )
+    rows = [
+        (
+            st.text,
+            st.paper,
+            *(st.values[c] for c in names),
+            *("yes" if st.consistent[c] else "no" for c in names),
+            st.rule,
+        )
+        for st in cmp.statements
+    ]
+    header = (
+        "statement",
+        "the paper",
+        *(f"ours, {c} convention" for c in names),
+        *(f"{c} agrees" for c in names),
+        "rule",
+    )
+    counts = ", ".join(f"{c} {n} of {len(cmp.statements)}" for c, n in cmp.counts.items())
+    if cmp.consistent is None:
+        verdict = f"The statements do not single out one convention (agreements: {counts})."
+    else:
+        verdict = (
+            f"The paper's Hill-muscle results are consistent with the '{cmp.consistent}' convention: it agrees with "
+            f"more of the paper's statements than the other (agreements: {counts})."
+        )
+    orows = []
+    for c in names:
+        o = cmp.optima.get(c)
+        orows.append((c, _fmt_best(o)))
+    f12 = " ".join(
+        f"Under the {c} convention |dx_a/dt| exceeds |dx_m/dt| of muscle 1 in {100 * f.faster_fraction:.0f} % of the "
+        "stance time."
+        for c, f in cmp.facts.items()
+    )
+    fig12 = (
+        "The paper reads its Fig. 12 (muscle 1's muscle-end and contractile velocities) as the contractile element "
+        "moving faster than the muscle end, and so doing more work. At the paper's optimum gait: " + f12 + " The "
+        "convention decides whether the knee muscle's load stretches or compresses the tendon (dx_a/dt = dx_m/dt - "
+        "(dF/dt)/k2), and so whether the tendon's length change takes motion off the contractile element or adds "
+        "to it. This report's Fig. 12 shows the optimum gait under the main convention."
+    )
+    return [
+        ("h", 2, "The paper's sign conventions, explained"),
+        ("p", text),
+        ("table", header, rows),
+        ("p", verdict),
+        ("p", fig12),
+        ("table", ("Hill convention", "sweep optimum (main anchor)"), orows),
+    ]
+
+
+def build_blocks(
+    sweep: SweepResult,
+    optimum_result,
+    verification,
+    figures: dict,
+    alt=None,
+    muscles=None,
+    conventions=None,
+    grids=None,
+    table2=None,
+) -> list:
     """The report as blocks: ("h", level, text), ("p", text), ("table", header, rows), ("img", path, caption).
 
     ``alt`` = (SweepResult, GaitResult of its optimum) for the other anchor, shown beside;
-    ``muscles`` = the MuscleOptimum of the optimum gait.
+    ``muscles`` = the MuscleOptimum of the optimum gait; ``conventions`` = the
+    :class:`~biped_hill.analysis.ConventionComparison`; ``grids`` = a list of
+    :class:`~biped_hill.analysis.GridStats` (default: the main sweep's); ``table2`` = our models as
+    (name, COT, the gait it was taken at) rows.
     """
     ds = sweep.dataset
     opt = sweep.optimum
@@ -304,23 +360,24 @@ def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict
     other_anchor = None if alt is None else alt[0].dataset.attrs.get("anchor")
     k2 = optimum_result.hill.arrays()["k2"][0]
     stretch = s.peak_tension[0] / k2
+    grids = grids or [grid_statistics(ds)]
+    whole = grids[0].whole
 
     # ---- the side-by-side table
     blocks.append(("h", 2, "The paper's numbers against ours"))
     causes = {
-        "cot_pmb": "Same template (our a_i, t_s, t_f, L match the stated sanity values); W_PMB = int |F_r dr/dt| dt "
-        "over stance. The paper does not say how it integrated the template work.",
+        "cot_pmb": "Same template: our a_i, t_s, t_f and L match the sanity values of the specification (MODEL.md "
+        "section 5; the paper itself states none of them). W_PMB = int |F_r dr/dt| dt over stance; the paper does "
+        "not say how it integrated the template work.",
         "optimum": "The muscle geometry is a reconstruction (the paper's figures are missing); the COT_Fh "
         "landscape depends on it through the moment arms.",
         "cot_f": "COT_F = joint-level COT exactly (a closed-form identity the tests hold); it depends on the plan "
         "only: the anchor of the template, the mirrored swing leg and the periodic flight quintics.",
         "cot_fh": f"With Table 1's tendon (k2 = {k2:g} N/m) the peak muscle-1 tension stretches the tendon by "
-        f"{100 * stretch:.1f} cm: elastic storage changes the contractile work. "
-        + (
-            "Here COT_Fh < COT_F: the tendon returns stored energy, the opposite of the paper's conclusion."
-            if sweep.optimum.cot_fh < sweep.optimum.cot_f
-            else "Here COT_Fh > COT_F, as in the paper."
-        ),
+        f"{100 * stretch:.1f} cm: elastic storage changes the contractile work. At this optimum COT_Fh "
+        f"{'<' if opt.cot_fh < opt.cot_f else '>='} COT_F; over the feasible grid {whole.n_fh_above_f} of "
+        f"{whole.n_feasible} gaits have COT_Fh > COT_F (median ratio {whole.median_ratio:.2f}), see 'Conclusions "
+        "over the whole grid'. The Hill convention matters most: see 'The paper's sign conventions, explained'.",
         "peak_t1": "Set by the body weight on the stance knee and the knee moment arm (L_ex, theta_ex_knee).",
         "peak_fh1": "F_h = T - k1 (x_a - x_a0) - c1 dx_a/dt: the parallel spring and damper shift the peak.",
         "pp": "The paper's optimum point of our grid.",
@@ -354,31 +411,46 @@ def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict
     blocks.append(("table", tuple(header), rows))
     if other is not None:
         blocks += _anchor_explanation(sweep, optimum_result, alt)
+    if conventions is not None:
+        blocks += _convention_section(conventions)
+    blocks += _grid_section(grids)
 
     # ---- Table 2
     blocks.append(("h", 2, "Table 2: cost of transport of biped systems"))
-    t2 = [(name, f"{cot:g}", "", "reference of the paper") for name, cot in TABLE2]
+    t2 = [(name, f"{cot:g}", "", "reference of the paper", "") for name, cot in TABLE2]
+    paper_gait = "84 deg, 0.15 m, 175 deg, 155 deg (the paper's optimum)"
     t2 += [
-        ("PMB model with degree-4 path", f"{PAPER['cot_pmb']:g}", f"{s.cot_pmb:.3f}", "paper / this package"),
-        (
-            "The 5-link biped without muscles (COT_F)",
-            f"{PAPER['cot_f']:g}",
-            f"{opt.cot_f:.3f}",
-            "paper / this package, at each one's optimum",
-        ),
-        (
-            "The 5-link biped with muscles (COT_Fh)",
-            f"{PAPER['cot_fh']:g}",
-            f"{opt.cot_fh:.3f}",
-            "paper / this package, at each one's optimum",
-        ),
+        ("PMB model with degree-4 path (paper)", f"{PAPER['cot_pmb']:g}", "", "paper", "its template"),
+        ("The 5-link biped without muscles, COT_F (paper)", f"{PAPER['cot_f']:g}", "", "paper", paper_gait),
+        ("The 5-link biped with muscles, COT_Fh (paper)", f"{PAPER['cot_fh']:g}", "", "paper", paper_gait),
     ]
-    blocks.append(("table", ("biped system", "COT (paper)", "COT (ours)", "source"), t2))
+    ours = table2 or [
+        ("PMB model with degree-4 path", s.cot_pmb, "the template of every gait"),
+        ("The 5-link biped without muscles, COT_F", opt.cot_f, _fmt_gait(opt, anchor)),
+        ("The 5-link biped with muscles, COT_Fh", opt.cot_fh, _fmt_gait(opt, anchor)),
+    ]
+    t2 += [(f"{name} (ours)", "", f"{cot:.3f}", "this package", gait) for name, cot, gait in ours]
+    header = ("biped system", "COT (paper)", "COT (ours)", "source", "gait it was taken at")
+    blocks.append(("table", header, t2))
 
     # ---- trends
     blocks.append(("h", 2, "The paper's trends, checked one by one"))
+    blocks.append(
+        (
+            "p",
+            "For each claim, the adjacent pairs of feasible gaits along its parameter (all other parameters fixed) "
+            f"that rise, fall, or stay within {100 * FLAT_TOL:g} %. A claim holds when its direction wins among "
+            "the pairs that change.",
+        )
+    )
     trends = check_trends(ds)
-    blocks.append(("table", ("claim", "verdict", "evidence"), [(t.claim, t.verdict, t.detail) for t in trends]))
+    blocks.append(
+        (
+            "table",
+            ("claim", "verdict", "rise", "fall", f"within {100 * FLAT_TOL:g} %", "evidence"),
+            [(t.claim, t.verdict, t.rises, t.falls, t.flat, t.detail) for t in trends],
+        )
+    )
 
     # ---- the optimum's gait
     blocks.append(("h", 2, "The optimum gait"))
@@ -419,7 +491,10 @@ def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict
                     f"{lv.max_angle_error_stance:.2e}",
                     f"{lv.max_angle_error_flight:.2e}",
                     f"{lv.max_hip_error:.2e}",
+                    "none" if lv.touchdown_time is None else f"{lv.touchdown_time:.4f}",
+                    f"{verification.planned_touchdown_time:.4f}",
                     "none" if lv.touchdown_time_error is None else f"{lv.touchdown_time_error:+.4f}",
+                    "none" if lv.touchdown_toe_error is None else "({:+.4f}, {:+.4f})".format(*lv.touchdown_toe_error),
                     "none" if lv.impact_energy_loss is None else f"{lv.impact_energy_loss:.2f}",
                 )
             )
@@ -432,18 +507,28 @@ def build_blocks(sweep: SweepResult, optimum_result, verification, figures: dict
                     "max angle error stance [rad]",
                     "flight [rad]",
                     "max hip error [m]",
+                    "simulated touch-down [s]",
+                    "planned touch-down [s]",
                     "touch-down time error [s]",
+                    "foothold error (dx, dz) [m]",
                     "impact loss [J]",
                 ),
                 vrows,
             )
         )
+        reasons = [
+            f"{name}: {lv.early_touchdown_reason}."
+            for name, lv in verification.levels.items()
+            if lv.early_touchdown_reason is not None
+        ]
         blocks.append(
             (
                 "p",
-                "The planned periodic touch-down needs a ground impulse that pulls, so the plan's swing "
-                "toe comes up from below the ground at t_f; the simulation touches down where the plan's "
-                "toe first crosses the ground, hence the negative touch-down time error.",
+                "Early touch-down, "
+                + " ".join(reasons)
+                + " The foothold error is the simulated swing toe at touch-down minus the plan's at t_f."
+                if reasons
+                else "The simulated touch-down comes at the planned time at every level.",
             )
         )
     if muscles is not None:
@@ -548,51 +633,115 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def reproduce(
-    out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None, scheduler=None, anchor="hip"
-) -> Reproduction:
-    """Run the study: sweep, optimum, its verification, Figs. 6-12, the report (MD and HTML).
+def _table2_rows(result, runs: dict, anchor: str, muscles) -> list:
+    """Our models for Table 2: (name, COT, the gait it was taken at)."""
+    rows = [("PMB model with degree-4 path", result.summary.cot_pmb, "the template of every gait")]
+    for (anc, conv), run in runs.items():
+        o = run.optimum
+        if o is None:
+            continue
+        if conv == result.hill.convention:
+            rows.append(("The 5-link biped without muscles, COT_F", o.cot_f, _fmt_gait(o, anc)))
+        rows.append((f"The 5-link biped with muscles, COT_Fh ({conv} convention)", o.cot_fh, _fmt_gait(o, anc)))
+    if muscles is not None:
+        g = muscles.geometry
+        gait = (
+            f"{np.degrees(muscles.theta_knee):.4g} deg, {g.l_ex:g} m, {np.degrees(g.theta_ex_knee):.4g} deg, "
+            f"{np.degrees(g.theta_ex_hip):.4g} deg (the optimum, anchor {anchor}), k1 {muscles.hill.k1:.4g} N/m, "
+            f"k2 {muscles.hill.k2:.4g} N/m"
+        )
+        rows.append(("The 5-link biped with optimized Hill muscles, COT_Fh", muscles.cot_fh, gait))
+    return rows
 
-    ``anchor`` selects the plan of the main study (the paper's "hip" by default); the same
-    sweep with the other anchor is run beside it for the report's comparison column and
-    written as ``sweep_<anchor>.nc`` / ``.csv``. Every file is written through a temporary
-    name and renamed.
+
+def _sweep_suffix(anchor: str, convention: str, main_anchor: str, main_convention: str) -> str:
+    """File-name suffix of a sweep: "" for the main one, then _<anchor> and/or _<convention>."""
+    return ("" if anchor == main_anchor else f"_{anchor}") + ("" if convention == main_convention else f"_{convention}")
+
+
+def convention_study(robot, sampling=None, anchor="hip", optima=None) -> object:
+    """The paper's Hill statements under each convention at the paper's optimum gait (Table 1 muscles).
+
+    Returns a :class:`~biped_hill.analysis.ConventionComparison`; ``optima`` maps each convention to its
+    sweep's optimum (shown beside).
+    """
+    from dataclasses import replace
+
+    from .analysis import compare_conventions, hill_facts, stiffness_claim
+    from .gait import muscle_layer, plan_gait
+    from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
+    from .params import HILL_CONVENTIONS, GaitParams, Geometry, HillParams
+
+    theta_knee, l_ex, knee, hip = PAPER["optimum"]
+    gait = GaitParams.from_degrees(theta_knee, anchor=anchor)
+    geometry = Geometry.from_degrees(l_ex, knee, hip)
+    planned = plan_gait(robot, gait, sampling)
+    evaluator = MuscleEvaluator(robot, gait, geometry, sampling)
+    facts, claims = {}, {}
+    for name in HILL_CONVENTIONS:
+        hill = replace(HillParams(), convention=name)
+        facts[name] = hill_facts(muscle_layer(robot, planned, geometry, hill, sampling))
+        found = optimize_muscles(robot, gait, geometry, hill, sampling=sampling)
+        claims[name] = stiffness_claim(sensitivity(evaluator, hill), found)
+    return compare_conventions(facts, claims, dict(optima or {}))
+
+
+def reproduce(
+    out_dir,
+    grid=None,
+    sampling=None,
+    jobs=None,
+    progress=False,
+    verify_settings=None,
+    scheduler=None,
+    anchor="hip",
+) -> Reproduction:
+    """Run the study: sweeps, optimum, its verification, Figs. 6-12, the report (MD and HTML).
+
+    ``anchor`` selects the plan of the main study (the paper's "hip" by default) and
+    ``grid.hill_convention`` its Hill convention ("physical" by default). The same sweep is run
+    with the other anchor, and both with the other convention, for the report's comparisons;
+    they are written as ``sweep_<anchor>``, ``sweep_<convention>`` and
+    ``sweep_<anchor>_<convention>`` (``.nc`` / ``.csv``). Every file is written through a
+    temporary name and renamed.
     """
     import json
     import shutil
-    from dataclasses import asdict
+    from dataclasses import asdict, replace
 
     from . import figures as F
     from .gait import run_gait
     from .model import load_robot
     from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
-    from .params import GaitParams
-    from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
+    from .params import HILL_CONVENTIONS, GaitParams
+    from .sweep import PARTIAL, SweepGrid, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
+    grid = grid or SweepGrid()
+    convention = grid.hill_convention
     other = "com" if anchor == "hip" else "hip"
-    sweep = run_sweep(
-        grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL, scheduler=scheduler, anchor=anchor
-    )
-    alt_sweep = run_sweep(
-        grid,
-        sampling,
-        jobs=jobs,
-        progress=progress,
-        checkpoint=out / f"{PARTIAL}_{other}",
-        scheduler=scheduler,
-        anchor=other,
-    )
-    files = {
-        "netcdf": write_netcdf(sweep.dataset, out / "sweep.nc"),
-        "csv": write_csv(sweep.dataset, out / "sweep.csv"),
-        f"netcdf_{other}": write_netcdf(alt_sweep.dataset, out / f"sweep_{other}.nc"),
-        f"csv_{other}": write_csv(alt_sweep.dataset, out / f"sweep_{other}.csv"),
-    }
-    for folder in (PARTIAL, f"{PARTIAL}_{other}"):
-        shutil.rmtree(out / folder, ignore_errors=True)
+    runs, files = {}, {}
+    for conv in [convention] + [c for c in HILL_CONVENTIONS if c != convention]:
+        for anc in (anchor, other):
+            suffix = _sweep_suffix(anc, conv, anchor, convention)
+            runs[(anc, conv)] = run_sweep(
+                replace(grid, hill_convention=conv),
+                sampling,
+                jobs=jobs,
+                progress=progress,
+                checkpoint=out / f"{PARTIAL}{suffix}",
+                scheduler=scheduler,
+                anchor=anc,
+            )
+            key = suffix.lstrip("_")
+            files["netcdf" + (f"_{key}" if key else "")] = write_netcdf(
+                runs[(anc, conv)].dataset, out / f"sweep{suffix}.nc"
+            )
+            files["csv" + (f"_{key}" if key else "")] = write_csv(runs[(anc, conv)].dataset, out / f"sweep{suffix}.csv")
+            shutil.rmtree(out / f"{PARTIAL}{suffix}", ignore_errors=True)
+    sweep, alt_sweep = runs[(anchor, convention)], runs[(other, convention)]
     robot = load_robot()
     result = verification = muscles = None
     figs = {}
@@ -624,7 +773,23 @@ def reproduce(
         g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
         alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other)
         alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot))
-    blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()}, alt, muscles)
+    conventions = table2 = None
+    if result is not None:
+        optima = {c: runs[(anchor, c)].optimum for c in HILL_CONVENTIONS}
+        conventions = convention_study(robot, sampling, anchor, optima)
+        table2 = _table2_rows(result, runs, anchor, muscles)
+    grids = [grid_statistics(r.dataset) for r in runs.values()]
+    blocks = build_blocks(
+        sweep,
+        result,
+        verification,
+        {k: (v, FIGURES[k]) for k, v in figs.items()},
+        alt,
+        muscles,
+        conventions,
+        grids,
+        table2,
+    )
     md = to_markdown(blocks, out)
     files["report_md"] = atomic_write(out / "report.md", lambda p: p.write_text(md))
     page = to_html(blocks)

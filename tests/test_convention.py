@@ -146,3 +146,48 @@ def test_cli_gait_and_sweep_take_the_convention(capsys, tmp_path, result, paper)
     out = json.loads(capsys.readouterr().out)
     assert out["optimum"]["hill_convention"] == "paper"
     assert out["optimum"]["cot_fh"] > 0
+
+
+def test_count_steps_against_a_loop():
+    from biped_hill.analysis import FLAT_TOL, count_steps
+
+    rng = np.random.default_rng(4)
+    v = rng.normal(size=(7, 5)) * 10
+    v[3, 2] = v[2, 2] * (1 + FLAT_TOL / 2)  # a flat step
+    ok = rng.random((7, 5)) > 0.2
+    rises = falls = flat = 0
+    for j in range(5):
+        for i in range(6):
+            if not (ok[i, j] and ok[i + 1, j]):
+                continue
+            d = v[i + 1, j] - v[i, j]
+            if abs(d) <= FLAT_TOL * max(abs(v[i, j]), abs(v[i + 1, j])):
+                flat += 1
+            elif d > 0:
+                rises += 1
+            else:
+                falls += 1
+    assert count_steps(v, ok) == (rises, falls, flat)
+    assert flat >= 1
+
+
+def test_faster_fraction_is_a_time_fraction():
+    from biped_hill.analysis import faster_fraction
+
+    t = np.linspace(0.0, 1.0, 1001)
+    assert faster_fraction(t, np.where(t < 0.25, 2.0, 0.5), np.ones_like(t)) == pytest.approx(0.25, abs=1e-3)
+
+
+def test_convention_study_names_the_convention_the_paper_matches(robot):
+    from biped_hill.analysis import hill_facts
+    from biped_hill.report import convention_study
+
+    sampling = Sampling(samples=120)
+    cmp = convention_study(robot, sampling)
+    assert cmp.consistent == "paper", cmp.counts
+    assert cmp.counts["paper"] > cmp.counts["physical"]
+    for name in ("physical", "paper"):
+        facts = hill_facts(run_gait(hill=HillParams(convention=name), sampling=sampling, robot=robot))
+        assert cmp.facts[name] == facts
+    assert cmp.facts["paper"].faster_fraction > 0.9 > cmp.facts["physical"].faster_fraction
+    assert cmp.claims["paper"].holds and not cmp.claims["physical"].holds

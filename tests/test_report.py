@@ -9,7 +9,8 @@ from biped_hill import figures as F
 from biped_hill.cli import main
 from biped_hill.paper import TABLE2
 from biped_hill.params import Sampling
-from biped_hill.report import check_trends, reproduce
+from biped_hill.analysis import check_trends, grid_statistics
+from biped_hill.report import reproduce
 from biped_hill.sweep import SweepGrid, run_sweep
 
 SAMPLING = Sampling(samples=120)
@@ -23,7 +24,9 @@ def study(tmp_path_factory):
 
 def test_every_file_is_written_and_non_empty(study):
     rep, out = study
-    for name in ("sweep.nc", "sweep.csv", "sweep_com.nc", "sweep_com.csv", "report.md", "report.html", "optimum.json"):
+    names = ["report.md", "report.html", "optimum.json"]
+    names += [f"sweep{s}.{ext}" for s in ("", "_com", "_paper", "_com_paper") for ext in ("nc", "csv")]
+    for name in names:
         assert (out / name).stat().st_size > 100, name
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert pngs == sorted(
@@ -71,12 +74,15 @@ def test_trend_checks_count_real_pairs(study):
     assert trends["COT_F depends on theta_knee alone"].verdict == "holds"
     assert trends["F_max falls with L_ex"].held > 0
     for t in trends.values():
-        assert t.verdict in ("holds", "holds mostly", "does not hold", "not testable")
+        assert t.verdict in ("holds", "does not hold", "not testable")
+        if t.verdict == "holds" and t.claim != "COT_F depends on theta_knee alone":
+            assert t.held > t.against, t
+        assert f"{t.rises} rise, {t.falls} fall, {t.flat} within 0.1 %" in t.detail or "spread" in t.detail
 
 
 def test_trend_check_detects_a_reversed_trend(study):
     """The check can fail: flip F_max along L_ex and the claim no longer holds."""
-    from biped_hill.report import monotone_trend
+    from biped_hill.analysis import monotone_trend
 
     ds = study[0].sweep.dataset.copy(deep=True)
     ds["F_max"] = ds.F_max.isel(L_ex=slice(None, None, -1)).assign_coords(L_ex=ds.L_ex.values)
@@ -90,7 +96,8 @@ def test_grid_figures_layout(study):
         assert len(axes) == 9
         assert axes[0].get_title() == "theta_ex_knee 155 deg, theta_ex_hip 155 deg"
         assert axes[-1].get_xlabel() == "theta_knee [deg]"
-        assert len(axes[0].get_lines()) == 3 * 3  # per L_ex: curve, feasible and infeasible markers
+        # per L_ex: curve, feasible and infeasible markers, infeasible values above and below the range
+        assert len(axes[0].get_lines()) == 3 * 5
         labels = [t.get_text() for t in axes[0].get_legend().get_texts()]
         assert labels == ["L_ex = 0.1 m", "L_ex = 0.15 m", "L_ex = 0.2 m"]
     fig = F.fig7_cot_f(ds)
@@ -169,3 +176,113 @@ def test_no_feasible_gait_gives_no_optimum_but_a_report(tmp_path):
     rep = reproduce(tmp_path, grid, SAMPLING, jobs=1)
     assert "No gait of the grid is feasible" in (tmp_path / "report.md").read_text()
     assert rep.optimum_result is None
+
+
+def _text_outside(fig) -> list[str]:
+    """What a drawn figure puts outside its own area (empty: nothing is cut off).
+
+    The figure's tight box (every drawn artist) must lie inside the figure; when it does not,
+    the texts that stick out are named.
+    """
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    tight = fig.get_tightbbox(renderer).transformed(fig.dpi_scale_trans)
+    box = fig.bbox
+    if tight.x0 >= box.x0 - 1 and tight.y0 >= box.y0 - 1 and tight.x1 <= box.x1 + 1 and tight.y1 <= box.y1 + 1:
+        return []
+    out = []
+    for ax in fig.get_axes():
+        texts = [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.texts]
+        legend = ax.get_legend()
+        texts += [] if legend is None else legend.get_texts()
+        for text in texts:
+            ext = text.get_window_extent(renderer)
+            if text.get_text() and (
+                ext.x0 < box.x0 - 1 or ext.x1 > box.x1 + 1 or ext.y0 < box.y0 - 1 or ext.y1 > box.y1 + 1
+            ):
+                out.append(text.get_text())
+    return out or [f"something drawn at {tight.bounds} outside the figure {box.bounds}"]
+
+
+def test_no_label_is_cut_off(study, robot):
+    rep, _ = study
+    r, ds = rep.optimum_result, rep.sweep.dataset
+    figs = {
+        "fig6": F.fig6_fmax(ds),
+        "fig7": F.fig7_cot_f(ds),
+        "fig8": F.fig8_cot_fh(ds),
+        "fig9": F.fig9_stick(r, robot),
+        "fig10": F.fig10_tensions(r),
+        "fig11": F.fig11_muscle1_forces(r),
+        "fig12": F.fig12_muscle1_velocities(r),
+        "grf": F.fig_grf(r),
+        "verification": F.plot_verification(r, rep.verification),
+    }
+    import matplotlib.pyplot as plt
+
+    for name, fig in figs.items():
+        assert _text_outside(fig) == [], name
+        plt.close(fig)
+
+
+def test_text_check_sees_a_cut_label(study):
+    fig = F.plot_verification(study[0].optimum_result, study[0].verification)
+    fig.get_axes()[-1].set_xlabel("x" * 400)
+    assert _text_outside(fig)
+
+
+def test_grid_figures_ignore_infeasible_gaits_for_the_range(study):
+    ds = study[0].sweep.dataset.copy(deep=True)
+    sub = ds.isel(k1=0, k2=0, c1=0, x_a0=0)
+    ok = sub.feasible.values
+    assert (~ok).any(), "the paper's grid has infeasible gaits"
+    ds["F_max"] = ds.F_max.where(ds.feasible, 1e9)  # an absurd infeasible value must not set the range
+    ax = F.fig6_fmax(ds).get_axes()[0]
+    assert ax.get_ylim()[1] < 2 * float(sub.F_max.values[ok].max())
+
+
+def test_fig9_draws_extensions_muscles_and_a_leg_legend(study, robot):
+    r = study[0].optimum_result
+    (ax,) = F.fig9_stick(r, robot).get_axes()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    for want in ("leg 1, stance", "leg 2 (swing), stance", "leg 1, flight", "leg 2, flight", "muscles 1-4"):
+        assert want in labels, (want, labels)
+    assert any(lbl.startswith("bone extensions") for lbl in labels)
+    # a muscle line spans its muscle's length at its frame
+    from biped_hill.muscle import muscle_geometry
+
+    muscle_lines = [ln for ln in ax.get_lines() if ln.get_color() == "tab:purple"]
+    x, z = muscle_lines[0].get_data()
+    x_m, _, _ = muscle_geometry(robot, r.geometry, r.plan.stance.q[0])
+    assert np.hypot(np.diff(x), np.diff(z))[0] == pytest.approx(x_m[0], rel=1e-9)
+
+
+def test_report_grid_counts_come_from_the_data(study):
+    rep, out = study
+    md = (out / "report.md").read_text()
+    for section in (
+        "The paper's sign conventions, explained",
+        "Conclusions over the whole grid",
+        "Per L_ex value",
+        "consistent with the 'paper' convention",
+        "Fig. 12",
+        "specification",
+    ):
+        assert section in md, section
+    ds = rep.sweep.dataset
+    df = ds[["COT_F", "COT_Fh", "feasible", "error"]].to_dataframe()
+    ok = df[df.feasible & (df.error == "") & np.isfinite(df.COT_Fh)]
+    above = int((ok.COT_Fh > ok.COT_F).sum())
+    stats = grid_statistics(ds)
+    assert (stats.whole.n_feasible, stats.whole.n_fh_above_f) == (len(ok), above)
+    assert stats.whole.median_ratio == pytest.approx(float(np.median(ok.COT_Fh / ok.COT_F)), rel=1e-12)
+    assert f"{above} of {len(ok)}" in md
+    for sl in stats.per_l_ex:
+        part = ok.xs(sl.l_ex, level="L_ex")
+        assert sl.n_fh_above_f == int((part.COT_Fh > part.COT_F).sum())
+        assert sl.best.cot_fh == pytest.approx(float(part.COT_Fh.min()), rel=1e-12)
+    # a changed data set changes the counts
+    ds2 = ds.copy(deep=True)
+    below = ds2.feasible & (ds2.error == "") & (ds2.COT_Fh < ds2.COT_F)
+    ds2["COT_Fh"] = ds2.COT_Fh.where(~below, 10 * ds2.COT_F)
+    assert grid_statistics(ds2).whole.n_fh_above_f == len(ok)

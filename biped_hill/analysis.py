@@ -1,0 +1,435 @@
+"""What the study's numbers say: the paper's trends, statistics over the grid, the sign conventions.
+
+Pure functions over a sweep's Dataset, gait results and sensitivity sweeps; each returns a
+frozen dataclass of counts and values. The report only renders them, so every verdict it
+prints is computed here, from the data, by rules stated in the docstrings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .paper import PAPER
+from .sweep import DIMS, GAIT_DIMS, Optimum, find_optimum
+
+FLAT_TOL = 1e-3  # relative change below which an adjacent pair "stays" (0.1 %)
+NEARLY_ALL = 0.9  # fraction of stance that counts as "nearly all of stance"
+
+
+# ---------------------------------------------------------------------------- trends
+@dataclass(frozen=True)
+class Trend:
+    """One of the paper's trend claims, counted on the sweep.
+
+    Attributes
+    ----------
+    claim : str
+    direction : int
+        +1: the claim says the value rises; -1: it falls.
+    rises, falls, flat : int
+        Adjacent pairs (both gaits feasible) along the claim's parameter that rise, fall, or
+        stay within FLAT_TOL (relative).
+    verdict : str
+        "holds" when the claimed direction wins among the pairs that change, "does not hold"
+        when it does not, "not testable" when no pair changes.
+    detail : str
+    """
+
+    claim: str
+    direction: int
+    rises: int
+    falls: int
+    flat: int
+    verdict: str
+    detail: str
+
+    @property
+    def held(self) -> int:
+        """Pairs that move in the claimed direction."""
+        return self.rises if self.direction > 0 else self.falls
+
+    @property
+    def against(self) -> int:
+        return self.falls if self.direction > 0 else self.rises
+
+    @property
+    def unchanged(self) -> int:
+        return self.flat
+
+
+def count_steps(values: np.ndarray, ok: np.ndarray | None = None, tol: float = FLAT_TOL, axis: int = 0):
+    """Rises, falls and flat steps between neighbours along ``axis`` (both neighbours ``ok``).
+
+    A step is flat when it changes by at most ``tol`` relative to the larger magnitude.
+    """
+    v = np.asarray(values, dtype=float)
+    ok = np.ones(v.shape, dtype=bool) if ok is None else np.asarray(ok, dtype=bool)
+    v, ok = np.moveaxis(v, axis, 0), np.moveaxis(ok, axis, 0)
+    diff = np.diff(v, axis=0)
+    both = ok[1:] & ok[:-1] & np.isfinite(diff)
+    flat = np.abs(diff) <= tol * np.maximum(np.abs(v[1:]), np.abs(v[:-1]))
+    return (
+        int(np.sum((diff > 0) & ~flat & both)),
+        int(np.sum((diff < 0) & ~flat & both)),
+        int(np.sum(flat & both)),
+    )
+
+
+def _trend(claim: str, direction: int, rises: int, falls: int, flat: int, what: str) -> Trend:
+    held, against = (rises, falls) if direction > 0 else (falls, rises)
+    if held + against == 0:
+        verdict = "not testable"
+    else:
+        verdict = "holds" if held > against else "does not hold"
+    detail = f"{what}: {rises} rise, {falls} fall, {flat} within {100 * FLAT_TOL:g} %"
+    return Trend(claim, direction, rises, falls, flat, verdict, detail)
+
+
+def feasible(ds):
+    """Boolean DataArray over the sweep's dims: feasible, computed without error, finite COT_Fh."""
+    return (ds["feasible"] & (ds["error"] == "") & np.isfinite(ds["COT_Fh"])).transpose(*ds["COT_Fh"].dims)
+
+
+def monotone_trend(ds, var: str, dim: str, direction: int, claim: str) -> Trend:
+    """Count adjacent pairs along ``dim`` (other dims fixed, both gaits feasible) where ``var``
+    rises, falls or stays (+1: the claim says it rises, -1: falls)."""
+    if ds.sizes[dim] < 2:
+        return Trend(claim, direction, 0, 0, 0, "not testable", f"only one value of {dim}")
+    ok = feasible(ds).transpose(dim, ...).values
+    rises, falls, flat = count_steps(ds[var].transpose(dim, ...).values, ok)
+    n = rises + falls + flat
+    return _trend(claim, direction, rises, falls, flat, f"of {n} adjacent feasible pairs along {dim}")
+
+
+def check_trends(ds) -> list[Trend]:
+    """The trends of the paper's section 4, one by one."""
+    out = []
+    for var in ("F_max", "COT_Fh"):
+        out += [
+            monotone_trend(ds, var, "theta_knee", -1, f"{var} falls with theta_knee"),
+            monotone_trend(ds, var, "L_ex", -1, f"{var} falls with L_ex"),
+            monotone_trend(ds, var, "theta_ex_knee", -1, f"{var} falls with theta_ex_knee"),
+            monotone_trend(ds, var, "theta_ex_hip", +1, f"{var} rises with theta_ex_hip"),
+        ]
+    cot = ds["COT_F"].stack(other=[d for d in DIMS if d != "theta_knee"]).transpose("theta_knee", "other").values
+    spread = float(np.nanmax(np.ptp(cot, axis=1) / np.abs(np.nanmean(cot, axis=1))))
+    alone = spread < 1e-9
+    out.append(
+        Trend(
+            "COT_F depends on theta_knee alone",
+            -1,
+            0,
+            0,
+            int(alone),
+            "holds" if alone else "does not hold",
+            f"largest relative spread of COT_F across geometries and muscles at one theta_knee: {spread:.1e}",
+        )
+    )
+    means = np.nanmean(cot, axis=1)
+    rises, falls, flat = count_steps(means)
+    values = ", ".join(f"{k:g}: {c:.4f}" for k, c in zip(ds["theta_knee"].values, means, strict=True))
+    out.append(_trend("COT_F falls with theta_knee", -1, rises, falls, flat, f"COT_F at theta_knee {values}"))
+    return out
+
+
+# ---------------------------------------------------------------------------- the grid
+@dataclass(frozen=True)
+class SliceStats:
+    """COT_Fh against COT_F over the feasible gaits of one L_ex value (or of the whole grid).
+
+    Attributes
+    ----------
+    l_ex : float or None
+        m (None: the whole grid).
+    n_gaits, n_feasible : int
+    n_fh_above_f : int
+        Feasible gaits with COT_Fh > COT_F (the Hill muscle costs more than a bare actuator).
+    median_ratio : float
+        Median of COT_Fh / COT_F over the feasible gaits (NaN when there are none).
+    best : Optimum or None
+        The feasible gait with the smallest COT_Fh.
+    """
+
+    l_ex: float | None
+    n_gaits: int
+    n_feasible: int
+    n_fh_above_f: int
+    median_ratio: float
+    best: Optimum | None
+
+
+@dataclass(frozen=True)
+class GridStats:
+    """:class:`SliceStats` of a sweep, whole and per L_ex, with the sweep's anchor and convention."""
+
+    anchor: str
+    hill_convention: str
+    whole: SliceStats
+    per_l_ex: tuple
+
+
+def _slice_stats(ds, l_ex) -> SliceStats:
+    ok = feasible(ds).values
+    ratio = ds["COT_Fh"].values[ok] / ds["COT_F"].transpose(*ds["COT_Fh"].dims).values[ok]
+    return SliceStats(
+        l_ex=l_ex,
+        n_gaits=int(ok.size),
+        n_feasible=int(ok.sum()),
+        n_fh_above_f=int(np.sum(ratio > 1.0)),
+        median_ratio=float(np.median(ratio)) if ratio.size else float("nan"),
+        best=find_optimum(ds),
+    )
+
+
+def grid_statistics(ds) -> GridStats:
+    """How often, and by how much, the Hill muscle costs more than the bare actuator over a sweep."""
+    per = tuple(_slice_stats(ds.sel(L_ex=[v]), float(v)) for v in ds["L_ex"].values)
+    return GridStats(
+        anchor=ds.attrs.get("anchor", "hip"),
+        hill_convention=ds.attrs.get("hill_convention", "physical"),
+        whole=_slice_stats(ds, None),
+        per_l_ex=per,
+    )
+
+
+def paper_point(ds) -> dict | None:
+    """The paper's optimum as a point of this sweep (its first muscle set), or None if off the grid."""
+    point = dict(zip(GAIT_DIMS, PAPER["optimum"], strict=True))
+    for name, value in point.items():
+        if not np.any(np.isclose(ds[name].values, value)):
+            return None
+    point = {k: float(ds[k].values[np.isclose(ds[k].values, v)][0]) for k, v in point.items()}
+    for d in DIMS[len(GAIT_DIMS) :]:
+        point[d] = float(ds[d].values[0])
+    return point
+
+
+# ---------------------------------------------------------------------------- the conventions
+@dataclass(frozen=True)
+class HillFacts:
+    """The quantities the paper states about its Hill muscles, computed for one gait.
+
+    Attributes
+    ----------
+    convention : str
+    cot_f, cot_fh : float
+    peak_t1 : float
+        Signed peak tension of muscle 1, N.
+    peak_fh1 : float
+        Signed peak contractile force of muscle 1, N (in the convention's sign).
+    fh1_excess : float
+        |peak F_h,1| / |peak T_1| - 1 (the paper: +4 %).
+    faster_fraction : float
+        Fraction of the stance time in which |dx_a,1/dt| > |dx_m,1/dt| (the paper's reading of
+        its Fig. 12: the contractile element moves faster than the muscle end).
+    """
+
+    convention: str
+    cot_f: float
+    cot_fh: float
+    peak_t1: float
+    peak_fh1: float
+    fh1_excess: float
+    faster_fraction: float
+
+
+def faster_fraction(t: np.ndarray, dx_a: np.ndarray, dx_m: np.ndarray) -> float:
+    """Fraction of the interval ``t`` (n,) in which |dx_a| > |dx_m| (samples weighted by the
+    trapezoidal rule's weights)."""
+    w = np.zeros(len(t))
+    dt = np.diff(t)
+    w[:-1] += dt / 2
+    w[1:] += dt / 2
+    return float(np.sum(w * (np.abs(dx_a) > np.abs(dx_m))) / np.sum(w))
+
+
+def hill_facts(result) -> HillFacts:
+    """The paper's Hill-muscle statements evaluated on one GaitResult."""
+    s, st = result.summary, result.stance
+    return HillFacts(
+        convention=result.hill.convention,
+        cot_f=s.cot_f,
+        cot_fh=s.cot_fh,
+        peak_t1=s.peak_tension[0],
+        peak_fh1=s.peak_fh[0],
+        fh1_excess=abs(s.peak_fh[0]) / abs(s.peak_tension[0]) - 1.0,
+        faster_fraction=faster_fraction(
+            result.plan.stance.t, st.contractile.dx_a[:, 0], st.forces.kinematics.dx_m[:, 0]
+        ),
+    )
+
+
+@dataclass(frozen=True)
+class StiffnessClaim:
+    """The paper's muscle-optimization claim on a sensitivity sweep: COT_Fh falls toward COT_F
+    as k2 grows, and is lowest at k1 = 0.
+
+    Attributes
+    ----------
+    k2_steps : Trend
+        Steps of COT_Fh along the k2 sweep (at the base k1): the claim says it falls.
+    approaches_cot_f : bool
+        |COT_Fh - COT_F| at the largest k2 is below its value at the smallest k2.
+    k1_zero_lowest : bool
+        Along the k1 sweep (at the base k2), COT_Fh is smallest at k1 = 0.
+    optimizer_agrees : bool or None
+        The optimizer's verdict (k1 at its lower bound, k2 at its upper bound), when given.
+    holds : bool
+    """
+
+    k2_steps: Trend
+    approaches_cot_f: bool
+    k1_zero_lowest: bool
+    optimizer_agrees: bool | None
+    holds: bool
+
+
+def stiffness_claim(sens, optimum=None) -> StiffnessClaim:
+    """Check the paper's claim on a :class:`~biped_hill.optimize.Sensitivity` (and optimizer result)."""
+    row = int(np.argmin(np.abs(sens.k1_values - sens.base.arrays()["k1"][0])))
+    cot = sens.cot_fh_k2[row]
+    rises, falls, flat = count_steps(cot)
+    steps = _trend("COT_Fh falls as k2 grows", -1, rises, falls, flat, f"of {len(cot) - 1} steps of the k2 sweep")
+    approaches = bool(abs(cot[-1] - sens.cot_f) < abs(cot[0] - sens.cot_f))
+    k1_zero = bool(sens.k1[0] == 0.0 and np.argmin(sens.cot_fh_k1) == 0)
+    agrees = None if optimum is None else bool(optimum.paper_claim_holds)
+    holds = steps.verdict == "holds" and approaches and k1_zero and agrees is not False
+    return StiffnessClaim(steps, approaches, k1_zero, agrees, holds)
+
+
+@dataclass(frozen=True)
+class Statement:
+    """One of the paper's statements and, per convention, our value and whether it agrees.
+
+    Attributes
+    ----------
+    text : str
+    paper : str
+    values : dict of convention -> str
+    consistent : dict of convention -> bool
+    rule : str
+        How agreement was decided.
+    """
+
+    text: str
+    paper: str
+    values: dict
+    consistent: dict
+    rule: str
+
+
+def _nearest(paper_value: float, values: dict) -> dict:
+    """Per convention, whether its value is the nearest to the paper's (ties: all nearest)."""
+    gaps = {c: abs(v - paper_value) for c, v in values.items()}
+    best = min(gaps.values())
+    return {c: bool(g <= best * (1 + 1e-12)) for c, g in gaps.items()}
+
+
+def convention_statements(facts: dict, claims: dict) -> list[Statement]:
+    """The paper's Hill statements, each decided for every convention.
+
+    Parameters
+    ----------
+    facts : dict of convention -> HillFacts (at the paper's optimum gait)
+    claims : dict of convention -> StiffnessClaim
+    """
+    names = list(facts)
+    out = [
+        Statement(
+            "COT_Fh at the paper's optimum",
+            f"{PAPER['cot_fh']:g}",
+            {c: f"{facts[c].cot_fh:.3f}" for c in names},
+            _nearest(PAPER["cot_fh"], {c: facts[c].cot_fh for c in names}),
+            "nearest to the paper's value",
+        ),
+        Statement(
+            "the Hill muscle costs more than the bare actuator (COT_Fh > COT_F) at the paper's optimum",
+            f"yes ({PAPER['cot_fh']:g} > {PAPER['cot_f']:g})",
+            {c: f"{'yes' if f.cot_fh > f.cot_f else 'no'} ({f.cot_fh:.3f} vs {f.cot_f:.3f})" for c, f in facts.items()},
+            {c: bool(facts[c].cot_fh > facts[c].cot_f) for c in names},
+            "same direction as the paper",
+        ),
+        Statement(
+            "peak contractile force of muscle 1 above its peak muscle-end force",
+            f"{100 * (PAPER['peak_fh1'] / PAPER['peak_t1'] - 1):+.1f} %",
+            {
+                c: f"{100 * facts[c].fh1_excess:+.1f} % ({facts[c].peak_fh1:.0f} N vs {facts[c].peak_t1:.0f} N)"
+                for c in names
+            },
+            _nearest(PAPER["peak_fh1"] / PAPER["peak_t1"] - 1, {c: facts[c].fh1_excess for c in names}),
+            "nearest to the paper's excess",
+        ),
+        Statement(
+            "Fig. 12: |dx_a/dt| > |dx_m/dt| of muscle 1 in (nearly) all of stance",
+            "nearly all of stance",
+            {c: f"{100 * facts[c].faster_fraction:.0f} % of stance" for c in names},
+            {c: bool(facts[c].faster_fraction >= NEARLY_ALL) for c in names},
+            f"at least {100 * NEARLY_ALL:g} % of the stance time",
+        ),
+        Statement(
+            "optimizing the stiffnesses: COT_Fh falls toward COT_F as k2 grows and is lowest at k1 = 0",
+            "k1 -> 0, k2 -> infinity",
+            {c: _claim_text(claims[c]) for c in names},
+            {c: claims[c].holds for c in names},
+            "every part of the claim holds (k2 steps, approach to COT_F, k1 = 0 lowest, optimizer at the bounds)",
+        ),
+    ]
+    return out
+
+
+def _claim_text(claim: StiffnessClaim) -> str:
+    t = claim.k2_steps
+    parts = [
+        f"k2 sweep: {t.falls} fall, {t.rises} rise, {t.flat} flat",
+        f"{'approaches' if claim.approaches_cot_f else 'moves away from'} COT_F",
+        f"k1 = 0 {'lowest' if claim.k1_zero_lowest else 'not lowest'}",
+    ]
+    if claim.optimizer_agrees is not None:
+        parts.append(f"optimizer {'at' if claim.optimizer_agrees else 'not at'} k1 -> 0, k2 -> bound")
+    return "; ".join(parts) + f": {'holds' if claim.holds else 'does not hold'}"
+
+
+def consistent_convention(statements: list[Statement]) -> tuple[str | None, dict]:
+    """The convention that agrees with the most statements (None on a tie), and the counts."""
+    names = list(statements[0].consistent) if statements else []
+    counts = {c: sum(s.consistent[c] for s in statements) for c in names}
+    if not counts:
+        return None, counts
+    best = max(counts.values())
+    winners = [c for c, n in counts.items() if n == best]
+    return (winners[0] if len(winners) == 1 else None), counts
+
+
+@dataclass(frozen=True)
+class ConventionComparison:
+    """The paper's Hill statements under each sign convention, and which one the paper matches.
+
+    Attributes
+    ----------
+    facts : dict of convention -> HillFacts
+        At the paper's optimum gait with Table 1 muscles.
+    claims : dict of convention -> StiffnessClaim
+    statements : list of Statement
+    consistent : str or None
+        The convention that agrees with the most statements (None on a tie).
+    counts : dict of convention -> int
+        Statements each convention agrees with.
+    optima : dict of convention -> Optimum or None
+        The sweep's optimum under each convention (the main anchor).
+    """
+
+    facts: dict
+    claims: dict
+    statements: list
+    consistent: str | None
+    counts: dict
+    optima: dict
+
+
+def compare_conventions(facts: dict, claims: dict, optima: dict) -> ConventionComparison:
+    """Decide every statement for every convention and name the one the paper is consistent with."""
+    statements = convention_statements(facts, claims)
+    winner, counts = consistent_convention(statements)
+    return ConventionComparison(facts, claims, statements, winner, counts, optima)
