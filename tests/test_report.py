@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from biped_hill import figures as F
+from biped_hill.analysis import check_trends, grid_statistics
 from biped_hill.cli import main
 from biped_hill.paper import TABLE2
 from biped_hill.params import Sampling
-from biped_hill.analysis import check_trends, grid_statistics
 from biped_hill.report import reproduce
 from biped_hill.sweep import SweepGrid, run_sweep
 
