@@ -339,7 +339,8 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
         print(
             f"optimum (smallest COT_Fh among feasible gaits): theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, "
             f"theta_ex_knee {o.theta_ex_knee:g} deg, theta_ex_hip {o.theta_ex_hip:g} deg; "
-            f"COT_F {o.cot_f:.4f} (paper 0.46), COT_Fh {o.cot_fh:.4f} (paper 1.45), F_max {o.f_max:.0f} N"
+            f"COT_F {o.cot_f:.4f} (paper {PAPER['cot_f']:g}), COT_Fh {o.cot_fh:.4f} (paper {PAPER['cot_fh']:g}), "
+            f"F_max {o.f_max:.0f} N ({o.hill_convention} Hill convention)"
         )
         print("paper's optimum: theta_knee 84 deg, L_ex 0.15 m, theta_ex_knee 175 deg, theta_ex_hip 155 deg")
     print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
@@ -401,7 +402,8 @@ def _cmd_reproduce(args) -> int:
         s = rep.optimum_result.summary
         print(
             f"optimum gait: peak T_1 {s.peak_tension[0]:.0f} N (paper 3341), peak F_h,1 {s.peak_fh[0]:.0f} N "
-            f"(paper 3478), PMB COT {s.cot_pmb:.3f} (paper 0.24)"
+            f"(paper {PAPER['peak_fh1'] * rep.optimum_result.hill.force_sign:g}), PMB COT {s.cot_pmb:.3f} "
+            f"(paper {PAPER['cot_pmb']:g})"
         )
         worst = {
             n: max(lv.max_angle_error_stance, lv.max_angle_error_flight) for n, lv in rep.verification.levels.items()
@@ -503,7 +505,7 @@ def _cmd_optimize(args) -> int:
     h = opt.hill
     print(
         f"biped-hill optimize: {', '.join(opt.variables)} by differential evolution (seed {opt.seed}) and "
-        f"L-BFGS-B; {opt.evaluations} evaluations"
+        f"L-BFGS-B; {opt.evaluations} evaluations; Hill convention {h.convention}"
     )
     print(f"  optimum: k1 = {h.k1} N/m, k2 = {h.k2} N/m, c1 = {h.c1} N s/m, x_a0 = {h.x_a0} m")
     print(
