@@ -1,0 +1,467 @@
+"""Muscle arrangements as data: straight muscles between sites fixed on bodies, and force sharing.
+
+A *site* is a point fixed in a body (the torso, a thigh or a shin), given in the frame of the
+body's parent joint of the Pinocchio model; a *muscle* is the straight line between two sites,
+push-pull (its tension T may have either sign) or tension-only (T >= 0); an *arrangement* is a
+named tuple of muscles. Lengths, rates and the moment-arm matrix ``R = dx_m/dq`` (muscles x
+joints) and its time derivative come from the model's planar kinematic chain
+(:func:`biped_hill.model.joint_kinematics`, built from the Pinocchio model) with exact time
+derivatives (jets), not from per-joint closed forms.
+
+Three arrangements ship (see :data:`ARRANGEMENTS`):
+
+``single``
+    The paper's four push-pull muscles of MODEL.md section 3 (bone extensions B, D, P).
+``antagonist``
+    A tension-only extensor and flexor at each of the four joints (eight muscles).
+``biarticular``
+    The antagonist pairs plus, per leg, two tension-only muscles spanning hip and knee: one
+    that extends the hip and flexes the knee (hamstrings), one that flexes the hip and extends
+    the knee (rectus femoris): twelve muscles.
+
+Force sharing maps the joint torques to tensions, ``tau = -R^T T`` (:func:`share_forces`).
+
+Muscle order of each arrangement, and the joint order of ``R``'s columns, are those of
+:attr:`Arrangement.names` and :data:`JOINT_NAMES` (hip_1, knee_1, hip_2, knee_2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import jets
+from .errors import ParameterError
+from .model import Robot, joint_kinematics
+from .params import Geometry, check_range
+
+JOINT_NAMES = ("hip_1", "knee_1", "hip_2", "knee_2")
+BODIES = {"torso": "base_z", "thigh_1": "hip_1", "shin_1": "knee_1", "thigh_2": "hip_2", "shin_2": "knee_2"}
+SHARING_RULES = ("min-tension2", "min-work")
+
+
+# ---------------------------------------------------------------------------- data
+@dataclass(frozen=True)
+class Site:
+    """A point fixed in a body.
+
+    Attributes
+    ----------
+    body : str
+        One of :data:`BODIES` (torso, thigh_1, shin_1, thigh_2, shin_2).
+    x, z : float or ndarray (G,)
+        Coordinates in the frame of the body's parent joint, m (arrays: one per geometry).
+    """
+
+    body: str
+    x: float | np.ndarray
+    z: float | np.ndarray
+
+    def __post_init__(self):
+        if self.body not in BODIES:
+            raise ParameterError("body", self.body, f"must be one of {', '.join(BODIES)}")
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """A straight massless muscle from ``origin`` to ``insertion``.
+
+    Attributes
+    ----------
+    name : str
+    origin, insertion : Site
+    tension_only : bool
+        True: the muscle can only pull (T >= 0); False: push-pull.
+    """
+
+    name: str
+    origin: Site
+    insertion: Site
+    tension_only: bool
+
+
+@dataclass(frozen=True)
+class Arrangement:
+    """A named set of muscles."""
+
+    name: str
+    muscles: tuple
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.muscles)
+
+    @property
+    def tension_only(self) -> np.ndarray:
+        """(m,) bool."""
+        return np.array([m.tension_only for m in self.muscles])
+
+    def __len__(self) -> int:
+        return len(self.muscles)
+
+
+@dataclass(frozen=True)
+class SiteParams:
+    """Where the antagonist and bi-articular muscles attach (the bone extension L_ex of the
+    :class:`~biped_hill.params.Geometry` is their lever length).
+
+    Parameters
+    ----------
+    reach : float
+        Distance of the proximal sites from the joint they span, m, in (0, 0.5]: on the thigh
+        above the knee for the knee muscles, on the torso for the hip muscles. Default 0.25.
+    knee_lever_angle : float
+        The knee levers on the shin: the extensor's points along the shin's proximal
+        continuation rotated anterior, the flexor's along the shin rotated posterior, by this
+        angle, rad, in [0, pi/2). Default 30 deg: their moment arms keep one sign for knee
+        flexions in (-30, 150) deg.
+    hip_extensor_angle : float
+        The hip extensor's torso site points down and backward at this angle from the downward
+        vertical, rad, in (0, pi). Default 60 deg: extensor for thigh angles above -60 deg.
+    hip_flexor_angle : float
+        The hip flexor's torso site points down and forward at this angle from the downward
+        vertical, rad, in (0, pi). Default 100 deg: flexor for thigh angles below 100 deg.
+    """
+
+    reach: float = 0.25
+    knee_lever_angle: float = math.radians(30.0)
+    hip_extensor_angle: float = math.radians(60.0)
+    hip_flexor_angle: float = math.radians(100.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "reach", check_range("reach", self.reach, 0.0, 0.5, hi_open=False, unit="m"))
+        object.__setattr__(
+            self,
+            "knee_lever_angle",
+            check_range("knee_lever_angle", self.knee_lever_angle, 0.0, math.pi / 2, lo_open=False, unit="rad"),
+        )
+        for name in ("hip_extensor_angle", "hip_flexor_angle"):
+            object.__setattr__(self, name, check_range(name, getattr(self, name), 0.0, math.pi, unit="rad"))
+
+
+def _up(angle, length) -> tuple:
+    """A vector of ``length`` at ``angle`` from the upward vertical, toward +x (in a body frame
+    at the reference configuration q = 0, where every frame is aligned with the world)."""
+    return length * np.sin(angle), length * np.cos(angle)
+
+
+def _geometry_arrays(geometry) -> tuple:
+    return (
+        np.asarray(geometry.l_ex, dtype=float),
+        np.pi - np.asarray(geometry.theta_ex_knee, dtype=float),
+        np.pi - np.asarray(geometry.theta_ex_hip, dtype=float),
+    )
+
+
+def single(robot: Robot, geometry: Geometry, sites: SiteParams | None = None) -> Arrangement:
+    """The paper's four push-pull single-joint muscles on bone extensions (MODEL.md section 3)."""
+    l = robot.link_length
+    le, dk, dh = _geometry_arrays(geometry)
+    knee_tip = (-le * np.sin(dk), -l - le * np.cos(dk))  # K->B: the thigh's distal axis rotated back by delta_k
+    hip_tip = (-le * np.sin(dh), -le * np.cos(dh))  # E->D: downward rotated back by delta_h
+    return Arrangement(
+        "single",
+        (
+            Muscle("knee_1", Site("shin_1", 0.0, -l), Site("thigh_1", *knee_tip), False),
+            Muscle("hip_1", Site("thigh_1", 0.0, -l), Site("torso", *hip_tip), False),
+            Muscle("hip_2", Site("torso", *hip_tip), Site("thigh_2", 0.0, -l), False),
+            Muscle("knee_2", Site("thigh_2", *knee_tip), Site("shin_2", 0.0, -l), False),
+        ),
+    )
+
+
+def _antagonist_muscles(robot: Robot, geometry: Geometry, p: SiteParams, leg: int) -> tuple:
+    l = robot.link_length
+    le = np.asarray(geometry.l_ex, dtype=float)
+    a = p.knee_lever_angle
+    thigh, shin = f"thigh_{leg}", f"shin_{leg}"
+    above_knee = (0.0, -l + p.reach)
+    return (
+        Muscle(
+            f"hip_{leg}_extensor",
+            Site("torso", *_up(math.pi + p.hip_extensor_angle, p.reach)),
+            Site(thigh, *_up(math.pi, le)),
+            True,
+        ),
+        Muscle(
+            f"hip_{leg}_flexor",
+            Site("torso", *_up(math.pi - p.hip_flexor_angle, p.reach)),
+            Site(thigh, *_up(math.pi, le)),
+            True,
+        ),
+        Muscle(f"knee_{leg}_extensor", Site(thigh, *above_knee), Site(shin, *_up(a, le)), True),
+        Muscle(f"knee_{leg}_flexor", Site(thigh, *above_knee), Site(shin, *_up(math.pi + a, le)), True),
+    )
+
+
+def antagonist(robot: Robot, geometry: Geometry, sites: SiteParams | None = None) -> Arrangement:
+    """A tension-only extensor and flexor at each joint (eight muscles)."""
+    p = sites or SiteParams()
+    return Arrangement(
+        "antagonist", _antagonist_muscles(robot, geometry, p, 1) + _antagonist_muscles(robot, geometry, p, 2)
+    )
+
+
+def biarticular(robot: Robot, geometry: Geometry, sites: SiteParams | None = None) -> Arrangement:
+    """The antagonist pairs plus, per leg, a hip-extensor/knee-flexor and a hip-flexor/knee-extensor
+    spanning both joints (twelve muscles)."""
+    p = sites or SiteParams()
+    le = np.asarray(geometry.l_ex, dtype=float)
+    a = p.knee_lever_angle
+    muscles = []
+    for leg in (1, 2):
+        shin = f"shin_{leg}"
+        muscles += _antagonist_muscles(robot, geometry, p, leg)
+        muscles += [
+            Muscle(
+                f"hamstring_{leg}",
+                Site("torso", *_up(math.pi + p.hip_extensor_angle, p.reach)),
+                Site(shin, *_up(math.pi + a, le)),
+                True,
+            ),
+            Muscle(
+                f"rectus_{leg}",
+                Site("torso", *_up(math.pi - p.hip_flexor_angle, p.reach)),
+                Site(shin, *_up(a, le)),
+                True,
+            ),
+        ]
+    return Arrangement("biarticular", tuple(muscles))
+
+
+ARRANGEMENTS = {"single": single, "antagonist": antagonist, "biarticular": biarticular}
+
+
+def arrangement(name: str, robot: Robot, geometry: Geometry | None = None, sites: SiteParams | None = None):
+    """The arrangement called ``name`` for a geometry (a Geometry or a GeometryBatch)."""
+    if name not in ARRANGEMENTS:
+        raise ParameterError("arrangement", name, f"must be one of {', '.join(ARRANGEMENTS)}")
+    return ARRANGEMENTS[name](robot, geometry or Geometry(), sites)
+
+
+# ---------------------------------------------------------------------------- kinematics
+@dataclass(frozen=True)
+class PathKinematics:
+    """Muscle lengths and moment arms along a phase (m muscles, k joints).
+
+    Attributes
+    ----------
+    x_m, dx_m, ddx_m : ndarray (..., n, m)
+        Length (m), its rate (m/s) and second derivative (m/s^2).
+    moment_arm : ndarray (..., n, m, k)
+        R = dx_m/dq over the joint coordinates (hip_1, knee_1, hip_2, knee_2), m/rad.
+    dmoment_arm : ndarray (..., n, m, k)
+        dR/dt, m/(rad s).
+    """
+
+    x_m: np.ndarray
+    dx_m: np.ndarray
+    ddx_m: np.ndarray
+    moment_arm: np.ndarray
+    dmoment_arm: np.ndarray
+
+
+def _site_jet(robot: Robot, pos, phi, trig, site: Site):
+    """World position (x, z) of a site as jets over (..., n) (a geometry batch leads)."""
+    j = robot.model.getJointId(BODIES[site.body])
+    s, c = trig[j]
+    order = pos[j][0].order
+    # constants as jets, so that a geometry axis (G, 1) broadcasts against the samples, not the orders
+    bx = jets.Jet.constant(np.asarray(site.x, dtype=float)[..., None], order)
+    bz = jets.Jet.constant(np.asarray(site.z, dtype=float)[..., None], order)
+    return pos[j][0] + (bx * c - bz * s), pos[j][1] + (bx * s + bz * c)
+
+
+def _joint_chain(robot: Robot, body: str) -> list[int]:
+    """Joint indices from the body's parent joint up to the root."""
+    out, j = [], robot.model.getJointId(BODIES[body])
+    while j > 0:
+        out.append(j)
+        j = robot.model.parents[j]
+    return out
+
+
+def path_kinematics(robot: Robot, arr: Arrangement, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
+    """Lengths, rates and the moment-arm matrix with its rate, for every muscle of ``arr``.
+
+    Parameters
+    ----------
+    q, v, a : ndarray (n, 6)
+        Configuration, velocity and acceleration, layout of :mod:`biped_hill.model`.
+
+    Returns
+    -------
+    PathKinematics; a GeometryBatch arrangement (site coordinates of shape (G,)) adds a
+    leading axis G.
+    """
+    chain = robot.chain
+    pos, phi, trig = joint_kinematics(chain, jets.Jet(np.stack([q, v, a])))
+    joint_ids = [robot.model.getJointId(n) for n in JOINT_NAMES]
+    x_m, dx_m, ddx_m, arm, darm = [], [], [], [], []
+    for muscle in arr.muscles:
+        ends = [_site_jet(robot, pos, phi, trig, s) for s in (muscle.origin, muscle.insertion)]
+        ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]
+        length = jets.sqrt(ex * ex + ez * ez)
+        ux, uz = ex / length, ez / length
+        x_m.append(length.d[0])
+        dx_m.append(length.d[1])
+        ddx_m.append(length.d[2])
+        cols = []
+        chains = [_joint_chain(robot, s.body) for s in (muscle.origin, muscle.insertion)]
+        for j in joint_ids:
+            # d(end)/dq_j = sign_j perp(end - joint_j) for a revolute ancestor joint: (x, z) -> (-z, x).
+            # A joint above both ends moves the muscle rigidly: it has no moment arm (not a rounding residue).
+            col = 0.0
+            for sgn, (px, pz), chain_j in ((-1.0, ends[0], chains[0]), (1.0, ends[1], chains[1])):
+                if j in chain_j and j not in (chains[1] if sgn < 0 else chains[0]):
+                    rx, rz = px - pos[j][0], pz - pos[j][1]
+                    col = col + (ux * (-rz) + uz * rx) * (sgn * chain.sign[j])
+            cols.append(col if isinstance(col, jets.Jet) else jets.Jet.constant(np.zeros_like(length.d[0]), 1))
+        arm.append(np.stack([c.d[0] for c in cols], axis=-1))
+        darm.append(np.stack([c.d[1] for c in cols], axis=-1))
+    stack = lambda xs: np.stack(xs, axis=-1)  # noqa: E731
+    return PathKinematics(stack(x_m), stack(dx_m), stack(ddx_m), np.stack(arm, axis=-2), np.stack(darm, axis=-2))
+
+
+# ---------------------------------------------------------------------------- force sharing
+@dataclass(frozen=True)
+class Sharing:
+    """Muscle tensions that produce the planned joint torques.
+
+    Attributes
+    ----------
+    tension, dtension : ndarray (..., n, m)
+        T (N, positive pulls) and dT/dt (N/s).
+    residual : ndarray (..., n)
+        Largest |tau + R^T T| over the joints at each sample, N m.
+    feasible : ndarray (..., n) bool
+        The rule found tensions within the muscles' limits that produce the torques.
+    rule : str
+    """
+
+    tension: np.ndarray
+    dtension: np.ndarray
+    residual: np.ndarray
+    feasible: np.ndarray
+    rule: str
+
+
+RESIDUAL_TOL = 1e-6  # N m, relative to max(1, |tau|)
+
+
+def _solve(a, b):
+    """Batched solve of a x = b with b (..., k) (least squares where a is singular)."""
+    try:
+        return np.linalg.solve(a, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.einsum("...ij,...j->...i", np.linalg.pinv(a), b)
+
+
+def _basic_rates(R, dR, tau_rate, tension, active):
+    """dT/dt of a basic solution (square or exact solve on the active muscles A): R_A^T T_A = -tau
+    differentiated in time, dT_A = pinv(R_A^T) (-dtau - dR_A^T T_A)."""
+    Ra = R * active[..., None]
+    rhs = -tau_rate - np.einsum("...mk,...m->...k", dR * active[..., None], tension)
+    return np.einsum("...mk,...k->...m", np.linalg.pinv(np.swapaxes(Ra, -1, -2)), rhs) * active
+
+
+def _min_tension2_rates(R, dR, tau_rate, lam, active):
+    """dT/dt of min-tension2 on its active set: T_A = R_A lambda with H lambda = -tau, H = R_A^T R_A,
+    so H dlambda = -dtau - dH lambda and dT_A = dR_A lambda + R_A dlambda."""
+    Ra, dRa = R * active[..., None], dR * active[..., None]
+    gram = np.einsum("...mk,...ml->...kl", Ra, Ra)
+    dgram = np.einsum("...mk,...ml->...kl", dRa, Ra)
+    dgram = dgram + np.swapaxes(dgram, -1, -2)
+    dlam = -np.einsum("...kl,...l->...k", np.linalg.pinv(gram), tau_rate + np.einsum("...kl,...l->...k", dgram, lam))
+    return np.einsum("...mk,...k->...m", dRa, lam) + np.einsum("...mk,...k->...m", Ra, dlam)
+
+
+def _min_tension2(R, tau, tension_only, iterations: int = 50):
+    """min sum T^2 subject to R^T T = -tau and T_i >= 0 for tension-only muscles.
+
+    The dual: T = D(R lambda) with D the projection onto the allowed signs (max(0, .) for
+    tension-only muscles); lambda solves R^T D(R lambda) = -tau, a semismooth equation whose
+    Newton step is lambda = -(R_A^T R_A)^+ tau on the current active set A.
+    """
+    free = ~np.asarray(tension_only)
+    gram = np.einsum("...mk,...ml->...kl", R, R)
+    lam = -_solve(gram, tau)
+    for _ in range(iterations):
+        force = np.einsum("...mk,...k->...m", R, lam)
+        active = free | (force > 0.0)
+        Ra = R * active[..., None]
+        new = -np.einsum("...kl,...l->...k", np.linalg.pinv(np.einsum("...mk,...ml->...kl", Ra, Ra)), tau)
+        if np.allclose(new, lam, rtol=1e-13, atol=1e-13):
+            lam = new
+            break
+        lam = new
+    force = np.einsum("...mk,...k->...m", R, lam)
+    active = free | (force > 0.0)
+    return np.where(active, force, 0.0), active, lam
+
+
+def _min_work(R, tau, tension_only, speed):
+    """min sum |T_i| |dx_m,i/dt| subject to R^T T = -tau and the sign limits: one LP per sample
+    (scipy's HiGHS). Push-pull muscles are split into a pulling and a pushing part."""
+    from scipy.optimize import linprog
+
+    shape = R.shape[:-2]
+    m, k = R.shape[-2:]
+    Rf, tf, sf = R.reshape(-1, m, k), tau.reshape(-1, k), np.abs(speed).reshape(-1, m)
+    free = ~np.asarray(tension_only)
+    out = np.zeros((len(Rf), m))
+    ok = np.zeros(len(Rf), dtype=bool)
+    for i in range(len(Rf)):
+        a_eq = np.concatenate([Rf[i].T, -Rf[i][free].T], axis=1)
+        cost = np.concatenate([sf[i], sf[i][free]]) + 1e-9  # a tiny tension cost picks one optimum
+        sol = linprog(cost, A_eq=a_eq, b_eq=-tf[i], bounds=(0, None), method="highs")
+        if sol.status == 0:
+            x = sol.x[:m].copy()
+            x[free] -= sol.x[m:]
+            out[i], ok[i] = x, True
+    return out.reshape(shape + (m,)), ok.reshape(shape)
+
+
+def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-tension2") -> Sharing:
+    """Tensions T with tau = -R^T T for every sample (and geometry), and their rates.
+
+    Parameters
+    ----------
+    kin : PathKinematics
+    tau, dtau : ndarray (n, 4)
+        Joint torques and their rates (hip_1, knee_1, hip_2, knee_2), N m and N m/s.
+    tension_only : ndarray (m,) bool
+    rule : {"min-tension2", "min-work"}
+        "min-tension2" minimizes sum T_i^2; "min-work" minimizes the muscle-end absolute power
+        sum |T_i dx_m,i/dt|. A square, invertible R of push-pull muscles has one solution,
+        which both rules return.
+
+    Returns
+    -------
+    Sharing. Samples where no tensions within the limits produce the torques are marked
+    infeasible (their tensions are the rule's best attempt, NaN for min-work), never clipped.
+    """
+    if rule not in SHARING_RULES:
+        raise ParameterError("sharing", rule, f"must be one of {', '.join(SHARING_RULES)}")
+    R, dR = kin.moment_arm, kin.dmoment_arm
+    tension_only = np.asarray(tension_only, dtype=bool)
+    tau = np.broadcast_to(tau, R.shape[:-2] + tau.shape[-1:])
+    dtau = np.broadcast_to(dtau, R.shape[:-2] + dtau.shape[-1:])
+    m, k = R.shape[-2:]
+    if m == k and not tension_only.any():  # one solution: both rules give it
+        tension = _solve(np.swapaxes(R, -1, -2), -tau)
+        dtension = _solve(np.swapaxes(R, -1, -2), -dtau - np.einsum("...mk,...m->...k", dR, tension))
+    elif rule == "min-tension2":
+        tension, active, lam = _min_tension2(R, tau, tension_only)
+        dtension = _min_tension2_rates(R, dR, dtau, lam, active)
+    else:
+        tension, ok = _min_work(R, tau, tension_only, kin.dx_m)
+        tension = np.where(ok[..., None], tension, np.nan)
+        active = np.abs(tension) > 1e-9 * np.nanmax(np.abs(tension), axis=-1, keepdims=True)
+        dtension = _basic_rates(R, dR, dtau, np.nan_to_num(tension), active)
+    residual = np.max(np.abs(tau + np.einsum("...mk,...m->...k", R, tension)), axis=-1)
+    scale = np.maximum(1.0, np.max(np.abs(tau), axis=-1))
+    feasible = np.isfinite(residual) & (residual <= RESIDUAL_TOL * scale)
+    return Sharing(tension, dtension, residual, feasible, rule)
