@@ -44,6 +44,7 @@ class Trend:
     flat: int
     verdict: str
     detail: str
+    counted: bool = True  # False: a claim decided by another measure than adjacent pairs
 
     @property
     def held(self) -> int:
@@ -97,8 +98,9 @@ def monotone_trend(ds, var: str, dim: str, direction: int, claim: str) -> Trend:
     rises, falls or stays (+1: the claim says it rises, -1: falls)."""
     if ds.sizes[dim] < 2:
         return Trend(claim, direction, 0, 0, 0, "not testable", f"only one value of {dim}")
-    ok = feasible(ds).transpose(dim, ...).values
-    rises, falls, flat = count_steps(ds[var].transpose(dim, ...).values, ok)
+    values = ds[var].transpose(dim, ...)
+    ok = feasible(ds).transpose(*values.dims).values
+    rises, falls, flat = count_steps(values.values, ok)
     n = rises + falls + flat
     return _trend(claim, direction, rises, falls, flat, f"of {n} adjacent feasible pairs along {dim}")
 
@@ -125,6 +127,7 @@ def check_trends(ds) -> list[Trend]:
             int(alone),
             "holds" if alone else "does not hold",
             f"largest relative spread of COT_F across geometries and muscles at one theta_knee: {spread:.1e}",
+            counted=False,
         )
     )
     means = np.nanmean(cot, axis=1)

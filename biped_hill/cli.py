@@ -145,16 +145,73 @@ def format_summary(result) -> str:
     return "\n".join(lines)
 
 
+def arrangement_dict(result) -> dict:
+    """The JSON object of ``biped-hill gait --arrangement NAME --json``."""
+    out = dataclasses.asdict(result.summary)
+    out["arrangement"] = result.arrangement.name
+    out["sharing"] = result.sharing
+    out["muscles"] = list(result.arrangement.names)
+    out["tension_only"] = [bool(x) for x in result.arrangement.tension_only]
+    out["x_b0"] = [float(x) for x in result.x_b0]
+    out["hill_convention"] = result.hill.convention
+    out["version"] = __version__
+    return _jsonable(out)
+
+
+def format_arrangement(result) -> str:
+    """A readable per-muscle table of an arrangement's gait."""
+    s = result.summary
+    lines = [
+        f"biped-hill gait: arrangement {result.arrangement.name} ({len(result.arrangement)} muscles), "
+        f"sharing {result.sharing}, Hill convention {result.hill.convention}",
+        "",
+        f"COT_F {s.cot_f:.4f}   COT_Fh {s.cot_fh:.4f}   joint COT {s.cot_joint:.4f}   F_max {s.f_max:.0f} N",
+        "",
+        f"{'muscle':<20} {'kind':<13} {'peak T [N]':>11} {'peak F_h [N]':>13} {'peak strain':>12} {'F_h < 0':>8}",
+    ]
+    for i, name in enumerate(result.arrangement.names):
+        kind = "tension-only" if result.arrangement.tension_only[i] else "push-pull"
+        lines.append(
+            f"{name:<20} {kind:<13} {s.peak_tension[i]:>11.0f} {s.peak_fh[i]:>13.0f} {s.peak_strain[i]:>12.3f} "
+            f"{100 * s.fh_push_fraction[i]:>7.0f}%"
+        )
+    lines.append("")
+    lines.append("feasible: yes" if s.feasible else "feasible: NO")
+    lines.extend(f"  - {r}" for r in s.infeasible_reasons)
+    return "\n".join(lines)
+
+
 def _cmd_gait(args) -> int:
-    from .gait import run_gait
+    from pathlib import Path
+
+    from .gait import arrangement_layer, plan_gait, run_gait
     from .model import load_robot
 
     inputs = _gait_inputs(args)
-    result = run_gait(robot=load_robot(args.urdf), **inputs)
-    if args.json:
-        print(json.dumps(summary_dict(result), allow_nan=False))
+    out = None
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise BipedHillError(f"--out {out}: exists and is not a directory")
+    robot = load_robot(args.urdf)
+    if args.arrangement == "single" and args.sharing is None:
+        result = run_gait(robot=robot, **inputs)
+        text = format_summary(result)
+        obj = summary_dict(result)
     else:
-        print(format_summary(result))
+        planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
+        sharing = args.sharing or "min-tension2"
+        result = arrangement_layer(robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing)
+        text, obj = format_arrangement(result), arrangement_dict(result)
+    if out is not None:
+        from .sweep import write_netcdf
+        from .timeseries import gait_dataset
+
+        out.mkdir(parents=True, exist_ok=True)
+        path = write_netcdf(gait_dataset(result), out / "gait.nc")
+        obj["files"] = {"gait_nc": str(path)}
+        text += f"\n\ntime series written to {path}"
+    print(json.dumps(obj, allow_nan=False) if args.json else text)
     return 0
 
 
@@ -529,6 +586,22 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     p = sub.add_parser("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
     _add_gait_options(p)
+    a = p.add_argument_group("muscle arrangement")
+    a.add_argument(
+        "--arrangement",
+        choices=["single", "antagonist", "biarticular"],
+        default="single",
+        help="the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
+        "(antagonist), or those plus two bi-articular muscles per leg (biarticular) (single)",
+    )
+    a.add_argument(
+        "--sharing",
+        choices=["min-tension2", "min-work"],
+        default=None,
+        help="how torques are shared among the muscles: min sum T^2 or min muscle-end work "
+        "(min-tension2; the single arrangement has one solution)",
+    )
+    p.add_argument("--out", metavar="DIR", help="also write the time series as DIR/gait.nc")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=_cmd_gait)
 

@@ -300,14 +300,16 @@ def fig10_tensions(result):
 def fig11_muscle1_forces(result):
     """Fig. 11: muscle 1 tension and contractile force."""
     st, fl = result.stance, result.flight
+    sign = result.hill.force_sign  # both curves in the Hill convention's sign: F = s T beside F_h
+    end = "muscle end T_1" if sign > 0 else "muscle end F_1 = -T_1 (the paper's F)"
     curves = [
-        ("muscle end T_1", "tab:blue", st.forces.tension[:, 0], fl.forces.tension[:, 0]),
+        (end, "tab:blue", sign * st.forces.tension[:, 0], sign * fl.forces.tension[:, 0]),
         ("contractile element F_h,1", "tab:red", st.contractile.f_h[:, 0], fl.contractile.f_h[:, 0]),
     ]
     return _step_figure(
         result,
         curves,
-        "force [N] (tension > 0)",
+        "force [N] (tension > 0)" if sign > 0 else "force [N] (compression > 0, the paper's sign)",
         "Fig. 11  Muscle 1: muscle-end and contractile forces (stance solid, flight dashed)",
     )
 

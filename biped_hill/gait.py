@@ -318,3 +318,152 @@ def run_gait(
     robot = robot or load_robot()
     sampling = sampling or Sampling()
     return muscle_layer(robot, plan_gait(robot, gait, sampling), geometry, hill, sampling)
+
+
+# ---------------------------------------------------------------------------- any muscle arrangement
+@dataclass(frozen=True)
+class ArrangementSummary:
+    """The scalar results of one gait under a muscle arrangement and a sharing rule.
+
+    Attributes
+    ----------
+    cot_f, cot_fh, cot_joint : float
+        Muscle-end, contractile-element and joint-level costs of transport.
+    work_f, work_fh : float
+        J.
+    f_max : float
+        max over muscles and time of |T|, N.
+    peak_tension, peak_fh : tuple of m float
+        Each muscle's signed T and F_h of largest magnitude, N.
+    peak_strain : tuple of m float
+        Each tendon's largest strain (x_m - x_a - x_b0) / x_b0 over the step.
+    fh_push_fraction : tuple of m float
+        For a tension-only muscle, the fraction of the step's samples where its contractile
+        element would have to push (F_h < 0 in the physical convention); 0 for push-pull muscles.
+    sharing_feasible : bool
+        The sharing rule found tensions within every muscle's limits at every sample.
+    feasible : bool
+    infeasible_reasons : tuple of str
+    """
+
+    cot_f: float
+    cot_fh: float
+    cot_joint: float
+    work_f: float
+    work_fh: float
+    f_max: float
+    peak_tension: tuple
+    peak_fh: tuple
+    peak_strain: tuple
+    fh_push_fraction: tuple
+    sharing_feasible: bool
+    feasible: bool
+    infeasible_reasons: tuple
+
+
+@dataclass(frozen=True)
+class ArrangementResult:
+    """One gait's muscle layer under an arrangement (m muscles).
+
+    Attributes
+    ----------
+    arrangement : Arrangement
+    sharing : str
+    hill : HillParams
+    planned : PlannedGait
+    stance, flight : PhaseMuscles
+        ``forces.kinematics`` is a :class:`~biped_hill.actuation.PathKinematics` (moment arms
+        (n, m, 4)); tensions and Hill quantities (n, m).
+    shares : tuple of 2 Sharing
+        The sharing of the stance and the flight.
+    x_b0 : ndarray (m,)
+    summary : ArrangementSummary
+    """
+
+    arrangement: object
+    sharing: str
+    hill: HillParams
+    planned: PlannedGait
+    stance: PhaseMuscles
+    flight: PhaseMuscles
+    shares: tuple
+    x_b0: np.ndarray
+    summary: ArrangementSummary
+
+    @property
+    def plan(self) -> Plan:
+        return self.planned.plan
+
+
+def arrangement_layer(
+    robot: Robot,
+    planned: PlannedGait,
+    name: str = "single",
+    geometry: Geometry | None = None,
+    hill: HillParams | None = None,
+    sharing: str = "min-tension2",
+    sites=None,
+) -> ArrangementResult:
+    """The muscle layer of a planned gait for any arrangement of :mod:`biped_hill.actuation`.
+
+    Tensions come from the sharing rule (tau = -R^T T), then the Hill model per muscle (one law,
+    :func:`~biped_hill.muscle.hill_contractile`) and the work integrals. The "single"
+    arrangement gives the numbers of :func:`muscle_layer`.
+    """
+    from .actuation import arrangement, path_kinematics, share_forces
+
+    geometry = geometry or Geometry()
+    hill = hill or HillParams()
+    arr = arrangement(name, robot, geometry, sites)
+    plan, dyn = planned.plan, planned.dynamics
+    forces, shares = [], []
+    for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
+        kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
+        share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
+        forces.append(MuscleForces(kin, share.tension, share.dtension))
+        shares.append(share)
+    (st, fl), x_b0 = hill_phases(forces, hill)
+    work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
+    scale = planned.weight * plan.template.step_length
+    t_all = np.concatenate([plan.stance.t, plan.flight.t])
+    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])  # (n, m, 4)
+    reasons = []
+    spans = np.any(arms != 0.0, axis=0)
+    for i, j in np.argwhere(spans & ~(np.all(arms > 0, axis=0) | np.all(arms < 0, axis=0))):
+        k = int(np.argmin(np.abs(arms[:, i, j])))
+        reasons.append(
+            f"muscle {arr.names[i]}: moment arm on {('hip_1', 'knee_1', 'hip_2', 'knee_2')[j]} changes sign or "
+            f"vanishes (|dx_m/dq| = {abs(arms[k, i, j]):.3g} m/rad at t = {t_all[k]:.4f} s)"
+        )
+    ok = np.concatenate([s.feasible for s in shares])
+    if not ok.all():
+        k = int(np.argmin(ok))
+        reasons.append(
+            f"{sharing}: no tensions within the muscles' limits produce the torques at {int((~ok).sum())} samples "
+            f"(first at t = {t_all[k]:.4f} s)"
+        )
+    if planned.lifts_off:
+        reasons.append("stance vertical ground reaction negative: the toe would lift off")
+    f_h = np.concatenate([st.contractile.f_h, fl.contractile.f_h])
+    x_m = np.concatenate([st.forces.kinematics.x_m, fl.forces.kinematics.x_m])
+    x_a = np.concatenate([st.contractile.x_a, fl.contractile.x_a])
+    strain = (x_m - x_a - x_b0) / x_b0
+    pulling = hill.force_sign * f_h  # tension sign whatever the convention
+    push = np.where(arr.tension_only, np.mean(pulling < 0.0, axis=0), 0.0)
+    peak = signed_peak(st.forces.tension, fl.forces.tension)
+    summary = ArrangementSummary(
+        cot_f=work_f / scale,
+        cot_fh=work_fh / scale,
+        cot_joint=planned.cot_joint,
+        work_f=work_f,
+        work_fh=work_fh,
+        f_max=float(np.nanmax(np.abs(peak))),
+        peak_tension=tuple(float(x) for x in peak),
+        peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
+        peak_strain=tuple(float(x) for x in signed_peak(strain)),
+        fh_push_fraction=tuple(float(x) for x in push),
+        sharing_feasible=bool(ok.all()),
+        feasible=not reasons,
+        infeasible_reasons=tuple(reasons),
+    )
+    return ArrangementResult(arr, sharing, hill, planned, st, fl, tuple(shares), x_b0, summary)

@@ -280,7 +280,7 @@ def slack_lengths(first: MuscleForces, hill: HillParams) -> np.ndarray:
     """Tendon slack lengths x_b0, shape (4,) (or (G, 4)), m: Hill's value, or the default that puts the
     parallel spring at its free length at the first sample of ``first`` (the step's start):
     ``x_b0 = x_m(0) - x_a0 - F(0) / k2``."""
-    p = hill.arrays()
+    p = hill.arrays(first.tension.shape[-1])
     if "x_b0" in p:
         return np.broadcast_to(p["x_b0"], np.broadcast_shapes(first.tension[..., 0, :].shape, p["x_b0"].shape)).copy()
     return first.kinematics.x_m[..., 0, :] - p["x_a0"] - hill_force(hill, first.tension[..., 0, :]) / p["k2"]
@@ -294,7 +294,7 @@ def hill_contractile(forces: MuscleForces, hill, x_b0: np.ndarray) -> Contractil
     ``hill`` is a HillParams, or a HillBatch of P parameter sets (then ``x_b0`` is (P, 4)
     and every result gains a leading axis of size P).
     """
-    p = {k: np.asarray(v)[..., None, :] for k, v in hill.arrays().items()}  # (..., 1, 4): over time
+    p = {k: np.asarray(v)[..., None, :] for k, v in hill.arrays(forces.tension.shape[-1]).items()}  # (..., 1, m)
     kin = forces.kinematics
     force, dforce = hill_force(hill, forces.tension), hill_force(hill, forces.dtension)
     x_a = kin.x_m - np.asarray(x_b0)[..., None, :] - force / p["k2"]
@@ -317,7 +317,7 @@ def hill_rate(hill, x_m, x_a, x_b0, f_h) -> tuple[np.ndarray, np.ndarray]:
     tension : (..., 4) N, T = s F with F = k2 (x_m - x_a - x_b0)
     dx_a : (..., 4) m/s, from c1 dx_a/dt = F - k1 (x_a - x_a0) - F_h
     """
-    p = hill.arrays()
+    p = hill.arrays(np.shape(x_m)[-1])
     force = p["k2"] * (x_m - x_a - x_b0)
     return hill_force(hill, force), (force - p["k1"] * (x_a - p["x_a0"]) - f_h) / p["c1"]
 
@@ -367,7 +367,10 @@ class HillBatch:
     def force_sign(self) -> float:
         return HILL_CONVENTIONS[self.convention].sign
 
-    def arrays(self) -> dict[str, np.ndarray]:
+    def arrays(self, n: int = 4) -> dict[str, np.ndarray]:
+        """The (P, 4) arrays; a batch holds the four muscles of the paper's arrangement only."""
+        if n != 4:
+            raise ParameterError("muscles", n, "a HillBatch holds parameter sets for 4 muscles")
         out = {"k1": self.k1, "k2": self.k2, "c1": self.c1, "x_a0": self.x_a0}
         if self.x_b0 is not None:
             out["x_b0"] = self.x_b0

@@ -109,10 +109,10 @@ def check_range(
     return value
 
 
-def check_convention(name) -> str:
-    """Return a Hill convention's name, or raise ParameterError naming the choices."""
+def check_convention(name, parameter: str = "convention") -> str:
+    """Return a Hill convention's name, or raise ParameterError naming the parameter and the choices."""
     if not isinstance(name, str) or name not in HILL_CONVENTIONS:
-        raise ParameterError("convention", name, f"must be one of {', '.join(HILL_CONVENTIONS)}")
+        raise ParameterError(parameter, name, f"must be one of {', '.join(HILL_CONVENTIONS)}")
     return name
 
 
@@ -301,14 +301,18 @@ class HillParams:
         """The Hill law's force per unit tension: F = force_sign * T."""
         return HILL_CONVENTIONS[self.convention].sign
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Each parameter as a shape-(4,) array (muscles 1..4); x_b0 omitted when None."""
-        out = {
-            name: np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (N_MUSCLES,)).copy()
-            for name in ("k1", "k2", "c1", "x_a0")
-        }
-        if self.x_b0 is not None:
-            out["x_b0"] = np.broadcast_to(np.asarray(self.x_b0, dtype=float), (N_MUSCLES,)).copy()
+    def arrays(self, n: int = N_MUSCLES) -> dict[str, np.ndarray]:
+        """Each parameter as a shape-(n,) array (one per muscle; default the four muscles of the
+        paper's arrangement); x_b0 omitted when None. Shared values broadcast to any n; a
+        per-muscle sequence must have n entries."""
+        out = {}
+        for name in ("k1", "k2", "c1", "x_a0", "x_b0"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if np.ndim(value) and len(value) != n:
+                raise ParameterError(name, value, f"has {len(value)} per-muscle values for {n} muscles")
+            out[name] = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
         return out
 
 

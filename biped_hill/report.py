@@ -47,8 +47,8 @@ def _our_values(sweep: SweepResult, result) -> dict:
         "cot_fh": (f"{opt.cot_fh:.3f}", _pct(opt.cot_fh, PAPER["cot_fh"])),
         "peak_t1": (f"{s.peak_tension[0]:.0f}", _pct(s.peak_tension[0], PAPER["peak_t1"])),
         "peak_fh1": (
-            f"{s.peak_fh[0]:.0f} ({100 * (s.peak_fh[0] / s.peak_tension[0] - 1):+.1f} % vs T_1)",
-            _pct(s.peak_fh[0], PAPER["peak_fh1"]),
+            f"{s.peak_fh[0]:.0f} ({100 * (abs(s.peak_fh[0]) / abs(s.peak_tension[0]) - 1):+.1f} % vs T_1 in magnitude)",
+            _pct(abs(s.peak_fh[0]), PAPER["peak_fh1"]),
         ),
     }
     point = paper_point(ds)
@@ -60,7 +60,7 @@ def _our_values(sweep: SweepResult, result) -> dict:
         out["pp_cot_f"] = (f"{cot_f:.3f}{feasible}", _pct(cot_f, PAPER["cot_f"]))
         out["pp_cot_fh"] = (f"{cot_fh:.3f}{feasible}", _pct(cot_fh, PAPER["cot_fh"]))
         out["pp_peak_t1"] = (f"{t1:.0f}{feasible}", _pct(t1, PAPER["peak_t1"]))
-        out["pp_peak_fh1"] = (f"{fh1:.0f}{feasible}", _pct(fh1, PAPER["peak_fh1"]))
+        out["pp_peak_fh1"] = (f"{fh1:.0f}{feasible}", _pct(abs(fh1), PAPER["peak_fh1"]))
     return out
 
 
@@ -358,7 +358,8 @@ def build_blocks(
     other = _our_values(*alt) if alt is not None and alt[0].optimum is not None else None
     anchor = ds.attrs.get("anchor", "hip")
     other_anchor = None if alt is None else alt[0].dataset.attrs.get("anchor")
-    k2 = optimum_result.hill.arrays()["k2"][0]
+    hill = optimum_result.hill
+    k2 = hill.arrays()["k2"][0]
     stretch = s.peak_tension[0] / k2
     grids = grids or [grid_statistics(ds)]
     whole = grids[0].whole
@@ -379,7 +380,9 @@ def build_blocks(
         f"{whole.n_feasible} gaits have COT_Fh > COT_F (median ratio {whole.median_ratio:.2f}), see 'Conclusions "
         "over the whole grid'. The Hill convention matters most: see 'The paper's sign conventions, explained'.",
         "peak_t1": "Set by the body weight on the stance knee and the knee moment arm (L_ex, theta_ex_knee).",
-        "peak_fh1": "F_h = T - k1 (x_a - x_a0) - c1 dx_a/dt: the parallel spring and damper shift the peak.",
+        "peak_fh1": f"F_h = F - k1 (x_a - x_a0) - c1 dx_a/dt with F = {'T' if hill.force_sign > 0 else '-T'} "
+        f"(the {hill.convention} convention): the parallel spring and damper shift the peak; "
+        "magnitudes are compared (the paper writes -3478 N).",
         "pp": "The paper's optimum point of our grid.",
     }
     labels = {
@@ -448,7 +451,10 @@ def build_blocks(
         (
             "table",
             ("claim", "verdict", "rise", "fall", f"within {100 * FLAT_TOL:g} %", "evidence"),
-            [(t.claim, t.verdict, t.rises, t.falls, t.flat, t.detail) for t in trends],
+            [
+                (t.claim, t.verdict, *((t.rises, t.falls, t.flat) if t.counted else ("-", "-", "-")), t.detail)
+                for t in trends
+            ],
         )
     )
 
@@ -610,10 +616,12 @@ class Reproduction:
 
 
 FIGURES = {
-    "fig06_fmax": "Fig. 6: F_max over the grid (rows theta_ex_knee, columns theta_ex_hip, curves L_ex)",
+    "fig06_fmax": "Fig. 6: F_max over the grid (rows theta_ex_knee, columns theta_ex_hip, curves L_ex); infeasible "
+    "gaits are hollow and do not set the axis range (triangles on the edge: infeasible values outside it)",
     "fig07_cot_f": "Fig. 7: COT_F against theta_knee for every geometry",
-    "fig08_cot_fh": "Fig. 8: COT_Fh over the grid",
-    "fig09_stick": "Fig. 9: stick diagram of the optimum step with the COM path",
+    "fig08_cot_fh": "Fig. 8: COT_Fh over the grid; infeasible gaits are hollow and do not set the axis range "
+    "(triangles on the edge: infeasible values outside it)",
+    "fig09_stick": "Fig. 9: stick diagram of the optimum step with the bone extensions, the muscles and the COM path",
     "fig10_tensions": "Fig. 10: muscle tensions of the optimum (stance solid, flight dashed)",
     "fig11_muscle1_forces": "Fig. 11: muscle 1 tension and contractile force",
     "fig12_muscle1_velocities": "Fig. 12: muscle 1 muscle-end and contractile velocities",
@@ -650,7 +658,8 @@ def _table2_rows(result, runs: dict, anchor: str, muscles) -> list:
             f"{np.degrees(g.theta_ex_hip):.4g} deg (the optimum, anchor {anchor}), k1 {muscles.hill.k1:.4g} N/m, "
             f"k2 {muscles.hill.k2:.4g} N/m"
         )
-        rows.append(("The 5-link biped with optimized Hill muscles, COT_Fh", muscles.cot_fh, gait))
+        name = f"The 5-link biped with optimized Hill muscles, COT_Fh ({muscles.hill.convention} convention)"
+        rows.append((name, muscles.cot_fh, gait))
     return rows
 
 

@@ -108,7 +108,7 @@ class SweepGrid:
     def __post_init__(self):
         for name in ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0"):
             object.__setattr__(self, name, _values(name, getattr(self, name)))
-        check_convention(self.hill_convention)
+        check_convention(self.hill_convention, "hill_convention")
         # every value through the parameter classes' own checks
         for v in self.theta_knee:
             GaitParams.from_degrees(v)
@@ -368,6 +368,14 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
     }
 
 
+def _recorded(manifest: dict) -> dict:
+    """A manifest as this version writes it: one written before the Hill convention was an
+    option recorded the physical convention implicitly."""
+    if isinstance(manifest.get("grid"), dict):
+        manifest["grid"].setdefault("hill_convention", "physical")
+    return manifest
+
+
 def _save_task(folder: Path, task: _Task, out: dict) -> None:
     arrays = {k: v for k, v in out.items() if k != "plan"}
     arrays["infeasible_reasons"] = np.asarray(arrays["infeasible_reasons"], dtype=str)
@@ -485,6 +493,7 @@ def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict):
 
 def find_optimum(ds) -> Optimum | None:
     """The feasible, error-free gait with the smallest COT_Fh."""
+    ds = ds.transpose(*DIMS, ...)
     ok = ds["feasible"].values & (ds["error"].values == "") & np.isfinite(ds["COT_Fh"].values)
     if not ok.any():
         return None
@@ -669,7 +678,7 @@ def run_sweep(
         manifest = _manifest(grid, sampling, template, urdf, chunk, anchor)
         mpath = folder / "manifest.json"
         if mpath.exists():
-            if json.loads(mpath.read_text()) != json.loads(json.dumps(manifest)):
+            if _recorded(json.loads(mpath.read_text())) != json.loads(json.dumps(manifest)):
                 raise BipedHillError(f"{folder}: holds a sweep with other parameters; use another folder")
         else:
             atomic_write(mpath, lambda p: p.write_text(json.dumps(manifest, indent=1)))
@@ -715,8 +724,8 @@ def resume_sweep(
     mpath = folder / "manifest.json"
     if not mpath.is_file():
         raise BipedHillError(f"{folder}: no sweep to resume (no manifest.json)")
-    m = json.loads(mpath.read_text())
-    grid = SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in m["grid"].items()})
+    m = _recorded(json.loads(mpath.read_text()))
+    grid = SweepGrid(**{k: v if k == "hill_convention" else tuple(v) for k, v in m["grid"].items()})
     return run_sweep(
         grid,
         Sampling(**m["sampling"]),

@@ -221,33 +221,67 @@ def simulate_flight(
     )
 
 
-def planned_first_contact(robot: Robot, plan) -> float | None:
-    """First time the plan's swing toe comes down to the ground in flight before the planned
-    touch-down (linear interpolation between samples), s; None when it stays above the ground
-    (within TANGENTIAL_TOL) until the planned touch-down."""
+@dataclass(frozen=True)
+class GroundCrossings:
+    """Where the plan's own swing toe meets the ground in the planned flight.
+
+    Attributes
+    ----------
+    start_height : float
+        Swing-toe height at take-off, m (negative: the plan starts the flight below the ground).
+    down, up : float or None
+        First time it comes down to the ground from above before the planned touch-down, and
+        the first time after that it rises above it again, s (None: it does not).
+    """
+
+    start_height: float
+    down: float | None
+    up: float | None
+
+
+def _crossing(t, h, k):
+    """Linear interpolation of the zero of h between samples k - 1 and k."""
+    return float(t[k - 1] + (t[k] - t[k - 1]) * h[k - 1] / (h[k - 1] - h[k]))
+
+
+def planned_ground_crossings(robot: Robot, plan) -> GroundCrossings:
+    """The plan's swing-toe crossings of the ground in flight (the planned touch-down excluded),
+    each located by linear interpolation between samples, within TANGENTIAL_TOL."""
     f = plan.flight
-    height = frame_jet(robot.model, robot.chain, robot.toe_ids[1], jets.Jet(f.q[None]))[1].value
-    below = np.nonzero(height[1:-1] < -TANGENTIAL_TOL)[0]
-    if len(below) == 0:
-        return None
-    k = int(below[0]) + 1  # first sample below the ground; the toe starts above it at take-off
-    return float(f.t[k - 1] + (f.t[k] - f.t[k - 1]) * height[k - 1] / (height[k - 1] - height[k]))
+    h = frame_jet(robot.model, robot.chain, robot.toe_ids[1], jets.Jet(f.q[None]))[1].value
+    above, below = h >= -TANGENTIAL_TOL, h < -TANGENTIAL_TOL
+    down_k = np.nonzero(above[:-2] & below[1:-1])[0]  # from above to below, before the last sample
+    if len(down_k) == 0:
+        return GroundCrossings(float(h[0]), None, None)
+    k = int(down_k[0]) + 1
+    up_k = np.nonzero(below[k:-1] & above[k + 1 :])[0]
+    up = None if len(up_k) == 0 else _crossing(f.t, h, k + int(up_k[0]) + 1)
+    return GroundCrossings(float(h[0]), _crossing(f.t, h, k), up)
 
 
-def _early_reason(time_error: float | None, touchdown: float | None, first_contact: float | None, t_f: float):
+def _early_reason(time_error: float | None, touchdown: float | None, crossings: GroundCrossings, t_f: float):
     """Why a simulated touch-down comes early (None when it does not)."""
     if time_error is None or time_error >= -EARLY_TOL:
         return None
-    if first_contact is None:
+    if crossings.down is None:
         return (
             f"the simulated swing toe reaches the ground {-time_error * 1e3:.1f} ms before the planned touch-down "
             "although the plan's toe stays above it: the simulation departs from the plan"
         )
-    return (
-        f"the plan's own swing toe reaches the ground at t = {first_contact:.4f} s, "
-        f"{(t_f - first_contact) * 1e3:.1f} ms before the planned touch-down (it comes back up from below the "
-        f"ground at t_f); the simulation lands there (at t = {touchdown:.4f} s)"
+    parts = []
+    if crossings.start_height < -TANGENTIAL_TOL:
+        parts.append(f"the plan's swing toe starts the flight {-crossings.start_height * 1e3:.1f} mm below the ground")
+    parts.append(
+        f"the plan's own swing toe reaches the ground at t = {crossings.down:.4f} s, "
+        f"{(t_f - crossings.down) * 1e3:.1f} ms before the planned touch-down"
     )
+    if crossings.up is not None:
+        parts.append(f"it comes back up from below the ground at t = {crossings.up:.4f} s")
+    if abs(touchdown - crossings.down) <= 1e-3:
+        parts.append(f"the simulation lands there (t = {touchdown:.4f} s)")
+    else:
+        parts.append(f"the simulation lands at t = {touchdown:.4f} s")
+    return "; ".join(parts)
 
 
 def _toe_height(robot: Robot, q, which: int) -> float:
@@ -266,6 +300,34 @@ class _Inputs:
         return self.spline(min(max(t, self.t0), self.t1))
 
 
+def _n_muscles(result) -> int:
+    return result.stance.forces.tension.shape[-1]
+
+
+def _geometry_at(robot, result):
+    """``q -> (x_m (m,), moment arms)`` of the result's muscles at one configuration: the paper's
+    closed form for a GaitResult, the arrangement's path kinematics for an ArrangementResult."""
+    arrangement = getattr(result, "arrangement", None)
+    if arrangement is None:
+        geo = result.geometry
+        return lambda q: muscle_geometry(robot, geo, q)[:2]
+    from .actuation import path_kinematics
+
+    zeros = np.zeros((1, robot.model.nv))
+
+    def at(q):
+        kin = path_kinematics(robot, arrangement, np.asarray(q)[None], zeros, zeros)
+        return kin.x_m[0], kin.moment_arm[0]
+
+    return at
+
+
+def _torques(arm, tension):
+    """Joint torques tau = -R^T T (4,), for per-joint moment arms (4,) or a matrix R (m, 4)."""
+    arm = np.asarray(arm)
+    return -arm.T @ tension if arm.ndim == 2 else torques_from_tensions(arm, tension)
+
+
 def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float):
     """The muscle tensions a simulated state produces: ``(t, y) -> (T (4,), moment arms (4,), y_rate)``.
 
@@ -273,20 +335,20 @@ def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float
     the tendon law T = k2 (x_m - x_a - x_b0) of the state, and y_rate = dx_a/dt from the
     force balance with the planned F_h.
     """
-    traj, pm, geo = getattr(result.plan, phase), getattr(result, phase), result.geometry
+    traj, pm = getattr(result.plan, phase), getattr(result, phase)
+    geometry_at = _geometry_at(robot, result)
     if level == "muscle-end":
         planned = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
 
         def law(t, y):
-            _, arm, _ = muscle_geometry(robot, geo, y[:6])
-            return planned(t), arm, None
+            return planned(t), geometry_at(y[:6])[1], None
 
         return law
     hill, xb0 = result.hill, result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
     def law(t, y):
-        x_m, arm, _ = muscle_geometry(robot, geo, y[:6])
+        x_m, arm = geometry_at(y[:6])
         tension, dx_a = hill_rate(hill, x_m, y[12:], xb0, f_h(t))
         return tension, arm, dx_a
 
@@ -300,7 +362,7 @@ def _rhs_factory(robot, result: GaitResult, level: str, phase: str, scale: float
     def rhs(t, y):
         q, v = y[:6], y[6:12]
         tension, arm, dx_a = law(t, y)
-        tau = torques_from_tensions(arm, tension)
+        tau = _torques(arm, tension)
         a = _stance_accel(robot, q, v, tau)[0] if phase == "stance" else _flight_accel(robot, q, v, tau)
         return np.concatenate([v, a]) if dx_a is None else np.concatenate([v, a, dx_a])
 
@@ -313,7 +375,7 @@ def _grf_along(robot, result, level, ys, ts, scale):
     out = np.empty((len(ts), 2))
     for i, (t, y) in enumerate(zip(ts, ys, strict=True)):
         tension, arm, _ = law(t, y)
-        _, out[i] = _stance_accel(robot, y[:6], y[6:12], torques_from_tensions(arm, tension))
+        _, out[i] = _stance_accel(robot, y[:6], y[6:12], _torques(arm, tension))
     return out
 
 
@@ -334,18 +396,16 @@ def _first_zero(t, f, tol: float = GRF_TOL):
 def _check_level(result: GaitResult, level: str) -> None:
     if level not in LEVELS:
         raise ParameterError("level", level, f"must be one of {', '.join(LEVELS)}")
-    if level == "contractile" and np.any(result.hill.arrays()["c1"] <= 0.0):
+    if level == "contractile" and np.any(result.hill.arrays(_n_muscles(result))["c1"] <= 0.0):
         raise ParameterError(
             "c1",
             result.hill.c1,
-            "must be > 0 for the contractile-level verification (c1 dx_a/dt = T - k1 (x_a - x_a0) - F_h "
+            "must be > 0 for the contractile-level verification (c1 dx_a/dt = F - k1 (x_a - x_a0) - F_h "
             "is singular at c1 = 0)",
         )
 
 
-def verify_level(
-    robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None, first_contact="plan"
-):
+def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None, crossings=None):
     """Simulate one step open loop at one level and compare it with the plan.
 
     Parameters
@@ -355,8 +415,8 @@ def verify_level(
     result : GaitResult
     level : {"muscle-end", "contractile"}
     settings : VerifySettings, optional
-    first_contact : float or None, optional
-        The plan's :func:`planned_first_contact` when already known ("plan": compute it).
+    crossings : GroundCrossings, optional
+        The plan's :func:`planned_ground_crossings` when already known (None: compute them).
 
     Returns
     -------
@@ -364,7 +424,7 @@ def verify_level(
     """
     settings = settings or VerifySettings()
     _check_level(result, level)
-    c1 = result.hill.arrays()["c1"]
+    c1 = result.hill.arrays(_n_muscles(result))["c1"]
     plan = result.plan
     s, f = plan.stance, plan.flight
     opts = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol)
@@ -385,7 +445,7 @@ def verify_level(
     touchdown.terminal = True
     touchdown.direction = -1.0
     y_takeoff = sol_s.y[:, -1].copy()
-    fh_impulse = np.zeros(4)
+    fh_impulse = np.zeros(_n_muscles(result))
     if level == "contractile" and settings.takeoff_jump:
         jump = result.flight.contractile.x_a[0] - result.stance.contractile.x_a[-1]
         y_takeoff[12:] += jump
@@ -431,8 +491,8 @@ def verify_level(
     max_s = float(np.max(err_s[:, JOINTS]))
     max_f = float(np.max(err_f[:, JOINTS]))
     time_error = None if td_time is None else td_time - float(f.t[-1])
-    if isinstance(first_contact, str):
-        first_contact = planned_first_contact(robot, plan)
+    if crossings is None:
+        crossings = planned_ground_crossings(robot, plan)
     return LevelVerification(
         level=level,
         t_stance=sol_s.t,
@@ -453,7 +513,7 @@ def verify_level(
         v_plus=v_plus,
         evaluations=int(evaluations),
         touchdown_kind=kind,
-        early_touchdown_reason=_early_reason(time_error, td_time, first_contact, float(f.t[-1])),
+        early_touchdown_reason=_early_reason(time_error, td_time, crossings, float(f.t[-1])),
         passed=bool(found and max(max_s, max_f) < settings.target),
     )
 
@@ -467,10 +527,10 @@ def verify_gait(
         levels = (levels,)
     for level in levels:  # refuse bad input before any level is computed
         _check_level(result, level)
-    first = planned_first_contact(robot, result.plan)
+    crossings = planned_ground_crossings(robot, result.plan)
     return Verification(
         settings,
-        {lv: verify_level(robot, result, lv, settings, first) for lv in levels},
+        {lv: verify_level(robot, result, lv, settings, crossings) for lv in levels},
         float(result.plan.flight.t[-1]),
-        first,
+        crossings.down,
     )

@@ -83,6 +83,8 @@ def test_stiff_tendon_limit_is_the_bare_actuator_in_both_conventions(robot, conv
         for name in ("stance", "flight"):
             pm = getattr(r, name)
             assert_close(pm.contractile.f_h, sign * pm.forces.tension, 1e-9, f"F_h = s T ({name}, k2 {k2:g})")
+            x_a = pm.forces.kinematics.x_m - r.x_b0
+            assert_close(pm.contractile.x_a, x_a, 5e3 / k2, f"x_a -> x_m - x_b0 ({name}, k2 {k2:g})")
         gaps.append(abs(r.summary.cot_fh - r.summary.cot_f) / r.summary.cot_f)
     assert gaps[-1] < 1e-4, gaps
     assert gaps[0] > gaps[1] > gaps[2], f"COT_Fh does not converge to COT_F as k2 grows: {gaps}"
@@ -191,3 +193,50 @@ def test_convention_study_names_the_convention_the_paper_matches(robot):
         assert cmp.facts[name] == facts
     assert cmp.facts["paper"].faster_fraction > 0.9 > cmp.facts["physical"].faster_fraction
     assert cmp.claims["paper"].holds and not cmp.claims["physical"].holds
+
+
+def test_trend_counts_against_an_independent_count_in_any_dim_order(robot):
+    """Count the pairs along theta_knee with a plain loop over the grid points, and with the data set's
+    variables transposed into other dim orders."""
+    from biped_hill.analysis import FLAT_TOL, check_trends, monotone_trend
+
+    ds = run_sweep(
+        SweepGrid(theta_knee=(30.0, 48.0, 66.0, 84.0), theta_ex_hip=(155.0,)), Sampling(samples=80), jobs=1
+    ).dataset
+    f = ds.F_max.transpose("theta_knee", ...)
+    ok = (ds.feasible & (ds.error == "") & np.isfinite(ds.COT_Fh)).transpose(*f.dims)
+    v, o = f.values.reshape(4, -1), ok.values.reshape(4, -1)
+    rises = falls = flat = 0
+    for j in range(v.shape[1]):
+        for i in range(3):
+            if o[i, j] and o[i + 1, j]:
+                d = v[i + 1, j] - v[i, j]
+                if abs(d) <= FLAT_TOL * max(abs(v[i, j]), abs(v[i + 1, j])):
+                    flat += 1
+                elif d > 0:
+                    rises += 1
+                else:
+                    falls += 1
+    t = monotone_trend(ds, "F_max", "theta_knee", -1, "x")
+    assert (t.rises, t.falls, t.flat) == (rises, falls, flat)
+    shuffled = ds.copy()
+    shuffled["F_max"] = ds.F_max.transpose(*ds.F_max.dims[::-1])
+    shuffled["feasible"] = ds.feasible.transpose("L_ex", ...)
+    assert [(x.rises, x.falls, x.flat) for x in check_trends(shuffled)] == [
+        (x.rises, x.falls, x.flat) for x in check_trends(ds)
+    ]
+
+
+def test_an_interrupted_sweep_from_before_the_convention_option_resumes(tmp_path):
+    from biped_hill.sweep import PARTIAL, resume_sweep
+
+    grid = SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    folder = tmp_path / PARTIAL
+    whole = run_sweep(grid, Sampling(samples=60), jobs=1, checkpoint=folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    del manifest["grid"]["hill_convention"]  # as an earlier version wrote it
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    sorted(folder.glob("task-*.npz"))[-1].unlink()
+    resumed = resume_sweep(folder, jobs=1)
+    np.testing.assert_array_equal(resumed.dataset.COT_Fh.values, whole.dataset.COT_Fh.values)
+    assert resumed.dataset.attrs["hill_convention"] == "physical"

@@ -276,7 +276,8 @@ def test_report_grid_counts_come_from_the_data(study):
     stats = grid_statistics(ds)
     assert (stats.whole.n_feasible, stats.whole.n_fh_above_f) == (len(ok), above)
     assert stats.whole.median_ratio == pytest.approx(float(np.median(ok.COT_Fh / ok.COT_F)), rel=1e-12)
-    assert f"{above} of {len(ok)}" in md
+    n = ds.sizes["theta_knee"] * ds.sizes["L_ex"] * ds.sizes["theta_ex_knee"] * ds.sizes["theta_ex_hip"]
+    assert f"| hip | physical | {len(ok)} of {n} | {above} of {len(ok)} | {stats.whole.median_ratio:.3f} |" in md
     for sl in stats.per_l_ex:
         part = ok.xs(sl.l_ex, level="L_ex")
         assert sl.n_fh_above_f == int((part.COT_Fh > part.COT_F).sum())
@@ -286,3 +287,23 @@ def test_report_grid_counts_come_from_the_data(study):
     below = ds2.feasible & (ds2.error == "") & (ds2.COT_Fh < ds2.COT_F)
     ds2["COT_Fh"] = ds2.COT_Fh.where(~below, 10 * ds2.COT_F)
     assert grid_statistics(ds2).whole.n_fh_above_f == len(ok)
+
+
+def test_paper_convention_report_compares_magnitudes(tmp_path):
+    grid = SweepGrid(
+        theta_knee=(66.0, 84.0),
+        l_ex=(0.15, 0.2),
+        theta_ex_knee=(175.0,),
+        theta_ex_hip=(155.0,),
+        hill_convention="paper",
+    )
+    rep = reproduce(tmp_path, grid, SAMPLING, jobs=1)
+    md = (tmp_path / "report.md").read_text()
+    s = rep.optimum_result.summary
+    assert rep.optimum_result.hill.convention == "paper" and s.peak_fh[0] < 0
+    excess = 100 * (abs(s.peak_fh[0]) / abs(s.peak_tension[0]) - 1)
+    assert f"{s.peak_fh[0]:.0f} ({excess:+.1f} % vs T_1 in magnitude)" in md
+    assert "with F = -T (the paper convention)" in md
+    (ax,) = F.fig11_muscle1_forces(rep.optimum_result).get_axes()
+    assert ax.get_ylabel() == "force [N] (compression > 0, the paper's sign)"
+    np.testing.assert_array_equal(ax.get_lines()[0].get_ydata(), -rep.optimum_result.stance.forces.tension[:, 0])

@@ -143,3 +143,49 @@ def test_verification_plot_axes(robot, result, verification):
         "knee 2 (beta_2)",
     ]
     assert len(axes[0].get_lines()) >= 3  # plan + two simulated levels
+
+
+def _crossings_by_loop(robot, plan, tol=1e-6):
+    """The plan's swing-toe ground crossings in flight, sample by sample (the oracle)."""
+    heights = []
+    for q in plan.flight.q:
+        pin.framesForwardKinematics(robot.model, robot.data, q)
+        heights.append(robot.data.oMf[robot.toe_ids[1]].translation[2])
+    t, down, up = plan.flight.t, None, None
+    for k in range(1, len(t) - 1):
+        if down is None and heights[k - 1] >= -tol and heights[k] < -tol:
+            down = t[k - 1] + (t[k] - t[k - 1]) * heights[k - 1] / (heights[k - 1] - heights[k])
+        elif down is not None and heights[k - 1] < -tol and heights[k] >= -tol:
+            up = t[k - 1] + (t[k] - t[k - 1]) * heights[k - 1] / (heights[k - 1] - heights[k])
+            break
+    return heights[0], down, up
+
+
+@pytest.mark.parametrize("theta_knee, l_ex, knee", [(84.0, 0.15, 175.0), (66.0, 0.20, 165.0)])
+def test_early_touchdown_reason_names_the_plans_own_crossing(capsys, robot, theta_knee, l_ex, knee):
+    """At 66 deg the plan's swing toe starts the flight below the ground, rises above it and comes
+    down again: the reason must give that crossing, the one the simulation lands at."""
+    from biped_hill.cli import main
+    from biped_hill.params import GaitParams, Geometry
+    from biped_hill.verify import planned_ground_crossings
+
+    r = run_gait(GaitParams.from_degrees(theta_knee), Geometry.from_degrees(l_ex, knee, 155.0), robot=robot)
+    start, down, up = _crossings_by_loop(robot, r.plan)
+    c = planned_ground_crossings(robot, r.plan)
+    assert c.start_height == pytest.approx(start, abs=1e-12)
+    assert c.down == pytest.approx(down, abs=1e-12) and (c.up is None) == (up is None)
+    if up is not None:
+        assert c.up == pytest.approx(up, abs=1e-12)
+    v = verify_gait(robot, r, levels="muscle-end")
+    lv = v.levels["muscle-end"]
+    assert v.planned_first_contact_time == c.down
+    assert lv.touchdown_time == pytest.approx(c.down, abs=1e-6)
+    assert f"reaches the ground at t = {c.down:.4f} s" in lv.early_touchdown_reason
+    assert "the simulation lands there" in lv.early_touchdown_reason
+    assert ("below the ground" in lv.early_touchdown_reason.split(";")[0]) == (start < 0)
+    args = ["verify", "--theta-knee", str(theta_knee), "--l-ex", str(l_ex), "--theta-ex-knee", str(knee)]
+    assert main(args + ["--level", "muscle-end", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["planned_first_contact_time"] == pytest.approx(c.down)
+    assert out["levels"]["muscle-end"]["early_touchdown_reason"] == lv.early_touchdown_reason
+    assert out["planned_touchdown_time"] == pytest.approx(r.plan.flight.t[-1])
