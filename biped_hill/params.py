@@ -132,11 +132,18 @@ class GaitParams:
         What follows the template in stance: "hip" (the paper's choice, default) puts the
         hip E on the template path, treating it as the whole mass; "com" puts the
         multibody centre of mass there and solves for the hip.
+    clearance : float or None
+        Swing-toe clearance H, m, >= 0. None (default) is the paper's mirrored swing leg,
+        which may go through the ground. A number makes the swing knee flex beyond
+        ``theta_knee`` in stance, by a smooth addition, so that the swing toe stays at least
+        H above the ground; with an impact-free touch-down (anchor "com") the flight also
+        keeps both toes above the ground until the planned touch-down (docs/model.md).
     """
 
     theta_knee: float = math.radians(84.0)
     template: TemplateParams = field(default_factory=TemplateParams)
     anchor: str = "hip"
+    clearance: float | None = None
 
     def __post_init__(self):
         _set(self, "theta_knee", check_range("theta_knee", self.theta_knee, 0.0, math.pi, unit="rad"))
@@ -144,12 +151,48 @@ class GaitParams:
             raise ParameterError("template", self.template, "must be a TemplateParams")
         if self.anchor not in ANCHORS:
             raise ParameterError("anchor", self.anchor, f"must be one of {', '.join(ANCHORS)}")
+        if self.clearance is not None:
+            # a clearance above the hip's height could never be met; 1 m bounds it generously
+            _set(self, "clearance", check_range("clearance", self.clearance, 0.0, 1.0, lo_open=False, unit="m"))
 
     @classmethod
     def from_degrees(cls, theta_knee_deg: float = 84.0, **kwargs) -> GaitParams:
         """Build from the paper's units (swing-knee flexion in degrees)."""
         check_real("theta_knee", theta_knee_deg, "deg")
         return cls(theta_knee=math.radians(theta_knee_deg), **kwargs)
+
+
+@dataclass(frozen=True)
+class FeasibilityRules:
+    """Which rules make a gait infeasible.
+
+    The paper's two rules (a moment arm that changes sign or vanishes, a negative stance
+    vertical ground reaction) always apply. ``strict`` adds the rules of a gait that could
+    happen on a real robot.
+
+    Parameters
+    ----------
+    strict : bool
+        Default False (the paper's rules only). True also rejects a toe below the ground
+        before its planned contact, a pulling touch-down impulse (Lambda_z < 0), a stance
+        friction ratio |GRF_x| / GRF_z above ``mu`` and a tendon strain
+        (x_m - x_a - x_b0) / x_b0 above ``max_strain``.
+    mu : float
+        Friction coefficient available, > 0. Default 1.0.
+    max_strain : float
+        Largest tendon strain, > 0 (dimensionless). Default 0.10 (real tendons fail near 10 %).
+    """
+
+    strict: bool = False
+    mu: float = 1.0
+    max_strain: float = 0.10
+
+    def __post_init__(self):
+        if not isinstance(self.strict, bool | np.bool_):
+            raise ParameterError("strict", self.strict, "must be True or False")
+        _set(self, "strict", bool(self.strict))
+        _set(self, "mu", check_range("mu", self.mu, 0.0, 1e6))
+        _set(self, "max_strain", check_range("max_strain", self.max_strain, 0.0, 1e6))
 
 
 @dataclass(frozen=True)
