@@ -54,20 +54,59 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
         default="hip",
         help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
     )
+    _add_physical_options(p)
     s = p.add_argument_group("numerics and model")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+
+
+def _add_physical_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("physically consistent gaits (defaults: the paper's plan and rules)")
+    g.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="swing-toe clearance: the swing knee flexes beyond theta-knee where needed (none: the mirrored leg)",
+    )
+    g.add_argument(
+        "--strict",
+        action="store_true",
+        help="also reject ground penetration, a pulling touch-down, friction above --mu, strain above --max-strain",
+    )
+    g.add_argument("--mu", type=float, default=1.0, help="friction coefficient of the strict rules (1.0)")
+    g.add_argument("--max-strain", type=float, default=0.10, help="largest tendon strain of the strict rules (0.10)")
+    g.add_argument(
+        "--physical",
+        action="store_true",
+        help="preset: --anchor com --clearance 0.02 --strict (a given --clearance is kept)",
+    )
+
+
+def _physical_inputs(args):
+    """(anchor, clearance, FeasibilityRules) from the options, with the --physical preset applied."""
+    from .params import PHYSICAL, FeasibilityRules, check_range
+
+    anchor, clearance, strict = args.anchor, args.clearance, args.strict
+    if args.physical:
+        anchor, strict = PHYSICAL["anchor"], PHYSICAL["strict"]
+        clearance = PHYSICAL["clearance"] if clearance is None else clearance
+    if clearance is not None:
+        clearance = check_range("clearance", clearance, 0.0, 1.0, lo_open=False, unit="m")
+    return anchor, clearance, FeasibilityRules(strict=strict, mu=args.mu, max_strain=args.max_strain)
 
 
 def _gait_inputs(args):
     """Validated parameter objects from the gait options."""
     from .params import GaitParams, Geometry, HillParams, Sampling
 
+    anchor, clearance, rules = _physical_inputs(args)
     return dict(
-        gait=GaitParams.from_degrees(args.theta_knee, anchor=args.anchor),
+        gait=GaitParams.from_degrees(args.theta_knee, anchor=anchor, clearance=clearance),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
         hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0),
         sampling=Sampling(samples=args.samples),
+        rules=rules,
     )
 
 
@@ -75,6 +114,8 @@ def summary_dict(result) -> dict:
     """The JSON object of ``biped-hill gait --json``."""
     out = dataclasses.asdict(result.summary)
     out["anchor"] = result.gait.anchor
+    out["clearance"] = result.gait.clearance
+    out["rules"] = dataclasses.asdict(result.rules)
     out["inputs"] = {
         "theta_knee_deg": math.degrees(result.gait.theta_knee),
         "l_ex": result.geometry.l_ex,
@@ -86,6 +127,14 @@ def summary_dict(result) -> dict:
     out["x_b0"] = [float(x) for x in result.x_b0]
     out["version"] = __version__
     return _jsonable(out)
+
+
+def _physical_note(result) -> str:
+    """The clearance and strict rules in the summary's first line (nothing at the defaults)."""
+    parts = [] if result.gait.clearance is None else [f"clearance {result.gait.clearance:g} m"]
+    if result.rules.strict:
+        parts.append(f"strict rules (mu {result.rules.mu:g}, max tendon strain {result.rules.max_strain:g})")
+    return "".join(f"; {p}" for p in parts)
 
 
 def format_summary(result) -> str:
@@ -117,7 +166,8 @@ def format_summary(result) -> str:
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
         "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
         "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m; "
-        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp),
+        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp)
+        + _physical_note(result),
         "",
         f"{'quantity':<{width}}  {'this package':>22}  paper",
     ]
@@ -269,6 +319,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
         default="hip",
         help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
     )
+    _add_physical_options(p)
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")

@@ -90,6 +90,9 @@ class Summary:
         Largest unbalanced base force in flight, N (zero for a ballistic hip).
     feasible : bool
     infeasible_reasons : tuple of str
+    min_stance_swing_toe_height : float
+        Lowest height of leg 2's toe in stance, m: the clearance bound (the whole-step
+        minimum includes the flight, which ends with the toe on the ground at touch-down).
     """
 
     cot_pmb: float
@@ -119,6 +122,7 @@ class Summary:
     max_flight_base_residual: float
     feasible: bool
     infeasible_reasons: tuple
+    min_stance_swing_toe_height: float
 
 
 GRF_TOL = 1e-9  # N: a vertical ground reaction above -GRF_TOL is zero to rounding (e.g. at touch-down)
@@ -172,4 +176,73 @@ def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, 
             f"stance vertical ground reaction negative ({grf_z[k]:.6g} N at t = {t_stance[k]:.4f} s): "
             "the toe would lift off"
         )
+    return reasons
+
+
+GROUND_TOL = 1e-9  # m: a toe above -GROUND_TOL is on or above the ground to rounding
+IMPULSE_TOL = 1e-9  # N s: a vertical touch-down impulse above -IMPULSE_TOL does not pull
+
+
+def strict_plan_reasons(
+    rules,
+    swing_toe_heights: np.ndarray,
+    step_times: np.ndarray,
+    flight_toe1_heights: np.ndarray,
+    flight_times: np.ndarray,
+    touchdown_impulse: np.ndarray,
+    friction: np.ndarray,
+    stance_times: np.ndarray,
+) -> list[str]:
+    """The strict rules that depend on the plan only (empty unless ``rules.strict``).
+
+    Parameters
+    ----------
+    rules : FeasibilityRules
+    swing_toe_heights : (2 n,) leg 2's toe height at the stance then flight samples, m; the
+        last sample is the planned touch-down, its contact.
+    step_times : (2 n,) their times, s.
+    flight_toe1_heights : (n,) leg 1's toe height in flight, m; the first sample is the take-off.
+    flight_times : (n,) s.
+    touchdown_impulse : (2,) planned ground impulse (x, z), N s.
+    friction : (n_s,) |GRF_x| / GRF_z per stance sample.
+    stance_times : (n_s,) s.
+    """
+    if not rules.strict:
+        return []
+    reasons = []
+    for heights, times, who in (
+        (swing_toe_heights[:-1], step_times[:-1], "swing toe (leg 2) before the planned touch-down"),
+        (flight_toe1_heights[1:], flight_times[1:], "stance toe (leg 1) after take-off"),
+    ):
+        k = int(np.argmin(heights))
+        if heights[k] < -GROUND_TOL:
+            reasons.append(f"{who} below the ground ({heights[k]:.4g} m at t = {times[k]:.4f} s)")
+    if touchdown_impulse[1] < -IMPULSE_TOL:
+        reasons.append(f"touch-down impulse pulls (Lambda_z = {touchdown_impulse[1]:.4g} N s < 0)")
+    k = int(np.argmax(friction))
+    if friction[k] > rules.mu:
+        reasons.append(f"friction ratio {friction[k]:.4g} > mu = {rules.mu:g} (at t = {stance_times[k]:.4f} s)")
+    return reasons
+
+
+def strain_exceeds(rules, strain: np.ndarray) -> np.ndarray:
+    """Per muscle, whether the tendon strain (..., n, 4) exceeds ``rules.max_strain`` or is
+    undefined (a slack length that is not positive): (..., 4) bool; all False unless strict."""
+    bad = np.any(np.isnan(strain) | (strain > rules.max_strain), axis=-2)
+    return bad & bool(rules.strict)
+
+
+def strain_reasons(rules, strain: np.ndarray, times: np.ndarray) -> list[str]:
+    """The tendon-strain rule, one reason per muscle (empty unless ``rules.strict``).
+
+    ``strain`` (n, 4) over the step, ``times`` (n,) s.
+    """
+    reasons = []
+    for i in np.nonzero(strain_exceeds(rules, strain))[0]:
+        col = strain[:, i]
+        if np.any(np.isnan(col)):
+            reasons.append(f"muscle {i + 1}: tendon slack length not positive (no strain is defined)")
+            continue
+        k = int(np.argmax(col))
+        reasons.append(f"muscle {i + 1}: tendon strain {col[k]:.4g} > {rules.max_strain:g} (at t = {times[k]:.4f} s)")
     return reasons

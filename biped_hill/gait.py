@@ -8,7 +8,7 @@ plan across many geometries and muscle parameters.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,10 +23,21 @@ from .energetics import (
     moment_arm_fails,
     muscle_work,
     signed_peak,
+    strain_exceeds,
+    strain_reasons,
+    strict_plan_reasons,
 )
 from .model import Robot, load_robot
-from .muscle import Contractile, GeometryBatch, MuscleForces, hill_contractile, muscle_forces, slack_lengths
-from .params import GaitParams, Geometry, HillParams, Sampling
+from .muscle import (
+    Contractile,
+    GeometryBatch,
+    MuscleForces,
+    hill_contractile,
+    muscle_forces,
+    slack_lengths,
+    tendon_strain,
+)
+from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
 from .plan import Plan, plan_step
 from .template import Template
 
@@ -80,6 +91,20 @@ class PlannedGait:
     def max_flight_base_residual(self) -> float:
         return float(np.max(np.abs(self.dynamics.flight.base_residual)))
 
+    def strict_reasons(self, rules: FeasibilityRules) -> list[str]:
+        """The strict rules that depend on the plan only (toes, impulse, friction)."""
+        plan, res = self.plan, self.plan.residuals
+        return strict_plan_reasons(
+            rules,
+            res.swing_toe_heights,
+            np.concatenate([plan.stance.t, plan.flight.t]),
+            res.flight_toe1_heights,
+            plan.flight.t,
+            plan.touchdown_impulse,
+            friction_ratio(self.dynamics.grf, self.weight),
+            plan.stance.t,
+        )
+
     @property
     def lifts_off(self) -> bool:
         """The stance vertical ground reaction goes negative (the gait is then infeasible)."""
@@ -110,6 +135,8 @@ class GaitResult:
     x_b0 : ndarray, shape (4,)
         Tendon slack lengths used, m.
     summary : Summary
+    rules : FeasibilityRules
+        The feasibility rules the verdict used.
     """
 
     gait: GaitParams
@@ -122,6 +149,7 @@ class GaitResult:
     flight: PhaseMuscles
     x_b0: np.ndarray
     summary: Summary
+    rules: FeasibilityRules = field(default_factory=FeasibilityRules)
 
     @property
     def template(self) -> Template:
@@ -182,6 +210,8 @@ class GeometryScores:
     moment_arm_fails : ndarray of bool, shape (G, 4)
         Muscles whose moment arm changes sign or vanishes.
     feasible : ndarray of bool, shape (G,)
+    strain_fails : ndarray of bool, shape (G, 4)
+        Muscles whose tendon strain exceeds the strict limit (all False without strict rules).
     """
 
     geometries: GeometryBatch
@@ -193,29 +223,38 @@ class GeometryScores:
     peak_fh: np.ndarray
     moment_arm_fails: np.ndarray
     feasible: np.ndarray
+    strain_fails: np.ndarray | None = None
 
 
 def score_geometries(
-    robot: Robot, planned: PlannedGait, geometries: GeometryBatch, hill: HillParams | None = None, chunk: int = 128
+    robot: Robot,
+    planned: PlannedGait,
+    geometries: GeometryBatch,
+    hill: HillParams | None = None,
+    chunk: int = 128,
+    rules: FeasibilityRules | None = None,
 ) -> GeometryScores:
     """The muscle layer of :func:`muscle_layer`, vectorized over many geometries.
 
     Equal to calling :func:`muscle_layer` once per geometry (the tests hold it to that), at
     a fraction of the cost; memory is bounded by processing ``chunk`` geometries at a time.
+    ``rules`` (default: the paper's) decides ``feasible``.
     """
     hill = hill or HillParams()
+    rules = rules or FeasibilityRules()
     plan = planned.plan
     scale = robot.mass * plan.params.template.g * plan.template.step_length
-    grf_ok = not planned.lifts_off
+    plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), _ = hill_phases(phase_forces(robot, planned, batch), hill)
+        (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
         work_f, work_fh = muscle_works(planned, (st, fl))
         peak = signed_peak(st.forces.tension, fl.forces.tension)
         fails = moment_arm_fails(
             np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
         )
+        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) if rules.strict else np.zeros_like(fails)
         parts.append(
             (
                 np.max(np.abs(peak), axis=-1),
@@ -224,11 +263,18 @@ def score_geometries(
                 peak,
                 signed_peak(st.contractile.f_h, fl.contractile.f_h),
                 fails,
+                strained,
             )
         )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails = (np.concatenate(x) for x in zip(*parts, strict=True))
-    return GeometryScores(
-        geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, ~np.any(fails, axis=-1) & grf_ok
+    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained = (np.concatenate(x) for x in zip(*parts, strict=True))
+    feasible = ~np.any(fails, axis=-1) & ~np.any(strained, axis=-1) & plan_ok
+    return GeometryScores(geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, feasible, strained)
+
+
+def _step_strain(stance: PhaseMuscles, flight: PhaseMuscles, x_b0: np.ndarray) -> np.ndarray:
+    """Tendon strain over the step (stance then flight samples), shape (..., 2 n, 4)."""
+    return np.concatenate(
+        [tendon_strain(pm.forces.kinematics.x_m, pm.contractile.x_a, x_b0) for pm in (stance, flight)], axis=-2
     )
 
 
@@ -238,8 +284,13 @@ def muscle_layer(
     geometry: Geometry | None = None,
     hill: HillParams | None = None,
     sampling: Sampling | None = None,
+    rules: FeasibilityRules | None = None,
 ) -> GaitResult:
-    """Muscle geometry, Hill model, energetics and feasibility on a planned gait."""
+    """Muscle geometry, Hill model, energetics and feasibility on a planned gait.
+
+    ``rules`` (default: the paper's two rules) decides the feasibility verdict and its reasons.
+    """
+    rules = rules or FeasibilityRules()
     geometry = geometry or Geometry()
     hill = hill or HillParams()
     sampling = sampling or Sampling()
@@ -254,6 +305,8 @@ def muscle_layer(
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
     arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])
     reasons = infeasibility(t_all, arms, plan.stance.t, grf[:, 1])
+    reasons += planned.strict_reasons(rules)
+    reasons += strain_reasons(rules, _step_strain(st, fl, x_b0), t_all) if rules.strict else []
     res = plan.residuals
     cot = lambda w: cost_of_transport(w, robot.mass, g, tpl.step_length)  # noqa: E731
     tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
@@ -285,8 +338,9 @@ def muscle_layer(
         max_flight_base_residual=planned.max_flight_base_residual,
         feasible=not reasons,
         infeasible_reasons=tuple(reasons),
+        min_stance_swing_toe_height=float(np.min(res.swing_toe_heights[: len(plan.stance.t)])),
     )
-    return GaitResult(plan.params, geometry, hill, sampling, plan, dyn, st, fl, x_b0, summary)
+    return GaitResult(plan.params, geometry, hill, sampling, plan, dyn, st, fl, x_b0, summary, rules)
 
 
 def run_gait(
@@ -295,6 +349,7 @@ def run_gait(
     hill: HillParams | None = None,
     sampling: Sampling | None = None,
     robot: Robot | None = None,
+    rules: FeasibilityRules | None = None,
 ) -> GaitResult:
     """Plan, solve and score one running gait.
 
@@ -310,6 +365,8 @@ def run_gait(
         Samples per phase and ODE tolerance.
     robot : Robot, optional
         A loaded model (default: the shipped biped5); pass one to reuse its Data.
+    rules : FeasibilityRules, optional
+        Which rules make the gait infeasible (default: the paper's two).
 
     Returns
     -------
@@ -317,4 +374,4 @@ def run_gait(
     """
     robot = robot or load_robot()
     sampling = sampling or Sampling()
-    return muscle_layer(robot, plan_gait(robot, gait, sampling), geometry, hill, sampling)
+    return muscle_layer(robot, plan_gait(robot, gait, sampling), geometry, hill, sampling, rules)

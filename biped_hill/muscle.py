@@ -288,6 +288,17 @@ def hill_contractile(forces: MuscleForces, hill, x_b0: np.ndarray) -> Contractil
     return Contractile(x_a, dx_a, f_h)
 
 
+def tendon_strain(x_m: np.ndarray, x_a: np.ndarray, x_b0: np.ndarray) -> np.ndarray:
+    """Tendon strain (x_m - x_a - x_b0) / x_b0, shape of ``x_m`` (..., n, 4); ``x_b0`` (..., 4).
+
+    Positive: the tendon is stretched beyond its slack length. A slack length that is not
+    positive has no strain: NaN there.
+    """
+    x_b0 = np.asarray(x_b0, dtype=float)[..., None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(x_b0 > 0.0, (x_m - x_a - x_b0) / x_b0, np.nan)
+
+
 @dataclass(frozen=True)
 class HillBatch:
     """P Hill parameter sets at once (for optimization), arrays of shape (P, 4).

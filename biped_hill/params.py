@@ -195,6 +195,11 @@ class FeasibilityRules:
         _set(self, "max_strain", check_range("max_strain", self.max_strain, 0.0, 1e6))
 
 
+# the --physical preset: the COM anchor (exactly periodic, impact-free), a 2 cm swing-toe
+# clearance and the strict feasibility rules
+PHYSICAL = {"anchor": "com", "clearance": 0.02, "strict": True}
+
+
 @dataclass(frozen=True)
 class Geometry:
     """Bone extensions that give the muscles their moment arms.
