@@ -386,6 +386,7 @@ def _cmd_sweep(args) -> int:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
         grid, sampling = _grid_from(args)
+        anchor, clearance, rules = _physical_inputs(args)
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         result = run_sweep(
@@ -396,7 +397,9 @@ def _cmd_sweep(args) -> int:
             progress=None,
             checkpoint=out / PARTIAL,
             scheduler=args.scheduler,
-            anchor=args.anchor,
+            anchor=anchor,
+            clearance=clearance,
+            rules=rules,
         )
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
     shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
@@ -411,10 +414,19 @@ def _cmd_reproduce(args) -> int:
     from .report import reproduce
 
     grid, sampling = _grid_from(args)
+    anchor, clearance, rules = _physical_inputs(args)
     if not args.out:
         raise BipedHillError("reproduce needs --out DIR")
     rep = reproduce(
-        args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=args.anchor
+        args.out,
+        grid,
+        sampling,
+        jobs=args.jobs,
+        progress=None,
+        scheduler=args.scheduler,
+        anchor=anchor,
+        clearance=clearance,
+        rules=rules,
     )
     if args.json:
         from .sweep import optimum_dict

@@ -13,7 +13,7 @@ on the optimum found: k1 at its lower bound and k2 at its upper bound.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -123,7 +123,7 @@ class MuscleEvaluator:
             if theta_knee not in self._plans:
                 if len(self._plans) > 64:
                     self._plans.clear()
-                gait = GaitParams(theta_knee, self.gait.template, self.gait.anchor)
+                gait = replace(self.gait, theta_knee=theta_knee)  # anchor, clearance kept
                 self._plans[theta_knee] = plan_gait(self.robot, gait, self.sampling, self._template())
             planned = self._plans[theta_knee]
             if len(self._forces) > 256:

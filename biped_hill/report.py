@@ -232,6 +232,46 @@ def _anchor_explanation(sweep: SweepResult, result, alt) -> list:
     ]
 
 
+def physical_blocks(sweep: SweepResult, physical: SweepResult) -> list:
+    """The "physical" column: the grid's optimum under the --physical preset (COM anchor,
+    clearance 0.02 m, strict rules) beside the study's, and which of the paper's trends hold there."""
+    from collections import Counter
+
+    def optimum(sw):
+        o = sw.optimum
+        if o is None:
+            return ["none feasible"] * 4
+        point = f"{o.theta_knee:g} deg, {o.l_ex:g} m, {o.theta_ex_knee:g} deg, {o.theta_ex_hip:g} deg"
+        return [point, f"{o.cot_f:.3f}", f"{o.cot_fh:.3f}", f"{o.f_max:.0f}"]
+
+    ours, phys = optimum(sweep), optimum(physical)
+    names = ("optimum (theta_knee, L_ex, theta_ex_knee, theta_ex_hip)", "COT_F", "COT_Fh", "F_max [N]")
+    paper = ("84 deg, 0.15 m, 175 deg, 155 deg", f"{PAPER['cot_f']:g}", f"{PAPER['cot_fh']:g}", "")
+    rows = [(n, p, a, b) for n, p, a, b in zip(names, paper, ours, phys, strict=True)]
+    rows.append(("feasible gaits", "", f"{sweep.n_feasible} of {sweep.n_gaits}", f"{physical.n_feasible}"))
+    reasons = Counter(
+        r for text in physical.dataset["infeasible_reasons"].values.ravel() for r in str(text).split("; ") if r
+    )
+    why = "; ".join(f"{r} ({n} gaits)" for r, n in reasons.most_common())
+    trends = [
+        (a.claim, a.verdict, b.verdict)
+        for a, b in zip(check_trends(sweep.dataset), check_trends(physical.dataset), strict=True)
+    ]
+    text = (
+        "The physical column plans every gait with the multibody centre of mass on the template (exactly periodic, "
+        "no touch-down impulse), a swing leg whose toe stays 2 cm above the ground in stance and both toes above "
+        "the ground in flight until the planned touch-down, and rejects also ground penetration, a pulling "
+        "touch-down impulse, friction above mu and tendon strain above the limit. "
+        + (f"Reasons for rejection on the grid: {why}." if why else "No gait of the grid is rejected.")
+    )
+    return [
+        ("h", 2, "Under physical rules"),
+        ("p", text),
+        ("table", ("quantity", "paper", "ours, the study", "physical"), rows),
+        ("table", ("claim", "verdict, the study", "verdict, physical"), trends),
+    ]
+
+
 def _muscle_section(opt) -> list:
     """Whether the paper's claim (the best Hill muscle is a bare force actuator) holds."""
     h = opt.hill
@@ -549,13 +589,25 @@ def _save(fig, path: Path) -> Path:
 
 
 def reproduce(
-    out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None, scheduler=None, anchor="hip"
+    out_dir,
+    grid=None,
+    sampling=None,
+    jobs=None,
+    progress=False,
+    verify_settings=None,
+    scheduler=None,
+    anchor="hip",
+    clearance=None,
+    rules=None,
 ) -> Reproduction:
     """Run the study: sweep, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
     ``anchor`` selects the plan of the main study (the paper's "hip" by default); the same
     sweep with the other anchor is run beside it for the report's comparison column and
-    written as ``sweep_<anchor>.nc`` / ``.csv``. Every file is written through a temporary
+    written as ``sweep_<anchor>.nc`` / ``.csv``. ``clearance`` and ``rules`` (default: the
+    paper's plan and rules) apply to both. The same grid under the physical preset (COM
+    anchor, clearance 0.02 m, strict rules) is run for the report's "physical" column and
+    written as ``sweep_physical.nc`` / ``.csv``. Every file is written through a temporary
     name and renamed.
     """
     import json
@@ -566,32 +618,37 @@ def reproduce(
     from .gait import run_gait
     from .model import load_robot
     from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
-    from .params import GaitParams
+    from .params import PHYSICAL, FeasibilityRules, GaitParams
     from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     other = "com" if anchor == "hip" else "hip"
-    sweep = run_sweep(
-        grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL, scheduler=scheduler, anchor=anchor
-    )
-    alt_sweep = run_sweep(
+    rules = rules or FeasibilityRules()
+    same = dict(jobs=jobs, progress=progress, scheduler=scheduler, clearance=clearance, rules=rules)
+    sweep = run_sweep(grid, sampling, checkpoint=out / PARTIAL, anchor=anchor, **same)
+    alt_sweep = run_sweep(grid, sampling, checkpoint=out / f"{PARTIAL}_{other}", anchor=other, **same)
+    physical = run_sweep(
         grid,
         sampling,
         jobs=jobs,
         progress=progress,
-        checkpoint=out / f"{PARTIAL}_{other}",
+        checkpoint=out / f"{PARTIAL}_physical",
         scheduler=scheduler,
-        anchor=other,
+        anchor=PHYSICAL["anchor"],
+        clearance=PHYSICAL["clearance"],
+        rules=FeasibilityRules(strict=PHYSICAL["strict"], mu=rules.mu, max_strain=rules.max_strain),
     )
     files = {
         "netcdf": write_netcdf(sweep.dataset, out / "sweep.nc"),
         "csv": write_csv(sweep.dataset, out / "sweep.csv"),
         f"netcdf_{other}": write_netcdf(alt_sweep.dataset, out / f"sweep_{other}.nc"),
         f"csv_{other}": write_csv(alt_sweep.dataset, out / f"sweep_{other}.csv"),
+        "netcdf_physical": write_netcdf(physical.dataset, out / "sweep_physical.nc"),
+        "csv_physical": write_csv(physical.dataset, out / "sweep_physical.csv"),
     }
-    for folder in (PARTIAL, f"{PARTIAL}_{other}"):
+    for folder in (PARTIAL, f"{PARTIAL}_{other}", f"{PARTIAL}_physical"):
         shutil.rmtree(out / folder, ignore_errors=True)
     robot = load_robot()
     result = verification = muscles = None
@@ -602,7 +659,8 @@ def reproduce(
     figs["fig08_cot_fh"] = _save(F.fig8_cot_fh(ds), out / "figures" / "fig08_cot_fh.png")
     if sweep.optimum is not None:
         gait, geometry, hill = sweep.optimum.params()
-        result = run_gait(GaitParams(gait.theta_knee, gait.template, anchor), geometry, hill, sampling, robot=robot)
+        gait = GaitParams(gait.theta_knee, gait.template, anchor, clearance)
+        result = run_gait(gait, geometry, hill, sampling, robot=robot, rules=rules)
         verification = verify_gait(robot, result, settings=verify_settings)
         figs["fig09_stick"] = _save(F.fig9_stick(result, robot), out / "figures" / "fig09_stick.png")
         figs["fig10_tensions"] = _save(F.fig10_tensions(result), out / "figures" / "fig10_tensions.png")
@@ -622,9 +680,11 @@ def reproduce(
     alt = None
     if alt_sweep.optimum is not None and result is not None:
         g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
-        alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other)
-        alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot))
+        alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other, clearance)
+        alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot, rules=rules))
     blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()}, alt, muscles)
+    at = next((i for i, b in enumerate(blocks) if b == ("h", 2, "Figures")), len(blocks))
+    blocks[at:at] = physical_blocks(sweep, physical)  # before the figures
     md = to_markdown(blocks, out)
     files["report_md"] = atomic_write(out / "report.md", lambda p: p.write_text(md))
     page = to_html(blocks)

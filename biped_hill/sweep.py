@@ -37,7 +37,7 @@ from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
 from .model import load_robot
 from .muscle import GeometryBatch
-from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams
 from .template import solve_template
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
@@ -223,21 +223,24 @@ def _robot(urdf):
     return _ROBOTS[key]
 
 
-def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None):
+def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None):
     """The plan of one theta_knee (remembered); ``solved`` is the sweep's shared template."""
-    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor)
+    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor, clearance)
     if key not in _PLANS:
         if len(_PLANS) >= 4:
             _PLANS.pop(next(iter(_PLANS)))
-        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor)
+        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor, clearance=clearance)
         _PLANS[key] = plan_gait(_robot(urdf), gait, sampling, solved)
     return _PLANS[key]
 
 
-def _reasons(fails: np.ndarray, lifts_off: bool) -> str:
+def _reasons(fails: np.ndarray, lifts_off: bool, strict=(), strained=None) -> str:
     parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
     if lifts_off:
         parts.append("stance vertical ground reaction negative")
+    parts += list(strict)  # the strict rules of the plan (toes, impulse, friction)
+    if strained is not None:
+        parts += [f"muscle {i + 1}: tendon strain above the limit" for i in np.nonzero(strained)[0]]
     return "; ".join(parts)
 
 
@@ -257,6 +260,8 @@ class _Task:
     urdf: object
     anchor: str = "hip"
     solved: object = field(default=None, compare=False, repr=False)  # the shared Template
+    clearance: float | None = None
+    rules: FeasibilityRules = field(default_factory=FeasibilityRules)
 
     @property
     def name(self) -> str:
@@ -308,22 +313,26 @@ def _run_task(task: _Task) -> dict:
     theta_knee = grid.theta_knee[task.k]
     try:
         robot = _robot(task.urdf)
-        planned = _planned(theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved)
+        planned = _planned(
+            theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved, task.clearance
+        )
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
         return out
     out["plan"] = _plan_values(planned)
     lifts_off = planned.lifts_off
+    strict = planned.strict_reasons(task.rules)
     geos = grid.geometry_batch()[task.g0 : task.g1]
     for h, (k1, k2, c1, xa0) in enumerate(hills):
         hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
         try:
-            parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill))]
+            parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill, rules=task.rules))]
         except Exception:  # isolate the failing gaits: score them one by one
             parts = []
             for g in range(n_geo):
                 try:
-                    parts.append((np.array([g]), score_geometries(robot, planned, geos[g : g + 1], hill)))
+                    one = score_geometries(robot, planned, geos[g : g + 1], hill, rules=task.rules)
+                    parts.append((np.array([g]), one))
                 except Exception as exc:
                     out["error"][g, h] = _error_text(exc)
         for idx, sc in parts:
@@ -334,14 +343,17 @@ def _run_task(task: _Task) -> dict:
             out["peak_tension"][idx, h] = sc.peak_tension
             out["peak_fh"][idx, h] = sc.peak_fh
             for j, g in enumerate(idx):
-                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], lifts_off)
+                out["infeasible_reasons"][g, h] = _reasons(
+                    sc.moment_arm_fails[j], lifts_off, strict, sc.strain_fails[j]
+                )
     return out
 
 
-def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None) -> list[_Task]:
+def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None, clearance=None, rules=None) -> list[_Task]:
     n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
+    rules = rules or FeasibilityRules()
     return [
-        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved)
+        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved, clearance, rules)
         for k in range(len(grid.theta_knee))
         for g0 in range(0, n_geo, chunk)
     ]
@@ -351,8 +363,8 @@ def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None) -> list[_
 PARTIAL = "partial"
 
 
-def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
-    return {
+def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None) -> dict:
+    out = {
         "biped_hill_version": __version__,
         "anchor": anchor,
         "grid": asdict(grid),
@@ -361,6 +373,12 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
         "urdf": None if urdf is None else str(urdf),
         "chunk": chunk,
     }
+    # only when set, so that a checkpoint of the paper's rules keeps its manifest
+    if clearance is not None:
+        out["clearance"] = clearance
+    if rules is not None and rules != FeasibilityRules():
+        out["rules"] = asdict(rules)
+    return out
 
 
 def _save_task(folder: Path, task: _Task, out: dict) -> None:
@@ -405,11 +423,13 @@ def _worker_init():  # pragma: no cover - runs in worker processes
 
 
 # ---------------------------------------------------------------------------- assembling
-def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, anchor) -> dict:
+def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, anchor, clearance, rules) -> dict:
     return {
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
         "anchor": anchor,
+        "clearance": json.dumps(clearance),
+        "rules": json.dumps(asdict(rules)),
         "grid": json.dumps(asdict(grid)),
         "sampling": json.dumps(asdict(sampling)),
         "template": json.dumps(asdict(template)),
@@ -606,6 +626,8 @@ def run_sweep(
     chunk: int = DEFAULT_CHUNK,
     scheduler: str | None = None,
     anchor: str = "hip",
+    clearance: float | None = None,
+    rules: FeasibilityRules | None = None,
 ) -> SweepResult:
     """Run a sweep.
 
@@ -633,6 +655,10 @@ def run_sweep(
         address of a running Dask scheduler ("tcp://host:8786"). Results are identical.
     anchor : {"hip", "com"}
         What follows the template in stance (see GaitParams).
+    clearance : float, optional
+        Swing-toe clearance of every plan, m (see GaitParams; None: the mirrored swing leg).
+    rules : FeasibilityRules, optional
+        Which rules make a gait infeasible (default: the paper's two).
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
@@ -646,7 +672,8 @@ def run_sweep(
         raise ParameterError("jobs", jobs, "must be a positive integer")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise ParameterError("chunk", chunk, "must be a positive integer")
-    GaitParams(anchor=anchor)  # validates it
+    GaitParams(anchor=anchor, clearance=clearance)  # validates them
+    rules = rules or FeasibilityRules()
     from tqdm import tqdm
 
     start = time.perf_counter()
@@ -654,12 +681,12 @@ def run_sweep(
         solved = solve_template(template, _robot(urdf).mass, sampling.ode_rtol)
     except BipedHillError:
         solved = None  # each task then records the error for its gaits
-    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved)
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules)
     done, folder = [], None
     if checkpoint is not None:
         folder = Path(checkpoint)
         folder.mkdir(parents=True, exist_ok=True)
-        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor)
+        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor, clearance, rules)
         mpath = folder / "manifest.json"
         if mpath.exists():
             if json.loads(mpath.read_text()) != json.loads(json.dumps(manifest)):
@@ -689,7 +716,7 @@ def run_sweep(
     finally:
         bar.close()
     results.sort(key=lambda r: (r[0].k, r[0].g0))
-    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor))
+    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor, clearance, rules))
     return SweepResult(
         dataset=ds,
         optimum=find_optimum(ds),
@@ -721,6 +748,8 @@ def resume_sweep(
         chunk=m["chunk"],
         scheduler=scheduler,
         anchor=m.get("anchor", "hip"),
+        clearance=m.get("clearance"),
+        rules=FeasibilityRules(**m["rules"]) if "rules" in m else None,
     )
 
 
