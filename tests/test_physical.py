@@ -155,6 +155,10 @@ def test_clearance_keeps_periodicity_through_the_impact(robot, plans):
         fq, fv = plan.flight.q[-1], plan.flight.v[-1]
         np.testing.assert_allclose(fq[2:], plan.q_plus[2:], atol=1e-10)  # link angles on target
         np.testing.assert_allclose(fv[2:], plan.v_minus[2:], atol=1e-9)
+        # the lift leaves the quintics' end conditions as they are: take-off state and target accelerations
+        np.testing.assert_allclose(plan.flight.a[-1, 2:], swap_legs(plan.stance.a[0])[2:], atol=1e-8)
+        for arr in ("q", "v", "a"):
+            np.testing.assert_allclose(getattr(plan.flight, arr)[0, 2:], getattr(plan.stance, arr)[-1, 2:], atol=1e-8)
         if key[0] == "com":  # exactly periodic: the impact of the flight's end state is the next start
             np.testing.assert_allclose(fq, plan.q_plus, atol=1e-10)
             after = impact_map(robot.model, robot.data, fq, fv, robot.toe_ids[1])
