@@ -154,6 +154,11 @@ def format_summary(result) -> str:
         ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),
         ("step length  [m]", f"{s.step_length:.6f}", None),
         ("min swing-toe height  [m]", f"{s.min_swing_toe_height:.4f} at t = {s.min_swing_toe_height_time:.4f} s", None),
+        *(
+            [("min stance swing-toe height  [m]", f"{s.min_stance_swing_toe_height:.4f}", None)]
+            if result.gait.clearance is not None  # the clearance bound (not shown at the defaults)
+            else []
+        ),
         ("min stance GRF_z  [N]", f"{s.min_grf_z:.2f}", None),
         ("max friction ratio |GRF_x|/GRF_z", f"{s.max_friction_ratio:.4f}", None),
         ("take-off GRF (x, z)  [N]", "({:.2f}, {:.2f})".format(*s.takeoff_grf), None),
@@ -537,8 +542,12 @@ def _cmd_optimize(args) -> int:
 
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
         fig_sensitivity(sensitivity(ev, inputs["hill"]), opt).savefig(args.plot, dpi=100)
+    strict = _strict_verdict(robot, inputs, opt)
     if args.json:
-        print(json.dumps(optimum_json(opt), allow_nan=False))
+        out = optimum_json(opt)
+        if strict is not None:
+            out["feasible"], out["infeasible_reasons"] = strict.feasible, list(strict.infeasible_reasons)
+        print(json.dumps(out, allow_nan=False))
         return 0
     h = opt.hill
     print(
@@ -556,9 +565,28 @@ def _cmd_optimize(args) -> int:
     )
     verdict = "holds" if opt.paper_claim_holds else "does not hold"
     print(f"  the paper's claim (k1 -> 0 and k2 -> its upper bound: a bare force actuator) {verdict}")
+    if strict is not None:
+        verdict = "yes" if strict.feasible else "NO: " + "; ".join(strict.infeasible_reasons)
+        print(f"  feasible under the strict rules at the optimum: {verdict}")
     if args.plot:
         print(f"  sensitivity figure written to {args.plot}")
     return 0
+
+
+def _strict_verdict(robot, inputs, opt):
+    """The optimum's Summary under the strict rules (None without --strict / --physical)."""
+    from .gait import run_gait
+    from .params import HillParams
+
+    if not inputs["rules"].strict:
+        return None
+    gait = dataclasses.replace(inputs["gait"], theta_knee=opt.theta_knee)
+    run = lambda hill: run_gait(gait, opt.geometry, hill, inputs["sampling"], robot, inputs["rules"])  # noqa: E731
+    result = run(opt.hill)
+    if np.any(opt.slack_offset):  # the optimized slack lengths are offsets from the default ones
+        h = opt.hill
+        result = run(HillParams(h.k1, h.k2, h.c1, h.x_a0, tuple(result.x_b0 + opt.slack_offset)))
+    return result.summary
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -9,13 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped_hill import jets
 from biped_hill.cli import main
 from biped_hill.contact import impact_map
 from biped_hill.energetics import strict_plan_reasons
 from biped_hill.errors import ParameterError
 from biped_hill.gait import plan_gait, run_gait, score_geometries
-from biped_hill.model import KNEE2, load_robot
+from biped_hill.model import KNEE2
 from biped_hill.muscle import GeometryBatch
 from biped_hill.params import PHYSICAL, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
 from biped_hill.plan import FLIGHT_RISE, bernstein_jet, plan_step, swap_legs
@@ -296,3 +295,13 @@ def test_verify_cli_physical(capsys):
     assert main(["verify", "--physical", "--level", "muscle-end", "--json"]) == 0
     lv = json.loads(capsys.readouterr().out)["levels"]["muscle-end"]
     assert abs(lv["touchdown_time_error"]) <= 1e-3 and math.hypot(*lv["touchdown_toe_error"]) <= 5e-3
+
+
+def test_optimize_reports_the_strict_verdict_only_when_asked(capsys):
+    fast = ["--maxiter", "2", "--popsize", "3", "--json"]
+    assert main(["optimize", *fast]) == 0
+    assert "feasible" not in json.loads(capsys.readouterr().out)
+    assert main(["optimize", "--physical", *fast]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert isinstance(out["feasible"], bool)
+    assert out["feasible"] == (out["infeasible_reasons"] == [])

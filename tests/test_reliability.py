@@ -92,10 +92,10 @@ def test_a_failing_gait_is_recorded_and_the_sweep_goes_on(monkeypatch):
 
     real = sw.score_geometries
 
-    def flaky(robot, planned, geos, hill):
+    def flaky(robot, planned, geos, hill, **kw):
         if np.any(np.isclose(geos.l_ex, 0.15)):
             raise FloatingPointError("planted failure at L_ex 0.15")
-        return real(robot, planned, geos, hill)
+        return real(robot, planned, geos, hill, **kw)
 
     monkeypatch.setattr(sw, "score_geometries", flaky)
     r = run_sweep(SweepGrid(theta_knee=(84.0,)), Sampling(samples=60), jobs=1)
