@@ -9,6 +9,11 @@ configuration with the legs swapped; rates through the inverse plastic impact ma
 the planned gait is periodic; accelerations those of the next stance), and the hip
 follows from the ballistic centre of mass.
 
+With ``GaitParams(clearance=H)`` the swing knee flexes beyond ``theta_knee`` in stance by the
+least smooth addition that keeps its toe H above the ground, and each flight leg gets a
+flexion bump that vanishes with its rate and acceleration at both ends, so that both toes
+stay above the ground until the planned touch-down (docs/model.md).
+
 All positions, velocities, accelerations and jerks are analytic (jets), never finite
 differences. Trajectory arrays use the configuration layout of :mod:`biped_hill.model`.
 """
@@ -16,6 +21,7 @@ differences. Trajectory arrays use the configuration layout of :mod:`biped_hill.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import comb
 
 import numpy as np
 
@@ -121,8 +127,9 @@ class Plan:
         With a clearance: the swing knee's flexion beyond theta_knee in stance and its first
         three time derivatives, rad, rad/s, rad/s^2, rad/s^3 (None without a clearance).
     flight_lift : ndarray, shape (2,) or None
-        With a clearance and an impact-free touch-down: each leg's added flexion at
-        mid-flight, rad (None otherwise).
+        With a clearance: each leg's added flexion at mid-flight, rad; None without a
+        clearance, or when no lift can make the planned touch-down the first contact (a
+        touch-down impulse that pulls brings the toe up through the ground).
     """
 
     params: GaitParams
@@ -243,7 +250,7 @@ def _stance_jet(robot: Robot, template: Template, params: GaitParams, t: np.ndar
     return _cleared_stance(robot, template, params, t)
 
 
-# ---- swing-leg clearance (GaitParams.clearance; docs/model.md, "Swing-leg clearance")
+# ---- swing-leg clearance (GaitParams.clearance; docs/model.md, "Physically consistent gaits")
 
 BERNSTEIN_DEGREE = 16  # degree of the stance added flexion (a polynomial in t / t_s)
 END_ORDER = 3  # the addition vanishes with its first END_ORDER derivatives at both ends when it can
@@ -280,8 +287,6 @@ def bernstein_jet(coefficients: np.ndarray, t: np.ndarray, duration: float, orde
 
 def _bernstein_basis(degree: int, s: np.ndarray) -> np.ndarray:
     """B_k^degree(s) for k = 0..degree, shape (n, degree + 1)."""
-    from math import comb
-
     k = np.arange(degree + 1)
     binom = np.array([comb(degree, int(i)) for i in k], dtype=float)
     return binom * s[:, None] ** k * (1.0 - s[:, None]) ** (degree - k)
