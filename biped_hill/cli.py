@@ -51,7 +51,7 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
-        default="hip",
+        default=None,  # "hip"; None tells --physical that no anchor was asked for
         help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
     )
     _add_physical_options(p)
@@ -87,7 +87,9 @@ def _physical_inputs(args):
     """(anchor, clearance, FeasibilityRules) from the options, with the --physical preset applied."""
     from .params import PHYSICAL, FeasibilityRules, check_range
 
-    anchor, clearance, strict = args.anchor, args.clearance, args.strict
+    anchor, clearance, strict = args.anchor or "hip", args.clearance, args.strict
+    if args.physical and args.anchor == "hip":
+        raise BipedHillError("--physical plans with the COM anchor: it cannot be combined with --anchor hip")
     if args.physical:
         anchor, strict = PHYSICAL["anchor"], PHYSICAL["strict"]
         clearance = PHYSICAL["clearance"] if clearance is None else clearance
@@ -321,7 +323,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
-        default="hip",
+        default=None,  # "hip"; None tells --physical that no anchor was asked for
         help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
     )
     _add_physical_options(p)

@@ -324,3 +324,9 @@ def test_report_physical_column_names_the_optimum_and_the_reasons():
     assert o is not None and f"{o.theta_knee:g} deg, {o.l_ex:g} m" in md and f"{o.cot_fh:.3f}" in md
     for trend in check_trends(stiff.dataset):
         assert f"| {trend.claim} |" in md and trend.verdict in md
+
+
+def test_physical_refuses_the_hip_anchor(capsys):
+    assert main(["gait", "--physical", "--anchor", "hip"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--anchor hip" in err
