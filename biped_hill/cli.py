@@ -64,23 +64,64 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
-        default="hip",
+        default=None,  # "hip"; None tells --physical that no anchor was asked for
         help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
     )
+    _add_physical_options(p)
     s = p.add_argument_group("numerics and model")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+
+
+def _add_physical_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("physically consistent gaits (defaults: the paper's plan and rules)")
+    g.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="swing-toe clearance: the swing knee flexes beyond theta-knee where needed (none: the mirrored leg)",
+    )
+    g.add_argument(
+        "--strict",
+        action="store_true",
+        help="also reject ground penetration, a pulling touch-down, friction above --mu, strain above --max-strain",
+    )
+    g.add_argument("--mu", type=float, default=1.0, help="friction coefficient of the strict rules (1.0)")
+    g.add_argument("--max-strain", type=float, default=0.10, help="largest tendon strain of the strict rules (0.10)")
+    g.add_argument(
+        "--physical",
+        action="store_true",
+        help="preset: --anchor com --clearance 0.02 --strict (a given --clearance is kept)",
+    )
+
+
+def _physical_inputs(args):
+    """(anchor, clearance, FeasibilityRules) from the options, with the --physical preset applied."""
+    from .params import PHYSICAL, FeasibilityRules, check_range
+
+    anchor, clearance, strict = args.anchor or "hip", args.clearance, args.strict
+    if args.physical and args.anchor == "hip":
+        raise BipedHillError("--physical plans with the COM anchor: it cannot be combined with --anchor hip")
+    if args.physical:
+        anchor, strict = PHYSICAL["anchor"], PHYSICAL["strict"]
+        clearance = PHYSICAL["clearance"] if clearance is None else clearance
+    if clearance is not None:
+        clearance = check_range("clearance", clearance, 0.0, 1.0, lo_open=False, unit="m")
+    return anchor, clearance, FeasibilityRules(strict=strict, mu=args.mu, max_strain=args.max_strain)
 
 
 def _gait_inputs(args):
     """Validated parameter objects from the gait options."""
     from .params import GaitParams, Geometry, HillParams, Sampling
 
+    anchor, clearance, rules = _physical_inputs(args)
     return dict(
-        gait=GaitParams.from_degrees(args.theta_knee, anchor=args.anchor),
+        gait=GaitParams.from_degrees(args.theta_knee, anchor=anchor, clearance=clearance),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
         hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0, convention=args.hill_convention),
         sampling=Sampling(samples=args.samples),
+        rules=rules,
     )
 
 
@@ -88,6 +129,8 @@ def summary_dict(result) -> dict:
     """The JSON object of ``biped-hill gait --json``."""
     out = dataclasses.asdict(result.summary)
     out["anchor"] = result.gait.anchor
+    out["clearance"] = result.gait.clearance
+    out["rules"] = dataclasses.asdict(result.rules)
     out["inputs"] = {
         "theta_knee_deg": math.degrees(result.gait.theta_knee),
         "l_ex": result.geometry.l_ex,
@@ -99,6 +142,14 @@ def summary_dict(result) -> dict:
     out["x_b0"] = [float(x) for x in result.x_b0]
     out["version"] = __version__
     return _jsonable(out)
+
+
+def _physical_note(result) -> str:
+    """The clearance and strict rules in the summary's first line (nothing at the defaults)."""
+    parts = [] if result.gait.clearance is None else [f"clearance {result.gait.clearance:g} m"]
+    if result.rules.strict:
+        parts.append(f"strict rules (mu {result.rules.mu:g}, max tendon strain {result.rules.max_strain:g})")
+    return "".join(f"; {p}" for p in parts)
 
 
 def format_summary(result) -> str:
@@ -118,6 +169,11 @@ def format_summary(result) -> str:
         ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),
         ("step length  [m]", f"{s.step_length:.6f}", None),
         ("min swing-toe height  [m]", f"{s.min_swing_toe_height:.4f} at t = {s.min_swing_toe_height_time:.4f} s", None),
+        *(
+            [("min stance swing-toe height  [m]", f"{s.min_stance_swing_toe_height:.4f}", None)]
+            if result.gait.clearance is not None  # the clearance bound (not shown at the defaults)
+            else []
+        ),
         ("min stance GRF_z  [N]", f"{s.min_grf_z:.2f}", None),
         ("max friction ratio |GRF_x|/GRF_z", f"{s.max_friction_ratio:.4f}", None),
         ("take-off GRF (x, z)  [N]", "({:.2f}, {:.2f})".format(*s.takeoff_grf), None),
@@ -130,7 +186,8 @@ def format_summary(result) -> str:
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
         "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
         "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m, Hill convention {convention}; "
-        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp),
+        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp)
+        + _physical_note(result),
         "",
         f"{'quantity':<{width}}  {'this package':>22}  paper",
     ]
@@ -346,9 +403,10 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
-        default="hip",
+        default=None,  # "hip"; None tells --physical that no anchor was asked for
         help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
     )
+    _add_physical_options(p)
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
@@ -416,6 +474,7 @@ def _cmd_sweep(args) -> int:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
         grid, sampling = _grid_from(args)
+        anchor, clearance, rules = _physical_inputs(args)
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         result = run_sweep(
@@ -426,7 +485,9 @@ def _cmd_sweep(args) -> int:
             progress=None,
             checkpoint=out / PARTIAL,
             scheduler=args.scheduler,
-            anchor=args.anchor,
+            anchor=anchor,
+            clearance=clearance,
+            rules=rules,
         )
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
     shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
@@ -441,10 +502,19 @@ def _cmd_reproduce(args) -> int:
     from .report import reproduce
 
     grid, sampling = _grid_from(args)
+    anchor, clearance, rules = _physical_inputs(args)
     if not args.out:
         raise BipedHillError("reproduce needs --out DIR")
     rep = reproduce(
-        args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=args.anchor
+        args.out,
+        grid,
+        sampling,
+        jobs=args.jobs,
+        progress=None,
+        scheduler=args.scheduler,
+        anchor=anchor,
+        clearance=clearance,
+        rules=rules,
     )
     if args.json:
         from .sweep import optimum_dict
@@ -556,8 +626,12 @@ def _cmd_optimize(args) -> int:
 
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
         fig_sensitivity(sensitivity(ev, inputs["hill"]), opt).savefig(args.plot, dpi=100)
+    strict = _strict_verdict(robot, inputs, opt)
     if args.json:
-        print(json.dumps(optimum_json(opt), allow_nan=False))
+        out = optimum_json(opt)
+        if strict is not None:
+            out["feasible"], out["infeasible_reasons"] = strict.feasible, list(strict.infeasible_reasons)
+        print(json.dumps(out, allow_nan=False))
         return 0
     h = opt.hill
     print(
@@ -575,9 +649,28 @@ def _cmd_optimize(args) -> int:
     )
     verdict = "holds" if opt.paper_claim_holds else "does not hold"
     print(f"  the paper's claim (k1 -> 0 and k2 -> its upper bound: a bare force actuator) {verdict}")
+    if strict is not None:
+        verdict = "yes" if strict.feasible else "NO: " + "; ".join(strict.infeasible_reasons)
+        print(f"  feasible under the strict rules at the optimum: {verdict}")
     if args.plot:
         print(f"  sensitivity figure written to {args.plot}")
     return 0
+
+
+def _strict_verdict(robot, inputs, opt):
+    """The optimum's Summary under the strict rules (None without --strict / --physical)."""
+    from .gait import run_gait
+    from .params import HillParams
+
+    if not inputs["rules"].strict:
+        return None
+    gait = dataclasses.replace(inputs["gait"], theta_knee=opt.theta_knee)
+    run = lambda hill: run_gait(gait, opt.geometry, hill, inputs["sampling"], robot, inputs["rules"])  # noqa: E731
+    result = run(opt.hill)
+    if np.any(opt.slack_offset):  # the optimized slack lengths are offsets from the default ones
+        h = opt.hill
+        result = run(HillParams(h.k1, h.k2, h.c1, h.x_a0, tuple(result.x_b0 + opt.slack_offset)))
+    return result.summary
 
 
 def build_parser() -> argparse.ArgumentParser:
