@@ -402,25 +402,43 @@ def _min_tension2(R, tau, tension_only, iterations: int = 50):
     return np.where(active, force, 0.0), active, lam
 
 
-def _min_work(R, tau, tension_only, speed):
-    """min sum |T_i| |dx_m,i/dt| subject to R^T T = -tau and the sign limits: one LP per sample
-    (scipy's HiGHS). Push-pull muscles are split into a pulling and a pushing part."""
+def _min_work(R, tau, tension_only, speed, block: int = 512):
+    """min sum |T_i| |dx_m,i/dt| subject to R^T T = -tau and the sign limits, at every sample.
+
+    The samples' LPs are independent, so ``block`` of them are solved as one block-diagonal LP
+    (scipy's HiGHS; the sum of separable objectives is minimal where each is). Push-pull muscles
+    are split into a pulling and a pushing part. Returns the tensions and, per sample, whether
+    the LP was solved (False for every sample of a block that is infeasible: then each of its
+    samples is solved alone to tell which).
+    """
     from scipy.optimize import linprog
+    from scipy.sparse import block_diag, csr_matrix
 
     shape = R.shape[:-2]
     m, k = R.shape[-2:]
     Rf, tf, sf = R.reshape(-1, m, k), tau.reshape(-1, k), np.abs(speed).reshape(-1, m)
     free = ~np.asarray(tension_only)
+    n_var = m + int(free.sum())
     out = np.zeros((len(Rf), m))
     ok = np.zeros(len(Rf), dtype=bool)
-    for i in range(len(Rf)):
-        a_eq = np.concatenate([Rf[i].T, -Rf[i][free].T], axis=1)
-        cost = np.concatenate([sf[i], sf[i][free]]) + 1e-9  # a tiny tension cost picks one optimum
-        sol = linprog(cost, A_eq=a_eq, b_eq=-tf[i], bounds=(0, None), method="highs")
-        if sol.status == 0:
-            x = sol.x[:m].copy()
-            x[free] -= sol.x[m:]
-            out[i], ok[i] = x, True
+
+    def solve(idx):
+        a_eq = block_diag([csr_matrix(np.concatenate([Rf[i].T, -Rf[i][free].T], axis=1)) for i in idx], format="csr")
+        cost = np.concatenate([np.concatenate([sf[i], sf[i][free]]) for i in idx]) + 1e-9  # picks one optimum
+        sol = linprog(cost, A_eq=a_eq, b_eq=-tf[idx].ravel(), bounds=(0, None), method="highs")
+        if sol.status != 0:
+            return False
+        x = sol.x.reshape(len(idx), n_var)
+        t = x[:, :m].copy()
+        t[:, free] -= x[:, m:]
+        out[idx], ok[idx] = t, True
+        return True
+
+    for start in range(0, len(Rf), block):
+        idx = np.arange(start, min(start + block, len(Rf)))
+        if not solve(idx) and len(idx) > 1:
+            for i in idx:
+                solve(np.array([i]))
     return out.reshape(shape + (m,)), ok.reshape(shape)
 
 

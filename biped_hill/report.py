@@ -370,6 +370,7 @@ def build_blocks(
     conventions=None,
     grids=None,
     table2=None,
+    arrangements=None,
 ) -> list:
     """The report as blocks: ("h", level, text), ("p", text), ("table", header, rows), ("img", path, caption).
 
@@ -377,7 +378,7 @@ def build_blocks(
     ``muscles`` = the MuscleOptimum of the optimum gait; ``conventions`` = the
     :class:`~biped_hill.analysis.ConventionComparison`; ``grids`` = a list of
     :class:`~biped_hill.analysis.GridStats` (default: the main sweep's); ``table2`` = our models as
-    (name, COT, the gait it was taken at) rows.
+    (name, COT, the gait it was taken at) rows; ``arrangements`` = :class:`ArrangementRow` list.
     """
     ds = sweep.dataset
     opt = sweep.optimum
@@ -457,6 +458,8 @@ def build_blocks(
     if conventions is not None:
         blocks += _convention_section(conventions)
     blocks += _grid_section(grids)
+    if arrangements:
+        blocks += _arrangement_section(arrangements)
 
     # ---- Table 2
     blocks.append(("h", 2, "Table 2: cost of transport of biped systems"))
@@ -708,6 +711,93 @@ def _sweep_suffix(anchor: str, convention: str, main_anchor: str, main_conventio
     return ("" if anchor == main_anchor else f"_{anchor}") + ("" if convention == main_convention else f"_{convention}")
 
 
+@dataclass(frozen=True)
+class ArrangementRow:
+    """One arrangement and sharing rule at one gait (for the report's comparison)."""
+
+    gait: str
+    arrangement: str
+    n_muscles: int
+    sharing: str
+    summary: object  # ArrangementSummary
+
+
+def arrangement_study(robot, gaits: dict, sampling=None, hill=None) -> list:
+    """Every shipped arrangement under both sharing rules at each gait.
+
+    Parameters
+    ----------
+    gaits : dict of label -> (GaitParams, Geometry)
+    hill : HillParams (default Table 1), shared by every muscle
+
+    Returns
+    -------
+    list of ArrangementRow
+    """
+    from .actuation import ARRANGEMENTS, SHARING_RULES
+    from .gait import arrangement_layer, plan_gait
+
+    rows = []
+    for label, (gait, geometry) in gaits.items():
+        planned = plan_gait(robot, gait, sampling)
+        for name in ARRANGEMENTS:
+            for rule in SHARING_RULES if name != "single" else SHARING_RULES[:1]:
+                r = arrangement_layer(robot, planned, name, geometry, hill, rule)
+                rows.append(ArrangementRow(label, name, len(r.arrangement), rule, r.summary))
+    return rows
+
+
+def _arrangement_section(rows: list) -> list:
+    """Blocks comparing the muscle arrangements (a list of ArrangementRow)."""
+    table = []
+    for r in rows:
+        s = r.summary
+        table.append(
+            (
+                r.gait,
+                f"{r.arrangement} ({r.n_muscles})",
+                r.sharing if r.arrangement != "single" else "exact (square R)",
+                f"{s.cot_f:.3f}",
+                f"{s.cot_joint:.3f}",
+                f"{s.cot_fh:.3f}",
+                f"{s.f_max:.0f}",
+                "yes" if s.cot_fh < s.cot_f else "no",
+                f"{max(s.peak_strain, key=abs):.2f}" if np.isfinite(s.peak_strain).any() else "-",
+                "yes" if s.feasible else "no: " + "; ".join(s.infeasible_reasons),
+            )
+        )
+    below = [r for r in rows if r.summary.cot_f < r.summary.cot_joint * (1 - 1e-6)]
+    text = (
+        "The paper's future work asks about other arrangements of tension-only muscles. Each arrangement maps "
+        "the planned joint torques to muscle tensions (tau = -R^T T, R the moment-arm matrix from the model's "
+        "kinematics); with more muscles than joints a sharing rule chooses among the solutions: min-tension2 "
+        "minimizes sum T^2, min-work the muscle-end absolute power (the energetic lower bound of the arrangement). "
+        "Single-joint antagonists reproduce the joint-level COT; bi-articular muscles can move energy between "
+        "joints and go below it"
+        + (
+            ": here "
+            + ", ".join(f"{r.arrangement} {r.sharing} at {r.gait} ({r.summary.cot_f:.3f})" for r in below)
+            + "."
+            if below
+            else "; none does here."
+        )
+        + " Every muscle uses Table 1's Hill parameters; 'pays off' means COT_Fh < COT_F."
+    )
+    header = (
+        "gait",
+        "arrangement (muscles)",
+        "sharing",
+        "COT_F",
+        "joint COT",
+        "COT_Fh",
+        "F_max [N]",
+        "Hill pays off",
+        "largest tendon strain",
+        "feasible",
+    )
+    return [("h", 2, "Muscle arrangements"), ("p", text), ("table", header, table)]
+
+
 def convention_study(robot, sampling=None, anchor="hip", optima=None) -> object:
     """The paper's Hill statements under each convention at the paper's optimum gait (Table 1 muscles).
 
@@ -767,7 +857,7 @@ def reproduce(
     from .gait import run_gait
     from .model import load_robot
     from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
-    from .params import HILL_CONVENTIONS, PHYSICAL, FeasibilityRules, GaitParams
+    from .params import HILL_CONVENTIONS, PHYSICAL, FeasibilityRules, GaitParams, Geometry
     from .sweep import PARTIAL, SweepGrid, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
@@ -838,11 +928,22 @@ def reproduce(
         g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
         alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other, clearance)
         alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot, rules=rules))
-    conventions = table2 = None
+    conventions = table2 = arrangements = None
     if result is not None:
         optima = {c: runs[(anchor, c)].optimum for c in HILL_CONVENTIONS}
         conventions = convention_study(robot, sampling, anchor, optima)
         table2 = _table2_rows(result, runs, anchor, muscles)
+        theta_knee, l_ex, knee, hip = PAPER["optimum"]
+        paper_gait = (
+            GaitParams.from_degrees(theta_knee, anchor=anchor, clearance=clearance),
+            Geometry.from_degrees(l_ex, knee, hip),
+        )
+        arrangements = arrangement_study(
+            robot,
+            {"the paper's optimum": paper_gait, "this study's optimum": (result.gait, result.geometry)},
+            sampling,
+            replace(result.hill, x_b0=None),
+        )
     grids = [grid_statistics(r.dataset) for r in runs.values()]
     blocks = build_blocks(
         sweep,
@@ -854,6 +955,7 @@ def reproduce(
         conventions,
         grids,
         table2,
+        arrangements,
     )
     at = next((i for i, b in enumerate(blocks) if b == ("h", 2, "Figures")), len(blocks))
     blocks[at:at] = physical_blocks(sweep, physical)  # before the figures
