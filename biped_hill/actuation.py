@@ -483,3 +483,24 @@ def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-
     scale = np.maximum(1.0, np.max(np.abs(tau), axis=-1))
     feasible = np.isfinite(residual) & (residual <= RESIDUAL_TOL * scale)
     return Sharing(tension, dtension, residual, feasible, rule)
+
+
+def site_positions(robot: Robot, arr: Arrangement | None, q: np.ndarray):
+    """World (x, z) of every muscle's two sites at one configuration, shape (m, 2, 2), m; with
+    ``arr`` None, the joints and toes instead: dict hip, knee_1, toe_1, knee_2, toe_2 -> (2,)."""
+    zero = np.zeros((1, robot.model.nv))
+    pos, phi, trig = joint_kinematics(robot.chain, jets.Jet(np.stack([np.asarray(q, float)[None], zero, zero])))
+    if arr is None:
+        l = robot.link_length
+        out = {"hip": np.array([pos[2][0].d[0, 0], pos[2][1].d[0, 0]])}
+        for leg in (1, 2):
+            for name, body in ((f"knee_{leg}", f"shin_{leg}"), (f"toe_{leg}", f"shin_{leg}")):
+                z = 0.0 if name.startswith("knee") else -l
+                x, zz = _site_jet(robot, pos, phi, trig, Site(body, 0.0, z))
+                out[name] = np.array([x.d[0, 0], zz.d[0, 0]])
+        return out
+    ends = []
+    for muscle in arr.muscles:
+        pair = [_site_jet(robot, pos, phi, trig, s) for s in (muscle.origin, muscle.insertion)]
+        ends.append([[x.d[0].ravel()[0], z.d[0].ravel()[0]] for x, z in pair])
+    return np.array(ends)

@@ -402,3 +402,49 @@ def fig_sensitivity(sens, optimum=None):
         fontsize=10,
     )
     return fig
+
+
+def fig_arrangements(robot, geometry=None, q=None, sites=None):
+    """The shipped muscle arrangements drawn on the robot at one configuration (one panel each).
+
+    Parameters
+    ----------
+    robot : Robot
+    geometry : Geometry, optional (default: the paper's optimum)
+    q : ndarray (6,), optional (default: mid-stance of the paper's optimum gait, legs apart)
+    sites : SiteParams, optional
+
+    Returns
+    -------
+    Figure with one axes per arrangement; tension-only muscles solid, push-pull dashed.
+    """
+    plt = _pyplot()
+    from .actuation import ARRANGEMENTS, arrangement, site_positions
+    from .params import Geometry
+
+    geometry = geometry or Geometry()
+    if q is None:
+        q = np.array([0.0, 0.75, np.radians(20.0), np.radians(60.0), np.radians(-25.0), np.radians(45.0)])
+    fig, axes = plt.subplots(1, len(ARRANGEMENTS), figsize=(5.2 * len(ARRANGEMENTS), 5.4), constrained_layout=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, name in zip(axes, ARRANGEMENTS, strict=True):
+        arr = arrangement(name, robot, geometry, sites)
+        ends = site_positions(robot, arr, q)  # (m, 2 ends, 2)
+        joints = site_positions(robot, None, q)
+        for leg, color in ((1, "tab:blue"), (2, "tab:orange")):
+            chain = np.stack([joints["hip"], joints[f"knee_{leg}"], joints[f"toe_{leg}"]])
+            ax.plot(*chain.T, "-o", color=color, lw=3, ms=4, alpha=0.5, label=f"leg {leg}")
+        ax.plot(*np.stack([joints["hip"], joints["hip"] + [0.0, 0.5]]).T, color="grey", lw=4, alpha=0.5, label="torso")
+        for i, muscle in enumerate(arr.muscles):
+            ls = "-" if muscle.tension_only else "--"
+            ax.plot(*ends[i].T, ls, color=colors[i % len(colors)], lw=1.6, label=muscle.name)
+            ax.plot(*ends[i].T, "k.", ms=4)
+        ax.set_aspect("equal")
+        ax.set_title(
+            f"{name}: {len(arr)} muscles ({'tension-only' if arr.tension_only.all() else 'push-pull'})", fontsize=10
+        )
+        ax.set_xlabel("x [m]")
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("z [m]")
+    return fig

@@ -209,3 +209,23 @@ def test_bad_names_are_parameter_errors(robot):
     kin = path_kinematics(robot, arrangement("single", robot), np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6)))
     with pytest.raises(ParameterError, match="sharing"):
         share_forces(kin, np.zeros((2, 4)), np.zeros((2, 4)), np.zeros(4, bool), "max-fun")
+
+
+def test_arrangement_figure_draws_every_muscle_at_its_sites(robot):
+    from biped_hill.actuation import site_positions
+    from biped_hill.figures import fig_arrangements
+
+    q = np.array([0.0, 0.75, 0.3, 1.0, -0.4, 0.8])
+    axes = fig_arrangements(robot, q=q).get_axes()
+    assert len(axes) == 3
+    for ax, name in zip(axes, ("single", "antagonist", "biarticular"), strict=True):
+        arr = arrangement(name, robot, Geometry())
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert set(arr.names) <= set(labels)
+        lines = {ln.get_label(): ln for ln in ax.get_lines()}
+        ends = site_positions(robot, arr, q)
+        kin = path_kinematics(robot, arr, q[None], np.zeros((1, 6)), np.zeros((1, 6)))
+        for i, muscle in enumerate(arr.muscles):
+            x, z = lines[muscle.name].get_data()
+            assert np.hypot(np.diff(x), np.diff(z))[0] == pytest.approx(kin.x_m[0, i], rel=1e-12)
+            np.testing.assert_allclose(np.c_[x, z], ends[i], atol=1e-15)

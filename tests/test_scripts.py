@@ -36,3 +36,15 @@ def test_bench_sweep_runs():
     )
     assert proc.returncode == 0, proc.stderr
     assert "ratio" in proc.stdout and "108-gait sweep" in proc.stdout
+
+
+def test_draw_arrangements_writes_the_figure(tmp_path):
+    out = tmp_path / "arr.png"
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPTS / "draw_arrangements.py"), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
