@@ -421,6 +421,8 @@ class ConventionComparison:
         Statements each convention agrees with.
     optima : dict of convention -> Optimum or None
         The sweep's optimum under each convention (the main anchor).
+    optimum_facts : dict of convention -> HillFacts or None
+        The same quantities at each convention's sweep optimum.
     """
 
     facts: dict
@@ -429,10 +431,11 @@ class ConventionComparison:
     consistent: str | None
     counts: dict
     optima: dict
+    optimum_facts: dict
 
 
-def compare_conventions(facts: dict, claims: dict, optima: dict) -> ConventionComparison:
+def compare_conventions(facts: dict, claims: dict, optima: dict, optimum_facts: dict | None = None):
     """Decide every statement for every convention and name the one the paper is consistent with."""
     statements = convention_statements(facts, claims)
     winner, counts = consistent_convention(statements)
-    return ConventionComparison(facts, claims, statements, winner, counts, optima)
+    return ConventionComparison(facts, claims, statements, winner, counts, optima, dict(optimum_facts or {}))

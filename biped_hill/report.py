@@ -336,8 +336,9 @@ def _convention_section(cmp) -> list:
         )
     orows = []
     for c in names:
-        o = cmp.optima.get(c)
-        orows.append((c, _fmt_best(o)))
+        o, f = cmp.optima.get(c), cmp.optimum_facts.get(c)
+        extra = ("-", "-") if f is None else (f"{100 * f.fh1_excess:+.1f} %", f"{100 * f.faster_fraction:.0f} %")
+        orows.append((c, _fmt_best(o), *extra))
     f12 = " ".join(
         f"Under the {c} convention |dx_a/dt| exceeds |dx_m/dt| of muscle 1 in {100 * f.faster_fraction:.0f} % of the "
         "stance time."
@@ -356,7 +357,16 @@ def _convention_section(cmp) -> list:
         ("table", header, rows),
         ("p", verdict),
         ("p", fig12),
-        ("table", ("Hill convention", "sweep optimum (main anchor)"), orows),
+        (
+            "table",
+            (
+                "Hill convention",
+                "sweep optimum (main anchor)",
+                "peak |F_h,1| above peak |T_1|",
+                "stance with |dx_a,1/dt| > |dx_m,1/dt|",
+            ),
+            orows,
+        ),
     ]
 
 
@@ -798,11 +808,11 @@ def _arrangement_section(rows: list) -> list:
     return [("h", 2, "Muscle arrangements"), ("p", text), ("table", header, table)]
 
 
-def convention_study(robot, sampling=None, anchor="hip", optima=None) -> object:
+def convention_study(robot, sampling=None, anchor="hip", optima=None, clearance=None) -> object:
     """The paper's Hill statements under each convention at the paper's optimum gait (Table 1 muscles).
 
     Returns a :class:`~biped_hill.analysis.ConventionComparison`; ``optima`` maps each convention to its
-    sweep's optimum (shown beside).
+    sweep's optimum, where the same quantities are computed too.
     """
     from dataclasses import replace
 
@@ -812,17 +822,22 @@ def convention_study(robot, sampling=None, anchor="hip", optima=None) -> object:
     from .params import HILL_CONVENTIONS, GaitParams, Geometry, HillParams
 
     theta_knee, l_ex, knee, hip = PAPER["optimum"]
-    gait = GaitParams.from_degrees(theta_knee, anchor=anchor)
+    gait = GaitParams.from_degrees(theta_knee, anchor=anchor, clearance=clearance)
     geometry = Geometry.from_degrees(l_ex, knee, hip)
     planned = plan_gait(robot, gait, sampling)
     evaluator = MuscleEvaluator(robot, gait, geometry, sampling)
-    facts, claims = {}, {}
+    facts, claims, at_optimum = {}, {}, {}
     for name in HILL_CONVENTIONS:
         hill = replace(HillParams(), convention=name)
         facts[name] = hill_facts(muscle_layer(robot, planned, geometry, hill, sampling))
         found = optimize_muscles(robot, gait, geometry, hill, sampling=sampling)
         claims[name] = stiffness_claim(sensitivity(evaluator, hill), found)
-    return compare_conventions(facts, claims, dict(optima or {}))
+        best = (optima or {}).get(name)
+        if best is not None:
+            g, geo, h = best.params()
+            g = replace(g, anchor=anchor, template=gait.template, clearance=gait.clearance)
+            at_optimum[name] = hill_facts(muscle_layer(robot, plan_gait(robot, g, sampling), geo, h, sampling))
+    return compare_conventions(facts, claims, dict(optima or {}), at_optimum)
 
 
 def reproduce(
@@ -931,7 +946,7 @@ def reproduce(
     conventions = table2 = arrangements = None
     if result is not None:
         optima = {c: runs[(anchor, c)].optimum for c in HILL_CONVENTIONS}
-        conventions = convention_study(robot, sampling, anchor, optima)
+        conventions = convention_study(robot, sampling, anchor, optima, clearance)
         table2 = _table2_rows(result, runs, anchor, muscles)
         theta_knee, l_ex, knee, hip = PAPER["optimum"]
         paper_gait = (

@@ -193,6 +193,19 @@ def test_convention_study_names_the_convention_the_paper_matches(robot):
         assert cmp.facts[name] == facts
     assert cmp.facts["paper"].faster_fraction > 0.9 > cmp.facts["physical"].faster_fraction
     assert cmp.claims["paper"].holds and not cmp.claims["physical"].holds
+    assert cmp.optimum_facts == {}  # no sweep optima given
+    from biped_hill.sweep import Optimum
+
+    best = Optimum(66.0, 0.2, 165.0, 155.0, 1e3, 3e4, 10.0, 0.25, 0.0, 0.0, 0.0, hill_convention="paper")
+    with_optimum = convention_study(robot, sampling, optima={"paper": best})
+    at = run_gait(
+        GaitParams.from_degrees(66.0),
+        Geometry.from_degrees(0.2, 165.0, 155.0),
+        HillParams(convention="paper"),
+        sampling,
+        robot,
+    )
+    assert with_optimum.optimum_facts["paper"] == hill_facts(at)
 
 
 def test_trend_counts_against_an_independent_count_in_any_dim_order(robot):
