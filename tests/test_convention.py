@@ -150,16 +150,13 @@ def test_cli_gait_and_sweep_take_the_convention(capsys, tmp_path, result, paper)
     assert out["optimum"]["cot_fh"] > 0
 
 
-def test_count_steps_against_a_loop():
-    from biped_hill.analysis import FLAT_TOL, count_steps
+def _count_by_loop(v, ok):
+    """Rises, falls and flat steps down the first axis of v (n, k), both neighbours ok: the oracle."""
+    from biped_hill.analysis import FLAT_TOL
 
-    rng = np.random.default_rng(4)
-    v = rng.normal(size=(7, 5)) * 10
-    v[3, 2] = v[2, 2] * (1 + FLAT_TOL / 2)  # a flat step
-    ok = rng.random((7, 5)) > 0.2
     rises = falls = flat = 0
-    for j in range(5):
-        for i in range(6):
+    for j in range(v.shape[1]):
+        for i in range(v.shape[0] - 1):
             if not (ok[i, j] and ok[i + 1, j]):
                 continue
             d = v[i + 1, j] - v[i, j]
@@ -169,8 +166,19 @@ def test_count_steps_against_a_loop():
                 rises += 1
             else:
                 falls += 1
-    assert count_steps(v, ok) == (rises, falls, flat)
-    assert flat >= 1
+    return rises, falls, flat
+
+
+def test_count_steps_against_a_loop():
+    from biped_hill.analysis import FLAT_TOL, count_steps
+
+    rng = np.random.default_rng(4)
+    v = rng.normal(size=(7, 5)) * 10
+    v[3, 2] = v[2, 2] * (1 + FLAT_TOL / 2)  # a flat step
+    ok = rng.random((7, 5)) > 0.2
+    counts = _count_by_loop(v, ok)
+    assert count_steps(v, ok) == counts
+    assert counts[2] >= 1
 
 
 def test_faster_fraction_is_a_time_fraction():
@@ -211,7 +219,7 @@ def test_convention_study_names_the_convention_the_paper_matches(robot):
 def test_trend_counts_against_an_independent_count_in_any_dim_order(robot):
     """Count the pairs along theta_knee with a plain loop over the grid points, and with the data set's
     variables transposed into other dim orders."""
-    from biped_hill.analysis import FLAT_TOL, check_trends, monotone_trend
+    from biped_hill.analysis import check_trends, monotone_trend
 
     ds = run_sweep(
         SweepGrid(theta_knee=(30.0, 48.0, 66.0, 84.0), theta_ex_hip=(155.0,)), Sampling(samples=80), jobs=1
@@ -219,19 +227,8 @@ def test_trend_counts_against_an_independent_count_in_any_dim_order(robot):
     f = ds.F_max.transpose("theta_knee", ...)
     ok = (ds.feasible & (ds.error == "") & np.isfinite(ds.COT_Fh)).transpose(*f.dims)
     v, o = f.values.reshape(4, -1), ok.values.reshape(4, -1)
-    rises = falls = flat = 0
-    for j in range(v.shape[1]):
-        for i in range(3):
-            if o[i, j] and o[i + 1, j]:
-                d = v[i + 1, j] - v[i, j]
-                if abs(d) <= FLAT_TOL * max(abs(v[i, j]), abs(v[i + 1, j])):
-                    flat += 1
-                elif d > 0:
-                    rises += 1
-                else:
-                    falls += 1
     t = monotone_trend(ds, "F_max", "theta_knee", -1, "x")
-    assert (t.rises, t.falls, t.flat) == (rises, falls, flat)
+    assert (t.rises, t.falls, t.flat) == _count_by_loop(v, o)
     shuffled = ds.copy()
     shuffled["F_max"] = ds.F_max.transpose(*ds.F_max.dims[::-1])
     shuffled["feasible"] = ds.feasible.transpose("L_ex", ...)
