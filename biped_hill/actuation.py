@@ -236,9 +236,14 @@ ARRANGEMENTS = {"single": single, "antagonist": antagonist, "biarticular": biart
 
 def arrangement(name: str, robot: Robot, geometry: Geometry | None = None, sites: SiteParams | None = None):
     """The arrangement called ``name`` for a geometry (a Geometry or a GeometryBatch)."""
-    if name not in ARRANGEMENTS:
+    if not isinstance(name, str) or name not in ARRANGEMENTS:
         raise ParameterError("arrangement", name, f"must be one of {', '.join(ARRANGEMENTS)}")
-    return ARRANGEMENTS[name](robot, geometry or Geometry(), sites)
+    geometry = Geometry() if geometry is None else geometry
+    if not all(hasattr(geometry, a) for a in ("l_ex", "theta_ex_knee", "theta_ex_hip")):
+        raise ParameterError("geometry", geometry, "must be a Geometry or a GeometryBatch")
+    if sites is not None and not isinstance(sites, SiteParams):
+        raise ParameterError("sites", sites, "must be a SiteParams")
+    return ARRANGEMENTS[name](robot, geometry, sites)
 
 
 # ---------------------------------------------------------------------------- kinematics
@@ -378,28 +383,90 @@ def _min_tension2_rates(R, dR, tau_rate, lam, active):
     return np.einsum("...mk,...k->...m", dRa, lam) + np.einsum("...mk,...k->...m", Ra, dlam)
 
 
-def _min_tension2(R, tau, tension_only, iterations: int = 50):
+def _project(force, free):
+    """The tensions allowed for the multipliers' forces: max(0, .) for tension-only muscles."""
+    return np.where(free, force, np.maximum(force, 0.0))
+
+
+def _min_tension2(R, tau, tension_only, iterations: int = 60, tol: float = 1e-11):
     """min sum T^2 subject to R^T T = -tau and T_i >= 0 for tension-only muscles.
 
-    The dual: T = D(R lambda) with D the projection onto the allowed signs (max(0, .) for
-    tension-only muscles); lambda solves R^T D(R lambda) = -tau, a semismooth equation whose
-    Newton step is lambda = -(R_A^T R_A)^+ tau on the current active set A.
+    The dual: T = D(R lambda) with D the projection onto the allowed signs; lambda minimizes the
+    convex, piecewise-quadratic f(lambda) = |D(R lambda)|^2 / 2 + tau . lambda, whose gradient is
+    the torque residual R^T T + tau. Newton's method on f with an Armijo backtracking line search
+    (generalized Hessian R_A^T R_A on the active set A), run only on the samples not yet
+    converged. Returns T, the active set, lambda and a converged mask (False: the residual did not
+    reach ``tol`` relative to |tau| within ``iterations``; the primal problem is then infeasible,
+    or the caller checks it another way).
     """
     free = ~np.asarray(tension_only)
-    gram = np.einsum("...mk,...ml->...kl", R, R)
-    lam = -_solve(gram, tau)
+    shape, (m, k) = R.shape[:-2], R.shape[-2:]
+    Rf, tf = R.reshape(-1, m, k), tau.reshape(-1, k)
+    lam = -_solve(np.einsum("smk,sml->skl", Rf, Rf), tf)
+    scale = np.maximum(1.0, np.max(np.abs(tf), axis=-1))
+    reg = 1e-12 * np.einsum("smk,smk->s", Rf, Rf)[:, None, None] * np.eye(k)  # a Hessian with no active muscle
+
+    def value(Rs, ts, lams):
+        t = _project(np.einsum("smk,sk->sm", Rs, lams), free)
+        return 0.5 * np.sum(t * t, axis=-1) + np.sum(ts * lams, axis=-1)
+
+    todo = np.arange(len(Rf))
     for _ in range(iterations):
-        force = np.einsum("...mk,...k->...m", R, lam)
-        active = free | (force > 0.0)
-        Ra = R * active[..., None]
-        new = -np.einsum("...kl,...l->...k", np.linalg.pinv(np.einsum("...mk,...ml->...kl", Ra, Ra)), tau)
-        if np.allclose(new, lam, rtol=1e-13, atol=1e-13):
-            lam = new
+        Rs, ts, ls = Rf[todo], tf[todo], lam[todo]
+        force = np.einsum("smk,sk->sm", Rs, ls)
+        grad = np.einsum("smk,sm->sk", Rs, _project(force, free)) + ts
+        done = np.max(np.abs(grad), axis=-1) <= tol * scale[todo]
+        todo, Rs, ts, ls, force, grad = todo[~done], Rs[~done], ts[~done], ls[~done], force[~done], grad[~done]
+        if len(todo) == 0:
             break
-        lam = new
-    force = np.einsum("...mk,...k->...m", R, lam)
+        active = free | (force > 0.0)
+        Ra = Rs * active[..., None]
+        hess = np.einsum("smk,sml->skl", Ra, Ra) + reg[todo]
+        step = -_solve(hess, grad)
+        f0, slope, alpha = value(Rs, ts, ls), np.sum(grad * step, axis=-1), np.ones(len(todo))
+        for _ in range(30):  # Armijo: f(l + a d) <= f(l) + 1e-4 a grad . d
+            # (with a rounding allowance: near the optimum f changes below its own precision)
+            bad = value(Rs, ts, ls + alpha[:, None] * step) > f0 + 1e-4 * alpha * slope + 1e-13 * np.abs(f0)
+            if not bad.any():
+                break
+            alpha = np.where(bad, alpha / 2, alpha)
+        lam[todo] = ls + alpha[:, None] * step
+    converged = np.ones(len(Rf), dtype=bool)
+    converged[todo] = False
+    force = np.einsum("smk,sk->sm", Rf, lam)
     active = free | (force > 0.0)
-    return np.where(active, force, 0.0), active, lam
+    # the minimum-norm multipliers of the final active set (unique T; lambda is not when R_A is rank
+    # deficient, and the rates need the minimum-norm one), kept where they leave the active set as it is
+    Ra = Rf * active[..., None]
+    polished = -np.einsum("skl,sl->sk", np.linalg.pinv(np.einsum("smk,sml->skl", Ra, Ra)), tf)
+    pforce = np.einsum("smk,sk->sm", Rf, polished)
+    same = converged & np.all((free | (pforce > 0.0)) == active, axis=-1)
+    lam = np.where(same[:, None], polished, lam)
+    force = np.where(same[:, None], pforce, force)
+    out = (_project(force, free), active, lam, converged)
+    return tuple(a.reshape(shape + a.shape[1:]) for a in out)
+
+
+def _qp_fallback(R, tau, tension_only):
+    """min sum T^2 s.t. R^T T = -tau, T >= 0 (tension-only) for one sample by SLSQP: the check of a
+    sample on which the Newton iteration did not converge. Returns T or None (no solution)."""
+    from scipy.optimize import minimize
+
+    bounds = [(0.0, None) if t else (None, None) for t in tension_only]
+    x0 = np.maximum(np.linalg.lstsq(R.T, -tau, rcond=None)[0], 0.0)
+    sol = minimize(
+        lambda x: 0.5 * x @ x,
+        x0,
+        jac=lambda x: x,
+        bounds=bounds,
+        constraints=[{"type": "eq", "fun": lambda x: R.T @ x + tau, "jac": lambda x: R.T}],
+        method="SLSQP",
+        options={"maxiter": 500, "ftol": 1e-14},
+    )
+    scale = max(1.0, float(np.max(np.abs(tau))))
+    if sol.success and np.max(np.abs(R.T @ sol.x + tau)) <= RESIDUAL_TOL * scale:
+        return np.where(np.asarray(tension_only), np.maximum(sol.x, 0.0), sol.x)
+    return None
 
 
 def _min_work(R, tau, tension_only, speed, block: int = 512):
@@ -465,6 +532,14 @@ def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-
         raise ParameterError("sharing", rule, f"must be one of {', '.join(SHARING_RULES)}")
     R, dR = kin.moment_arm, kin.dmoment_arm
     tension_only = np.asarray(tension_only, dtype=bool)
+    tau, dtau = np.asarray(tau, dtype=float), np.asarray(dtau, dtype=float)
+    if tension_only.shape != R.shape[-2:-1]:
+        raise ParameterError("tension_only", tension_only.shape, f"must have one entry per muscle ({R.shape[-2]})")
+    for name, value in (("tau", tau), ("dtau", dtau)):
+        if value.shape[-1:] != R.shape[-1:] or value.shape[-2:-1] != R.shape[-3:-2]:
+            raise ParameterError(
+                name, value.shape, f"must have shape (n, {R.shape[-1]}) with n = {R.shape[-3]} samples"
+            )
     tau = np.broadcast_to(tau, R.shape[:-2] + tau.shape[-1:])
     dtau = np.broadcast_to(dtau, R.shape[:-2] + dtau.shape[-1:])
     m, k = R.shape[-2:]
@@ -472,12 +547,21 @@ def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-
         tension = _solve(np.swapaxes(R, -1, -2), -tau)
         dtension = _solve(np.swapaxes(R, -1, -2), -dtau - np.einsum("...mk,...m->...k", dR, tension))
     elif rule == "min-tension2":
-        tension, active, lam = _min_tension2(R, tau, tension_only)
+        tension, active, lam, converged = _min_tension2(R, tau, tension_only)
         dtension = _min_tension2_rates(R, dR, dtau, lam, active)
+        for idx in np.argwhere(~converged):  # rare: settle each such sample by a direct QP
+            i = tuple(idx)
+            t = _qp_fallback(R[i], tau[i], tension_only)
+            if t is not None:
+                act = (t > 1e-9 * max(1.0, float(np.max(t)))) | ~tension_only
+                lam_i = np.linalg.lstsq(R[i][act], t[act], rcond=None)[0]  # T_A = R_A lambda
+                tension[i] = t
+                dtension[i] = _min_tension2_rates(R[i], dR[i], dtau[i], lam_i, act)
     else:
         tension, ok = _min_work(R, tau, tension_only, kin.dx_m)
+        size = np.max(np.abs(tension), axis=-1, keepdims=True)  # finite: unsolved samples hold zeros here
+        active = np.abs(tension) > 1e-9 * size
         tension = np.where(ok[..., None], tension, np.nan)
-        active = np.abs(tension) > 1e-9 * np.nanmax(np.abs(tension), axis=-1, keepdims=True)
         dtension = _basic_rates(R, dR, dtau, np.nan_to_num(tension), active)
     residual = np.max(np.abs(tau + np.einsum("...mk,...m->...k", R, tension)), axis=-1)
     scale = np.maximum(1.0, np.max(np.abs(tau), axis=-1))

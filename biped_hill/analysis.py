@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .paper import PAPER
+from .quadrature import trapezoid_weights
 from .sweep import DIMS, GAIT_DIMS, Optimum, find_optimum
 
 FLAT_TOL = 1e-3  # relative change below which an adjacent pair "stays" (0.1 %)
@@ -241,10 +242,7 @@ class HillFacts:
 def faster_fraction(t: np.ndarray, dx_a: np.ndarray, dx_m: np.ndarray) -> float:
     """Fraction of the interval ``t`` (n,) in which |dx_a| > |dx_m| (samples weighted by the
     trapezoidal rule's weights)."""
-    w = np.zeros(len(t))
-    dt = np.diff(t)
-    w[:-1] += dt / 2
-    w[1:] += dt / 2
+    w = trapezoid_weights(t)
     return float(np.sum(w * (np.abs(dx_a) > np.abs(dx_m))) / np.sum(w))
 
 

@@ -37,8 +37,9 @@ from .muscle import (
     slack_lengths,
     tendon_strain,
 )
-from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
+from .params import N_MUSCLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
 from .plan import Plan, plan_step
+from .quadrature import trapezoid_weights
 from .template import Template
 
 
@@ -374,6 +375,7 @@ def run_gait(
     """
     robot = robot or load_robot()
     sampling = sampling or Sampling()
+    (hill or HillParams()).arrays(N_MUSCLES)  # per-muscle values for the paper's four muscles, before planning
     return muscle_layer(robot, plan_gait(robot, gait, sampling), geometry, hill, sampling, rules)
 
 
@@ -395,8 +397,8 @@ class ArrangementSummary:
     peak_strain : tuple of m float
         Each tendon's largest strain (x_m - x_a - x_b0) / x_b0 over the step.
     fh_push_fraction : tuple of m float
-        For a tension-only muscle, the fraction of the step's samples where its contractile
-        element would have to push (F_h < 0 in the physical convention); 0 for push-pull muscles.
+        For a tension-only muscle, the fraction of the step's time in which its contractile element
+        would have to push (tension-signed F_h < 0); 0 for push-pull muscles.
     sharing_feasible : bool
         The sharing rule found tensions within every muscle's limits at every sample.
     feasible : bool
@@ -460,15 +462,20 @@ def arrangement_layer(
     hill: HillParams | None = None,
     sharing: str = "min-tension2",
     sites=None,
+    rules: FeasibilityRules | None = None,
 ) -> ArrangementResult:
     """The muscle layer of a planned gait for any arrangement of :mod:`biped_hill.actuation`.
 
     Tensions come from the sharing rule (tau = -R^T T), then the Hill model per muscle (one law,
     :func:`~biped_hill.muscle.hill_contractile`) and the work integrals. The "single"
-    arrangement gives the numbers of :func:`muscle_layer`.
+    arrangement gives the numbers of :func:`muscle_layer`. Infeasible: a moment arm that changes
+    sign on a joint the muscle spans, samples where no admissible tensions make the torques, a
+    lifting toe, a slack length that is not positive, and under strict ``rules`` the plan's strict
+    rules and the tendon strain limit.
     """
     from .actuation import arrangement, path_kinematics, share_forces
 
+    rules = rules or FeasibilityRules()
     geometry = geometry or Geometry()
     hill = hill or HillParams()
     arr = arrangement(name, robot, geometry, sites)
@@ -501,10 +508,23 @@ def arrangement_layer(
         )
     if planned.lifts_off:
         reasons.append("stance vertical ground reaction negative: the toe would lift off")
-    f_h = np.concatenate([st.contractile.f_h, fl.contractile.f_h])
+    x_a0 = hill.arrays(len(arr))["x_a0"]
+    for i in np.nonzero(x_b0 <= 0.0)[0]:  # the Hill model has no tendon there: its numbers mean nothing
+        reasons.append(
+            f"muscle {arr.names[i]}: tendon slack length x_b0 = {x_b0[i]:.4g} m is not positive (the muscle is "
+            f"{float(st.forces.kinematics.x_m[0, i]):.4g} m long at the start, x_a0 = {x_a0[i]:g} m): give this "
+            "muscle a shorter x_a0 or its own x_b0"
+        )
+    reasons += planned.strict_reasons(rules)
     strain = _step_strain(st, fl, x_b0)
-    pulling = hill.force_sign * f_h  # tension sign whatever the convention
-    push = np.where(arr.tension_only, np.mean(pulling < 0.0, axis=0), 0.0)
+    for i in np.nonzero(strain_exceeds(rules, strain) & (x_b0 > 0.0))[0]:
+        k = int(np.argmax(strain[:, i]))
+        reasons.append(
+            f"muscle {arr.names[i]}: tendon strain {strain[k, i]:.4g} > {rules.max_strain:g} (at t = {t_all[k]:.4f} s)"
+        )
+    pulling = hill.force_sign * np.concatenate([st.contractile.f_h, fl.contractile.f_h])  # tension-signed
+    weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
+    push = np.where(arr.tension_only, weights @ (pulling < 0.0) / weights.sum(), 0.0)
     peak = signed_peak(st.forces.tension, fl.forces.tension)
     summary = ArrangementSummary(
         cot_f=work_f / scale,

@@ -292,12 +292,13 @@ class Geometry:
 
 
 def _per_muscle(name: str, value, lo, lo_open: bool, unit: str, hi=None):
-    """A scalar shared by the four muscles, or a 4-sequence of per-muscle values."""
+    """A scalar shared by every muscle, or a sequence of per-muscle values (four for the paper's
+    arrangement; an arrangement of m muscles takes m, checked by :meth:`HillParams.arrays`)."""
     if np.ndim(value) == 0:
         return check_range(name, value, lo, hi, lo_open=lo_open, hi_open=False, unit=unit)
     values = tuple(value)
-    if len(values) != N_MUSCLES:
-        raise ParameterError(name, value, f"must be one number or {N_MUSCLES} numbers (one per muscle)")
+    if not values:
+        raise ParameterError(name, value, "must be one number or one number per muscle")
     return tuple(check_range(f"{name}[{i}]", v, lo, None, lo_open=lo_open, unit=unit) for i, v in enumerate(values))
 
 

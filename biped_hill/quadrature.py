@@ -43,3 +43,13 @@ def signed_work(t: np.ndarray, power: np.ndarray, axis: int = 0) -> np.ndarray:
     """int p dt over the samples (trapezoidal rule), J."""
     p = np.moveaxis(np.asarray(power, dtype=float), axis, 0)
     return np.trapezoid(p, np.asarray(t, dtype=float), axis=0)
+
+
+def trapezoid_weights(t: np.ndarray) -> np.ndarray:
+    """Each sample's share of the interval ``t`` (n,) under the trapezoidal rule, s: a time
+    average of samples x is ``weights @ x / weights.sum()``."""
+    w = np.zeros(len(t))
+    dt = np.diff(t)
+    w[:-1] += dt / 2
+    w[1:] += dt / 2
+    return w

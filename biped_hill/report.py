@@ -732,29 +732,53 @@ class ArrangementRow:
     summary: object  # ArrangementSummary
 
 
-def arrangement_study(robot, gaits: dict, sampling=None, hill=None) -> list:
+FREE_LENGTH_RATIO = 0.5  # the paper's x_a0 = 0.25 m is about half its muscles' length
+
+
+def arrangement_study(robot, gaits: dict, sampling=None, hill=None, ratio: float = FREE_LENGTH_RATIO) -> list:
     """Every shipped arrangement under both sharing rules at each gait.
 
     Parameters
     ----------
     gaits : dict of label -> (GaitParams, Geometry)
-    hill : HillParams (default Table 1), shared by every muscle
+    hill : HillParams (default Table 1)
+        For the paper's ``single`` arrangement as given; the new arrangements' muscles are
+        shorter than Table 1's free length x_a0 = 0.25 m, so there each muscle's x_a0 is
+        ``ratio`` times its length at the start of the step (the paper's 0.25 m is about half of
+        its muscles' lengths), the rest of ``hill`` unchanged.
 
     Returns
     -------
     list of ArrangementRow
     """
-    from .actuation import ARRANGEMENTS, SHARING_RULES
-    from .gait import arrangement_layer, plan_gait
+    from dataclasses import replace
 
+    from .actuation import ARRANGEMENTS, SHARING_RULES, arrangement, path_kinematics
+    from .gait import arrangement_layer, plan_gait
+    from .params import HillParams
+
+    hill = hill or HillParams()
     rows = []
     for label, (gait, geometry) in gaits.items():
         planned = plan_gait(robot, gait, sampling)
         for name in ARRANGEMENTS:
+            own = hill
+            if name != "single":
+                s0 = planned.plan.stance
+                x_m0 = path_kinematics(robot, arrangement(name, robot, geometry), s0.q[:1], s0.v[:1], s0.a[:1]).x_m[0]
+                own = replace(hill, x_a0=tuple(float(x) for x in ratio * x_m0))
             for rule in SHARING_RULES if name != "single" else SHARING_RULES[:1]:
-                r = arrangement_layer(robot, planned, name, geometry, hill, rule)
+                r = arrangement_layer(robot, planned, name, geometry, own, rule)
                 rows.append(ArrangementRow(label, name, len(r.arrangement), rule, r.summary))
     return rows
+
+
+def _largest(values) -> str:
+    """The entry of largest magnitude, ignoring undefined (NaN) ones ('-' if none is defined)."""
+    v = np.asarray(values, dtype=float)
+    if not np.isfinite(v).any():
+        return "-"
+    return f"{v[np.nanargmax(np.abs(v))]:.2f}"
 
 
 def _arrangement_section(rows: list) -> list:
@@ -772,7 +796,7 @@ def _arrangement_section(rows: list) -> list:
                 f"{s.cot_fh:.3f}",
                 f"{s.f_max:.0f}",
                 "yes" if s.cot_fh < s.cot_f else "no",
-                f"{max(s.peak_strain, key=abs):.2f}" if np.isfinite(s.peak_strain).any() else "-",
+                _largest(s.peak_strain),
                 "yes" if s.feasible else "no: " + "; ".join(s.infeasible_reasons),
             )
         )
@@ -791,7 +815,9 @@ def _arrangement_section(rows: list) -> list:
             if below
             else "; none does here."
         )
-        + " Every muscle uses Table 1's Hill parameters; 'pays off' means COT_Fh < COT_F."
+        + f" Every muscle uses Table 1's k1, k2 and c1; the new arrangements' muscles are shorter than Table 1's "
+        f"free length (0.25 m), so their x_a0 is {FREE_LENGTH_RATIO:g} times each muscle's length at the start of "
+        "the step. 'Pays off' means COT_Fh < COT_F."
     )
     header = (
         "gait",

@@ -71,9 +71,16 @@ def gait_dataset(result):
         "x_b0": (("muscle",), np.asarray(result.x_b0, dtype=float), {"units": "m", "long_name": "tendon slack"}),
     }
     phase = ["stance"] * n_s + ["flight"] * len(plan.flight.t)
+    t_values = data.pop("t")
     return xr.Dataset(
         data,
-        coords={"phase": ("time", phase), "muscle": names, "joint": list(JOINTS), "axis": ["x", "z"]},
+        coords={
+            "t": t_values,  # a non-index coordinate: take-off appears in both phases
+            "phase": ("time", phase),
+            "muscle": names,
+            "joint": list(JOINTS),
+            "axis": ["x", "z"],
+        },
         attrs={
             "title": "biped_hill gait time series",
             "biped_hill_version": __version__,

@@ -229,3 +229,45 @@ def test_arrangement_figure_draws_every_muscle_at_its_sites(robot):
             x, z = lines[muscle.name].get_data()
             assert np.hypot(np.diff(x), np.diff(z))[0] == pytest.approx(kin.x_m[0, i], rel=1e-12)
             np.testing.assert_allclose(np.c_[x, z], ends[i], atol=1e-15)
+
+
+def test_min_tension2_on_random_problems_agrees_with_an_lp_and_a_qp():
+    """Random 12 x 4 moment arms and torques: feasible exactly where an LP finds T >= 0 with
+    R^T T = -tau, and where feasible the minimum of sum T^2 found by SLSQP."""
+    from scipy.optimize import linprog, minimize
+
+    from biped_hill.actuation import PathKinematics
+
+    rng = np.random.default_rng(0)
+    n = 600
+    R, tau = rng.normal(size=(n, 12, 4)), rng.normal(size=(n, 4))
+    only = np.ones(12, dtype=bool)
+    kin = PathKinematics(np.ones((n, 12)), np.ones((n, 12)), np.zeros((n, 12)), R, np.zeros_like(R))
+    sh = share_forces(kin, tau, np.zeros_like(tau), only)
+    lp = np.array(
+        [
+            linprog(np.zeros(12), A_eq=R[i].T, b_eq=-tau[i], bounds=(0, None), method="highs").status == 0
+            for i in range(n)
+        ]
+    )
+    np.testing.assert_array_equal(sh.feasible, lp)
+    assert 0 < (~lp).sum() < n
+    for i in np.nonzero(lp)[0][:25]:
+        cons = {"type": "eq", "fun": lambda x, i=i: R[i].T @ x + tau[i]}
+        ref = minimize(lambda x: x @ x, np.ones(12), bounds=[(0, None)] * 12, constraints=[cons], method="SLSQP")
+        assert sh.tension[i] @ sh.tension[i] <= ref.fun * (1 + 1e-6) + 1e-9, f"sample {i}: not the minimum"
+
+
+def test_min_work_rates_agree_with_finite_differences_on_a_fixed_basis(robot):
+    fine = plan_gait(robot, GaitParams(), Sampling(samples=2000))
+    tr, inv = fine.plan.stance, fine.dynamics.stance
+    arr = arrangement("biarticular", robot, Geometry())
+    kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
+    sh = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, "min-work")
+    basis = sh.tension > 1e-6 * np.max(sh.tension)
+    same = np.all(basis[2:] == basis[:-2], axis=-1) & np.all(basis[1:-1] == basis[2:], axis=-1)
+    assert same.sum() > 100
+    h = tr.t[1] - tr.t[0]
+    fd = (sh.tension[2:] - sh.tension[:-2]) / (2 * h)
+    scale = np.max(np.abs(sh.dtension))
+    assert_close(sh.dtension[1:-1][same] / scale, fd[same] / scale, 1e-4, "dT/dt (min-work)")

@@ -96,3 +96,44 @@ def test_gait_out_refuses_a_file_where_the_folder_goes(tmp_path, capsys):
     target.write_text("x")
     assert main(["gait", "--out", str(target)]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_reported_quantities_against_direct_computations(robot, planned):
+    from biped_hill.muscle import tendon_strain
+
+    hill = HillParams(x_a0=tuple([0.1] * 12))  # per-muscle values for twelve muscles
+    r = arrangement_layer(robot, planned, "biarticular", hill=hill)
+    s = r.summary
+    phases = [(planned.plan.stance.t, r.stance), (planned.plan.flight.t, r.flight)]
+    strain = np.concatenate([tendon_strain(pm.forces.kinematics.x_m, pm.contractile.x_a, r.x_b0) for _, pm in phases])
+    k = np.argmax(np.abs(strain), axis=0)
+    assert_close(s.peak_strain, strain[k, np.arange(12)], 1e-12, "peak tendon strain")
+    # the time in which each contractile element pushes, phase by phase: the pushing share of each
+    # interval between samples, by the trapezoidal rule (half an interval per end sample)
+    pushing, total = np.zeros(12), 0.0
+    for t, pm in phases:
+        for a in range(len(t) - 1):
+            dt = t[a + 1] - t[a]
+            pushing += 0.5 * dt * ((pm.contractile.f_h[a] < 0).astype(float) + (pm.contractile.f_h[a + 1] < 0))
+            total += dt
+    assert_close(s.fh_push_fraction, pushing / total, 1e-12, "fraction of the step with F_h < 0")
+    assert r.x_b0.shape == (12,) and np.all(r.x_b0 > 0) and s.feasible
+
+
+def test_unusable_slack_lengths_sign_changes_and_strict_rules_are_reasons(robot, planned):
+    from biped_hill.params import FeasibilityRules
+
+    table1 = arrangement_layer(robot, planned, "antagonist").summary  # x_a0 = 0.25 m > some muscles
+    assert not table1.feasible
+    assert any("tendon slack length" in r and "hip_1_flexor" in r for r in table1.infeasible_reasons)
+    strict = arrangement_layer(robot, planned, "single", rules=FeasibilityRules(strict=True)).summary
+    assert any("tendon strain" in r for r in strict.infeasible_reasons)
+    # the paper's arrangement at a geometry whose knee moment arm changes sign: the same verdict
+    geo = Geometry.from_degrees(0.1, 155.0, 175.0)
+    p30 = plan_gait(robot, GaitParams.from_degrees(30.0), SAMPLING)
+    ref = muscle_layer(robot, p30, geo, sampling=SAMPLING).summary
+    got = arrangement_layer(robot, p30, "single", geo).summary
+    assert not ref.feasible and not got.feasible
+    assert sum("moment arm" in r for r in got.infeasible_reasons) == sum(
+        "moment arm" in r for r in ref.infeasible_reasons
+    )
