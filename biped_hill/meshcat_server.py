@@ -4,6 +4,10 @@ Meshcat's own server binds its ZeroMQ socket to 127.0.0.1 but its web server to 
 interface; this one binds both to the loopback address. Ports are the first free ones from
 6000 (ZeroMQ) and 7000 (web), as in Meshcat. It prints ``zmq_url=...`` and ``web_url=...``
 and serves until it is terminated.
+
+Besides Meshcat's commands it answers ``viewers`` at once with the number of connected
+browsers. (Meshcat's own ``wait`` answers only when a browser connects: a client that gives
+up waiting leaves the request-reply pair stuck, and its next command fails.)
 """
 
 from __future__ import annotations
@@ -33,6 +37,12 @@ def main() -> int:
                     (r"/", zmqserver.WebSocketHandler, {"bridge": self}),
                 ]
             )
+
+        def handle_zmq(self, frames):
+            if frames[0] == b"viewers":
+                self.zmq_socket.send(str(len(self.websocket_pool)).encode())
+            else:
+                super().handle_zmq(frames)
 
     bridge = LoopbackBridge(host=HOST)
     print(f"zmq_url={bridge.zmq_url}", flush=True)

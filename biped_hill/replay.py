@@ -383,7 +383,11 @@ def replay(
         out(f"Meshcat viewer: {server.web_url}")
         if wait_for_viewer > 0:
             out(f"waiting up to {wait_for_viewer:g} s for a browser to open it ...")
-            _wait_for_viewer(server, wait_for_viewer)
+            if not _wait_for_viewer(server, wait_for_viewer):
+                out(
+                    f"no browser connected within {wait_for_viewer:g} s; playing anyway "
+                    "(a browser that opens the URL now still gets the scene)"
+                )
         frames = build_scene(server.visualizer, result, robot, steps, speed, loop)
         if loop:
             out("playing in a loop; Ctrl-C stops")
@@ -400,20 +404,22 @@ def replay(
             server.stop()
 
 
-def _wait_for_viewer(server: MeshcatServer, timeout: float) -> None:
-    """Return when a browser is connected or after ``timeout`` seconds."""
-    import threading
+def _wait_for_viewer(server: MeshcatServer, timeout: float, poll: float = 0.1) -> bool:
+    """Whether a browser connected to ``server`` within ``timeout`` seconds.
 
-    done = threading.Event()
-
-    def wait():
-        try:
-            server.visualizer.wait()
-        finally:
-            done.set()
-
-    threading.Thread(target=wait, daemon=True).start()
-    done.wait(timeout)
+    Asks the server how many browsers are connected (its ``viewers`` command answers at
+    once) until one is or the time is up, so the visualizer's request-reply socket is
+    never left waiting for an answer.
+    """
+    window = server.visualizer.window
+    deadline = time.monotonic() + timeout
+    while True:
+        window.zmq_socket.send(b"viewers")
+        if int(window.zmq_socket.recv().decode() or 0) > 0:
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(min(poll, max(0.0, deadline - time.monotonic())))
 
 
 def export_html(

@@ -191,6 +191,44 @@ def test_replay_command_leaves_no_server_behind():
     assert _servers() - before == set()
 
 
+def test_replay_without_a_browser_plays_anyway_and_stops_its_server():
+    """No browser within --wait: a message, the animation, exit 0, no server left (was a ZMQError)."""
+    before = _servers()
+    proc = _run_cli("--wait", "1", "--speed", "4", "--samples", "60")
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err and "ZMQError" not in err
+    assert "no browser connected within 1 s" in out
+    time.sleep(0.3)
+    assert _servers() - before == set()
+
+
+def test_wait_for_viewer_sees_a_connected_browser():
+    """A websocket client stands in for the browser: the wait ends True, and the scene loads after."""
+    import asyncio
+
+    from tornado.websocket import websocket_connect
+
+    from biped_hill.replay import _wait_for_viewer
+
+    with MeshcatServer() as server:
+        assert _wait_for_viewer(server, 0.3) is False
+        ws_url = server.web_url.replace("http://", "ws://").replace("/static/", "/")
+
+        async def connected_wait():
+            conn = await websocket_connect(ws_url)
+            try:
+                start = time.monotonic()
+                seen = await asyncio.to_thread(_wait_for_viewer, server, 10.0)
+                return seen, time.monotonic() - start
+            finally:
+                conn.close()
+
+        seen, waited = asyncio.run(connected_wait())
+        assert seen is True and waited < 5.0
+        server.visualizer["world/box"].set_transform(np.eye(4))  # the socket still works
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_replay_stops_its_server(sig):
     before = _servers()
