@@ -326,7 +326,7 @@ def _cmd_sweep(args) -> int:
     import shutil
     from pathlib import Path
 
-    from .sweep import PARTIAL, optimum_dict, resume_sweep, run_sweep, write_csv, write_netcdf
+    from .sweep import PARTIAL, optimum_dict, resume_sweep, run_sweep, sidecar_path, write_csv, write_netcdf
 
     if args.resume:
         out = Path(args.resume)
@@ -348,6 +348,7 @@ def _cmd_sweep(args) -> int:
             anchor=args.anchor,
         )
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
+    files.append(sidecar_path(files[1]))
     shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
     if args.json:
         print(json.dumps(_jsonable(optimum_dict(result)), allow_nan=False))
@@ -524,7 +525,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "sweep",
         help="the grid of gaits: F_max, COT_F, COT_Fh, feasibility, residuals",
-        description="Sweep gait, geometry and muscle parameters; write sweep.nc and sweep.csv.",
+        description="Sweep gait, geometry and muscle parameters; write sweep.nc, sweep.csv and sweep.json.",
     )
     _add_grid_options(p)
     p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")

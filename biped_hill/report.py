@@ -591,6 +591,8 @@ def reproduce(
         f"netcdf_{other}": write_netcdf(alt_sweep.dataset, out / f"sweep_{other}.nc"),
         f"csv_{other}": write_csv(alt_sweep.dataset, out / f"sweep_{other}.csv"),
     }
+    files["csv_metadata"] = out / "sweep.json"  # the CSVs' sidecars (sweep.sidecar_path)
+    files[f"csv_metadata_{other}"] = out / f"sweep_{other}.json"
     for folder in (PARTIAL, f"{PARTIAL}_{other}"):
         shutil.rmtree(out / folder, ignore_errors=True)
     robot = load_robot()

@@ -776,14 +776,38 @@ def tidy_table(ds):
     return df[CSV_FIRST + list(RESIDUALS) + rest + ["infeasible_reasons", "error"]]
 
 
-def write_csv(ds, path) -> Path:
-    """The tidy table as CSV; a first comment line records the version and all parameters."""
+def metadata(ds) -> dict:
+    """What a sweep table was computed with: version, anchor, grid, sampling, template, model.
+
+    The same record is in the NetCDF attributes (grid, sampling and template as JSON text)
+    and in the JSON sidecar of the CSV (as JSON objects).
+    """
     meta = {k: ds.attrs[k] for k in ("biped_hill_version", "anchor", "grid", "sampling", "template", "urdf")}
+    for k in ("grid", "sampling", "template"):
+        meta[k] = json.loads(meta[k])
+    return meta
+
+
+def sidecar_path(path) -> Path:
+    """The JSON file beside a sweep CSV that holds its metadata: ``sweep.csv`` -> ``sweep.json``."""
+    return Path(path).with_suffix(".json")
+
+
+def write_csv(ds, path) -> Path:
+    """The tidy table as a plain CSV that ``pandas.read_csv(path)`` reads as it is.
+
+    One header line, one row per gait, floats in their shortest round-trip form (``repr``),
+    NaN as ``NaN``. The metadata (:func:`metadata`) goes to the sidecar :func:`sidecar_path`
+    (``sweep.csv`` -> ``sweep.json``), written first, both atomically.
+    """
+    from .jsonio import dumps
+
+    text = dumps(metadata(ds), indent=1) + "\n"
+    atomic_write(sidecar_path(path), lambda p: p.write_text(text, encoding="utf-8"))
 
     def write(p):
-        with open(p, "w", newline="") as fh:
-            fh.write("# " + json.dumps(meta) + "\n")
-            tidy_table(ds).to_csv(fh, index=False, float_format="%.17g")
+        with open(p, "w", newline="", encoding="utf-8") as fh:
+            tidy_table(ds).to_csv(fh, index=False, na_rep="NaN")
 
     return atomic_write(path, write)
 
@@ -792,15 +816,15 @@ def read_csv(path):
     """The tidy table back (pandas DataFrame); empty strings stay empty strings."""
     import pandas as pd
 
-    return pd.read_csv(path, comment=None, skiprows=1, keep_default_na=False, na_values=["nan", "NaN"])
+    return pd.read_csv(path, keep_default_na=False, na_values=["NaN"])
 
 
 def csv_metadata(path) -> dict:
-    with open(path) as fh:
-        first = fh.readline()
-    if not first.startswith("# "):
-        raise BipedHillError(f"{path}: not a biped_hill sweep table (no metadata line)")
-    return json.loads(first[2:])
+    """The metadata of a sweep CSV, from its JSON sidecar."""
+    side = sidecar_path(path)
+    if not side.is_file():
+        raise BipedHillError(f"{path}: not a biped_hill sweep table (no metadata file {side.name} beside it)")
+    return json.loads(side.read_text(encoding="utf-8"))
 
 
 def optimum_dict(result: SweepResult) -> dict:

@@ -23,7 +23,17 @@ def study(tmp_path_factory):
 
 def test_every_file_is_written_and_non_empty(study):
     rep, out = study
-    for name in ("sweep.nc", "sweep.csv", "sweep_com.nc", "sweep_com.csv", "report.md", "report.html", "optimum.json"):
+    for name in (
+        "sweep.nc",
+        "sweep.csv",
+        "sweep.json",
+        "sweep_com.nc",
+        "sweep_com.csv",
+        "sweep_com.json",
+        "report.md",
+        "report.html",
+        "optimum.json",
+    ):
         assert (out / name).stat().st_size > 100, name
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert pngs == sorted(

@@ -123,8 +123,30 @@ def test_netcdf_and_csv_round_trip(tmp_path, small):
         else:
             assert [str(x) for x in a] == [str(x) for x in b], col
     meta = csv_metadata(csv)
-    assert meta["biped_hill_version"] and json.loads(meta["grid"])["k2"] == [3e4, 1e5]
+    assert meta["biped_hill_version"] and meta["grid"]["k2"] == [3e4, 1e5]
+    assert meta == json.loads((tmp_path / "s.json").read_text())
+    assert json.loads(ds.attrs["grid"]) == meta["grid"] and ds.attrs["anchor"] == meta["anchor"]
     assert not list(tmp_path.glob(".*tmp*")), "temporary files left behind"
+
+
+def test_plain_pandas_read_csv_reads_the_table(tmp_path, small):
+    """pandas.read_csv with default arguments: one header, every row, exact floats, real booleans."""
+    import pandas as pd
+
+    csv = write_csv(small.dataset, tmp_path / "sweep.csv")
+    expected = tidy_table(small.dataset)
+    table = pd.read_csv(csv)
+    assert table.shape == expected.shape
+    assert list(table.columns) == list(expected.columns)
+    assert table["feasible"].dtype == bool
+    assert table["feasible"].tolist() == expected["feasible"].tolist()
+    for col in expected.columns:
+        if expected[col].dtype.kind == "f":
+            np.testing.assert_array_equal(table[col].to_numpy(), expected[col].to_numpy(), err_msg=col)
+    text = csv.read_text()
+    assert not text.startswith("#")
+    first_row = text.splitlines()[1].split(",")
+    assert first_row[1] == "0.1", f"L_ex written as {first_row[1]} (not its shortest round-trip form)"
 
 
 def test_parallel_sweep_equals_serial(small):
