@@ -7,14 +7,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 
-import numpy as np
-
 from . import __version__
 from .errors import BipedHillError
+from .jsonio import dumps, to_jsonable
 from .paper import PAPER
 
 
@@ -23,18 +21,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _jsonable(value):
-    """Plain JSON types; non-finite floats become null (JSON has no inf or NaN)."""
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, bool) or value is None or isinstance(value, str | int):
-        return value
-    value = float(value)
-    return value if math.isfinite(value) else None
 
 
 def _add_gait_options(p: argparse.ArgumentParser) -> None:
@@ -80,12 +66,12 @@ def summary_dict(result) -> dict:
         "l_ex": result.geometry.l_ex,
         "theta_ex_knee_deg": math.degrees(result.geometry.theta_ex_knee),
         "theta_ex_hip_deg": math.degrees(result.geometry.theta_ex_hip),
-        **{k: v for k, v in dataclasses.asdict(result.hill).items()},
+        **{k: v for k, v in dataclasses.asdict(result.hill).items() if k != "x_b0"},
         "samples": result.sampling.samples,
     }
-    out["x_b0"] = [float(x) for x in result.x_b0]
+    out["x_b0"] = [float(x) for x in result.x_b0]  # the series-element offsets used (given or from T(0))
     out["version"] = __version__
-    return _jsonable(out)
+    return to_jsonable(out)
 
 
 def format_summary(result) -> str:
@@ -139,7 +125,7 @@ def _cmd_gait(args) -> int:
     inputs = _gait_inputs(args)
     result = run_gait(robot=load_robot(args.urdf), **inputs)
     if args.json:
-        print(json.dumps(summary_dict(result), allow_nan=False))
+        print(dumps(summary_dict(result)))
     else:
         print(format_summary(result))
     return 0
@@ -166,7 +152,7 @@ def verify_dict(verification) -> dict:
             "passed": lv.passed,
         }
     st = verification.settings
-    return _jsonable(
+    return to_jsonable(
         {
             "levels": levels,
             "passed": verification.passed,
@@ -221,7 +207,7 @@ def _cmd_verify(args) -> int:
 
         plot_verification(result, verification).savefig(args.plot, dpi=110)
     if args.json:
-        print(json.dumps(verify_dict(verification), allow_nan=False))
+        print(dumps(verify_dict(verification)))
     else:
         print(format_verification(verification))
         if args.plot:
@@ -351,7 +337,7 @@ def _cmd_sweep(args) -> int:
     files.append(sidecar_path(files[1]))
     shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
     if args.json:
-        print(json.dumps(_jsonable(optimum_dict(result)), allow_nan=False))
+        print(dumps(optimum_dict(result)))
     else:
         _print_sweep(result, out, files)
     return 0
@@ -372,7 +358,7 @@ def _cmd_reproduce(args) -> int:
         out = optimum_dict(rep.sweep)
         out["verification_passed"] = None if rep.verification is None else rep.verification.passed
         out["files"] = {k: str(v) for k, v in rep.files.items()}
-        print(json.dumps(_jsonable(out), allow_nan=False))
+        print(dumps(out))
         return 0
     _print_sweep(rep.sweep, args.out, rep.files.values())
     if rep.optimum_result is not None:
@@ -409,15 +395,17 @@ def _cmd_replay(args) -> int:
 
 
 def optimum_json(opt) -> dict:
-    """The JSON object of ``biped-hill optimize --json``."""
-    h = opt.hill
-    one = lambda v: v if np.ndim(v) == 0 else list(v)  # noqa: E731
-    return _jsonable(
+    """The JSON object of ``biped-hill optimize --json``.
+
+    k1, k2, c1 and x_a0 are always lists of four numbers (muscles 1..4), shared or not.
+    """
+    h = opt.hill.arrays()
+    return to_jsonable(
         {
-            "k1": one(h.k1),
-            "k2": one(h.k2),
-            "c1": one(h.c1),
-            "x_a0": one(h.x_a0),
+            "k1": h["k1"],
+            "k2": h["k2"],
+            "c1": h["c1"],
+            "x_a0": h["x_a0"],
             "slack_offset": list(opt.slack_offset),
             "theta_knee_deg": math.degrees(opt.theta_knee),
             "l_ex": opt.geometry.l_ex,
@@ -476,7 +464,7 @@ def _cmd_optimize(args) -> int:
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
         fig_sensitivity(sensitivity(ev, inputs["hill"]), opt).savefig(args.plot, dpi=100)
     if args.json:
-        print(json.dumps(optimum_json(opt), allow_nan=False))
+        print(dumps(optimum_json(opt)))
         return 0
     h = opt.hill
     print(

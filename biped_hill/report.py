@@ -558,12 +558,12 @@ def reproduce(
     written as ``sweep_<anchor>.nc`` / ``.csv``. Every file is written through a temporary
     name and renamed.
     """
-    import json
     import shutil
     from dataclasses import asdict
 
     from . import figures as F
     from .gait import run_gait
+    from .jsonio import dumps
     from .model import load_robot
     from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
     from .params import GaitParams
@@ -635,6 +635,6 @@ def reproduce(
     if verification is not None:
         summary["verification_passed"] = verification.passed
         summary["optimum_summary"] = asdict(result.summary)
-    text = json.dumps(summary, default=float, allow_nan=True, indent=1)
+    text = dumps(summary, indent=1)
     files["optimum_json"] = atomic_write(out / "optimum.json", lambda p: p.write_text(text))
     return Reproduction(sweep, result, verification, files)

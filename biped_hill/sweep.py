@@ -35,6 +35,7 @@ import numpy as np
 from . import __version__
 from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
+from .jsonio import dumps
 from .model import load_robot
 from .muscle import GeometryBatch
 from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
@@ -410,9 +411,9 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, 
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
         "anchor": anchor,
-        "grid": json.dumps(asdict(grid)),
-        "sampling": json.dumps(asdict(sampling)),
-        "template": json.dumps(asdict(template)),
+        "grid": dumps(grid),
+        "sampling": dumps(sampling),
+        "template": dumps(template),
         "urdf": "biped5 (package data)" if urdf is None else str(urdf),
         "optimum_rule": "feasible grid point with the smallest COT_Fh",
     }
@@ -800,8 +801,6 @@ def write_csv(ds, path) -> Path:
     NaN as ``NaN``. The metadata (:func:`metadata`) goes to the sidecar :func:`sidecar_path`
     (``sweep.csv`` -> ``sweep.json``), written first, both atomically.
     """
-    from .jsonio import dumps
-
     text = dumps(metadata(ds), indent=1) + "\n"
     atomic_write(sidecar_path(path), lambda p: p.write_text(text, encoding="utf-8"))
 

@@ -37,6 +37,7 @@ def test_gait_json_has_every_key_and_matches_the_library(capsys, result):
     assert out["cot_f"] == pytest.approx(result.summary.cot_f, rel=1e-12)
     assert out["cot_fh"] == pytest.approx(result.summary.cot_fh, rel=1e-12)
     assert out["inputs"]["theta_knee_deg"] == pytest.approx(84.0)
+    assert "x_b0" not in out["inputs"] and out["x_b0"] == pytest.approx(list(result.x_b0), rel=1e-12)
 
 
 def test_gait_options_change_the_result(capsys):

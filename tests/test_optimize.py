@@ -175,6 +175,19 @@ def test_optimize_command_json(capsys, tmp_path):
     ):
         assert key in out, key
     assert out["seed"] == 5 and isinstance(out["paper_claim_holds"], bool) and plot.stat().st_size > 10_000
+    shared = [out[k] for k in ("k1", "k2", "c1", "x_a0")]
+    assert all(len(v) == 4 and len(set(v)) == 1 for v in shared), shared
+
+
+def test_optimize_json_has_one_shape_with_per_muscle(capsys):
+    """--per-muscle keeps the keys' shape: four numbers per parameter, as without it."""
+    args = ["optimize", "--json", "--samples", "60", "--maxiter", "3", "--popsize", "4", "--per-muscle"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("k1", "k2", "c1", "x_a0"):
+        assert isinstance(out[key], list) and len(out[key]) == 4, key
+        assert all(isinstance(x, float) for x in out[key]), key
+    assert len(set(out["k1"])) > 1 or len(set(out["k2"])) > 1, "per-muscle search gave one shared set"
 
 
 def test_bad_search_bounds_are_parameter_errors():

@@ -35,6 +35,12 @@ def test_every_file_is_written_and_non_empty(study):
         "optimum.json",
     ):
         assert (out / name).stat().st_size > 100, name
+    for name in ("optimum.json", "sweep.json", "sweep_com.json"):  # strict JSON: no NaN or Infinity
+
+        def refuse(constant, name=name):
+            raise AssertionError(f"{name}: non-standard JSON constant {constant}")
+
+        json.loads((out / name).read_text(), parse_constant=refuse)
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert pngs == sorted(
         [
