@@ -16,32 +16,74 @@ from .jsonio import dumps, to_jsonable
 from .paper import PAPER
 
 
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Defaults from the parser itself, shown unless there is none (None) or it is a flag (False)."""
+
+    def _get_help_string(self, action):
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that reports a usage error in one line and exits 2."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _common_options() -> argparse.ArgumentParser:
+    """Options of every command."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument(
+        "-q", "--quiet", action="store_true", help="print only the results and errors (no progress bars or messages)"
+    )
+    return p
+
+
+def _configure_logging(quiet: bool) -> None:
+    """Messages of the library (the ``biped_hill`` loggers) to stdout, plain, unless --quiet."""
+    import logging
+
+    log = logging.getLogger("biped_hill")
+    for h in [h for h in log.handlers if getattr(h, "_biped_hill_cli", False)]:
+        log.removeHandler(h)
+    handler = logging.StreamHandler(sys.stdout)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    handler._biped_hill_cli = True
+    log.addHandler(handler)
+    log.setLevel(logging.WARNING if quiet else logging.INFO)
+    log.propagate = False
+
+
+def _progress(args):
+    """Progress bars: never with --quiet, else only when stderr is a terminal."""
+    return False if args.quiet else None
+
+
 def _add_gait_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("gait (the paper's units; defaults are its optimum)")
-    g.add_argument("--theta-knee", type=float, default=84.0, metavar="DEG", help="swing-knee flexion in stance (84)")
-    g.add_argument("--l-ex", type=float, default=0.15, metavar="M", help="bone extension length (0.15)")
-    g.add_argument("--theta-ex-knee", type=float, default=175.0, metavar="DEG", help="knee extension angle (175)")
-    g.add_argument("--theta-ex-hip", type=float, default=155.0, metavar="DEG", help="hip extension angle (155)")
+    g.add_argument("--theta-knee", type=float, default=84.0, metavar="DEG", help="swing-knee flexion in stance")
+    g.add_argument("--l-ex", type=float, default=0.15, metavar="M", help="bone extension length")
+    g.add_argument("--theta-ex-knee", type=float, default=175.0, metavar="DEG", help="knee extension angle")
+    g.add_argument("--theta-ex-hip", type=float, default=155.0, metavar="DEG", help="hip extension angle")
     h = p.add_argument_group("Hill muscle (SI units; defaults are the paper's Table 1)")
-    h.add_argument("--k1", type=float, default=1.0e3, metavar="N/M", help="parallel stiffness (1000)")
-    h.add_argument("--k2", type=float, default=3.0e4, metavar="N/M", help="series (tendon) stiffness (30000)")
-    h.add_argument("--c1", type=float, default=10.0, metavar="NS/M", help="parallel damping (10)")
-    h.add_argument("--xa0", type=float, default=0.25, metavar="M", help="parallel-spring free length (0.25)")
+    h.add_argument("--k1", type=float, default=1.0e3, metavar="N/M", help="parallel stiffness")
+    h.add_argument("--k2", type=float, default=3.0e4, metavar="N/M", help="series (tendon) stiffness")
+    h.add_argument("--c1", type=float, default=10.0, metavar="NS/M", help="parallel damping")
+    h.add_argument("--xa0", type=float, default=0.25, metavar="M", help="parallel-spring free length")
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
         default="hip",
-        help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
+        help="what follows the template in stance: the hip (the paper) or the multibody COM",
     )
     s = p.add_argument_group("numerics and model")
-    s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
+    s.add_argument("--samples", type=int, default=400, help="samples per phase")
     s.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
 
 
@@ -237,26 +279,32 @@ def _grid_values(text: str) -> list[float]:
 
 
 def _add_grid_options(p: argparse.ArgumentParser) -> None:
+    import dataclasses
+
+    from .sweep import SweepGrid
+
     g = p.add_argument_group("grid (values or START:STOP:NUM; defaults: the paper's 108 gaits, Table 1 muscle)")
-    for flag, default, unit in (
-        ("--theta-knee", "30 48 66 84", "DEG"),
-        ("--l-ex", "0.10 0.15 0.20", "M"),
-        ("--theta-ex-knee", "155 165 175", "DEG"),
-        ("--theta-ex-hip", "155 165 175", "DEG"),
-        ("--k1", "1000", "N/M"),
-        ("--k2", "30000", "N/M"),
-        ("--c1", "10", "NS/M"),
-        ("--xa0", "0.25", "M"),
+    defaults = {f.name: f.default for f in dataclasses.fields(SweepGrid)}
+    for flag, field_name, unit, what in (
+        ("--theta-knee", "theta_knee", "DEG", "swing-knee flexion values"),
+        ("--l-ex", "l_ex", "M", "bone extension lengths"),
+        ("--theta-ex-knee", "theta_ex_knee", "DEG", "knee extension angles"),
+        ("--theta-ex-hip", "theta_ex_hip", "DEG", "hip extension angles"),
+        ("--k1", "k1", "N/M", "parallel stiffnesses"),
+        ("--k2", "k2", "N/M", "series (tendon) stiffnesses"),
+        ("--c1", "c1", "NS/M", "parallel dampings"),
+        ("--xa0", "x_a0", "M", "parallel-spring free lengths"),
     ):
-        g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"({default})")
+        shown = " ".join(f"{v:g}" for v in defaults[field_name])
+        g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"{what} (default: {shown})")
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
         default="hip",
-        help="what follows the template in stance: the hip (the paper) or the multibody COM (hip)",
+        help="what follows the template in stance: the hip (the paper) or the multibody COM",
     )
     s = p.add_argument_group("numerics")
-    s.add_argument("--samples", type=int, default=400, help="samples per phase (400)")
+    s.add_argument("--samples", type=int, default=400, help="samples per phase")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     s.add_argument(
         "--scheduler",
@@ -316,7 +364,7 @@ def _cmd_sweep(args) -> int:
 
     if args.resume:
         out = Path(args.resume)
-        result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=None, scheduler=args.scheduler)
+        result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=_progress(args), scheduler=args.scheduler)
     else:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
@@ -328,7 +376,7 @@ def _cmd_sweep(args) -> int:
             sampling,
             urdf=args.urdf,
             jobs=args.jobs,
-            progress=None,
+            progress=_progress(args),
             checkpoint=out / PARTIAL,
             scheduler=args.scheduler,
             anchor=args.anchor,
@@ -350,7 +398,13 @@ def _cmd_reproduce(args) -> int:
     if not args.out:
         raise BipedHillError("reproduce needs --out DIR")
     rep = reproduce(
-        args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=args.anchor
+        args.out,
+        grid,
+        sampling,
+        jobs=args.jobs,
+        progress=_progress(args),
+        scheduler=args.scheduler,
+        anchor=args.anchor,
     )
     if args.json:
         from .sweep import optimum_dict
@@ -427,6 +481,13 @@ def optimum_json(opt) -> dict:
     )
 
 
+def _rounded(value, digits: int = 4) -> str:
+    """A number (or one per muscle) to ``digits`` significant digits, for the text output."""
+    if isinstance(value, tuple | list):
+        return "(" + ", ".join(f"{float(v):.{digits}g}" for v in value) + ")"
+    return f"{float(value):.{digits}g}"
+
+
 def _cmd_optimize(args) -> int:
     from .model import load_robot
     from .optimize import MuscleEvaluator, SearchSpace, optimize_muscles, sensitivity
@@ -471,7 +532,15 @@ def _cmd_optimize(args) -> int:
         f"biped-hill optimize: {', '.join(opt.variables)} by differential evolution (seed {opt.seed}) and "
         f"L-BFGS-B; {opt.evaluations} evaluations"
     )
-    print(f"  optimum: k1 = {h.k1} N/m, k2 = {h.k2} N/m, c1 = {h.c1} N s/m, x_a0 = {h.x_a0} m")
+    if opt.hit_maxiter:
+        print(
+            f"  the global search stopped at --maxiter {args.maxiter} generations before converging "
+            "(raise --maxiter for a converged optimum)"
+        )
+    print(
+        f"  optimum: k1 = {_rounded(h.k1)} N/m, k2 = {_rounded(h.k2)} N/m, c1 = {_rounded(h.c1)} N s/m, "
+        f"x_a0 = {_rounded(h.x_a0)} m"
+    )
     print(
         f"  COT_Fh at the optimum {opt.cot_fh:.4f}; with Table 1 {opt.cot_fh_table1:.4f}; "
         f"bare actuator COT_F {opt.cot_f:.4f}"
@@ -490,27 +559,37 @@ def _cmd_optimize(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped-hill", description="Running gaits of a Hill-muscle-actuated 5-link planar biped.")
     parser.add_argument("--version", action="version", version=f"biped-hill {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    p = sub.add_parser("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
+    common = _common_options()
+
+    def add(name, **kwargs):
+        return sub.add_parser(name, parents=[common], **kwargs)
+
+    p = add("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
     _add_gait_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=_cmd_gait)
 
-    p = sub.add_parser(
+    p = add(
         "verify",
         help="check the plan by forward dynamics driven by the planned muscle inputs",
         description="Simulate one step open loop with the planned muscle inputs and compare it with the plan.",
     )
     _add_gait_options(p)
-    p.add_argument("--level", choices=["muscle-end", "contractile", "both"], default="both")
-    p.add_argument("--rtol", type=float, default=1e-10, help="integrator relative tolerance (1e-10)")
-    p.add_argument("--atol", type=float, default=1e-11, help="integrator absolute tolerance (1e-11)")
-    p.add_argument("--method", default="DOP853", help="scipy solve_ivp method (DOP853)")
+    p.add_argument(
+        "--level",
+        choices=["muscle-end", "contractile", "both"],
+        default="both",
+        help="drive the simulation by the planned muscle-end tensions, the contractile forces, or both",
+    )
+    p.add_argument("--rtol", type=float, default=1e-10, help="integrator relative tolerance")
+    p.add_argument("--atol", type=float, default=1e-11, help="integrator absolute tolerance")
+    p.add_argument("--method", default="DOP853", help="scipy solve_ivp method")
     p.add_argument("--plot", metavar="FILE", help="write planned against simulated joint angles (PNG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_verify)
 
-    p = sub.add_parser(
+    p = add(
         "sweep",
         help="the grid of gaits: F_max, COT_F, COT_Fh, feasibility, residuals",
         description="Sweep gait, geometry and muscle parameters; write sweep.nc, sweep.csv and sweep.json.",
@@ -520,7 +599,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", metavar="DIR", help="finish the interrupted sweep in DIR (its parameters are kept)")
     p.set_defaults(func=_cmd_sweep)
 
-    p = sub.add_parser(
+    p = add(
         "reproduce",
         help="the paper's study: sweep, optimum, verification, figures 6-12, report",
         description="Reproduce the study: sweep, optimum, its verification, figures and the report.",
@@ -528,7 +607,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_grid_options(p)
     p.set_defaults(func=_cmd_reproduce)
 
-    p = sub.add_parser(
+    p = add(
         "replay",
         help="play the gait in a browser through Meshcat, or export a self-contained HTML animation",
         description="Play the gait in a browser (Meshcat server on 127.0.0.1), or write it as HTML with --html.",
@@ -536,27 +615,27 @@ def build_parser() -> argparse.ArgumentParser:
     _add_gait_options(p)
     p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
     p.add_argument("--loop", action="store_true", help="play until Ctrl-C")
-    p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating (1)")
+    p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating")
     p.add_argument(
         "--wait",
         type=float,
         default=30.0,
         metavar="S",
-        help="seconds to wait for a browser to open the URL before playing (30; 0: do not wait)",
+        help="seconds to wait for a browser to open the URL before playing (0: do not wait)",
     )
     p.add_argument("--html", metavar="FILE", help="write a self-contained HTML animation instead of serving")
     p.set_defaults(func=_cmd_replay)
 
-    p = sub.add_parser(
+    p = add(
         "optimize",
         help="the muscle parameters that minimize COT_Fh of a gait, and their sensitivity",
         description="Optimize the Hill parameters of a gait (differential evolution, then L-BFGS-B).",
     )
     _add_gait_options(p)
     o = p.add_argument_group("search")
-    o.add_argument("--k1-max", type=float, default=1.0e4, help="upper bound of k1, N/m (lower: 0) (10000)")
-    o.add_argument("--k2-min", type=float, default=1.0e3, help="lower bound of k2, N/m (searched in log10) (1000)")
-    o.add_argument("--k2-max", type=float, default=1.0e9, help="upper bound of k2, N/m (1e9)")
+    o.add_argument("--k1-max", type=float, default=1.0e4, help="upper bound of k1, N/m (lower: 0)")
+    o.add_argument("--k2-min", type=float, default=1.0e3, help="lower bound of k2, N/m (searched in log10)")
+    o.add_argument("--k2-max", type=float, default=1.0e9, help="upper bound of k2, N/m")
     o.add_argument("--free-c1", action="store_true", help="also search c1 in [0, 100] N s/m")
     o.add_argument("--free-xa0", action="store_true", help="also search x_a0 in [0.05, 0.5] m")
     o.add_argument("--free-slack", action="store_true", help="also search tendon slack offsets in [-0.05, 0.05] m")
@@ -564,9 +643,9 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--fh-max", type=float, default=None, metavar="N", help="bound on the peak contractile force")
     o.add_argument("--free-geometry", action="store_true", help="also search L_ex and the extension angles")
     o.add_argument("--free-theta-knee", action="store_true", help="also search theta_knee in [30, 84] deg")
-    o.add_argument("--seed", type=int, default=0, help="random seed of the global search (0)")
-    o.add_argument("--maxiter", type=int, default=200, help="generations of the global search (200)")
-    o.add_argument("--popsize", type=int, default=20, help="population size factor (20)")
+    o.add_argument("--seed", type=int, default=0, help="random seed of the global search")
+    o.add_argument("--maxiter", type=int, default=200, help="generations of the global search")
+    o.add_argument("--popsize", type=int, default=20, help="population size factor")
     p.add_argument("--plot", metavar="FILE", help="write the sensitivity figure (PNG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_optimize)
@@ -574,9 +653,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the ``biped-hill`` command with ``argv`` (default: the process arguments); the exit status."""
     from .sweep import SweepIncomplete
 
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    if not argv:  # a usage and the commands, not one error line
+        parser.print_help(sys.stderr)
+        return 2
+    args = parser.parse_args(argv)
+    _configure_logging(args.quiet)
     try:
         return args.func(args)
     except SweepIncomplete as exc:

@@ -159,7 +159,11 @@ class MuscleEvaluator:
 
 @dataclass(frozen=True)
 class BoxResult:
-    """A bounded minimization: x (n,), fun, evaluations, and what each stage found."""
+    """A bounded minimization: x (n,), fun, evaluations, and what each stage found.
+
+    ``generations`` is the number of generations of the global search; ``hit_maxiter`` is
+    True when it stopped because it reached ``maxiter`` rather than converging.
+    """
 
     x: np.ndarray
     fun: float
@@ -167,6 +171,8 @@ class BoxResult:
     global_fun: float
     local_fun: float
     message: str
+    generations: int = 0
+    hit_maxiter: bool = False
 
 
 def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: int = 20, tol: float = 1e-8):
@@ -216,6 +222,8 @@ def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: 
         float(de.fun),
         float(local.fun),
         f"global: {de.message}; local: {local.message}",
+        int(de.nit),
+        bool(not de.success and de.nit >= maxiter),
     )
 
 
@@ -249,6 +257,10 @@ class MuscleOptimum:
         upper bound, for every muscle.
     evaluations, seed : int
     message : str
+    generations : int
+        Generations of the global search (differential evolution).
+    hit_maxiter : bool
+        The global search stopped at ``maxiter`` generations without converging.
     """
 
     variables: dict
@@ -267,6 +279,8 @@ class MuscleOptimum:
     seed: int
     space: SearchSpace = field(repr=False, default_factory=SearchSpace)
     message: str = ""
+    generations: int = 0
+    hit_maxiter: bool = False
 
 
 def _shared(hill: HillParams) -> HillParams:
@@ -371,6 +385,8 @@ def optimize_muscles(
         seed=seed,
         space=space,
         message=box.message,
+        generations=box.generations,
+        hit_maxiter=box.hit_maxiter,
     )
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import logging
 import math
 import re
 import signal
@@ -32,6 +33,8 @@ from .errors import BipedHillError, ParameterError
 from .model import Robot, com_jet, load_robot
 from .muscle import attachment_points
 from .plan import swap_legs
+
+log = logging.getLogger(__name__)
 
 FPS = 60
 LEVELS = 5  # colour intensity levels per sign of the tension
@@ -358,7 +361,6 @@ def replay(
     loop: bool = False,
     steps: int = 1,
     wait_for_viewer: float = 60.0,
-    out=print,
     server: MeshcatServer | None = None,
 ):
     """Play a gait in a browser through a live Meshcat server.
@@ -366,6 +368,9 @@ def replay(
     Prints the URL, waits up to ``wait_for_viewer`` s for a browser to connect (0: do not
     wait), plays the animation in real time (``speed`` times slower or faster) once, or
     until Ctrl-C with ``loop``, and stops the server. Returns the ReplayFrames shown.
+
+    The URL and what happens are logged at INFO level on the ``biped_hill.replay`` logger
+    (``logging.basicConfig(level=logging.INFO)`` shows them; the CLI prints them).
     """
     _check_playback(speed, steps)
     robot = robot or load_robot()
@@ -380,23 +385,24 @@ def replay(
         if own:
             server.start()
         signal.signal(signal.SIGTERM, _terminate)
-        out(f"Meshcat viewer: {server.web_url}")
+        log.info("Meshcat viewer: %s", server.web_url)
         if wait_for_viewer > 0:
-            out(f"waiting up to {wait_for_viewer:g} s for a browser to open it ...")
+            log.info("waiting up to %g s for a browser to open it ...", wait_for_viewer)
             if not _wait_for_viewer(server, wait_for_viewer):
-                out(
-                    f"no browser connected within {wait_for_viewer:g} s; playing anyway "
-                    "(a browser that opens the URL now still gets the scene)"
+                log.info(
+                    "no browser connected within %g s; playing anyway "
+                    "(a browser that opens the URL now still gets the scene)",
+                    wait_for_viewer,
                 )
         frames = build_scene(server.visualizer, result, robot, steps, speed, loop)
         if loop:
-            out("playing in a loop; Ctrl-C stops")
+            log.info("playing in a loop; Ctrl-C stops")
             while True:
                 time.sleep(1.0)
         time.sleep(frames.duration + 0.5)
         return frames
     except KeyboardInterrupt:
-        out("stopped")
+        log.info("stopped")
         return None
     finally:
         signal.signal(signal.SIGTERM, previous)

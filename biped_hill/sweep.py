@@ -676,7 +676,7 @@ def run_sweep(
         total=grid.size,
         initial=sum(t.size for t, _ in done),
         unit="gait",
-        desc="sweep",
+        desc=f"sweep, {anchor} anchor",
         disable=(None if progress is None else not progress),
         file=sys.stderr,
     )

@@ -109,3 +109,75 @@ def test_console_script_entry_point():
 
     (ep,) = [e for e in entry_points(group="console_scripts") if e.name == "biped-hill"]
     assert ep.value == "biped_hill.cli:main"
+
+
+# ---------------------------------------------------------------------------- conventions
+def _subparsers():
+    import argparse
+
+    from biped_hill.cli import build_parser
+
+    parser = build_parser()
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return parser, sub.choices
+
+
+def test_python_dash_m_runs_the_command():
+    proc = subprocess.run([sys.executable, "-m", "biped_hill", "--version"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.startswith("biped-hill "), proc.stderr
+
+
+def test_no_arguments_prints_the_usage_and_the_commands(capsys):
+    assert main([]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: biped-hill")
+    for command in _subparsers()[1]:
+        assert command in err, command
+
+
+def test_every_option_has_help_and_its_default_comes_from_the_parser():
+    import re
+
+    _, commands = _subparsers()
+    for name, p in commands.items():
+        text = p.format_help()
+        for action in p._actions:
+            assert action.help, f"{name} {action.option_strings}: no help"
+            if action.default not in (None, False) and action.option_strings and action.default != "==SUPPRESS==":
+                shown = f"(default: {action.default})"
+                assert shown in " ".join(text.split()), f"{name} {action.option_strings[0]}: {shown} not in --help"
+        # a default typed into the help text besides the parser's own, e.g. "samples per phase (400)"
+        assert not re.search(r"\(\d[\d.e+-]*\) \(default:", " ".join(text.split())), name
+
+
+def test_quiet_silences_the_library_messages(capsys):
+    import logging
+
+    log = logging.getLogger("biped_hill.replay")
+    assert main(["gait", "--samples", "60"]) == 0
+    log.info("a message")
+    assert "a message" in capsys.readouterr().out
+    assert main(["gait", "--samples", "60", "--quiet"]) == 0
+    log.info("another message")
+    out = capsys.readouterr().out
+    assert "another message" not in out and "COT_Fh" in out
+
+
+def test_sweep_progress_bar_names_the_anchor(capsys):
+    from biped_hill.params import Sampling
+    from biped_hill.sweep import SweepGrid, run_sweep
+
+    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    run_sweep(grid, Sampling(samples=60), jobs=1, progress=True, anchor="com")
+    assert "sweep, com anchor" in capsys.readouterr().err
+
+
+def test_optimize_text_says_it_stopped_at_maxiter_and_rounds(capsys):
+    import re
+
+    assert main(["optimize", "--samples", "60", "--maxiter", "1", "--popsize", "4"]) == 0
+    out = capsys.readouterr().out
+    assert "stopped at --maxiter 1 generations" in out
+    (line,) = [ln for ln in out.splitlines() if "optimum: k1 = " in ln]
+    for number in re.findall(r"= ([-0-9.e+]+)", line):
+        assert len(number.replace("-", "").replace(".", "").split("e")[0]) <= 4, line
