@@ -1,3 +1,111 @@
-"""biped_hill: running gaits of a muscle-actuated 5-link planar biped, on Pinocchio."""
+"""biped_hill: running gaits of a muscle-actuated 5-link planar biped, on Pinocchio.
+
+The public API is importable from here (``from biped_hill import run_gait, GaitParams``);
+each name lives in its module of the pipeline (model -> template -> plan -> dynamics ->
+muscle -> energetics -> gait -> verify / sweep / optimize -> figures / report / replay).
+matplotlib, meshcat and dask are imported only when used.
+"""
 
 __version__ = "0.1.0"
+
+import sys as _sys
+import types as _types
+
+# public name -> the module that defines it (imported on first use: ``import biped_hill`` stays
+# cheap for the command line and the worker processes)
+_API = {
+    "BipedHillError": "errors",
+    "ModelError": "errors",
+    "ParameterError": "errors",
+    "GaitResult": "gait",
+    "PlannedGait": "gait",
+    "muscle_layer": "gait",
+    "plan_gait": "gait",
+    "run_gait": "gait",
+    "Robot": "model",
+    "load_robot": "model",
+    "MuscleOptimum": "optimize",
+    "SearchSpace": "optimize",
+    "optimize_muscles": "optimize",
+    "GaitParams": "params",
+    "Geometry": "params",
+    "HillParams": "params",
+    "Sampling": "params",
+    "TemplateParams": "params",
+    "export_html": "replay",
+    "replay": "replay",
+    "reproduce": "report",
+    "SweepGrid": "sweep",
+    "SweepResult": "sweep",
+    "resume_sweep": "sweep",
+    "run_sweep": "sweep",
+    "Verification": "verify",
+    "VerifySettings": "verify",
+    "verify_gait": "verify",
+}
+
+__all__ = [
+    "__version__",
+    # parameters
+    "GaitParams",
+    "Geometry",
+    "HillParams",
+    "Sampling",
+    "TemplateParams",
+    # the robot
+    "load_robot",
+    "Robot",
+    # one gait
+    "run_gait",
+    "plan_gait",
+    "muscle_layer",
+    "GaitResult",
+    "PlannedGait",
+    # checks, studies, optimization
+    "verify_gait",
+    "VerifySettings",
+    "Verification",
+    "SweepGrid",
+    "run_sweep",
+    "resume_sweep",
+    "SweepResult",
+    "optimize_muscles",
+    "SearchSpace",
+    "MuscleOptimum",
+    "reproduce",
+    # display
+    "replay",
+    "export_html",
+    # errors
+    "BipedHillError",
+    "ParameterError",
+    "ModelError",
+]
+
+
+def __getattr__(name):
+    if name in _API:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_API[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_API))
+
+
+class _Package(_types.ModuleType):
+    """The package keeps a public function named like a submodule (``replay``): importing the
+    submodule does not rebind ``biped_hill.replay`` to the module (it stays importable as
+    ``from biped_hill.replay import ...``)."""
+
+    def __setattr__(self, name, value):
+        if name in _API and isinstance(value, _types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Package

@@ -405,6 +405,7 @@ def _cmd_reproduce(args) -> int:
         progress=_progress(args),
         scheduler=args.scheduler,
         anchor=args.anchor,
+        urdf=args.urdf,
     )
     if args.json:
         from .sweep import optimum_dict
@@ -605,6 +606,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Reproduce the study: sweep, optimum, its verification, figures and the report.",
     )
     _add_grid_options(p)
+    p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
     p.set_defaults(func=_cmd_reproduce)
 
     p = add(

@@ -8,10 +8,12 @@ plan across many geometries and muscle parameters.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .display import html_table, short_repr
 from .dynamics import StepDynamics, step_dynamics
 from .energetics import (
     Summary,
@@ -31,7 +33,7 @@ from .plan import Plan, plan_step
 from .template import Template
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class PlannedGait:
     """The muscle-independent half of a gait: plan and inverse dynamics.
 
@@ -85,6 +87,23 @@ class PlannedGait:
         """The stance vertical ground reaction goes negative (the gait is then infeasible)."""
         return bool(np.any(grf_negative(self.dynamics.grf[:, 1])))
 
+    def _rows(self) -> list[tuple[str, str]]:
+        g = self.plan.params
+        return [
+            ("theta_knee", f"{math.degrees(g.theta_knee):g} deg"),
+            ("anchor", g.anchor),
+            ("samples", f"{len(self.plan.stance.t)} + {len(self.plan.flight.t)}"),
+            ("cot_pmb", f"{self.cot_pmb:.4f}"),
+            ("cot_joint", f"{self.cot_joint:.4f}"),
+            ("min_grf_z", f"{self.min_grf_z:.1f} N"),
+        ]
+
+    def __repr__(self) -> str:
+        return short_repr("PlannedGait", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("PlannedGait", self._rows())
+
 
 @dataclass(frozen=True)
 class PhaseMuscles:
@@ -94,7 +113,7 @@ class PhaseMuscles:
     contractile: Contractile
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class GaitResult:
     """Everything computed for one gait.
 
@@ -126,6 +145,30 @@ class GaitResult:
     @property
     def template(self) -> Template:
         return self.plan.template
+
+    def _rows(self) -> list[tuple[str, str]]:
+        s, g = self.summary, self.geometry
+        rows = [
+            ("theta_knee", f"{math.degrees(self.gait.theta_knee):g} deg"),
+            ("anchor", self.gait.anchor),
+            (
+                "geometry",
+                f"L_ex {g.l_ex:g} m, theta_ex_knee {math.degrees(g.theta_ex_knee):g} deg, "
+                f"theta_ex_hip {math.degrees(g.theta_ex_hip):g} deg",
+            ),
+            ("cot_f", f"{s.cot_f:.4f}"),
+            ("cot_fh", f"{s.cot_fh:.4f}"),
+            ("f_max", f"{s.f_max:.0f} N"),
+            ("feasible", str(s.feasible)),
+        ]
+        return rows
+
+    def __repr__(self) -> str:
+        """Parameters and headline numbers only (the trajectories are in the attributes)."""
+        return short_repr("GaitResult", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("GaitResult", self._rows())
 
 
 def plan_gait(

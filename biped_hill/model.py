@@ -186,7 +186,8 @@ class Robot:
     ----------
     model, data : pin.Model, pin.Data
         Build once; every algorithm of the package reuses ``data``.
-    urdf_path : Path
+    urdf_path : Path or None
+        The URDF it was loaded from (None for a model handed over in memory).
     toe_ids : tuple of int
         Frame ids of toe_1 and toe_2.
     chain : PlanarChain
@@ -204,6 +205,19 @@ class Robot:
     chain: PlanarChain
     link_length: float
     mass: float
+    visual_model: pin.GeometryModel | None = None
+
+    def visuals(self) -> pin.GeometryModel:
+        """The visual geometry: the one handed over with the model, else read from the URDF.
+
+        Raises ModelError when there is neither (a bare ``pin.Model``).
+        """
+        if self.visual_model is not None:
+            return self.visual_model
+        if self.urdf_path is None:
+            raise ModelError("robot: no visual geometry (load it from a URDF or a RobotWrapper to display it)")
+        package_dirs = [str(self.urdf_path.parent)]
+        return pin.buildGeomFromUrdf(self.model, str(self.urdf_path), pin.GeometryType.VISUAL, None, package_dirs)
 
 
 class _Captured:
@@ -240,16 +254,31 @@ def _require(cond: bool, path: Path, message: str):
         raise ModelError(f"{path}: {message}")
 
 
-def load_robot(urdf_path: str | Path | None = None) -> Robot:
-    """Load the biped (default: the shipped biped5.urdf) into Pinocchio and check it.
+def load_robot(source=None) -> Robot:
+    """Load the biped into Pinocchio and check it.
+
+    Parameters
+    ----------
+    source : None, str or Path, pin.Model, pinocchio.RobotWrapper or Robot
+        None: the shipped biped5.urdf; a path: a URDF file; a ``pin.Model`` (copied; no
+        visuals); a ``RobotWrapper`` (its model copied, its visual model kept for replay);
+        a Robot is returned as it is.
 
     Raises
     ------
     ModelError
-        One line naming the file and the problem when the file is missing, not a URDF,
-        or lacks a joint, a toe frame or the expected leg geometry.
+        One line naming the file (or the model) and the problem when the file is missing,
+        not a URDF, or the model lacks a joint, a toe frame or the expected leg geometry.
     """
-    path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    if isinstance(source, Robot):
+        return source
+    if isinstance(source, pin.RobotWrapper):
+        return _checked(pin.Model(source.model), f"model '{source.model.name}'", None, source.visual_model)
+    if isinstance(source, pin.Model):
+        return _checked(pin.Model(source), f"model '{source.name}'", None, None)
+    if source is not None and not isinstance(source, str | os.PathLike):
+        raise ModelError(f"robot: expected a URDF path, a pin.Model or a RobotWrapper, got {type(source).__name__}")
+    path = Path(source) if source is not None else default_urdf_path()
     _require(path.is_file(), path, "no such file")
     try:
         ET.parse(path)
@@ -264,6 +293,11 @@ def load_robot(urdf_path: str | Path | None = None) -> Robot:
         why = [ln.strip() for ln in captured.text.splitlines() if ln.strip().startswith("Error:")]
         detail = why[0].removeprefix("Error:").strip() if why else "not a URDF model"
         raise ModelError(f"{path}: Pinocchio cannot load it: {detail}")
+    return _checked(model, path, path, None)
+
+
+def _checked(model: pin.Model, path, urdf_path: Path | None, visual_model) -> Robot:
+    """The Robot of a Pinocchio model after every check (``path`` names it in errors)."""
     names = tuple(model.names[1:])
     _require(names == JOINT_NAMES, path, f"joints must be {list(JOINT_NAMES)} in this order, found {list(names)}")
     for name in TOE_FRAMES:
@@ -302,9 +336,10 @@ def load_robot(urdf_path: str | Path | None = None) -> Robot:
     return Robot(
         model=model,
         data=model.createData(),
-        urdf_path=path,
+        urdf_path=urdf_path,
         toe_ids=toe_ids,
         chain=chain,
         link_length=l,
         mass=float(pin.computeTotalMass(model)),
+        visual_model=visual_model,
     )

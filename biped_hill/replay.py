@@ -207,7 +207,7 @@ def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: 
     mc = _meshcat()
     robot = robot or load_robot()
     frames = replay_frames(result, robot, steps, speed)
-    gmodel = pin.buildGeomFromUrdf(robot.model, str(robot.urdf_path), pin.GeometryType.VISUAL)
+    gmodel = robot.visuals()
     gdata = gmodel.createData()
     g = mc.geometry
     vis.delete()

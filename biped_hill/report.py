@@ -549,14 +549,22 @@ def _save(fig, path: Path) -> Path:
 
 
 def reproduce(
-    out_dir, grid=None, sampling=None, jobs=None, progress=False, verify_settings=None, scheduler=None, anchor="hip"
+    out_dir,
+    grid=None,
+    sampling=None,
+    jobs=None,
+    progress=False,
+    verify_settings=None,
+    scheduler=None,
+    anchor="hip",
+    urdf=None,
 ) -> Reproduction:
     """Run the study: sweep, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
     ``anchor`` selects the plan of the main study (the paper's "hip" by default); the same
     sweep with the other anchor is run beside it for the report's comparison column and
-    written as ``sweep_<anchor>.nc`` / ``.csv``. Every file is written through a temporary
-    name and renamed.
+    written as ``sweep_<anchor>.nc`` / ``.csv``. ``urdf`` is the robot model (default: the
+    shipped biped5.urdf). Every file is written through a temporary name and renamed.
     """
     import shutil
     from dataclasses import asdict
@@ -570,15 +578,24 @@ def reproduce(
     from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
+    robot = load_robot(urdf)  # a bad model fails here, before any work
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     other = "com" if anchor == "hip" else "hip"
     sweep = run_sweep(
-        grid, sampling, jobs=jobs, progress=progress, checkpoint=out / PARTIAL, scheduler=scheduler, anchor=anchor
+        grid,
+        sampling,
+        urdf=urdf,
+        jobs=jobs,
+        progress=progress,
+        checkpoint=out / PARTIAL,
+        scheduler=scheduler,
+        anchor=anchor,
     )
     alt_sweep = run_sweep(
         grid,
         sampling,
+        urdf=urdf,
         jobs=jobs,
         progress=progress,
         checkpoint=out / f"{PARTIAL}_{other}",
@@ -595,7 +612,6 @@ def reproduce(
     files[f"csv_metadata_{other}"] = out / f"sweep_{other}.json"
     for folder in (PARTIAL, f"{PARTIAL}_{other}"):
         shutil.rmtree(out / folder, ignore_errors=True)
-    robot = load_robot()
     result = verification = muscles = None
     figs = {}
     ds = sweep.dataset

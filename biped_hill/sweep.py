@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .display import html_table, short_repr
 from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
 from .jsonio import dumps
@@ -179,7 +180,7 @@ class Optimum:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class SweepResult:
     """A finished sweep.
 
@@ -198,6 +199,29 @@ class SweepResult:
     n_feasible: int
     n_failed: int
     elapsed: float = field(default=0.0, compare=False)
+
+    def _rows(self) -> list[tuple[str, str]]:
+        o = self.optimum
+        best = (
+            "none feasible"
+            if o is None
+            else f"theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, theta_ex_knee {o.theta_ex_knee:g} deg, "
+            f"theta_ex_hip {o.theta_ex_hip:g} deg, COT_Fh {o.cot_fh:.4f}"
+        )
+        return [
+            ("gaits", str(self.n_gaits)),
+            ("feasible", str(self.n_feasible)),
+            ("failed", str(self.n_failed)),
+            ("anchor", str(self.dataset.attrs.get("anchor", "hip"))),
+            ("optimum", best),
+        ]
+
+    def __repr__(self) -> str:
+        """Counts and the optimum (the table is ``dataset``)."""
+        return short_repr("SweepResult", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("SweepResult", self._rows())
 
 
 # ---------------------------------------------------------------------------- one unit of work

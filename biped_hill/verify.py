@@ -30,6 +30,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from .contact import LWA, contact_jacobian, impact_map
+from .display import html_table, short_repr
 from .energetics import GRF_TOL
 from .errors import ParameterError
 from .gait import GaitResult
@@ -146,7 +147,7 @@ class LevelVerification:
     passed: bool
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Verification:
     """The forward check of one gait at one or both levels."""
 
@@ -156,6 +157,20 @@ class Verification:
     @property
     def passed(self) -> bool:
         return all(v.passed for v in self.levels.values())
+
+    def _rows(self) -> list[tuple[str, str]]:
+        rows = [("passed", str(self.passed)), ("target", f"{self.settings.target:g} rad")]
+        for name, lv in self.levels.items():
+            worst = max(lv.max_angle_error_stance, lv.max_angle_error_flight)
+            rows.append((name, f"{'pass' if lv.passed else 'FAIL'}, max angle error {worst:.2e} rad"))
+        return rows
+
+    def __repr__(self) -> str:
+        """The verdicts only (the simulated trajectories are in ``levels``)."""
+        return short_repr("Verification", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("Verification", self._rows())
 
 
 # ---------------------------------------------------------------------------- dynamics

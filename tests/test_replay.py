@@ -27,7 +27,8 @@ SERVER_MODULE = "biped_hill.meshcat_server"
 
 
 def _servers() -> set[int]:
-    """PIDs of running Meshcat servers of this package."""
+    """PIDs of running Meshcat servers of this package started by this interpreter (not those
+    of another checkout's test run on the same machine)."""
     out = set()
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
@@ -35,7 +36,7 @@ def _servers() -> set[int]:
                 cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
             except OSError:
                 continue
-            if SERVER_MODULE in cmd:
+            if SERVER_MODULE in cmd and cmd.startswith(sys.executable + " "):
                 out.add(int(d.name))
     return out
 
