@@ -84,7 +84,31 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     )
     s = p.add_argument_group("numerics and model")
     s.add_argument("--samples", type=int, default=400, help="samples per phase")
+    _add_pmb_samples(s)
     s.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+
+
+def _pmb_samples(text: str):
+    """--pmb-samples: a number, or 'samples' for the same as --samples (None in Sampling)."""
+    if text == "samples":
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer or 'samples'") from None
+
+
+def _add_pmb_samples(group) -> None:
+    from .params import PMB_SAMPLES
+
+    group.add_argument(
+        "--pmb-samples",
+        type=_pmb_samples,
+        default=PMB_SAMPLES,
+        metavar="N|samples",
+        help="samples of the template stance for COT_PMB; 'samples': the same as --samples "
+        "(the default does not follow --samples, so the default COT_PMB stays as it was)",
+    )
 
 
 def _gait_inputs(args):
@@ -95,7 +119,7 @@ def _gait_inputs(args):
         gait=GaitParams.from_degrees(args.theta_knee, anchor=args.anchor),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
         hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0),
-        sampling=Sampling(samples=args.samples),
+        sampling=Sampling(samples=args.samples, pmb_samples=args.pmb_samples),
     )
 
 
@@ -110,6 +134,7 @@ def summary_dict(result) -> dict:
         "theta_ex_hip_deg": math.degrees(result.geometry.theta_ex_hip),
         **{k: v for k, v in dataclasses.asdict(result.hill).items() if k != "x_b0"},
         "samples": result.sampling.samples,
+        "pmb_samples": result.sampling.pmb_count,
     }
     out["x_b0"] = [float(x) for x in result.x_b0]  # the series-element offsets used (given or from T(0))
     out["version"] = __version__
@@ -305,6 +330,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     )
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase")
+    _add_pmb_samples(s)
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     s.add_argument(
         "--scheduler",
@@ -335,7 +361,7 @@ def _grid_from(args):
         given = getattr(args, attr)
         if given is not None:
             values[field_name] = [v for chunk in given for v in chunk]
-    return SweepGrid(**values), Sampling(samples=args.samples)
+    return SweepGrid(**values), Sampling(samples=args.samples, pmb_samples=args.pmb_samples)
 
 
 def _print_sweep(result, out_dir, extra_files=()) -> None:

@@ -28,7 +28,7 @@ from .energetics import (
 )
 from .model import Robot, load_robot
 from .muscle import Contractile, GeometryBatch, MuscleForces, hill_contractile, muscle_forces, slack_lengths
-from .params import GaitParams, Geometry, HillParams, Sampling
+from .params import PMB_SAMPLES, GaitParams, Geometry, HillParams, Sampling
 from .plan import Plan, plan_step
 from .template import Template
 
@@ -53,13 +53,13 @@ class PlannedGait:
     work_joint: float
 
     @classmethod
-    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics) -> PlannedGait:
-        """The muscle-independent summary of a solved plan."""
+    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics, pmb_samples: int = PMB_SAMPLES) -> PlannedGait:
+        """The muscle-independent summary of a solved plan (COT_PMB from ``pmb_samples`` samples)."""
         work = sum(
             float(joint_work(tr.t, inv.tau, tr.v).sum())
             for tr, inv in ((plan.stance, dynamics.stance), (plan.flight, dynamics.flight))
         )
-        return cls(plan, dynamics, plan.template.cot(), work)
+        return cls(plan, dynamics, plan.template.cot(pmb_samples), work)
 
     @property
     def weight(self) -> float:
@@ -177,7 +177,7 @@ def plan_gait(
     """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
-    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan))
+    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count)
 
 
 def phase_forces(robot: Robot, planned: PlannedGait, geometry) -> list[MuscleForces]:

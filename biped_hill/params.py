@@ -257,6 +257,9 @@ class HillParams:
         return out
 
 
+PMB_SAMPLES = 2001  # samples of the template stance for COT_PMB unless told otherwise
+
+
 @dataclass(frozen=True)
 class Sampling:
     """Time discretisation and integrator tolerances.
@@ -267,10 +270,15 @@ class Sampling:
         Samples per phase (stance and flight each), endpoints included, >= 8. Default 400.
     ode_rtol : float
         Relative tolerance of the template ODE integration, in (0, 1e-3]. Default 1e-12.
+    pmb_samples : int or None
+        Samples of the template's stance for its cost of transport COT_PMB, >= 8. Default
+        2001 (:data:`PMB_SAMPLES`), whatever ``samples`` is, so that the default COT_PMB
+        does not move with ``samples``; None: the same as ``samples``.
     """
 
     samples: int = 400
     ode_rtol: float = 1e-12
+    pmb_samples: int | None = PMB_SAMPLES
 
     def __post_init__(self):
         if isinstance(self.samples, bool) or not isinstance(self.samples, int | np.integer):
@@ -279,3 +287,13 @@ class Sampling:
             raise ParameterError("samples", self.samples, "must lie in [8, 1000000]")
         _set(self, "samples", int(self.samples))
         _set(self, "ode_rtol", check_range("ode_rtol", self.ode_rtol, 0.0, 1e-3, hi_open=False))
+        if self.pmb_samples is not None:
+            n = self.pmb_samples
+            if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 8 <= n <= 1_000_000:
+                raise ParameterError("pmb_samples", n, "must be None or an integer in [8, 1000000]")
+            _set(self, "pmb_samples", int(n))
+
+    @property
+    def pmb_count(self) -> int:
+        """The number of samples COT_PMB is computed with."""
+        return self.samples if self.pmb_samples is None else self.pmb_samples

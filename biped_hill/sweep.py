@@ -158,7 +158,11 @@ class SweepGrid:
 
 @dataclass(frozen=True)
 class Optimum:
-    """The feasible grid point with the smallest COT_Fh (paper units)."""
+    """The feasible grid point with the smallest COT_Fh (paper units).
+
+    ``anchor`` and ``template`` are the sweep's, so that ``run_gait(*optimum.params())``
+    plans the same gait as the sweep did.
+    """
 
     theta_knee: float
     l_ex: float
@@ -171,10 +175,13 @@ class Optimum:
     f_max: float
     cot_f: float
     cot_fh: float
+    anchor: str = "hip"
+    template: TemplateParams = field(default_factory=TemplateParams)
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
+        """The gait (with the sweep's anchor and template), geometry and muscle of the optimum."""
         return (
-            GaitParams.from_degrees(self.theta_knee),
+            GaitParams.from_degrees(self.theta_knee, template=self.template, anchor=self.anchor),
             Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
             HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0),
         )
@@ -522,6 +529,8 @@ def find_optimum(ds) -> Optimum | None:
         f_max=float(ds["F_max"].values[idx]),
         cot_f=float(ds["COT_F"].values[idx]),
         cot_fh=float(ds["COT_Fh"].values[idx]),
+        anchor=ds.attrs.get("anchor", "hip"),
+        template=TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams(),
     )
 
 

@@ -9,19 +9,23 @@ touch-down (x0 < 0) to the symmetric take-off ``x = -x0``. Flight is ballistic f
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import jets
 from .errors import PlanError
-from .params import TemplateParams
+from .params import PMB_SAMPLES, TemplateParams
 from .quadrature import absolute_work
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Template:
     """A solved PMB stance and flight.
+
+    Two templates are equal (and hash alike) when they are solved from the same parameters,
+    mass and tolerance: the solution is a function of them. Samples of the stance and the
+    cost of transport are remembered in ``memo`` (declared, never rebinding an attribute).
 
     Attributes
     ----------
@@ -34,6 +38,8 @@ class Template:
         Stance and flight durations, s.
     step_length : float
         L = 2 |x0| + xd0 t_flight, m.
+    rtol : float
+        Tolerance the stance ODE was integrated with.
     """
 
     params: TemplateParams
@@ -43,6 +49,17 @@ class Template:
     t_flight: float
     step_length: float
     _solution: object  # scipy OdeSolution (dense output of (x, xdot))
+    rtol: float = 1e-12
+    memo: dict = field(default_factory=dict, init=False, repr=False)  # "state" and "cot" tables
+
+    def _key(self) -> tuple:
+        return (self.params, self.mass, self.rtol)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Template) and self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
 
     # ------------------------------------------------------------------ the path
     def path(self, x: jets.Jet) -> tuple[jets.Jet, jets.Jet, jets.Jet]:
@@ -72,7 +89,7 @@ class Template:
         x, z : Jet of order 3, d of shape (4, n): position, velocity, acceleration, jerk.
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        cache = self.__dict__.setdefault("_state_cache", {})
+        cache = self.memo.setdefault("state", {})
         key = t.tobytes()
         if key not in cache:  # plans sharing this template sample it at the same times
             if len(cache) >= 8:
@@ -103,13 +120,13 @@ class Template:
         x, z = self.stance_state(t)
         return jets.sqrt(x * x + z * z)
 
-    def cot(self, samples: int = 2001) -> float:
+    def cot(self, samples: int = PMB_SAMPLES) -> float:
         """Template cost of transport W_PMB / (M g L), W_PMB = int |F_r dr/dt| dt over stance.
 
         Computed once per template and sample count, then remembered (plans that share a
         template share it).
         """
-        cache = self.__dict__.setdefault("_cot_cache", {})
+        cache = self.memo.setdefault("cot", {})
         if samples not in cache:
             cache[samples] = self._cot(samples)
         return cache[samples]
@@ -195,4 +212,4 @@ def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> 
     t_stance = float(sol.t_events[0][0])
     t_flight = 2.0 * abs(zd0) / g
     step_length = 2.0 * abs(x0) + xd0 * t_flight
-    return Template(p, float(mass), coefficients, t_stance, t_flight, step_length, sol.sol)
+    return Template(p, float(mass), coefficients, t_stance, t_flight, step_length, sol.sol, float(rtol))

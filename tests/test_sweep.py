@@ -221,3 +221,19 @@ def test_the_sweep_solves_its_template_once(monkeypatch):
     monkeypatch.setattr(sw, "_PLANS", {})
     run_sweep(SweepGrid(theta_knee=(30.0, 48.0, 66.0)), SAMPLING, jobs=1)
     assert calls == ["sweep"]
+
+
+def test_optimum_params_keep_the_sweeps_anchor_and_template():
+    """run_gait(*optimum.params()) after a COM-anchored sweep with its own template is the sweep's gait."""
+    import dataclasses
+
+    from biped_hill.gait import run_gait
+    from biped_hill.params import TemplateParams
+
+    template = dataclasses.replace(TemplateParams(), xd0=TemplateParams().xd0 * 1.02)
+    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    sweep = run_sweep(grid, SAMPLING, template=template, jobs=1, anchor="com")
+    gait, geometry, hill = sweep.optimum.params()
+    assert gait.anchor == "com" and gait.template == template
+    again = run_gait(gait, geometry, hill, SAMPLING)
+    assert again.summary.cot_fh == pytest.approx(sweep.optimum.cot_fh, rel=1e-12)

@@ -90,3 +90,36 @@ def test_unreachable_takeoff_raises():
     # steep and slow: the path dives below the toe
     with pytest.raises(PlanError, match="reaches the ground"):
         solve_template(TemplateParams(r0=0.9, theta0=1.2, xd0=0.3, zd0=-3.0), 66.0)
+
+
+def test_template_is_comparable_hashable_and_does_not_grow_attributes(tpl):
+    import dataclasses
+
+    before = set(vars(tpl))
+    tpl.cot(2001)
+    tpl.stance_state(np.linspace(0.0, tpl.t_stance, 17))
+    assert set(vars(tpl)) == before, "the frozen template gained attributes"
+    again = solve_template(tpl.params, tpl.mass, tpl.rtol)
+    assert again == tpl and hash(again) == hash(tpl) and len({tpl, again}) == 1
+    other = solve_template(dataclasses.replace(tpl.params, xd0=tpl.params.xd0 * 1.01), tpl.mass, tpl.rtol)
+    assert other != tpl and tpl != "a template"
+    assert repr(tpl).count("memo") == 0
+
+
+def test_cot_pmb_follows_samples_only_when_asked(robot):
+    from biped_hill.gait import plan_gait
+    from biped_hill.params import PMB_SAMPLES, GaitParams, Sampling
+
+    gait = GaitParams()
+    default = plan_gait(robot, gait, Sampling(samples=60))
+    assert PMB_SAMPLES == 2001 and Sampling(samples=60).pmb_count == 2001
+    assert default.cot_pmb == default.plan.template.cot(2001)  # unchanged by --samples
+    tied = plan_gait(robot, gait, Sampling(samples=60, pmb_samples=None))
+    assert tied.cot_pmb == tied.plan.template.cot(60) and tied.cot_pmb != default.cot_pmb
+    assert plan_gait(robot, gait, Sampling(samples=60, pmb_samples=4001)).cot_pmb == pytest.approx(
+        default.cot_pmb, rel=1e-6
+    )
+    from biped_hill.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="pmb_samples"):
+        Sampling(pmb_samples=3)
