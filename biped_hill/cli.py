@@ -465,8 +465,19 @@ def _cmd_replay(args) -> int:
     from .model import load_robot
     from .replay import export_html, replay
 
+    movie = args.gif or args.mp4
+    if movie:
+        from .replay import check_movie_path
+
+        check_movie_path(movie)  # before the work: suffix and ffmpeg
     robot = load_robot(args.urdf)
     result = run_gait(robot=robot, **_gait_inputs(args))
+    if movie:
+        from .replay import export_movie
+
+        path = export_movie(result, movie, robot, speed=args.speed, steps=args.steps)
+        print(f"stick-figure animation written to {path}")
+        return 0
     if args.html:
         path = export_html(result, args.html, robot, speed=args.speed, steps=args.steps, loop=True)
         print(f"self-contained animation written to {path}")
@@ -651,7 +662,10 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="seconds to wait for a browser to open the URL before playing (0: do not wait)",
     )
-    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML animation instead of serving")
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--html", metavar="FILE", help="write a self-contained HTML animation instead of serving")
+    out.add_argument("--gif", metavar="FILE", help="write the stick figure as an animated GIF instead of serving")
+    out.add_argument("--mp4", metavar="FILE", help="write the stick figure as an MP4 video (needs ffmpeg)")
     p.set_defaults(func=_cmd_replay)
 
     p = add(

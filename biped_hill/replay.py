@@ -17,6 +17,7 @@ import contextlib
 import io
 import logging
 import math
+import os
 import re
 import signal
 import subprocess
@@ -162,10 +163,15 @@ def tension_levels(tension: np.ndarray, scale: float) -> np.ndarray:
 
 
 def level_colour(level: int) -> np.ndarray:
-    """RGB in [0, 1]: light for small magnitudes, saturated for large."""
+    """RGB in [0, 1]: the base colour lightened for small magnitudes, darkened for large.
+
+    Every level keeps a contrast of at least 5:1 against white (WCAG relative luminance), so
+    low tensions show on the white background of the viewer, the GIF and printed slides.
+    """
     base = PULL if level < LEVELS else PUSH
-    w = 0.3 + 0.7 * ((level % LEVELS) + 1) / LEVELS
-    return (1.0 - w) * np.ones(3) + w * base
+    u = ((level % LEVELS) + 1) / LEVELS
+    light, dark = 0.8 * base + 0.2, 0.5 * base
+    return (1.0 - u) * light + u * dark
 
 
 def _hex(rgb) -> int:
@@ -187,19 +193,25 @@ def _segment_transform(a, b):
     return T, length
 
 
-def _shape(mc, geometry):
-    """meshcat geometry for a coal primitive, and the fixed rotation that aligns it."""
-    g = mc.geometry
-    name = type(geometry).__name__
-    fix = np.eye(4)
-    if name == "Box":
-        return g.Box(list(2.0 * np.asarray(geometry.halfSide))), fix
-    if name == "Cylinder":  # coal: along z; meshcat: along y
-        fix[:3, :3] = pin.utils.rotate("x", math.pi / 2)
-        return g.Cylinder(2.0 * geometry.halfLength, geometry.radius), fix
-    if name == "Sphere":
-        return g.Sphere(geometry.radius), fix
-    raise BipedHillError(f"replay: visual geometry {name} is not a primitive shape (box, cylinder, sphere)")
+def _pinocchio_visualizer(robot: Robot, visual_model, node):
+    """pinocchio.visualize.MeshcatVisualizer drawing ``visual_model`` under the meshcat ``node``."""
+    import warnings
+
+    from pinocchio.visualize import MeshcatVisualizer
+
+    viz = MeshcatVisualizer(robot.model, None, visual_model)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        viz.initViewer(viewer=node)
+        viz.loadViewerModel(rootNodeName="pinocchio")
+    return viz
+
+
+def _scaled(T: np.ndarray, scale) -> np.ndarray:
+    """A placement with a mesh scale applied (as Pinocchio's visualizer does)."""
+    from pinocchio.visualize.meshcat_visualizer import applyScalingOnHomegeneousTransform
+
+    return applyScalingOnHomegeneousTransform(T, scale)
 
 
 def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: float = 1.0, loop: bool = True):
@@ -208,7 +220,6 @@ def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: 
     robot = robot or load_robot()
     frames = replay_frames(result, robot, steps, speed)
     gmodel = robot.visuals()
-    gdata = gmodel.createData()
     g = mc.geometry
     vis.delete()
     vis["/Background"].set_property("top_color", [1.0, 1.0, 1.0])
@@ -223,12 +234,11 @@ def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: 
     x_end = float(frames.q[-1, 0]) + 1.5
     world["ground"].set_object(g.Box([x_end + 3.0, 1.0, 0.02]), g.MeshLambertMaterial(color=0x8B6B4A))
     world["ground"].set_transform(pin.SE3(np.eye(3), np.array([(x_end - 1.5) / 2, 0.0, -0.011])).homogeneous)
-    links = []
-    for obj in gmodel.geometryObjects:
-        shape, fix = _shape(mc, obj.geometry)
-        world["robot"][obj.name]["shape"].set_object(shape, g.MeshLambertMaterial(color=_hex(obj.meshColor)))
-        world["robot"][obj.name]["shape"].set_transform(fix)
-        links.append(obj.name)
+    # the robot's visuals (primitives or meshes) through Pinocchio's own Meshcat loader
+    viz = _pinocchio_visualizer(robot, gmodel, world["robot"])
+    gdata = viz.visual_data
+    links = [viz.getViewerNodeName(obj, pin.GeometryType.VISUAL) for obj in gmodel.geometryObjects]
+    scales = [obj.meshScale for obj in gmodel.geometryObjects]
     # muscles: one pre-coloured segment per colour level, exactly one visible per frame
     scale = float(np.max(np.abs(frames.tension))) if frames.tension.size else 1.0
     levels = tension_levels(frames.tension, scale)
@@ -255,8 +265,8 @@ def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: 
             view = np.eye(4)
             view[:3, 3] = [-frames.q[f, 0] - VIEW_AHEAD, 0.0, -VIEW_HEIGHT]
             w.set_transform(view)
-            for name, placement in zip(links, gdata.oMg, strict=True):
-                w["robot"][name].set_transform(placement.homogeneous)
+            for name, placement, scale in zip(links, gdata.oMg, scales, strict=True):
+                w["robot"][name].set_transform(_scaled(placement.homogeneous, scale))
             for i in range(4):
                 T, length = _segment_transform(*frames.muscle_ends[f, i])
                 for lv in range(2 * LEVELS):
@@ -442,3 +452,111 @@ def export_html(
         build_scene(server.visualizer, result, robot, steps, speed, loop)
         page = server.visualizer.static_html()
     return atomic_write(Path(path), lambda p: p.write_text(page, encoding="utf-8"))
+
+
+# ---------------------------------------------------------------------------- GIF / MP4
+MOVIE_FPS = 30
+
+
+def _movie_writer(path: Path, fps: int):
+    """The matplotlib writer for ``path``: Pillow for .gif, ffmpeg for .mp4 (when installed)."""
+    from matplotlib import animation
+
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    if suffix == ".mp4":
+        if not animation.writers.is_available("ffmpeg"):
+            raise ParameterError("path", str(path), "an .mp4 needs ffmpeg on the PATH (write a .gif instead)")
+        return animation.FFMpegWriter(fps=fps)
+    raise ParameterError("path", str(path), "must end in .gif or .mp4")
+
+
+def check_movie_path(path) -> Path:
+    """Raise ParameterError now if ``path`` cannot be written as a movie (suffix, ffmpeg)."""
+    from .figures import _pyplot
+
+    _pyplot()
+    path = Path(path)
+    _movie_writer(path, MOVIE_FPS)
+    return path
+
+
+def export_movie(
+    result, path, robot: Robot | None = None, speed: float = 1.0, steps: int = 1, fps: int = MOVIE_FPS, dpi: int = 80
+) -> Path:
+    """Write the stick figure of the gait as an animated GIF (or an MP4 when ffmpeg is installed).
+
+    The same content as the live replay, in the x-z plane: links, ground, the four muscles
+    in their tension colours (:func:`level_colour`), the ground reaction in stance and the
+    planned COM path; the view follows the hip. For slides and papers.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.gif`` (Pillow, installed with matplotlib) or ``.mp4`` (needs ffmpeg).
+    speed, steps : as for :func:`replay`.
+    fps : int
+        Frames per second of the movie.
+    """
+    from matplotlib import animation
+
+    path = check_movie_path(path)
+    if isinstance(fps, bool) or not isinstance(fps, int) or not 1 <= fps <= 120:
+        raise ParameterError("fps", fps, "must be an integer in [1, 120]")
+    robot = robot or load_robot()
+    frames = replay_frames(result, robot, steps, speed, fps)
+    from .figures import _pyplot
+
+    plt = _pyplot()
+    m, d = robot.model, robot.data
+    hips = [m.getJointId(n) for n in ("hip_1", "hip_2")]
+    knees = [m.getJointId(n) for n in ("knee_1", "knee_2")]
+    scale = float(np.max(np.abs(frames.tension))) if frames.tension.size else 1.0
+    levels = tension_levels(frames.tension, scale)
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=dpi)
+    fig.subplots_adjust(0.01, 0.01, 0.99, 0.93)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.axhline(0.0, color="#8B6B4A", lw=3)
+    ax.plot(frames.com_path[:, 0], frames.com_path[:, 1], color="black", lw=1.0, ls=":")
+    legs = [ax.plot([], [], "-o", color=c, lw=4, ms=5)[0] for c in ("#444444", "#888888")]
+    torso = ax.plot([], [], color="#444444", lw=6)[0]
+    muscles = [ax.plot([], [], lw=2.5, solid_capstyle="round")[0] for _ in range(4)]
+    grf = ax.annotate("", xy=(0, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="#2E8B57", lw=2))
+    title = ax.set_title("", fontsize=9)
+    half_width, height = 1.0, 1.5
+
+    def draw(f):
+        q = frames.q[f]
+        pin.framesForwardKinematics(m, d, q)
+        hip = d.oMi[hips[0]].translation[[0, 2]]
+        for leg in range(2):
+            toe = d.oMf[robot.toe_ids[leg]].translation[[0, 2]]
+            knee = d.oMi[knees[leg]].translation[[0, 2]]
+            legs[leg].set_data([hip[0], knee[0], toe[0]], [hip[1], knee[1], toe[1]])
+        torso.set_data([hip[0], hip[0]], [hip[1], hip[1] + 0.5])
+        for i, line in enumerate(muscles):
+            (ax_, az_), (bx_, bz_) = frames.muscle_ends[f, i]
+            line.set_data([ax_, bx_], [az_, bz_])
+            line.set_color(level_colour(int(levels[f, i])))
+        on = bool(frames.stance[f] and np.hypot(*frames.grf[f]) > 1e-6)
+        tip = frames.toe[f] + (frames.grf[f] * GRF_SCALE if on else 0.0)
+        grf.xy, grf.xyann = tuple(tip), tuple(frames.toe[f])
+        grf.set_visible(on)
+        ax.set_xlim(hip[0] + VIEW_AHEAD - half_width, hip[0] + VIEW_AHEAD + half_width)
+        ax.set_ylim(-0.05, height)
+        title.set_text(f"t = {frames.t[f]:.3f} s")
+        return [*legs, torso, *muscles, grf, title]
+
+    anim = animation.FuncAnimation(fig, draw, frames=len(frames.t), blit=False)
+    # through a temporary name that keeps the suffix (the writers pick the format from it)
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
+    try:
+        anim.save(str(tmp), writer=_movie_writer(path, fps), dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if tmp.exists():
+            tmp.unlink()
+    return path

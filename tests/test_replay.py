@@ -314,3 +314,82 @@ def test_exported_animation_renders_and_plays_in_chromium(tmp_path, result):
     assert robot_pixels > 500, f"only {robot_pixels} coloured pixels where the robot stands"
     changed = np.mean(np.abs(early - late).sum(axis=-1) > 0.1)
     assert changed > 0.002, f"the two screenshots differ in only {100 * changed:.3f} % of pixels"
+
+
+# ---------------------------------------------------------------------------- colours, GIF
+def _contrast_on_white(rgb) -> float:
+    c = np.asarray(rgb, dtype=float)
+    c = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return 1.05 / (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2] + 0.05)
+
+
+def test_every_tension_colour_shows_on_white():
+    from biped_hill.replay import level_colour
+
+    contrasts = [_contrast_on_white(level_colour(lv)) for lv in range(2 * LEVELS)]
+    assert min(contrasts) >= 4.5, [round(c, 2) for c in contrasts]
+    for sign in (0, LEVELS):  # darker for larger magnitude
+        assert contrasts[sign : sign + LEVELS] == sorted(contrasts[sign : sign + LEVELS])
+
+
+def test_gif_export_has_one_frame_per_replay_frame_and_shows_the_muscles(tmp_path, result, robot):
+    from PIL import Image
+
+    from biped_hill.replay import export_movie, level_colour
+
+    path = export_movie(result, tmp_path / "gait.gif", robot, steps=2, fps=12)
+    n = len(replay_frames(result, robot, steps=2, fps=12).t)
+    with Image.open(path) as im:
+        assert im.format == "GIF" and im.n_frames == n
+        im.seek(n // 3)
+        rgb = np.asarray(im.convert("RGB"), dtype=float) / 255.0
+    colours = np.array([level_colour(lv) for lv in range(2 * LEVELS)])
+    near = np.min(np.abs(rgb[:, :, None, :] - colours[None, None]).sum(axis=-1), axis=-1) < 0.08
+    assert near.sum() > 50, f"only {int(near.sum())} pixels in muscle colours"
+    assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_movie_paths_are_checked_before_any_work(tmp_path):
+    from biped_hill.errors import ParameterError
+    from biped_hill.replay import check_movie_path
+
+    with pytest.raises(ParameterError, match=r"must end in \.gif or \.mp4"):
+        check_movie_path(tmp_path / "gait.avi")
+    if shutil.which("ffmpeg") is None:
+        with pytest.raises(ParameterError, match="ffmpeg"):
+            check_movie_path(tmp_path / "gait.mp4")
+    proc = subprocess.run(
+        [sys.executable, "-m", "biped_hill", "replay", "--gif", str(tmp_path / "x.avi")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and ".gif or .mp4" in proc.stderr
+
+
+def test_a_urdf_with_a_mesh_is_displayed_through_pinocchios_visualizer(tmp_path, result):
+    """The torso as an STL mesh: the exported scene holds the mesh, animated like the links."""
+    from biped_hill.model import default_urdf_path, load_robot
+
+    (tmp_path / "torso.stl").write_text(
+        "solid t\n"
+        + "".join(
+            f"facet normal 0 0 0\nouter loop\n{a}\n{b}\n{c}\nendloop\nendfacet\n"
+            for a, b, c in [
+                ("vertex 0 0 0", "vertex 0.1 0 0", "vertex 0 0.1 0"),
+                ("vertex 0 0 0", "vertex 0 0.1 0", "vertex 0 0 0.5"),
+                ("vertex 0 0 0", "vertex 0 0 0.5", "vertex 0.1 0 0"),
+                ("vertex 0.1 0 0", "vertex 0 0 0.5", "vertex 0 0.1 0"),
+            ]
+        )
+        + "endsolid t\n"
+    )
+    urdf = default_urdf_path().read_text().replace('<box size="0.12 0.2 0.5"/>', '<mesh filename="torso.stl"/>', 1)
+    (tmp_path / "mesh.urdf").write_text(urdf)
+    robot = load_robot(tmp_path / "mesh.urdf")
+    page = export_html(result, tmp_path / "mesh.html", robot)
+    commands = _commands(page.read_text())
+    torso = [c for c in commands if c.get("type") == "set_object" and c["path"].endswith("visuals/torso_0")]
+    assert torso, "no torso object in the scene"
+    assert "stl" in str(torso[0]["object"]).lower()
+    assert any("torso_0" in str(p) for p in _animation(page.read_text()))
