@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import base64
 import html
-from dataclasses import dataclass
+import os
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -516,12 +518,16 @@ class Reproduction:
     optimum_result : GaitResult or None
     verification : Verification or None
     files : dict of str -> Path
+    timings : dict of str -> float
+        Wall time of each phase, s (``figures``: drawing, or waiting for the drawing
+        processes once the rest is done).
     """
 
     sweep: SweepResult
     optimum_result: object
     verification: object
     files: dict
+    timings: dict = field(default_factory=dict, compare=False)
 
 
 FIGURES = {
@@ -548,6 +554,73 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def _draw_one(func, args, path) -> Path:  # pragma: no cover - runs in a drawing process
+    return _save(func(*args), path)
+
+
+class FigureDrawer:
+    """Draws figures into PNG files in worker processes while the caller goes on computing.
+
+    ``workers`` processes (forked, matplotlib imported once before) draw one figure each
+    at a time, from arguments pickled to them; ``workers=0`` (or no ``fork`` on this
+    platform) draws in this process, one after another. :meth:`wait` returns name -> path
+    in submission order; a figure that fails raises BipedHillError naming it, and
+    :meth:`close` stops the workers.
+    """
+
+    def __init__(self, workers: int = 2):
+        import multiprocessing as mp
+
+        self.workers = int(workers) if "fork" in mp.get_all_start_methods() else 0
+        self._pool = None
+        self._futures = {}  # name -> Future (or the path, when drawn here)
+
+    def draw(self, jobs) -> None:
+        """Draw ``jobs``, a list of (name, figure function, its arguments, PNG path)."""
+        if self.workers <= 0:
+            for name, func, args, path in jobs:
+                self._futures[name] = _save(func(*args), path)
+            return
+        if self._pool is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            from .figures import _pyplot
+
+            _pyplot()  # imported once here, inherited by the forked workers
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+        for name, func, args, path in jobs:
+            self._futures[name] = self._pool.submit(_draw_one, func, args, path)
+
+    def wait(self) -> dict:
+        """Wait for every figure; name -> path, in the order they were asked for."""
+        from concurrent.futures import Future
+
+        from .errors import BipedHillError
+
+        out = {}
+        for name, fut in self._futures.items():
+            if not isinstance(fut, Future):
+                out[name] = fut
+                continue
+            try:
+                out[name] = fut.result()
+            except Exception as exc:
+                self.close()
+                text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+                raise BipedHillError(f"figure {name}: {type(exc).__name__}: {text}") from None
+        return out
+
+    def close(self) -> None:
+        """Stop the workers (figures not drawn yet are dropped)."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                if proc.is_alive():
+                    proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
 def reproduce(
     out_dir,
     grid=None,
@@ -558,6 +631,7 @@ def reproduce(
     scheduler=None,
     anchor="hip",
     urdf=None,
+    figure_workers=None,
 ) -> Reproduction:
     """Run the study: sweep, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
@@ -565,6 +639,9 @@ def reproduce(
     sweep with the other anchor is run beside it for the report's comparison column and
     written as ``sweep_<anchor>.nc`` / ``.csv``. ``urdf`` is the robot model (default: the
     shipped biped5.urdf). Every file is written through a temporary name and renamed.
+    ``figure_workers``: processes that draw the figures while the study goes on
+    (:class:`FigureDrawer`; default: ``jobs``, else all cores); 0 draws them here, one after
+    another. The files are the same.
     """
     import shutil
     from dataclasses import asdict
@@ -579,6 +656,7 @@ def reproduce(
     from .verify import verify_gait
 
     robot = load_robot(urdf)  # a bad model fails here, before any work
+    timings, clock = {}, time.perf_counter()
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     other = "com" if anchor == "hip" else "hip"
@@ -612,36 +690,70 @@ def reproduce(
     files[f"csv_metadata_{other}"] = out / f"sweep_{other}.json"
     for folder in (PARTIAL, f"{PARTIAL}_{other}"):
         shutil.rmtree(out / folder, ignore_errors=True)
+    timings["sweeps"] = time.perf_counter() - clock
     result = verification = muscles = None
-    figs = {}
+    fig_dir = out / "figures"
     ds = sweep.dataset
-    figs["fig06_fmax"] = _save(F.fig6_fmax(ds), out / "figures" / "fig06_fmax.png")
-    figs["fig07_cot_f"] = _save(F.fig7_cot_f(ds), out / "figures" / "fig07_cot_f.png")
-    figs["fig08_cot_fh"] = _save(F.fig8_cot_fh(ds), out / "figures" / "fig08_cot_fh.png")
-    if sweep.optimum is not None:
-        gait, geometry, hill = sweep.optimum.params()
-        result = run_gait(GaitParams(gait.theta_knee, gait.template, anchor), geometry, hill, sampling, robot=robot)
-        verification = verify_gait(robot, result, settings=verify_settings)
-        figs["fig09_stick"] = _save(F.fig9_stick(result, robot), out / "figures" / "fig09_stick.png")
-        figs["fig10_tensions"] = _save(F.fig10_tensions(result), out / "figures" / "fig10_tensions.png")
-        figs["fig11_muscle1_forces"] = _save(
-            F.fig11_muscle1_forces(result), out / "figures" / "fig11_muscle1_forces.png"
+    drawer = FigureDrawer(figure_workers if figure_workers is not None else (jobs or os.cpu_count() or 1))
+    try:
+        clock = time.perf_counter()
+        drawer.draw(
+            [
+                ("fig06_fmax", F.fig6_fmax, (ds,), fig_dir / "fig06_fmax.png"),
+                ("fig07_cot_f", F.fig7_cot_f, (ds,), fig_dir / "fig07_cot_f.png"),
+                ("fig08_cot_fh", F.fig8_cot_fh, (ds,), fig_dir / "fig08_cot_fh.png"),
+            ]
         )
-        figs["fig12_muscle1_velocities"] = _save(
-            F.fig12_muscle1_velocities(result), out / "figures" / "fig12_muscle1_velocities.png"
-        )
-        figs["grf"] = _save(F.fig_grf(result), out / "figures" / "grf.png")
-        figs["verification"] = _save(F.plot_verification(result, verification), out / "figures" / "verification.png")
-        evaluator = MuscleEvaluator(robot, result.gait, result.geometry, sampling)
-        muscles = optimize_muscles(robot, result.gait, result.geometry, result.hill, sampling=sampling)
-        sens = sensitivity(evaluator, result.hill)
-        figs["sensitivity"] = _save(F.fig_sensitivity(sens, muscles), out / "figures" / "sensitivity.png")
+        drawn = time.perf_counter() - clock
+        if sweep.optimum is not None:
+            clock = time.perf_counter()
+            gait, geometry, hill = sweep.optimum.params()
+            result = run_gait(GaitParams(gait.theta_knee, gait.template, anchor), geometry, hill, sampling, robot=robot)
+            timings["optimum gait"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            drawer.draw(
+                [
+                    ("fig09_stick", F.fig9_stick, (result, robot), fig_dir / "fig09_stick.png"),
+                    ("fig10_tensions", F.fig10_tensions, (result,), fig_dir / "fig10_tensions.png"),
+                    ("fig11_muscle1_forces", F.fig11_muscle1_forces, (result,), fig_dir / "fig11_muscle1_forces.png"),
+                    (
+                        "fig12_muscle1_velocities",
+                        F.fig12_muscle1_velocities,
+                        (result,),
+                        fig_dir / "fig12_muscle1_velocities.png",
+                    ),
+                    ("grf", F.fig_grf, (result,), fig_dir / "grf.png"),
+                ]
+            )
+            drawn += time.perf_counter() - clock
+            clock = time.perf_counter()
+            verification = verify_gait(robot, result, settings=verify_settings)
+            timings["verification"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            drawer.draw([("verification", F.plot_verification, (result, verification), fig_dir / "verification.png")])
+            drawn += time.perf_counter() - clock
+            clock = time.perf_counter()
+            evaluator = MuscleEvaluator(robot, result.gait, result.geometry, sampling)
+            muscles = optimize_muscles(robot, result.gait, result.geometry, result.hill, sampling=sampling)
+            sens = sensitivity(evaluator, result.hill)
+            timings["muscle optimization"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            drawer.draw([("sensitivity", F.fig_sensitivity, (sens, muscles), fig_dir / "sensitivity.png")])
+            drawn += time.perf_counter() - clock
+        alt = None
+        if alt_sweep.optimum is not None and result is not None:
+            clock = time.perf_counter()
+            g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
+            alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other)
+            alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot))
+            timings["other anchor's optimum"] = time.perf_counter() - clock
+        clock = time.perf_counter()
+        figs = drawer.wait()
+        timings["figures"] = drawn + time.perf_counter() - clock
+    finally:
+        drawer.close()
     files.update({f"figure_{k}": v for k, v in figs.items()})
-    alt = None
-    if alt_sweep.optimum is not None and result is not None:
-        g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
-        alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other)
-        alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot))
+    clock = time.perf_counter()
     blocks = build_blocks(sweep, result, verification, {k: (v, FIGURES[k]) for k, v in figs.items()}, alt, muscles)
     md = to_markdown(blocks, out)
     files["report_md"] = atomic_write(out / "report.md", lambda p: p.write_text(md))
@@ -653,4 +765,5 @@ def reproduce(
         summary["optimum_summary"] = asdict(result.summary)
     text = dumps(summary, indent=1)
     files["optimum_json"] = atomic_write(out / "optimum.json", lambda p: p.write_text(text))
-    return Reproduction(sweep, result, verification, files)
+    timings["report"] = time.perf_counter() - clock
+    return Reproduction(sweep, result, verification, files, timings)

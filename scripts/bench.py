@@ -4,7 +4,9 @@
 
 (a) one gait end to end (template shared), (b) the 108-gait sweep and the whole
 ``biped-hill sweep`` command, (c) a fine geometry sweep of about 10^5 gaits with its peak
-memory, (d) the forward verification of one gait (both levels).
+memory, (d) the forward verification of one gait (both levels), (e) the whole paper
+reproduction (``reproduce``) phase by phase, figures drawn in worker processes against the
+same run drawing them one after another in this process.
 
 The naive baseline is what the code looked like before it was made fast: every gait from
 scratch (its own template), the inverse dynamics as a plain Python loop over time
@@ -216,7 +218,37 @@ def main(argv=None) -> int:
     print("(d) forward verification of one gait, both levels")
     line("verify_gait (DOP853)", t_d, t_d_naive, 2.0)
     print("  naive: the gait from scratch and scipy's default RK45 at the same tolerances")
+
+    # (e) the paper's reproduction, phase by phase
+    bench_reproduce(args.samples if args.quick else 400, args.jobs, max(1, args.repeat // 2))
     return 0
+
+
+def bench_reproduce(samples: int, jobs, repeat: int) -> None:
+    """``reproduce`` at ``samples`` with the figures drawn in workers and serially (best of ``repeat``)."""
+    from biped_hill.report import reproduce
+
+    def run(workers):
+        clear_caches()  # each run plans its sweeps afresh
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            rep = reproduce(out, sampling=Sampling(samples=samples), jobs=jobs, figure_workers=workers)
+            return time.perf_counter() - start, rep.timings
+
+    runs = {"serial": [], "workers": []}
+    for _ in range(repeat):  # interleaved, so that both see the same machine load
+        runs["serial"].append(run(0))
+        runs["workers"].append(run(None))
+    (t_serial, ph_serial), (t_workers, ph_workers) = (min(runs[k], key=lambda r: r[0]) for k in ("serial", "workers"))
+    print(f"(e) the paper reproduction (reproduce, {samples} samples per phase), best of {repeat}")
+    print(f"  {'phase':<40s} {'figures serial':>16s} {'figures in workers':>20s}")
+    for name in ph_serial:
+        print(f"  {name:<40s} {ph_serial[name]:14.3f} s {ph_workers.get(name, float('nan')):18.3f} s")
+    line("reproduce, figures drawn in worker processes", t_workers, None)
+    print(
+        f"  {'reproduce, figures drawn one after another here':<58s} {t_serial:10.3f} s   "
+        f"ratio {t_serial / t_workers:7.2f}x (serial / workers, same run)"
+    )
 
 
 if __name__ == "__main__":

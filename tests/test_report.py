@@ -185,3 +185,49 @@ def test_no_feasible_gait_gives_no_optimum_but_a_report(tmp_path):
     rep = reproduce(tmp_path, grid, SAMPLING, jobs=1)
     assert "No gait of the grid is feasible" in (tmp_path / "report.md").read_text()
     assert rep.optimum_result is None
+
+
+def _failing_figure(result):
+    raise ValueError("no such panel")
+
+
+def test_figures_drawn_in_workers_equal_those_drawn_here(tmp_path):
+    import multiprocessing as mp
+
+    from biped_hill.gait import run_gait
+    from biped_hill.report import FigureDrawer
+
+    result = run_gait(sampling=Sampling(samples=60))
+    out = {}
+    for workers in (0, 2):
+        d = tmp_path / f"w{workers}"
+        d.mkdir()
+        drawer = FigureDrawer(workers)
+        try:
+            drawer.draw([("fig10", F.fig10_tensions, (result,), d / "fig10.png")])
+            drawer.draw([("grf", F.fig_grf, (result,), d / "grf.png")])
+            out[workers] = drawer.wait()
+        finally:
+            drawer.close()
+        assert list(out[workers]) == ["fig10", "grf"]
+    if "fork" in mp.get_all_start_methods():
+        assert FigureDrawer(2).workers == 2
+    for name in ("fig10", "grf"):
+        assert out[0][name].read_bytes() == out[2][name].read_bytes(), name
+    assert mp.active_children() == []
+
+
+def test_a_failing_figure_in_a_worker_names_the_figure_and_stops_the_workers(tmp_path):
+    import multiprocessing as mp
+
+    from biped_hill.errors import BipedHillError
+    from biped_hill.report import FigureDrawer
+
+    drawer = FigureDrawer(2)
+    try:
+        drawer.draw([("broken", _failing_figure, (None,), tmp_path / "broken.png")])
+        with pytest.raises(BipedHillError, match="figure broken: ValueError: no such panel"):
+            drawer.wait()
+    finally:
+        drawer.close()
+    assert not (tmp_path / "broken.png").exists() and mp.active_children() == []

@@ -21,6 +21,9 @@ def test_bench_quick_runs_and_prints_every_figure():
         "(b) the 108-gait sweep",
         "(c) fine geometry sweep",
         "(d) forward verification",
+        "(e) the paper reproduction",
+        "figures drawn in worker processes",
+        "serial / workers",
         "ratio",
         "peak memory",
     ):
