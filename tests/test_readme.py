@@ -21,3 +21,19 @@ def test_readme_opens_with_the_two_commands_and_ci_runs_the_second():
     assert "biped-hill reproduce" in first_block[0] and "pytest" in first_block[1]
     ci = (README.parent / ".ci" / "run").read_text()
     assert "sed -n 2p" in ci and "README.md" in ci
+
+
+def test_readme_reads_top_down_for_a_newcomer():
+    text = README.read_text()
+    lines = text.splitlines()
+    assert lines[0] == "# biped_hill" and lines[1] == "" and lines[2], "a title, then what this is"
+    first_code = text.index("```")
+    intro = text[len(lines[0]) : first_code]
+    assert "#" not in intro and len(intro.split()) < 60, "only a line or two between the title and the commands"
+    after = text[text.index("```", first_code + 3) + 3 :]
+    head = after[: after.index("\n## ")]
+    for fact in ("out/", "report.html", "sweep.csv", "tests", "Chromium", "apt", " s ", "minutes"):
+        assert fact in head, f"the commands' section does not say {fact!r}"
+    assert text.index("## Command line") < text.index("## Library")
+    links = re.findall(r"\]\((docs/api/[^)]+)\)", text)
+    assert links and all((README.parent / link).is_file() for link in links)
