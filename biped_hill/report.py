@@ -640,8 +640,8 @@ def reproduce(
     written as ``sweep_<anchor>.nc`` / ``.csv``. ``urdf`` is the robot model (default: the
     shipped biped5.urdf). Every file is written through a temporary name and renamed.
     ``figure_workers``: processes that draw the figures while the study goes on
-    (:class:`FigureDrawer`; default: ``jobs``, else all cores); 0 draws them here, one after
-    another. The files are the same.
+    (:class:`FigureDrawer`; default: ``jobs``, else all cores, and none for ``jobs=1``); 0
+    draws them here, one after another. The files are the same.
     """
     import shutil
     from dataclasses import asdict
@@ -694,7 +694,10 @@ def reproduce(
     result = verification = muscles = None
     fig_dir = out / "figures"
     ds = sweep.dataset
-    drawer = FigureDrawer(figure_workers if figure_workers is not None else (jobs or os.cpu_count() or 1))
+    if figure_workers is None:  # as many as the sweep's; jobs=1 keeps everything in this process
+        figure_workers = jobs or os.cpu_count() or 1
+        figure_workers = 0 if figure_workers == 1 else figure_workers
+    drawer = FigureDrawer(figure_workers)
     try:
         clock = time.perf_counter()
         drawer.draw(

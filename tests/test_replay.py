@@ -393,3 +393,16 @@ def test_a_urdf_with_a_mesh_is_displayed_through_pinocchios_visualizer(tmp_path,
     assert torso, "no torso object in the scene"
     assert "stl" in str(torso[0]["object"]).lower()
     assert any("torso_0" in str(p) for p in _animation(page.read_text()))
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed (an .mp4 needs it)")
+def test_mp4_export_with_ffmpeg(tmp_path, result, robot):
+    from biped_hill.replay import export_movie
+
+    path = export_movie(result, tmp_path / "gait.mp4", robot, fps=12)
+    head = path.read_bytes()[:64]
+    assert b"ftyp" in head and path.stat().st_size > 5_000
+    probe = subprocess.run(
+        ["ffmpeg", "-v", "error", "-i", str(path), "-f", "null", "-"], capture_output=True, text=True, timeout=60
+    )
+    assert probe.returncode == 0, probe.stderr
