@@ -27,6 +27,7 @@ _API = {
     "MuscleOptimum": "optimize",
     "SearchSpace": "optimize",
     "optimize_muscles": "optimize",
+    "FeasibilityRules": "params",
     "GaitParams": "params",
     "Geometry": "params",
     "HillParams": "params",
@@ -52,6 +53,7 @@ __all__ = [
     "HillParams",
     "Sampling",
     "TemplateParams",
+    "FeasibilityRules",
     # the robot
     "load_robot",
     "Robot",

@@ -10,6 +10,8 @@ import dataclasses
 import math
 import sys
 
+import numpy as np
+
 from . import __version__
 from .errors import BipedHillError
 from .jsonio import dumps, to_jsonable
@@ -65,6 +67,18 @@ def _progress(args):
     return False if args.quiet else None
 
 
+def _add_convention_option(group) -> None:
+    from .params import HILL_CONVENTIONS
+
+    group.add_argument(
+        "--hill-convention",
+        choices=list(HILL_CONVENTIONS),
+        default="physical",
+        help="the force fed to the Hill equations: the tension T (physical) or the paper's F = -T, its eqs. "
+        "(7)-(9) as printed (paper)",
+    )
+
+
 def _add_gait_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("gait (the paper's units; defaults are its optimum)")
     g.add_argument("--theta-knee", type=float, default=84.0, metavar="DEG", help="swing-knee flexion in stance")
@@ -76,12 +90,14 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     h.add_argument("--k2", type=float, default=3.0e4, metavar="N/M", help="series (tendon) stiffness")
     h.add_argument("--c1", type=float, default=10.0, metavar="NS/M", help="parallel damping")
     h.add_argument("--xa0", type=float, default=0.25, metavar="M", help="parallel-spring free length")
+    _add_convention_option(h)
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
-        default="hip",
-        help="what follows the template in stance: the hip (the paper) or the multibody COM",
+        default=None,  # "hip"; None tells --physical that no anchor was asked for
+        help="what follows the template in stance: the hip (the paper; default: hip) or the multibody COM",
     )
+    _add_physical_options(p)
     s = p.add_argument_group("numerics and model")
     s.add_argument("--samples", type=int, default=400, help="samples per phase")
     _add_pmb_samples(s)
@@ -111,15 +127,55 @@ def _add_pmb_samples(group) -> None:
     )
 
 
+def _add_physical_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("physically consistent gaits (defaults: the paper's plan and rules)")
+    g.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="swing-toe clearance: the swing knee flexes beyond theta-knee where needed (none: the mirrored leg)",
+    )
+    g.add_argument(
+        "--strict",
+        action="store_true",
+        help="also reject ground penetration, a pulling touch-down, friction above --mu, strain above --max-strain",
+    )
+    g.add_argument("--mu", type=float, default=1.0, help="friction coefficient of the strict rules")
+    g.add_argument("--max-strain", type=float, default=0.10, help="largest tendon strain of the strict rules")
+    g.add_argument(
+        "--physical",
+        action="store_true",
+        help="preset: --anchor com --clearance 0.02 --strict (a given --clearance is kept)",
+    )
+
+
+def _physical_inputs(args):
+    """(anchor, clearance, FeasibilityRules) from the options, with the --physical preset applied."""
+    from .params import PHYSICAL, FeasibilityRules, check_range
+
+    anchor, clearance, strict = args.anchor or "hip", args.clearance, args.strict
+    if args.physical and args.anchor == "hip":
+        raise BipedHillError("--physical plans with the COM anchor: it cannot be combined with --anchor hip")
+    if args.physical:
+        anchor, strict = PHYSICAL["anchor"], PHYSICAL["strict"]
+        clearance = PHYSICAL["clearance"] if clearance is None else clearance
+    if clearance is not None:
+        clearance = check_range("clearance", clearance, 0.0, 1.0, lo_open=False, unit="m")
+    return anchor, clearance, FeasibilityRules(strict=strict, mu=args.mu, max_strain=args.max_strain)
+
+
 def _gait_inputs(args):
     """Validated parameter objects from the gait options."""
     from .params import GaitParams, Geometry, HillParams, Sampling
 
+    anchor, clearance, rules = _physical_inputs(args)
     return dict(
-        gait=GaitParams.from_degrees(args.theta_knee, anchor=args.anchor),
+        gait=GaitParams.from_degrees(args.theta_knee, anchor=anchor, clearance=clearance),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
-        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0),
+        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0, convention=args.hill_convention),
         sampling=Sampling(samples=args.samples, pmb_samples=args.pmb_samples),
+        rules=rules,
     )
 
 
@@ -127,6 +183,8 @@ def summary_dict(result) -> dict:
     """The JSON object of ``biped-hill gait --json``."""
     out = dataclasses.asdict(result.summary)
     out["anchor"] = result.gait.anchor
+    out["clearance"] = result.gait.clearance
+    out["rules"] = dataclasses.asdict(result.rules)
     out["inputs"] = {
         "theta_knee_deg": math.degrees(result.gait.theta_knee),
         "l_ex": result.geometry.l_ex,
@@ -141,6 +199,14 @@ def summary_dict(result) -> dict:
     return to_jsonable(out)
 
 
+def _physical_note(result) -> str:
+    """The clearance and strict rules in the summary's first line (nothing at the defaults)."""
+    parts = [] if result.gait.clearance is None else [f"clearance {result.gait.clearance:g} m"]
+    if result.rules.strict:
+        parts.append(f"strict rules (mu {result.rules.mu:g}, max tendon strain {result.rules.max_strain:g})")
+    return "".join(f"; {p}" for p in parts)
+
+
 def format_summary(result) -> str:
     """A readable summary with the paper's numbers beside ours."""
     s = result.summary
@@ -152,12 +218,17 @@ def format_summary(result) -> str:
         ("COT_Fh (contractile elements)", f"{s.cot_fh:.4f}", PAPER["cot_fh"]),
         ("F_max = max |T|  [N]", f"{s.f_max:.1f}", None),
         ("peak tension muscle 1  [N]", f"{s.peak_tension[0]:.1f}", PAPER["peak_t1"]),
-        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh1"]),
+        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh1"] * result.hill.force_sign),
         ("peak tensions 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_tension), None),
         ("peak F_h 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_fh), None),
         ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),
         ("step length  [m]", f"{s.step_length:.6f}", None),
         ("min swing-toe height  [m]", f"{s.min_swing_toe_height:.4f} at t = {s.min_swing_toe_height_time:.4f} s", None),
+        *(
+            [("min stance swing-toe height  [m]", f"{s.min_stance_swing_toe_height:.4f}", None)]
+            if result.gait.clearance is not None  # the clearance bound (not shown at the defaults)
+            else []
+        ),
         ("min stance GRF_z  [N]", f"{s.min_grf_z:.2f}", None),
         ("max friction ratio |GRF_x|/GRF_z", f"{s.max_friction_ratio:.4f}", None),
         ("take-off GRF (x, z)  [N]", "({:.2f}, {:.2f})".format(*s.takeoff_grf), None),
@@ -169,8 +240,9 @@ def format_summary(result) -> str:
     lines = [
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
         "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
-        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m; "
-        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp),
+        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m, Hill convention {convention}; "
+        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp)
+        + _physical_note(result),
         "",
         f"{'quantity':<{width}}  {'this package':>22}  paper",
     ]
@@ -185,16 +257,73 @@ def format_summary(result) -> str:
     return "\n".join(lines)
 
 
+def arrangement_dict(result) -> dict:
+    """The JSON object of ``biped-hill gait --arrangement NAME --json``."""
+    out = dataclasses.asdict(result.summary)
+    out["arrangement"] = result.arrangement.name
+    out["sharing"] = result.sharing
+    out["muscles"] = list(result.arrangement.names)
+    out["tension_only"] = [bool(x) for x in result.arrangement.tension_only]
+    out["x_b0"] = [float(x) for x in result.x_b0]
+    out["hill_convention"] = result.hill.convention
+    out["version"] = __version__
+    return to_jsonable(out)
+
+
+def format_arrangement(result) -> str:
+    """A readable per-muscle table of an arrangement's gait."""
+    s = result.summary
+    lines = [
+        f"biped-hill gait: arrangement {result.arrangement.name} ({len(result.arrangement)} muscles), "
+        f"sharing {result.sharing}, Hill convention {result.hill.convention}",
+        "",
+        f"COT_F {s.cot_f:.4f}   COT_Fh {s.cot_fh:.4f}   joint COT {s.cot_joint:.4f}   F_max {s.f_max:.0f} N",
+        "",
+        f"{'muscle':<20} {'kind':<13} {'peak T [N]':>11} {'peak F_h [N]':>13} {'peak strain':>12} {'F_h < 0':>8}",
+    ]
+    for i, name in enumerate(result.arrangement.names):
+        kind = "tension-only" if result.arrangement.tension_only[i] else "push-pull"
+        lines.append(
+            f"{name:<20} {kind:<13} {s.peak_tension[i]:>11.0f} {s.peak_fh[i]:>13.0f} {s.peak_strain[i]:>12.3f} "
+            f"{100 * s.fh_push_fraction[i]:>7.0f}%"
+        )
+    lines.append("")
+    lines.append("feasible: yes" if s.feasible else "feasible: NO")
+    lines.extend(f"  - {r}" for r in s.infeasible_reasons)
+    return "\n".join(lines)
+
+
 def _cmd_gait(args) -> int:
-    from .gait import run_gait
+    from pathlib import Path
+
+    from .gait import arrangement_layer, plan_gait, run_gait
     from .model import load_robot
 
     inputs = _gait_inputs(args)
-    result = run_gait(robot=load_robot(args.urdf), **inputs)
-    if args.json:
-        print(dumps(summary_dict(result)))
+    out = None
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise BipedHillError(f"--out {out}: exists and is not a directory")
+    robot = load_robot(args.urdf)
+    if args.arrangement == "single" and args.sharing is None:
+        result = run_gait(robot=robot, **inputs)
+        text = format_summary(result)
+        obj = summary_dict(result)
     else:
-        print(format_summary(result))
+        planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
+        sharing = args.sharing or "min-tension2"
+        result = arrangement_layer(robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing)
+        text, obj = format_arrangement(result), arrangement_dict(result)
+    if out is not None:
+        from .sweep import write_netcdf
+        from .timeseries import gait_dataset
+
+        out.mkdir(parents=True, exist_ok=True)
+        path = write_netcdf(gait_dataset(result), out / "gait.nc")
+        obj["files"] = {"gait_nc": str(path)}
+        text += f"\n\ntime series written to {path}"
+    print(dumps(obj) if args.json else text)
     return 0
 
 
@@ -216,12 +345,15 @@ def verify_dict(verification) -> dict:
             "impact_energy_loss": lv.impact_energy_loss,
             "takeoff_fh_impulse": list(lv.takeoff_fh_impulse),
             "evaluations": lv.evaluations,
+            "early_touchdown_reason": lv.early_touchdown_reason,
             "passed": lv.passed,
         }
     st = verification.settings
     return to_jsonable(
         {
             "levels": levels,
+            "planned_touchdown_time": verification.planned_touchdown_time,
+            "planned_first_contact_time": verification.planned_first_contact_time,
             "passed": verification.passed,
             "target": st.target,
             "settings": {"rtol": st.rtol, "atol": st.atol, "method": st.method, "takeoff_jump": st.takeoff_jump},
@@ -244,7 +376,11 @@ def format_verification(verification) -> str:
             f"  max joint-angle error, stance / flight  {lv.max_angle_error_stance:.3e} / "
             f"{lv.max_angle_error_flight:.3e} rad",
             f"  max hip-position error                  {lv.max_hip_error:.3e} m",
+            f"  touch-down time, sim / plan             {num(lv.touchdown_time, '.5f', 's')} / "
+            f"{num(verification.planned_touchdown_time, '.5f', 's')}",
             f"  touch-down time error (sim - plan)      {num(lv.touchdown_time_error, '.5f', 's')}",
+            "  touch-down foothold error (dx, dz)      "
+            + ("none" if lv.touchdown_toe_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_toe_error)),
             "  touch-down hip error (dx, dz)           "
             + ("none" if lv.touchdown_hip_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_hip_error)),
             f"  first zero of stance GRF_z              {num(lv.first_grf_zero_time, '.5f', 's')}"
@@ -252,6 +388,8 @@ def format_verification(verification) -> str:
             f"  kinetic energy lost at touch-down       {num(lv.impact_energy_loss, '.3f', 'J')}",
             f"  integrator evaluations                  {lv.evaluations}",
         ]
+        if lv.early_touchdown_reason is not None:
+            lines.append(f"  early touch-down: {lv.early_touchdown_reason}")
         if name == "contractile":
             lines.append(
                 "  contractile impulse at take-off [N s]   " + " ".join(f"{x:.4g}" for x in lv.takeoff_fh_impulse)
@@ -322,12 +460,14 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     ):
         shown = " ".join(f"{v:g}" for v in defaults[field_name])
         g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"{what} (default: {shown})")
+    _add_convention_option(g)
     g.add_argument(
         "--anchor",
         choices=["hip", "com"],
-        default="hip",
-        help="what follows the template in stance: the hip (the paper) or the multibody COM",
+        default=None,  # "hip"; None tells --physical that no anchor was asked for
+        help="what follows the template in stance: the hip (the paper; default: hip) or the multibody COM",
     )
+    _add_physical_options(p)
     s = p.add_argument_group("numerics")
     s.add_argument("--samples", type=int, default=400, help="samples per phase")
     _add_pmb_samples(s)
@@ -361,7 +501,9 @@ def _grid_from(args):
         given = getattr(args, attr)
         if given is not None:
             values[field_name] = [v for chunk in given for v in chunk]
-    return SweepGrid(**values), Sampling(samples=args.samples, pmb_samples=args.pmb_samples)
+    return SweepGrid(**values, hill_convention=args.hill_convention), Sampling(
+        samples=args.samples, pmb_samples=args.pmb_samples
+    )
 
 
 def _print_sweep(result, out_dir, extra_files=()) -> None:
@@ -376,7 +518,8 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
         print(
             f"optimum (smallest COT_Fh among feasible gaits): theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, "
             f"theta_ex_knee {o.theta_ex_knee:g} deg, theta_ex_hip {o.theta_ex_hip:g} deg; "
-            f"COT_F {o.cot_f:.4f} (paper 0.46), COT_Fh {o.cot_fh:.4f} (paper 1.45), F_max {o.f_max:.0f} N"
+            f"COT_F {o.cot_f:.4f} (paper {PAPER['cot_f']:g}), COT_Fh {o.cot_fh:.4f} (paper {PAPER['cot_fh']:g}), "
+            f"F_max {o.f_max:.0f} N ({o.hill_convention} Hill convention)"
         )
         print("paper's optimum: theta_knee 84 deg, L_ex 0.15 m, theta_ex_knee 175 deg, theta_ex_hip 155 deg")
     print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
@@ -395,6 +538,7 @@ def _cmd_sweep(args) -> int:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
         grid, sampling = _grid_from(args)
+        anchor, clearance, rules = _physical_inputs(args)
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         result = run_sweep(
@@ -405,7 +549,9 @@ def _cmd_sweep(args) -> int:
             progress=_progress(args),
             checkpoint=out / PARTIAL,
             scheduler=args.scheduler,
-            anchor=args.anchor,
+            anchor=anchor,
+            clearance=clearance,
+            rules=rules,
         )
     files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
     files.append(sidecar_path(files[1]))
@@ -421,6 +567,7 @@ def _cmd_reproduce(args) -> int:
     from .report import reproduce
 
     grid, sampling = _grid_from(args)
+    anchor, clearance, rules = _physical_inputs(args)
     if not args.out:
         raise BipedHillError("reproduce needs --out DIR")
     rep = reproduce(
@@ -430,7 +577,9 @@ def _cmd_reproduce(args) -> int:
         jobs=args.jobs,
         progress=_progress(args),
         scheduler=args.scheduler,
-        anchor=args.anchor,
+        anchor=anchor,
+        clearance=clearance,
+        rules=rules,
         urdf=args.urdf,
     )
     if args.json:
@@ -446,7 +595,8 @@ def _cmd_reproduce(args) -> int:
         s = rep.optimum_result.summary
         print(
             f"optimum gait: peak T_1 {s.peak_tension[0]:.0f} N (paper 3341), peak F_h,1 {s.peak_fh[0]:.0f} N "
-            f"(paper 3478), PMB COT {s.cot_pmb:.3f} (paper 0.24)"
+            f"(paper {PAPER['peak_fh1'] * rep.optimum_result.hill.force_sign:g}), PMB COT {s.cot_pmb:.3f} "
+            f"(paper {PAPER['cot_pmb']:g})"
         )
         worst = {
             n: max(lv.max_angle_error_stance, lv.max_angle_error_flight) for n, lv in rep.verification.levels.items()
@@ -562,13 +712,17 @@ def _cmd_optimize(args) -> int:
 
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
         fig_sensitivity(sensitivity(ev, inputs["hill"]), opt).savefig(args.plot, dpi=100)
+    strict = _strict_verdict(robot, inputs, opt)
     if args.json:
-        print(dumps(optimum_json(opt)))
+        out = optimum_json(opt)
+        if strict is not None:
+            out["feasible"], out["infeasible_reasons"] = strict.feasible, list(strict.infeasible_reasons)
+        print(dumps(out))
         return 0
     h = opt.hill
     print(
         f"biped-hill optimize: {', '.join(opt.variables)} by differential evolution (seed {opt.seed}) and "
-        f"L-BFGS-B; {opt.evaluations} evaluations"
+        f"L-BFGS-B; {opt.evaluations} evaluations; Hill convention {h.convention}"
     )
     if opt.hit_maxiter:
         print(
@@ -589,9 +743,28 @@ def _cmd_optimize(args) -> int:
     )
     verdict = "holds" if opt.paper_claim_holds else "does not hold"
     print(f"  the paper's claim (k1 -> 0 and k2 -> its upper bound: a bare force actuator) {verdict}")
+    if strict is not None:
+        verdict = "yes" if strict.feasible else "NO: " + "; ".join(strict.infeasible_reasons)
+        print(f"  feasible under the strict rules at the optimum: {verdict}")
     if args.plot:
         print(f"  sensitivity figure written to {args.plot}")
     return 0
+
+
+def _strict_verdict(robot, inputs, opt):
+    """The optimum's Summary under the strict rules (None without --strict / --physical)."""
+    from .gait import run_gait
+    from .params import HillParams
+
+    if not inputs["rules"].strict:
+        return None
+    gait = dataclasses.replace(inputs["gait"], theta_knee=opt.theta_knee)
+    run = lambda hill: run_gait(gait, opt.geometry, hill, inputs["sampling"], robot, inputs["rules"])  # noqa: E731
+    result = run(opt.hill)
+    if np.any(opt.slack_offset):  # the optimized slack lengths are offsets from the default ones
+        h = opt.hill
+        result = run(HillParams(h.k1, h.k2, h.c1, h.x_a0, tuple(result.x_b0 + opt.slack_offset)))
+    return result.summary
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -605,6 +778,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
     _add_gait_options(p)
+    a = p.add_argument_group("muscle arrangement")
+    a.add_argument(
+        "--arrangement",
+        choices=["single", "antagonist", "biarticular"],
+        default="single",
+        help="the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
+        "(antagonist), or those plus two bi-articular muscles per leg (biarticular) (single)",
+    )
+    a.add_argument(
+        "--sharing",
+        choices=["min-tension2", "min-work"],
+        default=None,
+        help="how torques are shared among the muscles: min sum T^2 or min muscle-end work "
+        "(min-tension2; the single arrangement has one solution)",
+    )
+    p.add_argument("--out", metavar="DIR", help="also write the time series as DIR/gait.nc")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=_cmd_gait)
 

@@ -24,6 +24,44 @@ ANCHORS = ("hip", "com")
 L_EX_MAX = 10.0  # m
 
 
+@dataclass(frozen=True)
+class HillConvention:
+    """Which muscle force the Hill equations (paper eqs. 7-9) are fed.
+
+    The Hill law acts on the force ``F = sign * T``: ``x_a = x_m - x_b0 - F / k2``,
+    ``F_h = F - k1 (x_a - x_a0) - c1 dx_a/dt``, ``x_b0 = x_m(0) - x_a0 - F(0) / k2``, where T is
+    the muscle tension (positive pulls). The contractile state (x_a, dx_a/dt, F_h) is reported
+    in that convention's own sign.
+
+    Attributes
+    ----------
+    name : str
+    sign : {+1.0, -1.0}
+    description : str
+    """
+
+    name: str
+    sign: float
+    description: str
+
+
+HILL_CONVENTIONS = {
+    c.name: c
+    for c in (
+        HillConvention(
+            "physical",
+            1.0,
+            "tension-positive (MODEL.md section 4): the tendon is stretched by a pulling muscle, F_h > 0 pulls",
+        ),
+        HillConvention(
+            "paper",
+            -1.0,
+            "the paper's eqs. (7)-(9) fed its compression-positive F = -T of eq. (2), literally as printed",
+        ),
+    )
+}
+
+
 def _fmt(value: float, unit: str) -> str:
     """The value with its unit (angles also in degrees)."""
     if unit == "rad" and math.isfinite(value):
@@ -69,6 +107,13 @@ def check_range(
         )
         raise ParameterError(name, value, f"must lie in {interval} {shown_unit}".rstrip(), _fmt(value, unit)) from None
     return value
+
+
+def check_convention(name, parameter: str = "convention") -> str:
+    """Return a Hill convention's name, or raise ParameterError naming the parameter and the choices."""
+    if not isinstance(name, str) or name not in HILL_CONVENTIONS:
+        raise ParameterError(parameter, name, f"must be one of {', '.join(HILL_CONVENTIONS)}")
+    return name
 
 
 def _set(obj, name, value):
@@ -132,11 +177,18 @@ class GaitParams:
         What follows the template in stance: "hip" (the paper's choice, default) puts the
         hip E on the template path, treating it as the whole mass; "com" puts the
         multibody centre of mass there and solves for the hip.
+    clearance : float or None
+        Swing-toe clearance H, m, >= 0. None (default) is the paper's mirrored swing leg,
+        which may go through the ground. A number makes the swing knee flex beyond
+        ``theta_knee`` in stance, by a smooth addition, so that the swing toe stays at least
+        H above the ground; with an impact-free touch-down (anchor "com") the flight also
+        keeps both toes above the ground until the planned touch-down (docs/model.md).
     """
 
     theta_knee: float = math.radians(84.0)
     template: TemplateParams = field(default_factory=TemplateParams)
     anchor: str = "hip"
+    clearance: float | None = None
 
     def __post_init__(self):
         _set(self, "theta_knee", check_range("theta_knee", self.theta_knee, 0.0, math.pi, unit="rad"))
@@ -144,12 +196,53 @@ class GaitParams:
             raise ParameterError("template", self.template, "must be a TemplateParams")
         if self.anchor not in ANCHORS:
             raise ParameterError("anchor", self.anchor, f"must be one of {', '.join(ANCHORS)}")
+        if self.clearance is not None:
+            # a clearance above the hip's height could never be met; 1 m bounds it generously
+            _set(self, "clearance", check_range("clearance", self.clearance, 0.0, 1.0, lo_open=False, unit="m"))
 
     @classmethod
     def from_degrees(cls, theta_knee_deg: float = 84.0, **kwargs) -> GaitParams:
         """Build from the paper's units (swing-knee flexion in degrees)."""
         check_real("theta_knee", theta_knee_deg, "deg")
         return cls(theta_knee=math.radians(theta_knee_deg), **kwargs)
+
+
+@dataclass(frozen=True)
+class FeasibilityRules:
+    """Which rules make a gait infeasible.
+
+    The paper's two rules (a moment arm that changes sign or vanishes, a negative stance
+    vertical ground reaction) always apply. ``strict`` adds the rules of a gait that could
+    happen on a real robot.
+
+    Parameters
+    ----------
+    strict : bool
+        Default False (the paper's rules only). True also rejects a toe below the ground
+        before its planned contact, a pulling touch-down impulse (Lambda_z < 0), a stance
+        friction ratio |GRF_x| / GRF_z above ``mu`` and a tendon strain
+        (x_m - x_a - x_b0) / x_b0 above ``max_strain``.
+    mu : float
+        Friction coefficient available, > 0. Default 1.0.
+    max_strain : float
+        Largest tendon strain, > 0 (dimensionless). Default 0.10 (real tendons fail near 10 %).
+    """
+
+    strict: bool = False
+    mu: float = 1.0
+    max_strain: float = 0.10
+
+    def __post_init__(self):
+        if not isinstance(self.strict, bool | np.bool_):
+            raise ParameterError("strict", self.strict, "must be True or False")
+        _set(self, "strict", bool(self.strict))
+        _set(self, "mu", check_range("mu", self.mu, 0.0, 1e6))
+        _set(self, "max_strain", check_range("max_strain", self.max_strain, 0.0, 1e6))
+
+
+# the --physical preset: the COM anchor (exactly periodic, impact-free), a 2 cm swing-toe
+# clearance and the strict feasibility rules
+PHYSICAL = {"anchor": "com", "clearance": 0.02, "strict": True}
 
 
 @dataclass(frozen=True)
@@ -228,7 +321,10 @@ class HillParams:
     x_b0 : None or float or sequence of 4
         Tendon slack length, m. None (default) sets each muscle's slack length so that
         the parallel spring is at its free length at the first instant of the step:
-        ``x_b0 = x_m(0) - x_a0 - T(0) / k2``.
+        ``x_b0 = x_m(0) - x_a0 - F(0) / k2`` with F the convention's force.
+    convention : {"physical", "paper"}
+        The force the Hill equations are fed (see :class:`HillConvention`): "physical"
+        (default) the tension T, "paper" the paper's F = -T.
     """
 
     k1: float | tuple = 1.0e3
@@ -236,6 +332,7 @@ class HillParams:
     c1: float | tuple = 10.0
     x_a0: float | tuple = 0.25
     x_b0: float | tuple | None = None
+    convention: str = "physical"
 
     def __post_init__(self):
         # upper bounds far beyond any muscle or actuator keep the Hill arithmetic finite
@@ -245,15 +342,25 @@ class HillParams:
         _set(self, "x_a0", _per_muscle("x_a0", self.x_a0, 0.0, True, "m", 100.0))
         if self.x_b0 is not None:
             _set(self, "x_b0", _per_muscle("x_b0", self.x_b0, -100.0, False, "m", 100.0))
+        check_convention(self.convention)
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Each parameter as a shape-(4,) array (muscles 1..4); x_b0 omitted when None."""
-        out = {
-            name: np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (N_MUSCLES,)).copy()
-            for name in ("k1", "k2", "c1", "x_a0")
-        }
-        if self.x_b0 is not None:
-            out["x_b0"] = np.broadcast_to(np.asarray(self.x_b0, dtype=float), (N_MUSCLES,)).copy()
+    @property
+    def force_sign(self) -> float:
+        """The Hill law's force per unit tension: F = force_sign * T."""
+        return HILL_CONVENTIONS[self.convention].sign
+
+    def arrays(self, n: int = N_MUSCLES) -> dict[str, np.ndarray]:
+        """Each parameter as a shape-(n,) array (one per muscle; default the four muscles of the
+        paper's arrangement); x_b0 omitted when None. Shared values broadcast to any n; a
+        per-muscle sequence must have n entries."""
+        out = {}
+        for name in ("k1", "k2", "c1", "x_a0", "x_b0"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if np.ndim(value) and len(value) != n:
+                raise ParameterError(name, value, f"has {len(value)} per-muscle values for {n} muscles")
+            out[name] = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
         return out
 
 

@@ -39,7 +39,7 @@ from .gait import plan_gait, score_geometries
 from .jsonio import dumps
 from .model import load_robot
 from .muscle import GeometryBatch
-from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams, check_convention
 from .template import solve_template
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
@@ -93,6 +93,8 @@ class SweepGrid:
     """The values of each swept parameter, in the paper's units (deg, m) and SI.
 
     Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles.
+    ``hill_convention`` (not swept) is the Hill sign convention of every gait
+    (:class:`~biped_hill.params.HillConvention`; default "physical").
     """
 
     theta_knee: tuple = (30.0, 48.0, 66.0, 84.0)
@@ -103,10 +105,12 @@ class SweepGrid:
     k2: tuple = (3.0e4,)
     c1: tuple = (10.0,)
     x_a0: tuple = (0.25,)
+    hill_convention: str = "physical"
 
     def __post_init__(self):
         for name in ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0"):
             object.__setattr__(self, name, _values(name, getattr(self, name)))
+        check_convention(self.hill_convention, "hill_convention")
         # every value through the parameter classes' own checks
         for v in self.theta_knee:
             GaitParams.from_degrees(v)
@@ -160,8 +164,9 @@ class SweepGrid:
 class Optimum:
     """The feasible grid point with the smallest COT_Fh (paper units).
 
-    ``anchor`` and ``template`` are the sweep's, so that ``run_gait(*optimum.params())``
-    plans the same gait as the sweep did.
+    ``anchor``, ``template``, ``clearance`` and ``hill_convention`` are the sweep's, so that
+    ``run_gait(*optimum.params())`` plans the same gait as the sweep did (its feasibility
+    rules are the sweep's ``rules`` attribute).
     """
 
     theta_knee: float
@@ -175,15 +180,19 @@ class Optimum:
     f_max: float
     cot_f: float
     cot_fh: float
+    hill_convention: str = "physical"
     anchor: str = "hip"
     template: TemplateParams = field(default_factory=TemplateParams)
+    clearance: float | None = None
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
-        """The gait (with the sweep's anchor and template), geometry and muscle of the optimum."""
+        """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
         return (
-            GaitParams.from_degrees(self.theta_knee, template=self.template, anchor=self.anchor),
+            GaitParams.from_degrees(
+                self.theta_knee, template=self.template, anchor=self.anchor, clearance=self.clearance
+            ),
             Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
-            HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0),
+            HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0, convention=self.hill_convention),
         )
 
 
@@ -255,21 +264,24 @@ def _robot(urdf):
     return _ROBOTS[key]
 
 
-def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None):
+def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None):
     """The plan of one theta_knee (remembered); ``solved`` is the sweep's shared template."""
-    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor)
+    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor, clearance)
     if key not in _PLANS:
         if len(_PLANS) >= 4:
             _PLANS.pop(next(iter(_PLANS)))
-        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor)
+        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor, clearance=clearance)
         _PLANS[key] = plan_gait(_robot(urdf), gait, sampling, solved)
     return _PLANS[key]
 
 
-def _reasons(fails: np.ndarray, lifts_off: bool) -> str:
+def _reasons(fails: np.ndarray, lifts_off: bool, strict=(), strained=None) -> str:
     parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
     if lifts_off:
         parts.append("stance vertical ground reaction negative")
+    parts += list(strict)  # the strict rules of the plan (toes, impulse, friction)
+    if strained is not None:
+        parts += [f"muscle {i + 1}: tendon strain above the limit" for i in np.nonzero(strained)[0]]
     return "; ".join(parts)
 
 
@@ -289,6 +301,8 @@ class _Task:
     urdf: object
     anchor: str = "hip"
     solved: object = field(default=None, compare=False, repr=False)  # the shared Template
+    clearance: float | None = None
+    rules: FeasibilityRules = field(default_factory=FeasibilityRules)
 
     @property
     def name(self) -> str:
@@ -340,22 +354,26 @@ def _run_task(task: _Task) -> dict:
     theta_knee = grid.theta_knee[task.k]
     try:
         robot = _robot(task.urdf)
-        planned = _planned(theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved)
+        planned = _planned(
+            theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved, task.clearance
+        )
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
         return out
     out["plan"] = _plan_values(planned)
     lifts_off = planned.lifts_off
+    strict = planned.strict_reasons(task.rules)
     geos = grid.geometry_batch()[task.g0 : task.g1]
     for h, (k1, k2, c1, xa0) in enumerate(hills):
-        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
+        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0, convention=grid.hill_convention)
         try:
-            parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill))]
+            parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill, rules=task.rules))]
         except Exception:  # isolate the failing gaits: score them one by one
             parts = []
             for g in range(n_geo):
                 try:
-                    parts.append((np.array([g]), score_geometries(robot, planned, geos[g : g + 1], hill)))
+                    one = score_geometries(robot, planned, geos[g : g + 1], hill, rules=task.rules)
+                    parts.append((np.array([g]), one))
                 except Exception as exc:
                     out["error"][g, h] = _error_text(exc)
         for idx, sc in parts:
@@ -366,14 +384,17 @@ def _run_task(task: _Task) -> dict:
             out["peak_tension"][idx, h] = sc.peak_tension
             out["peak_fh"][idx, h] = sc.peak_fh
             for j, g in enumerate(idx):
-                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], lifts_off)
+                out["infeasible_reasons"][g, h] = _reasons(
+                    sc.moment_arm_fails[j], lifts_off, strict, sc.strain_fails[j]
+                )
     return out
 
 
-def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None) -> list[_Task]:
+def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None, clearance=None, rules=None) -> list[_Task]:
     n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
+    rules = rules or FeasibilityRules()
     return [
-        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved)
+        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved, clearance, rules)
         for k in range(len(grid.theta_knee))
         for g0 in range(0, n_geo, chunk)
     ]
@@ -383,8 +404,8 @@ def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None) -> list[_
 PARTIAL = "partial"
 
 
-def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
-    return {
+def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None) -> dict:
+    out = {
         "biped_hill_version": __version__,
         "anchor": anchor,
         "grid": asdict(grid),
@@ -393,6 +414,20 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
         "urdf": None if urdf is None else str(urdf),
         "chunk": chunk,
     }
+    # only when set, so that a checkpoint of the paper's rules keeps its manifest
+    if clearance is not None:
+        out["clearance"] = clearance
+    if rules is not None and rules != FeasibilityRules():
+        out["rules"] = asdict(rules)
+    return out
+
+
+def _recorded(manifest: dict) -> dict:
+    """A manifest as this version writes it: one written before the Hill convention was an
+    option recorded the physical convention implicitly."""
+    if isinstance(manifest.get("grid"), dict):
+        manifest["grid"].setdefault("hill_convention", "physical")
+    return manifest
 
 
 def _save_task(folder: Path, task: _Task, out: dict) -> None:
@@ -437,11 +472,14 @@ def _worker_init():  # pragma: no cover - runs in worker processes
 
 
 # ---------------------------------------------------------------------------- assembling
-def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, anchor) -> dict:
+def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, anchor, clearance, rules) -> dict:
     return {
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
         "anchor": anchor,
+        "hill_convention": grid.hill_convention,
+        "clearance": dumps(clearance),
+        "rules": dumps(rules),
         "grid": dumps(grid),
         "sampling": dumps(sampling),
         "template": dumps(template),
@@ -511,6 +549,7 @@ def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict):
 
 def find_optimum(ds) -> Optimum | None:
     """The feasible, error-free gait with the smallest COT_Fh."""
+    ds = ds.transpose(*DIMS, ...)
     ok = ds["feasible"].values & (ds["error"].values == "") & np.isfinite(ds["COT_Fh"].values)
     if not ok.any():
         return None
@@ -529,8 +568,10 @@ def find_optimum(ds) -> Optimum | None:
         f_max=float(ds["F_max"].values[idx]),
         cot_f=float(ds["COT_F"].values[idx]),
         cot_fh=float(ds["COT_Fh"].values[idx]),
+        hill_convention=ds.attrs.get("hill_convention", "physical"),
         anchor=ds.attrs.get("anchor", "hip"),
         template=TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams(),
+        clearance=json.loads(ds.attrs["clearance"]) if "clearance" in ds.attrs else None,
     )
 
 
@@ -640,6 +681,8 @@ def run_sweep(
     chunk: int = DEFAULT_CHUNK,
     scheduler: str | None = None,
     anchor: str = "hip",
+    clearance: float | None = None,
+    rules: FeasibilityRules | None = None,
 ) -> SweepResult:
     """Run a sweep.
 
@@ -667,6 +710,10 @@ def run_sweep(
         address of a running Dask scheduler ("tcp://host:8786"). Results are identical.
     anchor : {"hip", "com"}
         What follows the template in stance (see GaitParams).
+    clearance : float, optional
+        Swing-toe clearance of every plan, m (see GaitParams; None: the mirrored swing leg).
+    rules : FeasibilityRules, optional
+        Which rules make a gait infeasible (default: the paper's two).
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
@@ -680,7 +727,8 @@ def run_sweep(
         raise ParameterError("jobs", jobs, "must be a positive integer")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise ParameterError("chunk", chunk, "must be a positive integer")
-    GaitParams(anchor=anchor)  # validates it
+    GaitParams(anchor=anchor, clearance=clearance)  # validates them
+    rules = rules or FeasibilityRules()
     from tqdm import tqdm
 
     start = time.perf_counter()
@@ -688,15 +736,15 @@ def run_sweep(
         solved = solve_template(template, _robot(urdf).mass, sampling.ode_rtol)
     except BipedHillError:
         solved = None  # each task then records the error for its gaits
-    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved)
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules)
     done, folder = [], None
     if checkpoint is not None:
         folder = Path(checkpoint)
         folder.mkdir(parents=True, exist_ok=True)
-        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor)
+        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor, clearance, rules)
         mpath = folder / "manifest.json"
         if mpath.exists():
-            if json.loads(mpath.read_text()) != json.loads(json.dumps(manifest)):
+            if _recorded(json.loads(mpath.read_text())) != json.loads(json.dumps(manifest)):
                 raise BipedHillError(f"{folder}: holds a sweep with other parameters; use another folder")
         else:
             atomic_write(mpath, lambda p: p.write_text(json.dumps(manifest, indent=1)))
@@ -723,7 +771,7 @@ def run_sweep(
     finally:
         bar.close()
     results.sort(key=lambda r: (r[0].k, r[0].g0))
-    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor))
+    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor, clearance, rules))
     return SweepResult(
         dataset=ds,
         optimum=find_optimum(ds),
@@ -742,8 +790,8 @@ def resume_sweep(
     mpath = folder / "manifest.json"
     if not mpath.is_file():
         raise BipedHillError(f"{folder}: no sweep to resume (no manifest.json)")
-    m = json.loads(mpath.read_text())
-    grid = SweepGrid(**{k: tuple(v) for k, v in m["grid"].items()})
+    m = _recorded(json.loads(mpath.read_text()))
+    grid = SweepGrid(**{k: v if k == "hill_convention" else tuple(v) for k, v in m["grid"].items()})
     return run_sweep(
         grid,
         Sampling(**m["sampling"]),
@@ -755,6 +803,8 @@ def resume_sweep(
         chunk=m["chunk"],
         scheduler=scheduler,
         anchor=m.get("anchor", "hip"),
+        clearance=m.get("clearance"),
+        rules=FeasibilityRules(**m["rules"]) if "rules" in m else None,
     )
 
 
@@ -811,14 +861,16 @@ def tidy_table(ds):
 
 
 def metadata(ds) -> dict:
-    """What a sweep table was computed with: version, anchor, grid, sampling, template, model.
+    """What a sweep table was computed with: version, anchor, convention, clearance, rules, grid, ...
 
     The same record is in the NetCDF attributes (grid, sampling and template as JSON text)
     and in the JSON sidecar of the CSV (as JSON objects).
     """
-    meta = {k: ds.attrs[k] for k in ("biped_hill_version", "anchor", "grid", "sampling", "template", "urdf")}
-    for k in ("grid", "sampling", "template"):
-        meta[k] = json.loads(meta[k])
+    keys = ("biped_hill_version", "anchor", "hill_convention", "clearance", "rules", "grid", "sampling", "template")
+    meta = {k: ds.attrs[k] for k in (*keys, "urdf") if k in ds.attrs}
+    for k in ("clearance", "rules", "grid", "sampling", "template"):
+        if k in meta:
+            meta[k] = json.loads(meta[k])
     return meta
 
 

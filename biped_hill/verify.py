@@ -11,8 +11,9 @@ then the plastic impact):
     *simulated* configuration: tau_j = -T_i dx_m,i/dq_j(q_sim).
 ``contractile``
     Each muscle is a dynamic element with state x_a: the input is the planned contractile
-    force F_h(t) (cubic spline); T = k2 (x_m(q_sim) - x_a - x_b0) and
-    c1 dx_a/dt = T - k1 (x_a - x_a0) - F_h, integrated together with the skeleton.
+    force F_h(t) (cubic spline); F = k2 (x_m(q_sim) - x_a - x_b0) and
+    c1 dx_a/dt = F - k1 (x_a - x_a0) - F_h, integrated together with the skeleton, with the
+    tension T = s F of the gait's Hill convention (s = +1 physical, -1 the paper's F = -T).
     c1 = 0 makes this singular and is refused with a ParameterError.
 
 Inputs are held at their final planned value if the simulated touch-down comes after the
@@ -29,18 +30,20 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
+from . import jets
 from .contact import LWA, contact_jacobian, impact_map
 from .display import html_table, short_repr
 from .energetics import GRF_TOL
 from .errors import ParameterError
 from .gait import GaitResult
-from .model import BASE, JOINTS, Robot
-from .muscle import muscle_geometry, torques_from_tensions
+from .model import BASE, JOINTS, Robot, frame_jet
+from .muscle import hill_rate, muscle_geometry, torques_from_tensions
 from .params import check_range
 
 LEVELS = ("muscle-end", "contractile")
 DEFAULT_TARGET = 1e-3  # rad: largest joint-angle error over the step for a pass
 TANGENTIAL_TOL = 1e-6  # m: a toe this close to the ground at the planned touch-down has landed
+EARLY_TOL = 1e-4  # s: a simulated touch-down this much before the planned one is early
 
 
 @dataclass(frozen=True)
@@ -121,6 +124,9 @@ class LevelVerification:
     touchdown_kind : str or None
         "crossing" (the toe crossed the ground) or "tangential" (it reached the ground at the
         planned time without crossing it, within TANGENTIAL_TOL).
+    early_touchdown_reason : str or None
+        Why the simulated touch-down comes more than EARLY_TOL before the planned one (None
+        when it does not): the plan's own swing toe reaching the ground first, with the times.
     passed : bool
         Joint-angle error below the target over the whole step, and a touch-down found.
     """
@@ -144,15 +150,29 @@ class LevelVerification:
     v_plus: np.ndarray | None
     evaluations: int
     touchdown_kind: str | None
+    early_touchdown_reason: str | None
     passed: bool
 
 
 @dataclass(frozen=True, repr=False)
 class Verification:
-    """The forward check of one gait at one or both levels."""
+    """The forward check of one gait at one or both levels.
+
+    Attributes
+    ----------
+    settings : VerifySettings
+    levels : dict of level name -> LevelVerification
+    planned_touchdown_time : float or None
+        The plan's touch-down, s from the start of the step.
+    planned_first_contact_time : float or None
+        First time in the planned flight that the plan's own swing toe reaches the ground from
+        above before the planned touch-down, s (None: it stays above the ground until then).
+    """
 
     settings: VerifySettings
     levels: dict = field(default_factory=dict)  # level name -> LevelVerification
+    planned_touchdown_time: float | None = None
+    planned_first_contact_time: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -216,6 +236,69 @@ def simulate_flight(
     )
 
 
+@dataclass(frozen=True)
+class GroundCrossings:
+    """Where the plan's own swing toe meets the ground in the planned flight.
+
+    Attributes
+    ----------
+    start_height : float
+        Swing-toe height at take-off, m (negative: the plan starts the flight below the ground).
+    down, up : float or None
+        First time it comes down to the ground from above before the planned touch-down, and
+        the first time after that it rises above it again, s (None: it does not).
+    """
+
+    start_height: float
+    down: float | None
+    up: float | None
+
+
+def _crossing(t, h, k):
+    """Linear interpolation of the zero of h between samples k - 1 and k."""
+    return float(t[k - 1] + (t[k] - t[k - 1]) * h[k - 1] / (h[k - 1] - h[k]))
+
+
+def planned_ground_crossings(robot: Robot, plan) -> GroundCrossings:
+    """The plan's swing-toe crossings of the ground in flight (the planned touch-down excluded),
+    each located by linear interpolation between samples, within TANGENTIAL_TOL."""
+    f = plan.flight
+    h = frame_jet(robot.model, robot.chain, robot.toe_ids[1], jets.Jet(f.q[None]))[1].value
+    above, below = h >= -TANGENTIAL_TOL, h < -TANGENTIAL_TOL
+    down_k = np.nonzero(above[:-2] & below[1:-1])[0]  # from above to below, before the last sample
+    if len(down_k) == 0:
+        return GroundCrossings(float(h[0]), None, None)
+    k = int(down_k[0]) + 1
+    up_k = np.nonzero(below[k:-1] & above[k + 1 :])[0]
+    up = None if len(up_k) == 0 else _crossing(f.t, h, k + int(up_k[0]) + 1)
+    return GroundCrossings(float(h[0]), _crossing(f.t, h, k), up)
+
+
+def _early_reason(time_error: float | None, touchdown: float | None, crossings: GroundCrossings, t_f: float):
+    """Why a simulated touch-down comes early (None when it does not)."""
+    if time_error is None or time_error >= -EARLY_TOL:
+        return None
+    if crossings.down is None:
+        return (
+            f"the simulated swing toe reaches the ground {-time_error * 1e3:.1f} ms before the planned touch-down "
+            "although the plan's toe stays above it: the simulation departs from the plan"
+        )
+    parts = []
+    if crossings.start_height < -TANGENTIAL_TOL:
+        parts.append(f"the plan's swing toe starts the flight {-crossings.start_height * 1e3:.1f} mm below the ground")
+    parts.append(
+        f"the plan's own swing toe reaches the ground at t = {crossings.down:.4f} s, "
+        f"{(t_f - crossings.down) * 1e3:.1f} ms before the planned touch-down"
+    )
+    if crossings.up is not None:
+        parts.append(f"it comes back up from below the ground at t = {crossings.up:.4f} s")
+    if abs(touchdown - crossings.down) <= 1e-3:
+        parts.append(f"the simulation lands there (t = {touchdown:.4f} s)")
+    else:
+        parts.append(f"the simulation lands at t = {touchdown:.4f} s")
+    return "; ".join(parts)
+
+
 def _toe_height(robot: Robot, q, which: int) -> float:
     pin.forwardKinematics(robot.model, robot.data, q)
     return float(pin.updateFramePlacement(robot.model, robot.data, robot.toe_ids[which]).translation[2])
@@ -232,6 +315,34 @@ class _Inputs:
         return self.spline(min(max(t, self.t0), self.t1))
 
 
+def _n_muscles(result) -> int:
+    return result.stance.forces.tension.shape[-1]
+
+
+def _geometry_at(robot, result):
+    """``q -> (x_m (m,), moment arms)`` of the result's muscles at one configuration: the paper's
+    closed form for a GaitResult, the arrangement's path kinematics for an ArrangementResult."""
+    arrangement = getattr(result, "arrangement", None)
+    if arrangement is None:
+        geo = result.geometry
+        return lambda q: muscle_geometry(robot, geo, q)[:2]
+    from .actuation import path_kinematics
+
+    zeros = np.zeros((1, robot.model.nv))
+
+    def at(q):
+        kin = path_kinematics(robot, arrangement, np.asarray(q)[None], zeros, zeros)
+        return kin.x_m[0], kin.moment_arm[0]
+
+    return at
+
+
+def _torques(arm, tension):
+    """Joint torques tau = -R^T T (4,), for per-joint moment arms (4,) or a matrix R (m, 4)."""
+    arm = np.asarray(arm)
+    return -arm.T @ tension if arm.ndim == 2 else torques_from_tensions(arm, tension)
+
+
 def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float):
     """The muscle tensions a simulated state produces: ``(t, y) -> (T (4,), moment arms (4,), y_rate)``.
 
@@ -239,24 +350,22 @@ def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float
     the tendon law T = k2 (x_m - x_a - x_b0) of the state, and y_rate = dx_a/dt from the
     force balance with the planned F_h.
     """
-    traj, pm, geo = getattr(result.plan, phase), getattr(result, phase), result.geometry
+    traj, pm = getattr(result.plan, phase), getattr(result, phase)
+    geometry_at = _geometry_at(robot, result)
     if level == "muscle-end":
         planned = _Inputs(traj.t, scale * pm.forces.tension, scale * pm.forces.dtension)
 
         def law(t, y):
-            _, arm, _ = muscle_geometry(robot, geo, y[:6])
-            return planned(t), arm, None
+            return planned(t), geometry_at(y[:6])[1], None
 
         return law
-    p = result.hill.arrays()
-    k1, k2, c1, xa0, xb0 = p["k1"], p["k2"], p["c1"], p["x_a0"], result.x_b0
+    hill, xb0 = result.hill, result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
     def law(t, y):
-        x_m, arm, _ = muscle_geometry(robot, geo, y[:6])
-        x_a = y[12:]
-        tension = k2 * (x_m - x_a - xb0)
-        return tension, arm, (tension - k1 * (x_a - xa0) - f_h(t)) / c1
+        x_m, arm = geometry_at(y[:6])
+        tension, dx_a = hill_rate(hill, x_m, y[12:], xb0, f_h(t))
+        return tension, arm, dx_a
 
     return law
 
@@ -268,7 +377,7 @@ def _rhs_factory(robot, result: GaitResult, level: str, phase: str, scale: float
     def rhs(t, y):
         q, v = y[:6], y[6:12]
         tension, arm, dx_a = law(t, y)
-        tau = torques_from_tensions(arm, tension)
+        tau = _torques(arm, tension)
         a = _stance_accel(robot, q, v, tau)[0] if phase == "stance" else _flight_accel(robot, q, v, tau)
         return np.concatenate([v, a]) if dx_a is None else np.concatenate([v, a, dx_a])
 
@@ -281,7 +390,7 @@ def _grf_along(robot, result, level, ys, ts, scale):
     out = np.empty((len(ts), 2))
     for i, (t, y) in enumerate(zip(ts, ys, strict=True)):
         tension, arm, _ = law(t, y)
-        _, out[i] = _stance_accel(robot, y[:6], y[6:12], torques_from_tensions(arm, tension))
+        _, out[i] = _stance_accel(robot, y[:6], y[6:12], _torques(arm, tension))
     return out
 
 
@@ -302,16 +411,16 @@ def _first_zero(t, f, tol: float = GRF_TOL):
 def _check_level(result: GaitResult, level: str) -> None:
     if level not in LEVELS:
         raise ParameterError("level", level, f"must be one of {', '.join(LEVELS)}")
-    if level == "contractile" and np.any(result.hill.arrays()["c1"] <= 0.0):
+    if level == "contractile" and np.any(result.hill.arrays(_n_muscles(result))["c1"] <= 0.0):
         raise ParameterError(
             "c1",
             result.hill.c1,
-            "must be > 0 for the contractile-level verification (c1 dx_a/dt = T - k1 (x_a - x_a0) - F_h "
+            "must be > 0 for the contractile-level verification (c1 dx_a/dt = F - k1 (x_a - x_a0) - F_h "
             "is singular at c1 = 0)",
         )
 
 
-def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None):
+def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifySettings | None = None, crossings=None):
     """Simulate one step open loop at one level and compare it with the plan.
 
     Parameters
@@ -321,6 +430,8 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
     result : GaitResult
     level : {"muscle-end", "contractile"}
     settings : VerifySettings, optional
+    crossings : GroundCrossings, optional
+        The plan's :func:`planned_ground_crossings` when already known (None: compute them).
 
     Returns
     -------
@@ -328,7 +439,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
     """
     settings = settings or VerifySettings()
     _check_level(result, level)
-    c1 = result.hill.arrays()["c1"]
+    c1 = result.hill.arrays(_n_muscles(result))["c1"]
     plan = result.plan
     s, f = plan.stance, plan.flight
     opts = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol)
@@ -349,7 +460,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
     touchdown.terminal = True
     touchdown.direction = -1.0
     y_takeoff = sol_s.y[:, -1].copy()
-    fh_impulse = np.zeros(4)
+    fh_impulse = np.zeros(_n_muscles(result))
     if level == "contractile" and settings.takeoff_jump:
         jump = result.flight.contractile.x_a[0] - result.stance.contractile.x_a[-1]
         y_takeoff[12:] += jump
@@ -394,6 +505,9 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         loss, v_plus = impact.energy_loss, impact.v_plus
     max_s = float(np.max(err_s[:, JOINTS]))
     max_f = float(np.max(err_f[:, JOINTS]))
+    time_error = None if td_time is None else td_time - float(f.t[-1])
+    if crossings is None:
+        crossings = planned_ground_crossings(robot, plan)
     return LevelVerification(
         level=level,
         t_stance=sol_s.t,
@@ -404,7 +518,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         max_angle_error_flight=max_f,
         max_hip_error=float(hip_err),
         touchdown_time=td_time,
-        touchdown_time_error=None if td_time is None else td_time - float(f.t[-1]),
+        touchdown_time_error=time_error,
         touchdown_hip_error=td_hip,
         touchdown_toe_error=td_toe,
         first_grf_zero_time=_first_zero(sol_s.t, grf[:, 1]),
@@ -414,6 +528,7 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         v_plus=v_plus,
         evaluations=int(evaluations),
         touchdown_kind=kind,
+        early_touchdown_reason=_early_reason(time_error, td_time, crossings, float(f.t[-1])),
         passed=bool(found and max(max_s, max_f) < settings.target),
     )
 
@@ -427,4 +542,10 @@ def verify_gait(
         levels = (levels,)
     for level in levels:  # refuse bad input before any level is computed
         _check_level(result, level)
-    return Verification(settings, {lv: verify_level(robot, result, lv, settings) for lv in levels})
+    crossings = planned_ground_crossings(robot, result.plan)
+    return Verification(
+        settings,
+        {lv: verify_level(robot, result, lv, settings, crossings) for lv in levels},
+        float(result.plan.flight.t[-1]),
+        crossings.down,
+    )
