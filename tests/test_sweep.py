@@ -232,8 +232,8 @@ def test_optimum_params_keep_the_sweeps_anchor_and_template():
 
     template = dataclasses.replace(TemplateParams(), xd0=TemplateParams().xd0 * 1.02)
     grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
-    sweep = run_sweep(grid, SAMPLING, template=template, jobs=1, anchor="com")
+    sweep = run_sweep(grid, SAMPLING, template=template, jobs=1, anchor="com", clearance=0.02)
     gait, geometry, hill = sweep.optimum.params()
-    assert gait.anchor == "com" and gait.template == template
+    assert gait.anchor == "com" and gait.template == template and gait.clearance == 0.02
     again = run_gait(gait, geometry, hill, SAMPLING)
     assert again.summary.cot_fh == pytest.approx(sweep.optimum.cot_fh, rel=1e-12)
