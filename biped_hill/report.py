@@ -939,8 +939,9 @@ def reproduce(
     written as ``sweep_physical.nc`` / ``.csv``; each CSV has its metadata in the ``.json``
     beside it. ``urdf`` is the robot model (default: the shipped biped5.urdf). Every file is
     written through a temporary name and renamed. ``figure_workers``: processes that draw the
-    figures while the study goes on (:class:`FigureDrawer`; default: ``jobs``, else all cores,
-    and none for ``jobs=1``); 0 draws them here, one after another. The files are the same.
+    figures while the study goes on (:class:`FigureDrawer`; default: one less than ``jobs``,
+    else than the cores, so none for ``jobs=1``); 0 draws them here, one after another. The
+    files are the same.
     """
     import shutil
     from dataclasses import asdict, replace
@@ -1007,9 +1008,8 @@ def reproduce(
     result = verification = muscles = None
     fig_dir = out / "figures"
     ds = sweep.dataset
-    if figure_workers is None:  # as many as the sweep's; jobs=1 keeps everything in this process
-        figure_workers = jobs or os.cpu_count() or 1
-        figure_workers = 0 if figure_workers == 1 else figure_workers
+    if figure_workers is None:  # one core stays with the study; jobs=1 keeps everything in this process
+        figure_workers = (jobs or os.cpu_count() or 1) - 1
     drawer = FigureDrawer(figure_workers)
     try:
         clock = time.perf_counter()
