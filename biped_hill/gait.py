@@ -8,10 +8,12 @@ plan across many geometries and muscle parameters.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .display import html_table, short_repr
 from .dynamics import StepDynamics, step_dynamics
 from .energetics import (
     Summary,
@@ -37,13 +39,13 @@ from .muscle import (
     slack_lengths,
     tendon_strain,
 )
-from .params import N_MUSCLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
+from .params import N_MUSCLES, PMB_SAMPLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
 from .plan import Plan, plan_step
 from .quadrature import trapezoid_weights
 from .template import Template
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class PlannedGait:
     """The muscle-independent half of a gait: plan and inverse dynamics.
 
@@ -63,13 +65,13 @@ class PlannedGait:
     work_joint: float
 
     @classmethod
-    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics) -> PlannedGait:
-        """The muscle-independent summary of a solved plan."""
+    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics, pmb_samples: int = PMB_SAMPLES) -> PlannedGait:
+        """The muscle-independent summary of a solved plan (COT_PMB from ``pmb_samples`` samples)."""
         work = sum(
             float(joint_work(tr.t, inv.tau, tr.v).sum())
             for tr, inv in ((plan.stance, dynamics.stance), (plan.flight, dynamics.flight))
         )
-        return cls(plan, dynamics, plan.template.cot(), work)
+        return cls(plan, dynamics, plan.template.cot(pmb_samples), work)
 
     @property
     def weight(self) -> float:
@@ -111,6 +113,23 @@ class PlannedGait:
         """The stance vertical ground reaction goes negative (the gait is then infeasible)."""
         return bool(np.any(grf_negative(self.dynamics.grf[:, 1])))
 
+    def _rows(self) -> list[tuple[str, str]]:
+        g = self.plan.params
+        return [
+            ("theta_knee", f"{math.degrees(g.theta_knee):g} deg"),
+            ("anchor", g.anchor),
+            ("samples", f"{len(self.plan.stance.t)} + {len(self.plan.flight.t)}"),
+            ("cot_pmb", f"{self.cot_pmb:.4f}"),
+            ("cot_joint", f"{self.cot_joint:.4f}"),
+            ("min_grf_z", f"{self.min_grf_z:.1f} N"),
+        ]
+
+    def __repr__(self) -> str:
+        return short_repr("PlannedGait", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("PlannedGait", self._rows())
+
 
 @dataclass(frozen=True)
 class PhaseMuscles:
@@ -120,7 +139,7 @@ class PhaseMuscles:
     contractile: Contractile
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class GaitResult:
     """Everything computed for one gait.
 
@@ -156,6 +175,30 @@ class GaitResult:
     def template(self) -> Template:
         return self.plan.template
 
+    def _rows(self) -> list[tuple[str, str]]:
+        s, g = self.summary, self.geometry
+        rows = [
+            ("theta_knee", f"{math.degrees(self.gait.theta_knee):g} deg"),
+            ("anchor", self.gait.anchor),
+            (
+                "geometry",
+                f"L_ex {g.l_ex:g} m, theta_ex_knee {math.degrees(g.theta_ex_knee):g} deg, "
+                f"theta_ex_hip {math.degrees(g.theta_ex_hip):g} deg",
+            ),
+            ("cot_f", f"{s.cot_f:.4f}"),
+            ("cot_fh", f"{s.cot_fh:.4f}"),
+            ("f_max", f"{s.f_max:.0f} N"),
+            ("feasible", str(s.feasible)),
+        ]
+        return rows
+
+    def __repr__(self) -> str:
+        """Parameters and headline numbers only (the trajectories are in the attributes)."""
+        return short_repr("GaitResult", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("GaitResult", self._rows())
+
 
 def plan_gait(
     robot: Robot, gait: GaitParams | None = None, sampling: Sampling | None = None, template: Template | None = None
@@ -163,7 +206,7 @@ def plan_gait(
     """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
-    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan))
+    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count)
 
 
 def phase_forces(robot: Robot, planned: PlannedGait, geometry) -> list[MuscleForces]:

@@ -11,7 +11,9 @@ from __future__ import annotations
 import base64
 import html
 import itertools
-from dataclasses import dataclass
+import os
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -660,12 +662,16 @@ class Reproduction:
     optimum_result : GaitResult or None
     verification : Verification or None
     files : dict of str -> Path
+    timings : dict of str -> float
+        Wall time of each phase, s (``figures``: drawing, or waiting for the drawing
+        processes once the rest is done).
     """
 
     sweep: SweepResult
     optimum_result: object
     verification: object
     files: dict
+    timings: dict = field(default_factory=dict, compare=False)
 
 
 FIGURES = {
@@ -866,6 +872,73 @@ def convention_study(robot, sampling=None, anchor="hip", optima=None, clearance=
     return compare_conventions(facts, claims, dict(optima or {}), at_optimum)
 
 
+def _draw_one(func, args, path) -> Path:  # pragma: no cover - runs in a drawing process
+    return _save(func(*args), path)
+
+
+class FigureDrawer:
+    """Draws figures into PNG files in worker processes while the caller goes on computing.
+
+    ``workers`` processes (forked, matplotlib imported once before) draw one figure each
+    at a time, from arguments pickled to them; ``workers=0`` (or no ``fork`` on this
+    platform) draws in this process, one after another. :meth:`wait` returns name -> path
+    in submission order; a figure that fails raises BipedHillError naming it, and
+    :meth:`close` stops the workers.
+    """
+
+    def __init__(self, workers: int = 2):
+        import multiprocessing as mp
+
+        self.workers = int(workers) if "fork" in mp.get_all_start_methods() else 0
+        self._pool = None
+        self._futures = {}  # name -> Future (or the path, when drawn here)
+
+    def draw(self, jobs) -> None:
+        """Draw ``jobs``, a list of (name, figure function, its arguments, PNG path)."""
+        if self.workers <= 0:
+            for name, func, args, path in jobs:
+                self._futures[name] = _save(func(*args), path)
+            return
+        if self._pool is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            from .figures import _pyplot
+
+            _pyplot()  # imported once here, inherited by the forked workers
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+        for name, func, args, path in jobs:
+            self._futures[name] = self._pool.submit(_draw_one, func, args, path)
+
+    def wait(self) -> dict:
+        """Wait for every figure; name -> path, in the order they were asked for."""
+        from concurrent.futures import Future
+
+        from .errors import BipedHillError
+
+        out = {}
+        for name, fut in self._futures.items():
+            if not isinstance(fut, Future):
+                out[name] = fut
+                continue
+            try:
+                out[name] = fut.result()
+            except Exception as exc:
+                self.close()
+                text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+                raise BipedHillError(f"figure {name}: {type(exc).__name__}: {text}") from None
+        return out
+
+    def close(self) -> None:
+        """Stop the workers (figures not drawn yet are dropped)."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                if proc.is_alive():
+                    proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
 def reproduce(
     out_dir,
     grid=None,
@@ -877,6 +950,8 @@ def reproduce(
     anchor="hip",
     clearance=None,
     rules=None,
+    urdf=None,
+    figure_workers=None,
 ) -> Reproduction:
     """Run the study: sweeps, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
@@ -887,28 +962,43 @@ def reproduce(
     ``sweep_<anchor>_<convention>`` (``.nc`` / ``.csv``). ``clearance`` and ``rules`` (default:
     the paper's plan and rules) apply to all of them. The same grid under the physical preset
     (COM anchor, clearance 0.02 m, strict rules) is run for the report's "physical" column and
-    written as ``sweep_physical.nc`` / ``.csv``. Every file is written through a temporary
-    name and renamed.
+    written as ``sweep_physical.nc`` / ``.csv``; each CSV has its metadata in the ``.json``
+    beside it. ``urdf`` is the robot model (default: the shipped biped5.urdf). Every file is
+    written through a temporary name and renamed. ``figure_workers``: processes that draw the
+    figures while the study goes on (:class:`FigureDrawer`; default: one less than ``jobs``,
+    else than the cores, so none for ``jobs=1``); 0 draws them here, one after another. The
+    files are the same.
     """
-    import json
     import shutil
     from dataclasses import asdict, replace
 
     from . import figures as F
     from .gait import run_gait
+    from .jsonio import dumps
     from .model import load_robot
     from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
     from .params import HILL_CONVENTIONS, PHYSICAL, FeasibilityRules, GaitParams, Geometry
-    from .sweep import PARTIAL, SweepGrid, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
+    from .sweep import (
+        PARTIAL,
+        SweepGrid,
+        atomic_write,
+        optimum_dict,
+        run_sweep,
+        sidecar_path,
+        write_csv,
+        write_netcdf,
+    )
     from .verify import verify_gait
 
+    robot = load_robot(urdf)  # a bad model fails here, before any work
+    timings, clock = {}, time.perf_counter()
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     grid = grid or SweepGrid()
     convention = grid.hill_convention
     other = "com" if anchor == "hip" else "hip"
     rules = rules or FeasibilityRules()
-    same = dict(jobs=jobs, progress=progress, scheduler=scheduler, clearance=clearance, rules=rules)
+    same = dict(jobs=jobs, progress=progress, scheduler=scheduler, clearance=clearance, rules=rules, urdf=urdf)
     runs, files = {}, {}
     for conv in [convention] + [c for c in HILL_CONVENTIONS if c != convention]:
         for anc in (anchor, other):
@@ -921,11 +1011,13 @@ def reproduce(
                 runs[(anc, conv)].dataset, out / f"sweep{suffix}.nc"
             )
             files["csv" + (f"_{key}" if key else "")] = write_csv(runs[(anc, conv)].dataset, out / f"sweep{suffix}.csv")
+            files["csv_metadata" + (f"_{key}" if key else "")] = sidecar_path(out / f"sweep{suffix}.csv")
             shutil.rmtree(out / f"{PARTIAL}{suffix}", ignore_errors=True)
     sweep, alt_sweep = runs[(anchor, convention)], runs[(other, convention)]
     physical = run_sweep(
         grid,
         sampling,
+        urdf=urdf,
         jobs=jobs,
         progress=progress,
         checkpoint=out / f"{PARTIAL}_physical",
@@ -936,55 +1028,93 @@ def reproduce(
     )
     files["netcdf_physical"] = write_netcdf(physical.dataset, out / "sweep_physical.nc")
     files["csv_physical"] = write_csv(physical.dataset, out / "sweep_physical.csv")
+    files["csv_metadata_physical"] = sidecar_path(out / "sweep_physical.csv")
     shutil.rmtree(out / f"{PARTIAL}_physical", ignore_errors=True)
-    robot = load_robot()
+    timings["sweeps"] = time.perf_counter() - clock
     result = verification = muscles = None
-    figs = {}
+    fig_dir = out / "figures"
     ds = sweep.dataset
-    figs["fig06_fmax"] = _save(F.fig6_fmax(ds), out / "figures" / "fig06_fmax.png")
-    figs["fig07_cot_f"] = _save(F.fig7_cot_f(ds), out / "figures" / "fig07_cot_f.png")
-    figs["fig08_cot_fh"] = _save(F.fig8_cot_fh(ds), out / "figures" / "fig08_cot_fh.png")
-    if sweep.optimum is not None:
-        gait, geometry, hill = sweep.optimum.params()
-        gait = GaitParams(gait.theta_knee, gait.template, anchor, clearance)
-        result = run_gait(gait, geometry, hill, sampling, robot=robot, rules=rules)
-        verification = verify_gait(robot, result, settings=verify_settings)
-        figs["fig09_stick"] = _save(F.fig9_stick(result, robot), out / "figures" / "fig09_stick.png")
-        figs["fig10_tensions"] = _save(F.fig10_tensions(result), out / "figures" / "fig10_tensions.png")
-        figs["fig11_muscle1_forces"] = _save(
-            F.fig11_muscle1_forces(result), out / "figures" / "fig11_muscle1_forces.png"
+    if figure_workers is None:  # one core stays with the study; jobs=1 keeps everything in this process
+        figure_workers = (jobs or os.cpu_count() or 1) - 1
+    drawer = FigureDrawer(figure_workers)
+    try:
+        clock = time.perf_counter()
+        drawer.draw(
+            [
+                ("fig06_fmax", F.fig6_fmax, (ds,), fig_dir / "fig06_fmax.png"),
+                ("fig07_cot_f", F.fig7_cot_f, (ds,), fig_dir / "fig07_cot_f.png"),
+                ("fig08_cot_fh", F.fig8_cot_fh, (ds,), fig_dir / "fig08_cot_fh.png"),
+            ]
         )
-        figs["fig12_muscle1_velocities"] = _save(
-            F.fig12_muscle1_velocities(result), out / "figures" / "fig12_muscle1_velocities.png"
-        )
-        figs["grf"] = _save(F.fig_grf(result), out / "figures" / "grf.png")
-        figs["verification"] = _save(F.plot_verification(result, verification), out / "figures" / "verification.png")
-        evaluator = MuscleEvaluator(robot, result.gait, result.geometry, sampling)
-        muscles = optimize_muscles(robot, result.gait, result.geometry, result.hill, sampling=sampling)
-        sens = sensitivity(evaluator, result.hill)
-        figs["sensitivity"] = _save(F.fig_sensitivity(sens, muscles), out / "figures" / "sensitivity.png")
+        drawn = time.perf_counter() - clock
+        if sweep.optimum is not None:
+            clock = time.perf_counter()
+            gait, geometry, hill = sweep.optimum.params()
+            gait = GaitParams(gait.theta_knee, gait.template, anchor, clearance)
+            result = run_gait(gait, geometry, hill, sampling, robot=robot, rules=rules)
+            timings["optimum gait"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            drawer.draw(
+                [
+                    ("fig09_stick", F.fig9_stick, (result, robot), fig_dir / "fig09_stick.png"),
+                    ("fig10_tensions", F.fig10_tensions, (result,), fig_dir / "fig10_tensions.png"),
+                    ("fig11_muscle1_forces", F.fig11_muscle1_forces, (result,), fig_dir / "fig11_muscle1_forces.png"),
+                    (
+                        "fig12_muscle1_velocities",
+                        F.fig12_muscle1_velocities,
+                        (result,),
+                        fig_dir / "fig12_muscle1_velocities.png",
+                    ),
+                    ("grf", F.fig_grf, (result,), fig_dir / "grf.png"),
+                ]
+            )
+            drawn += time.perf_counter() - clock
+            clock = time.perf_counter()
+            verification = verify_gait(robot, result, settings=verify_settings)
+            timings["verification"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            drawer.draw([("verification", F.plot_verification, (result, verification), fig_dir / "verification.png")])
+            drawn += time.perf_counter() - clock
+            clock = time.perf_counter()
+            evaluator = MuscleEvaluator(robot, result.gait, result.geometry, sampling)
+            muscles = optimize_muscles(robot, result.gait, result.geometry, result.hill, sampling=sampling)
+            sens = sensitivity(evaluator, result.hill)
+            timings["muscle optimization"] = time.perf_counter() - clock
+            clock = time.perf_counter()
+            drawer.draw([("sensitivity", F.fig_sensitivity, (sens, muscles), fig_dir / "sensitivity.png")])
+            drawn += time.perf_counter() - clock
+        alt = None
+        if alt_sweep.optimum is not None and result is not None:
+            clock = time.perf_counter()
+            g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
+            alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other, clearance)
+            alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot, rules=rules))
+            timings["other anchor's optimum"] = time.perf_counter() - clock
+        clock = time.perf_counter()
+        conventions = table2 = arrangements = None
+        if result is not None:
+            optima = {c: runs[(anchor, c)].optimum for c in HILL_CONVENTIONS}
+            conventions = convention_study(robot, sampling, anchor, optima, clearance)
+            table2 = _table2_rows(result, runs, anchor, muscles)
+            theta_knee, l_ex, knee, hip = PAPER["optimum"]
+            paper_gait = (
+                GaitParams.from_degrees(theta_knee, anchor=anchor, clearance=clearance),
+                Geometry.from_degrees(l_ex, knee, hip),
+            )
+            arrangements = arrangement_study(
+                robot,
+                {"the paper's optimum": paper_gait, "this study's optimum": (result.gait, result.geometry)},
+                sampling,
+                replace(result.hill, x_b0=None),
+            )
+        timings["convention and arrangement studies"] = time.perf_counter() - clock
+        clock = time.perf_counter()
+        figs = drawer.wait()
+        timings["figures"] = drawn + time.perf_counter() - clock
+    finally:
+        drawer.close()
     files.update({f"figure_{k}": v for k, v in figs.items()})
-    alt = None
-    if alt_sweep.optimum is not None and result is not None:
-        g_alt, geo_alt, hill_alt = alt_sweep.optimum.params()
-        alt_gait = GaitParams(g_alt.theta_knee, g_alt.template, other, clearance)
-        alt = (alt_sweep, run_gait(alt_gait, geo_alt, hill_alt, sampling, robot=robot, rules=rules))
-    conventions = table2 = arrangements = None
-    if result is not None:
-        optima = {c: runs[(anchor, c)].optimum for c in HILL_CONVENTIONS}
-        conventions = convention_study(robot, sampling, anchor, optima, clearance)
-        table2 = _table2_rows(result, runs, anchor, muscles)
-        theta_knee, l_ex, knee, hip = PAPER["optimum"]
-        paper_gait = (
-            GaitParams.from_degrees(theta_knee, anchor=anchor, clearance=clearance),
-            Geometry.from_degrees(l_ex, knee, hip),
-        )
-        arrangements = arrangement_study(
-            robot,
-            {"the paper's optimum": paper_gait, "this study's optimum": (result.gait, result.geometry)},
-            sampling,
-            replace(result.hill, x_b0=None),
-        )
+    clock = time.perf_counter()
     grids = [grid_statistics(r.dataset) for r in runs.values()]
     blocks = build_blocks(
         sweep,
@@ -1008,6 +1138,7 @@ def reproduce(
     if verification is not None:
         summary["verification_passed"] = verification.passed
         summary["optimum_summary"] = asdict(result.summary)
-    text = json.dumps(summary, default=float, allow_nan=True, indent=1)
+    text = dumps(summary, indent=1)
     files["optimum_json"] = atomic_write(out / "optimum.json", lambda p: p.write_text(text))
-    return Reproduction(sweep, result, verification, files)
+    timings["report"] = time.perf_counter() - clock
+    return Reproduction(sweep, result, verification, files, timings)

@@ -33,8 +33,10 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .display import html_table, short_repr
 from .errors import BipedHillError, ParameterError
 from .gait import plan_gait, score_geometries
+from .jsonio import dumps
 from .model import load_robot
 from .muscle import GeometryBatch
 from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams, check_convention
@@ -160,7 +162,12 @@ class SweepGrid:
 
 @dataclass(frozen=True)
 class Optimum:
-    """The feasible grid point with the smallest COT_Fh (paper units)."""
+    """The feasible grid point with the smallest COT_Fh (paper units).
+
+    ``anchor``, ``template``, ``clearance`` and ``hill_convention`` are the sweep's, so that
+    ``run_gait(*optimum.params())`` plans the same gait as the sweep did (its feasibility
+    rules are the sweep's ``rules`` attribute).
+    """
 
     theta_knee: float
     l_ex: float
@@ -174,16 +181,22 @@ class Optimum:
     cot_f: float
     cot_fh: float
     hill_convention: str = "physical"
+    anchor: str = "hip"
+    template: TemplateParams = field(default_factory=TemplateParams)
+    clearance: float | None = None
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
+        """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
         return (
-            GaitParams.from_degrees(self.theta_knee),
+            GaitParams.from_degrees(
+                self.theta_knee, template=self.template, anchor=self.anchor, clearance=self.clearance
+            ),
             Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
             HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0, convention=self.hill_convention),
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class SweepResult:
     """A finished sweep.
 
@@ -202,6 +215,29 @@ class SweepResult:
     n_feasible: int
     n_failed: int
     elapsed: float = field(default=0.0, compare=False)
+
+    def _rows(self) -> list[tuple[str, str]]:
+        o = self.optimum
+        best = (
+            "none feasible"
+            if o is None
+            else f"theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, theta_ex_knee {o.theta_ex_knee:g} deg, "
+            f"theta_ex_hip {o.theta_ex_hip:g} deg, COT_Fh {o.cot_fh:.4f}"
+        )
+        return [
+            ("gaits", str(self.n_gaits)),
+            ("feasible", str(self.n_feasible)),
+            ("failed", str(self.n_failed)),
+            ("anchor", str(self.dataset.attrs.get("anchor", "hip"))),
+            ("optimum", best),
+        ]
+
+    def __repr__(self) -> str:
+        """Counts and the optimum (the table is ``dataset``)."""
+        return short_repr("SweepResult", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("SweepResult", self._rows())
 
 
 # ---------------------------------------------------------------------------- one unit of work
@@ -442,11 +478,11 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, 
         "biped_hill_version": __version__,
         "anchor": anchor,
         "hill_convention": grid.hill_convention,
-        "clearance": json.dumps(clearance),
-        "rules": json.dumps(asdict(rules)),
-        "grid": json.dumps(asdict(grid)),
-        "sampling": json.dumps(asdict(sampling)),
-        "template": json.dumps(asdict(template)),
+        "clearance": dumps(clearance),
+        "rules": dumps(rules),
+        "grid": dumps(grid),
+        "sampling": dumps(sampling),
+        "template": dumps(template),
         "urdf": "biped5 (package data)" if urdf is None else str(urdf),
         "optimum_rule": "feasible grid point with the smallest COT_Fh",
     }
@@ -533,6 +569,9 @@ def find_optimum(ds) -> Optimum | None:
         cot_f=float(ds["COT_F"].values[idx]),
         cot_fh=float(ds["COT_Fh"].values[idx]),
         hill_convention=ds.attrs.get("hill_convention", "physical"),
+        anchor=ds.attrs.get("anchor", "hip"),
+        template=TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams(),
+        clearance=json.loads(ds.attrs["clearance"]) if "clearance" in ds.attrs else None,
     )
 
 
@@ -718,7 +757,7 @@ def run_sweep(
         total=grid.size,
         initial=sum(t.size for t, _ in done),
         unit="gait",
-        desc="sweep",
+        desc=f"sweep, {anchor} anchor",
         disable=(None if progress is None else not progress),
         file=sys.stderr,
     )
@@ -821,15 +860,38 @@ def tidy_table(ds):
     return df[CSV_FIRST + list(RESIDUALS) + rest + ["infeasible_reasons", "error"]]
 
 
+def metadata(ds) -> dict:
+    """What a sweep table was computed with: version, anchor, convention, clearance, rules, grid, ...
+
+    The same record is in the NetCDF attributes (grid, sampling and template as JSON text)
+    and in the JSON sidecar of the CSV (as JSON objects).
+    """
+    keys = ("biped_hill_version", "anchor", "hill_convention", "clearance", "rules", "grid", "sampling", "template")
+    meta = {k: ds.attrs[k] for k in (*keys, "urdf") if k in ds.attrs}
+    for k in ("clearance", "rules", "grid", "sampling", "template"):
+        if k in meta:
+            meta[k] = json.loads(meta[k])
+    return meta
+
+
+def sidecar_path(path) -> Path:
+    """The JSON file beside a sweep CSV that holds its metadata: ``sweep.csv`` -> ``sweep.json``."""
+    return Path(path).with_suffix(".json")
+
+
 def write_csv(ds, path) -> Path:
-    """The tidy table as CSV; a first comment line records the version and all parameters."""
-    keys = ("biped_hill_version", "anchor", "hill_convention", "grid", "sampling", "template", "urdf")
-    meta = {k: ds.attrs[k] for k in keys if k in ds.attrs}
+    """The tidy table as a plain CSV that ``pandas.read_csv(path)`` reads as it is.
+
+    One header line, one row per gait, floats in their shortest round-trip form (``repr``),
+    NaN as ``NaN``. The metadata (:func:`metadata`) goes to the sidecar :func:`sidecar_path`
+    (``sweep.csv`` -> ``sweep.json``), written first, both atomically.
+    """
+    text = dumps(metadata(ds), indent=1) + "\n"
+    atomic_write(sidecar_path(path), lambda p: p.write_text(text, encoding="utf-8"))
 
     def write(p):
-        with open(p, "w", newline="") as fh:
-            fh.write("# " + json.dumps(meta) + "\n")
-            tidy_table(ds).to_csv(fh, index=False, float_format="%.17g")
+        with open(p, "w", newline="", encoding="utf-8") as fh:
+            tidy_table(ds).to_csv(fh, index=False, na_rep="NaN")
 
     return atomic_write(path, write)
 
@@ -838,15 +900,15 @@ def read_csv(path):
     """The tidy table back (pandas DataFrame); empty strings stay empty strings."""
     import pandas as pd
 
-    return pd.read_csv(path, comment=None, skiprows=1, keep_default_na=False, na_values=["nan", "NaN"])
+    return pd.read_csv(path, keep_default_na=False, na_values=["NaN"])
 
 
 def csv_metadata(path) -> dict:
-    with open(path) as fh:
-        first = fh.readline()
-    if not first.startswith("# "):
-        raise BipedHillError(f"{path}: not a biped_hill sweep table (no metadata line)")
-    return json.loads(first[2:])
+    """The metadata of a sweep CSV, from its JSON sidecar."""
+    side = sidecar_path(path)
+    if not side.is_file():
+        raise BipedHillError(f"{path}: not a biped_hill sweep table (no metadata file {side.name} beside it)")
+    return json.loads(side.read_text(encoding="utf-8"))
 
 
 def optimum_dict(result: SweepResult) -> dict:

@@ -5,6 +5,7 @@ import math
 import pytest
 
 from biped_hill.errors import BipedHillError, ParameterError
+from biped_hill.gait import run_gait
 from biped_hill.params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
 
 BAD = [
@@ -20,7 +21,8 @@ BAD = [
     (lambda: HillParams(k2=0.0), "k2"),
     (lambda: HillParams(c1=-0.1), "c1"),
     (lambda: HillParams(x_a0=0.0), "x_a0"),
-    (lambda: HillParams(k2=(1.0, 2.0)), "k2"),
+    (lambda: HillParams(k2=()), "k2"),
+    (lambda: run_gait(hill=HillParams(k2=(3e4, 3e4))), "k2"),  # two values for four muscles, before planning
     (lambda: HillParams(k2=(1.0, 2.0, -3.0, 4.0)), "k2[2]"),
     (lambda: Sampling(samples=2), "samples"),
     (lambda: Sampling(samples=10.5), "samples"),

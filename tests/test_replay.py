@@ -27,7 +27,8 @@ SERVER_MODULE = "biped_hill.meshcat_server"
 
 
 def _servers() -> set[int]:
-    """PIDs of running Meshcat servers of this package."""
+    """PIDs of running Meshcat servers of this package started by this interpreter (not those
+    of another checkout's test run on the same machine)."""
     out = set()
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
@@ -35,7 +36,7 @@ def _servers() -> set[int]:
                 cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
             except OSError:
                 continue
-            if SERVER_MODULE in cmd:
+            if SERVER_MODULE in cmd and cmd.startswith(sys.executable + " "):
                 out.add(int(d.name))
     return out
 
@@ -191,6 +192,44 @@ def test_replay_command_leaves_no_server_behind():
     assert _servers() - before == set()
 
 
+def test_replay_without_a_browser_plays_anyway_and_stops_its_server():
+    """No browser within --wait: a message, the animation, exit 0, no server left (was a ZMQError)."""
+    before = _servers()
+    proc = _run_cli("--wait", "1", "--speed", "4", "--samples", "60")
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err and "ZMQError" not in err
+    assert "no browser connected within 1 s" in out
+    time.sleep(0.3)
+    assert _servers() - before == set()
+
+
+def test_wait_for_viewer_sees_a_connected_browser():
+    """A websocket client stands in for the browser: the wait ends True, and the scene loads after."""
+    import asyncio
+
+    from tornado.websocket import websocket_connect
+
+    from biped_hill.replay import _wait_for_viewer
+
+    with MeshcatServer() as server:
+        assert _wait_for_viewer(server, 0.3) is False
+        ws_url = server.web_url.replace("http://", "ws://").replace("/static/", "/")
+
+        async def connected_wait():
+            conn = await websocket_connect(ws_url)
+            try:
+                start = time.monotonic()
+                seen = await asyncio.to_thread(_wait_for_viewer, server, 10.0)
+                return seen, time.monotonic() - start
+            finally:
+                conn.close()
+
+        seen, waited = asyncio.run(connected_wait())
+        assert seen is True and waited < 5.0
+        server.visualizer["world/box"].set_transform(np.eye(4))  # the socket still works
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_replay_stops_its_server(sig):
     before = _servers()
@@ -275,3 +314,95 @@ def test_exported_animation_renders_and_plays_in_chromium(tmp_path, result):
     assert robot_pixels > 500, f"only {robot_pixels} coloured pixels where the robot stands"
     changed = np.mean(np.abs(early - late).sum(axis=-1) > 0.1)
     assert changed > 0.002, f"the two screenshots differ in only {100 * changed:.3f} % of pixels"
+
+
+# ---------------------------------------------------------------------------- colours, GIF
+def _contrast_on_white(rgb) -> float:
+    c = np.asarray(rgb, dtype=float)
+    c = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return 1.05 / (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2] + 0.05)
+
+
+def test_every_tension_colour_shows_on_white():
+    from biped_hill.replay import level_colour
+
+    contrasts = [_contrast_on_white(level_colour(lv)) for lv in range(2 * LEVELS)]
+    assert min(contrasts) >= 4.5, [round(c, 2) for c in contrasts]
+    for sign in (0, LEVELS):  # darker for larger magnitude
+        assert contrasts[sign : sign + LEVELS] == sorted(contrasts[sign : sign + LEVELS])
+
+
+def test_gif_export_has_one_frame_per_replay_frame_and_shows_the_muscles(tmp_path, result, robot):
+    from PIL import Image
+
+    from biped_hill.replay import export_movie, level_colour
+
+    path = export_movie(result, tmp_path / "gait.gif", robot, steps=2, fps=12)
+    n = len(replay_frames(result, robot, steps=2, fps=12).t)
+    with Image.open(path) as im:
+        assert im.format == "GIF" and im.n_frames == n
+        im.seek(n // 3)
+        rgb = np.asarray(im.convert("RGB"), dtype=float) / 255.0
+    colours = np.array([level_colour(lv) for lv in range(2 * LEVELS)])
+    near = np.min(np.abs(rgb[:, :, None, :] - colours[None, None]).sum(axis=-1), axis=-1) < 0.08
+    assert near.sum() > 50, f"only {int(near.sum())} pixels in muscle colours"
+    assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_movie_paths_are_checked_before_any_work(tmp_path):
+    from biped_hill.errors import ParameterError
+    from biped_hill.replay import check_movie_path
+
+    with pytest.raises(ParameterError, match=r"must end in \.gif or \.mp4"):
+        check_movie_path(tmp_path / "gait.avi")
+    if shutil.which("ffmpeg") is None:
+        with pytest.raises(ParameterError, match="ffmpeg"):
+            check_movie_path(tmp_path / "gait.mp4")
+    proc = subprocess.run(
+        [sys.executable, "-m", "biped_hill", "replay", "--gif", str(tmp_path / "x.avi")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and ".gif or .mp4" in proc.stderr
+
+
+def test_a_urdf_with_a_mesh_is_displayed_through_pinocchios_visualizer(tmp_path, result):
+    """The torso as an STL mesh: the exported scene holds the mesh, animated like the links."""
+    from biped_hill.model import default_urdf_path, load_robot
+
+    (tmp_path / "torso.stl").write_text(
+        "solid t\n"
+        + "".join(
+            f"facet normal 0 0 0\nouter loop\n{a}\n{b}\n{c}\nendloop\nendfacet\n"
+            for a, b, c in [
+                ("vertex 0 0 0", "vertex 0.1 0 0", "vertex 0 0.1 0"),
+                ("vertex 0 0 0", "vertex 0 0.1 0", "vertex 0 0 0.5"),
+                ("vertex 0 0 0", "vertex 0 0 0.5", "vertex 0.1 0 0"),
+                ("vertex 0.1 0 0", "vertex 0 0 0.5", "vertex 0 0.1 0"),
+            ]
+        )
+        + "endsolid t\n"
+    )
+    urdf = default_urdf_path().read_text().replace('<box size="0.12 0.2 0.5"/>', '<mesh filename="torso.stl"/>', 1)
+    (tmp_path / "mesh.urdf").write_text(urdf)
+    robot = load_robot(tmp_path / "mesh.urdf")
+    page = export_html(result, tmp_path / "mesh.html", robot)
+    commands = _commands(page.read_text())
+    torso = [c for c in commands if c.get("type") == "set_object" and c["path"].endswith("visuals/torso_0")]
+    assert torso, "no torso object in the scene"
+    assert "stl" in str(torso[0]["object"]).lower()
+    assert any("torso_0" in str(p) for p in _animation(page.read_text()))
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed (an .mp4 needs it)")
+def test_mp4_export_with_ffmpeg(tmp_path, result, robot):
+    from biped_hill.replay import export_movie
+
+    path = export_movie(result, tmp_path / "gait.mp4", robot, fps=12)
+    head = path.read_bytes()[:64]
+    assert b"ftyp" in head and path.stat().st_size > 5_000
+    probe = subprocess.run(
+        ["ffmpeg", "-v", "error", "-i", str(path), "-f", "null", "-"], capture_output=True, text=True, timeout=60
+    )
+    assert probe.returncode == 0, probe.stderr

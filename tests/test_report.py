@@ -25,9 +25,17 @@ def study(tmp_path_factory):
 def test_every_file_is_written_and_non_empty(study):
     rep, out = study
     names = ["report.md", "report.html", "optimum.json"]
-    names += [f"sweep{s}.{ext}" for s in ("", "_com", "_paper", "_com_paper") for ext in ("nc", "csv")]
+    names += [
+        f"sweep{s}.{ext}" for s in ("", "_com", "_paper", "_com_paper", "_physical") for ext in ("nc", "csv", "json")
+    ]
     for name in names:
         assert (out / name).stat().st_size > 100, name
+    for name in ("optimum.json", "sweep.json", "sweep_com.json", "sweep_physical.json"):  # strict JSON only
+
+        def refuse(constant, name=name):
+            raise AssertionError(f"{name}: non-standard JSON constant {constant}")
+
+        json.loads((out / name).read_text(), parse_constant=refuse)
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert pngs == sorted(
         [
@@ -307,3 +315,49 @@ def test_paper_convention_report_compares_magnitudes(tmp_path):
     (ax,) = F.fig11_muscle1_forces(rep.optimum_result).get_axes()
     assert ax.get_ylabel() == "force [N] (compression > 0, the paper's sign)"
     np.testing.assert_array_equal(ax.get_lines()[0].get_ydata(), -rep.optimum_result.stance.forces.tension[:, 0])
+
+
+def _failing_figure(result):
+    raise ValueError("no such panel")
+
+
+def test_figures_drawn_in_workers_equal_those_drawn_here(tmp_path):
+    import multiprocessing as mp
+
+    from biped_hill.gait import run_gait
+    from biped_hill.report import FigureDrawer
+
+    result = run_gait(sampling=Sampling(samples=60))
+    out = {}
+    for workers in (0, 2):
+        d = tmp_path / f"w{workers}"
+        d.mkdir()
+        drawer = FigureDrawer(workers)
+        try:
+            drawer.draw([("fig10", F.fig10_tensions, (result,), d / "fig10.png")])
+            drawer.draw([("grf", F.fig_grf, (result,), d / "grf.png")])
+            out[workers] = drawer.wait()
+        finally:
+            drawer.close()
+        assert list(out[workers]) == ["fig10", "grf"]
+    if "fork" in mp.get_all_start_methods():
+        assert FigureDrawer(2).workers == 2
+    for name in ("fig10", "grf"):
+        assert out[0][name].read_bytes() == out[2][name].read_bytes(), name
+    assert mp.active_children() == []
+
+
+def test_a_failing_figure_in_a_worker_names_the_figure_and_stops_the_workers(tmp_path):
+    import multiprocessing as mp
+
+    from biped_hill.errors import BipedHillError
+    from biped_hill.report import FigureDrawer
+
+    drawer = FigureDrawer(2)
+    try:
+        drawer.draw([("broken", _failing_figure, (None,), tmp_path / "broken.png")])
+        with pytest.raises(BipedHillError, match="figure broken: ValueError: no such panel"):
+            drawer.wait()
+    finally:
+        drawer.close()
+    assert not (tmp_path / "broken.png").exists() and mp.active_children() == []

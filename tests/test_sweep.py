@@ -123,8 +123,30 @@ def test_netcdf_and_csv_round_trip(tmp_path, small):
         else:
             assert [str(x) for x in a] == [str(x) for x in b], col
     meta = csv_metadata(csv)
-    assert meta["biped_hill_version"] and json.loads(meta["grid"])["k2"] == [3e4, 1e5]
+    assert meta["biped_hill_version"] and meta["grid"]["k2"] == [3e4, 1e5]
+    assert meta == json.loads((tmp_path / "s.json").read_text())
+    assert json.loads(ds.attrs["grid"]) == meta["grid"] and ds.attrs["anchor"] == meta["anchor"]
     assert not list(tmp_path.glob(".*tmp*")), "temporary files left behind"
+
+
+def test_plain_pandas_read_csv_reads_the_table(tmp_path, small):
+    """pandas.read_csv with default arguments: one header, every row, exact floats, real booleans."""
+    import pandas as pd
+
+    csv = write_csv(small.dataset, tmp_path / "sweep.csv")
+    expected = tidy_table(small.dataset)
+    table = pd.read_csv(csv)
+    assert table.shape == expected.shape
+    assert list(table.columns) == list(expected.columns)
+    assert table["feasible"].dtype == bool
+    assert table["feasible"].tolist() == expected["feasible"].tolist()
+    for col in expected.columns:
+        if expected[col].dtype.kind == "f":
+            np.testing.assert_array_equal(table[col].to_numpy(), expected[col].to_numpy(), err_msg=col)
+    text = csv.read_text()
+    assert not text.startswith("#")
+    first_row = text.splitlines()[1].split(",")
+    assert first_row[1] == "0.1", f"L_ex written as {first_row[1]} (not its shortest round-trip form)"
 
 
 def test_parallel_sweep_equals_serial(small):
@@ -199,3 +221,19 @@ def test_the_sweep_solves_its_template_once(monkeypatch):
     monkeypatch.setattr(sw, "_PLANS", {})
     run_sweep(SweepGrid(theta_knee=(30.0, 48.0, 66.0)), SAMPLING, jobs=1)
     assert calls == ["sweep"]
+
+
+def test_optimum_params_keep_the_sweeps_anchor_and_template():
+    """run_gait(*optimum.params()) after a COM-anchored sweep with its own template is the sweep's gait."""
+    import dataclasses
+
+    from biped_hill.gait import run_gait
+    from biped_hill.params import TemplateParams
+
+    template = dataclasses.replace(TemplateParams(), xd0=TemplateParams().xd0 * 1.02)
+    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    sweep = run_sweep(grid, SAMPLING, template=template, jobs=1, anchor="com", clearance=0.02)
+    gait, geometry, hill = sweep.optimum.params()
+    assert gait.anchor == "com" and gait.template == template and gait.clearance == 0.02
+    again = run_gait(gait, geometry, hill, SAMPLING)
+    assert again.summary.cot_fh == pytest.approx(sweep.optimum.cot_fh, rel=1e-12)
