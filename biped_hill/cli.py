@@ -9,7 +9,9 @@ import argparse
 import dataclasses
 import json
 import math
+import signal
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -206,12 +208,38 @@ def format_verification(verification) -> str:
     return "\n".join(lines)
 
 
+# the file endings matplotlib's Agg, PDF, SVG and PS backends write
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+
+
+def _check_plot(path, option: str):
+    """Check a figure path and that matplotlib is installed, before any work; None if no plot."""
+    if not path:
+        return None
+    from .files import check_output_file
+
+    target = check_output_file(path, option, FIGURE_SUFFIXES)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise BipedHillError(f"{option} needs matplotlib: pip install 'biped_hill[plot]'") from None
+    return target
+
+
+def _save_figure(fig, path, dpi) -> None:
+    from .files import atomic_write
+
+    fmt = Path(path).suffix.lower().lstrip(".")
+    atomic_write(path, lambda p: fig.savefig(p, dpi=dpi, format=fmt))
+
+
 def _cmd_verify(args) -> int:
     from .gait import run_gait
     from .model import load_robot
     from .verify import LEVELS, VerifySettings, verify_gait
 
     settings = VerifySettings(rtol=args.rtol, atol=args.atol, method=args.method)
+    _check_plot(args.plot, "--plot")
     robot = load_robot(args.urdf)
     result = run_gait(robot=robot, **_gait_inputs(args))
     levels = LEVELS if args.level == "both" else (args.level,)
@@ -219,7 +247,7 @@ def _cmd_verify(args) -> int:
     if args.plot:
         from .figures import plot_verification
 
-        plot_verification(result, verification).savefig(args.plot, dpi=110)
+        _save_figure(plot_verification(result, verification), args.plot, 110)
     if args.json:
         print(json.dumps(verify_dict(verification), allow_nan=False))
     else:
@@ -322,21 +350,113 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
     print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
 
 
-def _cmd_sweep(args) -> int:
-    import shutil
-    from pathlib import Path
+_UNSET = object()
+# the options that define a sweep: a resumed sweep keeps the recorded ones
+SWEEP_DEFINING = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "xa0", "samples", "anchor")
 
-    from .sweep import PARTIAL, optimum_dict, resume_sweep, run_sweep, write_csv, write_netcdf
+
+def _given_options(args) -> set:
+    """The destinations of the options given on the command line (not left at their default)."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[args.command]
+    for action in sub._actions:
+        if action.dest != "help":
+            action.default = _UNSET
+    again = parser.parse_args(args.argv)
+    return {k for k, v in vars(again).items() if v is not _UNSET and k in {a.dest for a in sub._actions}}
+
+
+def _check_resume_options(args, recorded: dict) -> None:
+    """Refuse sweep-defining options that differ from the recorded sweep's (they would be ignored)."""
+    given = _given_options(args) & (set(SWEEP_DEFINING) | {"urdf"})
+    if not given:
+        return
+    grid, sampling = _grid_from(args)
+    asked = {
+        "theta_knee": grid.theta_knee,
+        "l_ex": grid.l_ex,
+        "theta_ex_knee": grid.theta_ex_knee,
+        "theta_ex_hip": grid.theta_ex_hip,
+        "k1": grid.k1,
+        "k2": grid.k2,
+        "c1": grid.c1,
+        "xa0": grid.x_a0,
+        "samples": sampling.samples,
+        "anchor": args.anchor,
+        "urdf": None if getattr(args, "urdf", None) is None else str(Path(args.urdf).absolute()),
+    }
+    rgrid, rsampling = recorded["grid"], recorded["sampling"]
+    had = {
+        "theta_knee": rgrid.theta_knee,
+        "l_ex": rgrid.l_ex,
+        "theta_ex_knee": rgrid.theta_ex_knee,
+        "theta_ex_hip": rgrid.theta_ex_hip,
+        "k1": rgrid.k1,
+        "k2": rgrid.k2,
+        "c1": rgrid.c1,
+        "xa0": rgrid.x_a0,
+        "samples": rsampling.samples,
+        "anchor": recorded["anchor"],
+        "urdf": recorded["urdf"],
+    }
+    for dest in sorted(given):
+        if asked[dest] != had[dest]:
+            flag = "--" + dest.replace("_", "-")
+            shown = lambda v: " ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else str(v)  # noqa: E731
+            raise BipedHillError(
+                f"{flag} {shown(asked[dest])} differs from the resumed sweep's {shown(had[dest])}: "
+                "--resume keeps the recorded parameters (omit the option, or start a new sweep with --out)"
+            )
+
+
+def _final_files(out: Path, names) -> None:
+    """Check, before computing, that each final file of a run can replace what is there."""
+    from .files import resolve_target
+
+    for name in names:
+        resolve_target(out / name, "--out")
+
+
+def _resumable(out: Path, folders) -> str | None:
+    """Why ``out`` cannot be resumed: None if a checkpoint is there, else a message."""
+    if any((out / f / "manifest.json").exists() for f in folders):
+        return None
+    return "complete" if (out / "sweep.nc").is_file() else "missing"
+
+
+def _cmd_sweep(args) -> int:
+    from .files import check_output_dir, remove_stale_temporaries
+    from .sweep import (
+        PARTIAL,
+        SweepIncomplete,
+        optimum_dict,
+        remove_checkpoint,
+        resume_sweep,
+        run_sweep,
+        sweep_from_manifest,
+        write_csv,
+        write_netcdf,
+    )
 
     if args.resume:
         out = Path(args.resume)
+        state = _resumable(out, (PARTIAL,))
+        if state == "complete":
+            print(f"biped-hill: the sweep in {out} is complete (sweep.nc and sweep.csv); nothing to resume")
+            return 0
+        if state == "missing":
+            raise BipedHillError(f"{out}: no sweep to resume (no {PARTIAL}/manifest.json)")
+        _check_resume_options(args, sweep_from_manifest(out / PARTIAL))
+        check_output_dir(out, "--resume")
+        _final_files(out, ("sweep.nc", "sweep.csv"))
+        remove_stale_temporaries(out)
         result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=None, scheduler=args.scheduler)
     else:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
         grid, sampling = _grid_from(args)
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        out = check_output_dir(args.out, "--out")
+        _final_files(out, ("sweep.nc", "sweep.csv"))
         result = run_sweep(
             grid,
             sampling,
@@ -347,24 +467,81 @@ def _cmd_sweep(args) -> int:
             scheduler=args.scheduler,
             anchor=args.anchor,
         )
-    files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
-    shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
+    try:
+        files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
+    except KeyboardInterrupt:
+        raise SweepIncomplete(
+            f"sweep interrupted while writing its files; every gait is kept in {out / PARTIAL}",
+            0,
+            result.n_gaits,
+            out / PARTIAL,
+        ) from None
+    except BipedHillError as exc:
+        raise BipedHillError(
+            f"{exc}; every gait is kept in {out / PARTIAL}: resume with biped-hill sweep --resume {out}"
+        ) from None
+    if result.n_retry:
+        print(
+            f"biped-hill: {result.n_retry} gaits failed for a reason outside the model (see the error column); "
+            f"they are not checkpointed: fix it and run biped-hill sweep --resume {out}",
+            file=sys.stderr,
+        )
+    else:
+        remove_checkpoint(out / PARTIAL)  # the final files hold everything now
     if args.json:
         print(json.dumps(_jsonable(optimum_dict(result)), allow_nan=False))
     else:
         _print_sweep(result, out, files)
-    return 0
+    return 1 if result.n_retry else 0
+
+
+REPRODUCE_FILES = ("sweep.nc", "sweep.csv", "report.md", "report.html", "optimum.json")
 
 
 def _cmd_reproduce(args) -> int:
+    from .files import check_output_dir, remove_stale_temporaries
     from .report import reproduce
+    from .sweep import PARTIAL, read_netcdf, sweep_from_manifest
 
-    grid, sampling = _grid_from(args)
-    if not args.out:
-        raise BipedHillError("reproduce needs --out DIR")
-    rep = reproduce(
-        args.out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=args.anchor
-    )
+    if args.resume:
+        out = Path(args.resume)
+        recorded = None
+        for folder in (PARTIAL, f"{PARTIAL}_hip", f"{PARTIAL}_com"):  # the main sweep's, else the comparison's
+            if (out / folder / "manifest.json").exists():
+                recorded = sweep_from_manifest(out / folder)
+                if folder != PARTIAL:  # the comparison runs the other anchor
+                    recorded["anchor"] = "com" if recorded["anchor"] == "hip" else "hip"
+                break
+        if recorded is None and (out / "report.html").is_file():
+            print(f"biped-hill: the reproduction in {out} is complete (report.html); nothing to resume")
+            return 0
+        if recorded is None and (out / "sweep.nc").is_file():  # stopped after the sweeps: the rest again
+            from .params import Sampling
+            from .sweep import SweepGrid
+
+            attrs = read_netcdf(out / "sweep.nc").attrs
+            recorded = {
+                "grid": SweepGrid(**{k: tuple(v) for k, v in json.loads(attrs["grid"]).items()}),
+                "sampling": Sampling(**json.loads(attrs["sampling"])),
+                "anchor": attrs["anchor"],
+                "urdf": None,
+            }
+        if recorded is None:
+            raise BipedHillError(f"{out}: no reproduction to resume (no {PARTIAL}/manifest.json, no sweep.nc)")
+        _check_resume_options(args, recorded)
+        grid, sampling, anchor = recorded["grid"], recorded["sampling"], recorded["anchor"]
+        out = check_output_dir(out, "--resume")
+        remove_stale_temporaries(out)
+        remove_stale_temporaries(out / "figures")
+    else:
+        grid, sampling = _grid_from(args)
+        if not args.out:
+            raise BipedHillError("reproduce needs --out DIR (or --resume DIR)")
+        anchor = args.anchor
+        out = check_output_dir(args.out, "--out")
+    check_output_dir(out / "figures", "--out")
+    _final_files(out, REPRODUCE_FILES)
+    rep = reproduce(out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=anchor)
     if args.json:
         from .sweep import optimum_dict
 
@@ -373,7 +550,7 @@ def _cmd_reproduce(args) -> int:
         out["files"] = {k: str(v) for k, v in rep.files.items()}
         print(json.dumps(_jsonable(out), allow_nan=False))
         return 0
-    _print_sweep(rep.sweep, args.out, rep.files.values())
+    _print_sweep(rep.sweep, out, rep.files.values())
     if rep.optimum_result is not None:
         s = rep.optimum_result.summary
         print(
@@ -397,6 +574,10 @@ def _cmd_replay(args) -> int:
     from .model import load_robot
     from .replay import export_html, replay
 
+    if args.html:
+        from .files import check_output_file
+
+        check_output_file(args.html, "--html")
     robot = load_robot(args.urdf)
     result = run_gait(robot=robot, **_gait_inputs(args))
     if args.html:
@@ -457,6 +638,7 @@ def _cmd_optimize(args) -> int:
         free_geometry=args.free_geometry,
         free_theta_knee=args.free_theta_knee,
     )
+    _check_plot(args.plot, "--plot")
     robot = load_robot(args.urdf)
     opt = optimize_muscles(
         robot,
@@ -473,7 +655,7 @@ def _cmd_optimize(args) -> int:
         from .figures import fig_sensitivity
 
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
-        fig_sensitivity(sensitivity(ev, inputs["hill"]), opt).savefig(args.plot, dpi=100)
+        _save_figure(fig_sensitivity(sensitivity(ev, inputs["hill"]), opt), args.plot, 100)
     if args.json:
         print(json.dumps(optimum_json(opt), allow_nan=False))
         return 0
@@ -537,6 +719,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Reproduce the study: sweep, optimum, its verification, figures and the report.",
     )
     _add_grid_options(p)
+    p.add_argument(
+        "--resume", metavar="DIR", help="finish the interrupted reproduction in DIR (its parameters are kept)"
+    )
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser(
@@ -584,22 +769,41 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _on_sigterm(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _resume_hint(args) -> str:
+    """How to finish an interrupted run of this command (empty when there is nothing to resume)."""
+    if args.command not in ("sweep", "reproduce"):
+        return ""
+    out = args.resume or args.out
+    return f"; resume with: biped-hill {args.command} --resume {out}" if out else ""
+
+
 def main(argv=None) -> int:
     from .sweep import SweepIncomplete
 
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.argv = argv
+    # SIGTERM stops the command like Ctrl-C, also while the final files are written: temporary
+    # files are removed and the checkpoints kept (the default action would leave both behind)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
     except SweepIncomplete as exc:
-        hint = f"; resume with: biped-hill sweep --resume {exc.folder.parent}" if exc.folder is not None else ""
+        hint = _resume_hint(args) if exc.folder is not None else ""
         print(f"biped-hill: {exc}{hint}", file=sys.stderr)
         return 130 if "interrupted" in str(exc) else 1
     except KeyboardInterrupt:
-        print("biped-hill: interrupted", file=sys.stderr)
+        print(f"biped-hill: interrupted{_resume_hint(args)}", file=sys.stderr)
         return 130
     except BipedHillError as exc:
         print(f"biped-hill: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

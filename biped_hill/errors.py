@@ -25,3 +25,11 @@ class ModelError(BipedHillError):
 
 class PlanError(BipedHillError):
     """The gait cannot be planned with these parameters (e.g. the leg cannot reach)."""
+
+
+class OutputError(BipedHillError):
+    """An output path cannot be written (not a regular file, missing folder, full disk, ...)."""
+
+
+class CheckpointError(BipedHillError):
+    """A sweep's checkpoint folder is damaged or belongs to another sweep."""

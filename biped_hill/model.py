@@ -35,6 +35,14 @@ TOE_FRAMES = ("toe_1", "toe_2")
 IX, IZ, HIP1, KNEE1, HIP2, KNEE2 = range(6)
 BASE = slice(0, 2)
 JOINTS = slice(2, 6)
+# PlanarChain.sign each joint kind needs: the hip angle is the thigh angle (axis -y), the knee
+# angle the flexion phi_th - phi_sh (axis +y)
+AXIS_SIGN = {"hip": 1.0, "knee": -1.0}
+AXIS_TEXT = {1.0: "0 -1 0", -1.0: "0 1 0"}
+AXIS_MEANING = {
+    "hip": "the angle is the thigh angle from the downward vertical, positive with the knee ahead",
+    "knee": "the angle is the knee flexion, positive with the knee forward",
+}
 
 
 def default_urdf_path() -> Path:
@@ -275,6 +283,17 @@ def load_robot(urdf_path: str | Path | None = None) -> Robot:
     _require(chain.kind[1:3] == ("px", "pz"), path, "base_x and base_z must be prismatic along x and z")
     for i in range(3, model.njoints):
         _require(chain.kind[i] == "r", path, f"joint {model.names[i]} must be revolute about y")
+    # the plan writes q in the package's convention (hip = thigh angle, knee = flexion); an
+    # equivalent robot with a flipped axis would be driven mirror-wise, so it is refused
+    for i in range(3, model.njoints):
+        want = AXIS_SIGN[model.names[i].split("_")[0]]
+        if chain.sign[i] != want:
+            _require(
+                False,
+                path,
+                f"joint {model.names[i]} has axis {AXIS_TEXT[-want]}; this package needs axis {AXIS_TEXT[want]} "
+                f"({AXIS_MEANING[model.names[i].split('_')[0]]})",
+            )
     for i in range(2, model.njoints):
         inertia = model.inertias[i]
         link = _link_of_joint(model, i)

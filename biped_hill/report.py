@@ -559,7 +559,6 @@ def reproduce(
     name and renamed.
     """
     import json
-    import shutil
     from dataclasses import asdict
 
     from . import figures as F
@@ -567,7 +566,7 @@ def reproduce(
     from .model import load_robot
     from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
     from .params import GaitParams
-    from .sweep import PARTIAL, atomic_write, optimum_dict, run_sweep, write_csv, write_netcdf
+    from .sweep import PARTIAL, atomic_write, optimum_dict, remove_checkpoint, run_sweep, write_csv, write_netcdf
     from .verify import verify_gait
 
     out = Path(out_dir)
@@ -592,7 +591,7 @@ def reproduce(
         f"csv_{other}": write_csv(alt_sweep.dataset, out / f"sweep_{other}.csv"),
     }
     for folder in (PARTIAL, f"{PARTIAL}_{other}"):
-        shutil.rmtree(out / folder, ignore_errors=True)
+        remove_checkpoint(out / folder)  # only the files the sweeps wrote
     robot = load_robot()
     result = verification = muscles = None
     figs = {}

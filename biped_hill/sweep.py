@@ -18,11 +18,14 @@ dimension. Attributes record the package version and every parameter value used.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import itertools
 import json
+import logging
 import multiprocessing as mp
 import os
+import re
 import sys
 import threading
 import time
@@ -33,7 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .errors import BipedHillError, ParameterError
+from .errors import BipedHillError, CheckpointError, OutputError, ParameterError
+from .files import atomic_write, remove_stale_temporaries
 from .gait import plan_gait, score_geometries
 from .model import load_robot
 from .muscle import GeometryBatch
@@ -43,6 +47,7 @@ from .template import solve_template
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
 HILL_DIMS = ("k1", "k2", "c1", "x_a0")
 DIMS = GAIT_DIMS + HILL_DIMS
+LOG = logging.getLogger("biped_hill")
 UNITS = {
     "theta_knee": "deg",
     "L_ex": "m",
@@ -189,6 +194,9 @@ class SweepResult:
     n_gaits, n_feasible, n_failed : int
     elapsed : float
         Wall time of the computation, s.
+    n_retry : int
+        Gaits that failed for a reason outside the model (a file, memory): their tasks are
+        not checkpointed, so ``resume_sweep`` computes them again.
     """
 
     dataset: object
@@ -197,6 +205,7 @@ class SweepResult:
     n_feasible: int
     n_failed: int
     elapsed: float = field(default=0.0, compare=False)
+    n_retry: int = 0
 
 
 # ---------------------------------------------------------------------------- one unit of work
@@ -289,6 +298,10 @@ def _plan_values(planned) -> dict:
     }
 
 
+# failures that come from the machine (memory, files), not from the gait: a resume retries them
+ENVIRONMENT_ERRORS = (OSError, MemoryError, ImportError)
+
+
 def _run_task(task: _Task) -> dict:
     """Score one task. Never raises for a failing gait: errors are recorded per gait."""
     grid = task.grid
@@ -304,13 +317,20 @@ def _run_task(task: _Task) -> dict:
         "infeasible_reasons": np.full((n_geo, n_hill), "", dtype=object),
         "error": np.full((n_geo, n_hill), "", dtype=object),
         "plan": {},
+        "environment": False,  # a failure caused by the machine, not the gait: never checkpointed
     }
     theta_knee = grid.theta_knee[task.k]
     try:
         robot = _robot(task.urdf)
+    except Exception as exc:  # the model file went away or changed: not a property of the gaits
+        out["error"][:] = _error_text(exc)
+        out["environment"] = True
+        return out
+    try:
         planned = _planned(theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved)
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
+        out["environment"] = isinstance(exc, ENVIRONMENT_ERRORS)
         return out
     out["plan"] = _plan_values(planned)
     lifts_off = planned.lifts_off
@@ -326,6 +346,7 @@ def _run_task(task: _Task) -> dict:
                     parts.append((np.array([g]), score_geometries(robot, planned, geos[g : g + 1], hill)))
                 except Exception as exc:
                     out["error"][g, h] = _error_text(exc)
+                    out["environment"] = out["environment"] or isinstance(exc, ENVIRONMENT_ERRORS)
         for idx, sc in parts:
             out["f_max"][idx, h] = sc.f_max
             out["cot_f"][idx, h] = sc.cot_f
@@ -351,6 +372,17 @@ def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None) -> list[_
 PARTIAL = "partial"
 
 
+TASK_FILE = re.compile(r"^task-\d{4}-\d{9}\.npz$")
+MANIFEST = "manifest.json"
+
+
+def urdf_sha256(urdf) -> str | None:
+    """SHA-256 of a URDF file (None for the shipped model)."""
+    if urdf is None:
+        return None
+    return hashlib.sha256(Path(urdf).read_bytes()).hexdigest()
+
+
 def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
     return {
         "biped_hill_version": __version__,
@@ -359,12 +391,80 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor) -> dict:
         "sampling": asdict(sampling),
         "template": asdict(template),
         "urdf": None if urdf is None else str(urdf),
+        "urdf_sha256": urdf_sha256(urdf),
         "chunk": chunk,
     }
 
 
+def _damaged(mpath: Path, why: str) -> CheckpointError:
+    return CheckpointError(f"{mpath}: damaged manifest ({why}); delete {mpath.parent} to start over")
+
+
+def read_manifest(folder) -> dict:
+    """The manifest of a checkpoint folder, checked; CheckpointError naming the file if damaged."""
+    mpath = Path(folder) / MANIFEST
+    try:
+        m = json.loads(mpath.read_text())
+    except OSError as exc:
+        raise CheckpointError(f"{mpath}: cannot read ({exc.strerror or exc})") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise _damaged(mpath, _error_text(exc)) from None
+    need = {"grid": dict, "sampling": dict, "template": dict, "chunk": int}
+    bad = [k for k, kind in need.items() if not isinstance(m, dict) or not isinstance(m.get(k), kind)]
+    if bad:
+        raise _damaged(mpath, f"missing or wrong {', '.join(bad)}")
+    return m
+
+
+def sweep_from_manifest(folder) -> dict:
+    """The run_sweep arguments recorded in a checkpoint folder (CheckpointError if unusable)."""
+    folder = Path(folder)
+    m = read_manifest(folder)
+    mpath = folder / MANIFEST
+    try:
+        kwargs = dict(
+            grid=SweepGrid(**{k: tuple(v) for k, v in m["grid"].items()}),
+            sampling=Sampling(**m["sampling"]),
+            template=TemplateParams(**m["template"]),
+            urdf=m.get("urdf"),
+            chunk=m["chunk"],
+            anchor=m.get("anchor", "hip"),
+        )
+    except (TypeError, ValueError) as exc:
+        raise _damaged(mpath, _error_text(exc)) from None
+    urdf = kwargs["urdf"]
+    if urdf is not None:
+        if not isinstance(urdf, str):
+            raise _damaged(mpath, f"urdf = {urdf!r}")
+        if not Path(urdf).is_file():
+            raise CheckpointError(f"{mpath}: the sweep's robot model {urdf} no longer exists")
+        if urdf_sha256(urdf) != m.get("urdf_sha256"):
+            raise CheckpointError(f"{mpath}: the sweep's robot model {urdf} changed since the sweep started")
+    return kwargs
+
+
+def remove_checkpoint(folder) -> bool:
+    """Delete the files a sweep wrote in its checkpoint folder, and the folder if then empty.
+
+    Other files (a user's) are never deleted; returns True when the folder is gone.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return True
+    remove_stale_temporaries(folder)
+    for p in folder.iterdir():
+        if (p.name == MANIFEST or TASK_FILE.match(p.name)) and p.is_file() and not p.is_symlink():
+            p.unlink()
+    try:
+        folder.rmdir()
+    except OSError:
+        LOG.warning("biped-hill: kept %s: it holds files the sweep did not write", folder)
+        return False
+    return True
+
+
 def _save_task(folder: Path, task: _Task, out: dict) -> None:
-    arrays = {k: v for k, v in out.items() if k != "plan"}
+    arrays = {k: v for k, v in out.items() if k not in ("plan", "environment")}
     arrays["infeasible_reasons"] = np.asarray(arrays["infeasible_reasons"], dtype=str)
     arrays["error"] = np.asarray(arrays["error"], dtype=str)
     arrays["plan_names"] = np.array(list(out["plan"]), dtype=str)
@@ -377,10 +477,33 @@ def _save_task(folder: Path, task: _Task, out: dict) -> None:
     atomic_write(folder / f"{task.name}.npz", write)
 
 
-def _load_task(path: Path) -> dict:
-    with np.load(path, allow_pickle=False) as z:
-        out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
-        out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
+def _load_task(path: Path, task: _Task | None = None) -> dict:
+    """A saved task; ValueError when the file is damaged or does not fit ``task``."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
+            out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
+    except Exception as exc:  # truncated, garbage, empty, not an npz, missing arrays
+        raise ValueError(_error_text(exc)) from None
+    if task is not None:
+        n = (task.g1 - task.g0, len(task.grid.hill_sets()))
+        shapes = {
+            "f_max": n,
+            "cot_f": n,
+            "cot_fh": n,
+            "feasible": n,
+            "infeasible_reasons": n,
+            "error": n,
+            "peak_tension": n + (4,),
+            "peak_fh": n + (4,),
+        }
+        for k, shape in shapes.items():
+            if k not in out or out[k].shape != shape:
+                raise ValueError(f"array {k} missing or of shape {getattr(out.get(k), 'shape', None)}, not {shape}")
+        if not set(out["plan"]) <= set(RESIDUALS) | set(PLAN_VARS):
+            raise ValueError("unknown plan variables")
+        if out["feasible"].dtype != bool or out["error"].dtype.kind != "U":
+            raise ValueError("arrays of the wrong type")
     for k in ("infeasible_reasons", "error"):
         out[k] = out[k].astype(object)
     return out
@@ -397,11 +520,23 @@ class SweepIncomplete(BipedHillError):
         self.done, self.total, self.folder = done, total, folder
 
 
-def _worker_init():  # pragma: no cover - runs in worker processes
+PARENT_POLL = 0.2  # s between a worker's checks that its parent still runs
+
+
+def _watch_parent(parent: int) -> None:  # pragma: no cover - runs in worker processes
+    """End this worker as soon as its parent is gone (even by SIGKILL, which no handler sees)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL)
+    os._exit(1)
+
+
+def _worker_init(parent: int | None = None):  # pragma: no cover - runs in worker processes
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt does
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # and stops workers with SIGTERM
+    if parent is not None:  # orphaned workers would block on the result pipe forever
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="parent-watch").start()
 
 
 # ---------------------------------------------------------------------------- assembling
@@ -546,7 +681,7 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
     results = []
 
     def finished(task, out):
-        if folder is not None:
+        if folder is not None and not out.get("environment"):
             _save_task(folder, task, out)
         results.append((task, out))
         bar.update(task.size)
@@ -568,7 +703,9 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
             from concurrent.futures.process import BrokenProcessPool
 
             context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-            pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
+            pool = ProcessPoolExecutor(
+                max_workers=jobs, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
+            )
             futures = {pool.submit(_run_task, t): t for t in tasks}
             # the workers are forked now: import xarray (for the results) while they compute
             threading.Thread(target=importlib.import_module, args=("xarray",), daemon=True).start()
@@ -650,26 +787,41 @@ def run_sweep(
     from tqdm import tqdm
 
     start = time.perf_counter()
+    if urdf is not None:  # recorded absolute: a resume from another folder finds the same file
+        urdf = str(Path(urdf).absolute())
+    robot = _robot(urdf)  # a missing or malformed model is bad input (ModelError), not 108 failures
     try:  # one template for every plan of the sweep (workers get it with their task)
-        solved = solve_template(template, _robot(urdf).mass, sampling.ode_rtol)
+        solved = solve_template(template, robot.mass, sampling.ode_rtol)
     except BipedHillError:
         solved = None  # each task then records the error for its gaits
     tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved)
     done, folder = [], None
     if checkpoint is not None:
         folder = Path(checkpoint)
-        folder.mkdir(parents=True, exist_ok=True)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"{folder}: cannot create the checkpoint folder ({exc.strerror or exc})") from None
+        remove_stale_temporaries(folder)
         manifest = _manifest(grid, sampling, template, urdf, chunk, anchor)
-        mpath = folder / "manifest.json"
-        if mpath.exists():
-            if json.loads(mpath.read_text()) != json.loads(json.dumps(manifest)):
-                raise BipedHillError(f"{folder}: holds a sweep with other parameters; use another folder")
+        mpath = folder / MANIFEST
+        if mpath.exists() or mpath.is_symlink():
+            if read_manifest(folder) != json.loads(json.dumps(manifest)):
+                raise CheckpointError(f"{folder}: holds a sweep with other parameters; use another folder")
         else:
             atomic_write(mpath, lambda p: p.write_text(json.dumps(manifest, indent=1)))
+        damaged = []
         for task in tasks:
             path = folder / f"{task.name}.npz"
             if path.exists():
-                done.append((task, _load_task(path)))
+                try:
+                    done.append((task, _load_task(path, task)))
+                except ValueError as exc:
+                    damaged.append(f"{path.name} ({exc})")
+        if damaged:
+            LOG.warning(
+                "biped-hill: recomputing %d damaged checkpoint(s) in %s: %s", len(damaged), folder, "; ".join(damaged)
+            )
     remaining = [t for t in tasks if not any(t is d for d, _ in done)]
     bar = tqdm(
         total=grid.size,
@@ -697,6 +849,7 @@ def run_sweep(
         n_feasible=int((ds["feasible"].values & (ds["error"].values == "")).sum()),
         n_failed=int((ds["error"].values != "").sum()),
         elapsed=time.perf_counter() - start,
+        n_retry=sum(t.size for t, out in results if out.get("environment")),
     )
 
 
@@ -705,36 +858,12 @@ def resume_sweep(
 ) -> SweepResult:
     """Finish an interrupted sweep from its checkpoint folder (parameters from its manifest)."""
     folder = Path(checkpoint)
-    mpath = folder / "manifest.json"
-    if not mpath.is_file():
-        raise BipedHillError(f"{folder}: no sweep to resume (no manifest.json)")
-    m = json.loads(mpath.read_text())
-    grid = SweepGrid(**{k: tuple(v) for k, v in m["grid"].items()})
+    mpath = folder / MANIFEST
+    if not (mpath.exists() or mpath.is_symlink()):
+        raise CheckpointError(f"{folder}: no sweep to resume (no {MANIFEST})")
     return run_sweep(
-        grid,
-        Sampling(**m["sampling"]),
-        TemplateParams(**m["template"]),
-        urdf=m["urdf"],
-        jobs=jobs,
-        progress=progress,
-        checkpoint=folder,
-        chunk=m["chunk"],
-        scheduler=scheduler,
-        anchor=m.get("anchor", "hip"),
+        jobs=jobs, progress=progress, checkpoint=folder, scheduler=scheduler, **sweep_from_manifest(folder)
     )
-
-
-def atomic_write(path, write) -> Path:
-    """Write through a temporary file in the same folder, then rename over ``path``."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
 
 
 def write_netcdf(ds, path) -> Path:

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from biped_hill.errors import BipedHillError
+from biped_hill.errors import BipedHillError, OutputError
 from biped_hill.gait import run_gait
 from biped_hill.params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
 from biped_hill.sweep import PARTIAL, SweepGrid, atomic_write, read_csv, run_sweep
@@ -219,7 +219,7 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
         p.write_text("half a fi")
         raise OSError("disk full (planted)")
 
-    with pytest.raises(OSError, match="planted"):
+    with pytest.raises(OutputError, match="result.csv: cannot write .disk full .planted"):
         atomic_write(target, half_then_fail)
     assert target.read_text() == "old complete content\n"
     assert [p.name for p in tmp_path.iterdir()] == ["result.csv"]

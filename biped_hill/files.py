@@ -1,0 +1,202 @@
+"""Output files: checked before the work starts, written atomically, never over a special file.
+
+Every file the package writes (sweep tables, checkpoints, figures, reports, HTML) goes
+through :func:`atomic_write`: the content is written to a temporary name in the target's
+folder (``.NAME.tmp-PID``) and renamed over the target, so a reader never sees half a
+file. A target that exists and is not a regular file (a directory, a device such as
+``/dev/full``, a FIFO, a socket) is refused; a symlink is written *through*: its regular
+file target is replaced and the link is kept. Any ``OSError`` while writing (a full disk,
+a read-only or pseudo file system) becomes one :class:`~biped_hill.errors.OutputError`
+naming the path.
+
+:func:`check_output_file` and :func:`check_output_dir` run the same checks up front, and
+try to create a file in the folder, so that a command refuses an unusable path before it
+computes anything.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import stat
+from pathlib import Path
+
+from .errors import OutputError, ParameterError
+
+_TMP = re.compile(r"^\..+\.tmp-(\d+)$")
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return 255
+
+
+def tmp_name(target: Path) -> Path:
+    """The temporary name of ``target`` for this process (shortened when it would be too long)."""
+    suffix = f".tmp-{os.getpid()}"
+    limit = _name_max(target.parent) if target.parent.is_dir() else 255
+    name = target.name
+    while len(os.fsencode(f".{name}{suffix}")) > limit and name:
+        name = name[:-1]
+    return target.with_name(f".{name}{suffix}")
+
+
+def _as_path(path, what: str) -> Path:
+    if isinstance(path, bool) or not isinstance(path, str | os.PathLike) or str(path) == "":
+        raise ParameterError(what, path, "must be a file path (str or os.PathLike)")
+    return Path(path)
+
+
+def _strerror(exc: OSError) -> str:
+    return exc.strerror or str(exc) or type(exc).__name__
+
+
+def resolve_target(path, what: str = "path") -> Path:
+    """The file that writing ``path`` replaces: a symlink's target, checked to be writable over.
+
+    Raises
+    ------
+    OutputError
+        When the path (or the symlink's target) exists and is not a regular file, or the
+        symlink dangles.
+    """
+    p = _as_path(path, what)
+    if p.is_symlink():
+        target = Path(os.path.realpath(p))
+        if not target.exists():
+            raise OutputError(f"{p}: a symlink to {target}, which does not exist; refusing to write through it")
+        p = target
+    try:
+        mode = os.stat(p).st_mode
+    except FileNotFoundError:
+        return p
+    except OSError as exc:
+        raise OutputError(f"{p}: cannot use as an output file ({_strerror(exc)})") from None
+    if not stat.S_ISREG(mode):
+        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a device, FIFO or socket)"
+        raise OutputError(f"{p}: exists and is {kind}; refusing to replace it")
+    return p
+
+
+def _probe(folder: Path, shown: Path) -> None:
+    """Create and remove a file in ``folder``: the only sure test that writing there works."""
+    probe = folder / f".biped-hill-probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        return
+    except OSError as exc:
+        raise OutputError(f"{shown}: cannot write in {folder} ({_strerror(exc)})") from None
+    os.close(fd)
+    try:
+        os.unlink(probe)
+    except OSError:
+        pass
+
+
+def check_output_file(path, what: str = "path", suffixes: tuple[str, ...] | None = None) -> Path:
+    """Check, before any work, that ``path`` can be written; return the file that will be.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    what : str
+        The option or argument named in the message.
+    suffixes : tuple of str, optional
+        Accepted file name endings (e.g. ``(".png",)``), case-insensitive.
+    """
+    p = resolve_target(path, what)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise ParameterError(what, str(path), f"must end in {' or '.join(suffixes)}")
+    folder = p.parent
+    if not folder.exists():
+        raise OutputError(f"{p}: folder {folder} does not exist")
+    if not folder.is_dir():
+        raise OutputError(f"{p}: {folder} is not a folder")
+    limit = _name_max(folder)
+    if len(os.fsencode(p.name)) > limit:
+        raise OutputError(f"{p}: file name longer than {limit} bytes")
+    _probe(folder, p)
+    return p
+
+
+def check_output_dir(path, what: str = "out") -> Path:
+    """Create the folder ``path`` if missing and check that files can be written in it."""
+    p = _as_path(path, what)
+    if p.is_symlink() and not p.exists():
+        raise OutputError(f"{p}: a symlink to {os.path.realpath(p)}, which does not exist")
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"{p}: exists and is not a folder")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{p}: cannot create the folder ({_strerror(exc)})") from None
+    _probe(p, p)
+    return p
+
+
+def atomic_write(path, write) -> Path:
+    """Write through a temporary file in the same folder, then rename it over ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to (re)place. A symlink is written through to its regular-file target.
+    write : callable
+        ``write(tmp_path)`` writes the whole content to ``tmp_path``.
+
+    Returns
+    -------
+    Path
+        ``path`` as given.
+
+    Raises
+    ------
+    OutputError
+        The target is not a regular file, or writing failed (the message names the path;
+        the old file, if any, is left as it was and no temporary remains).
+    """
+    shown = _as_path(path, "path")
+    target = resolve_target(shown)
+    tmp = tmp_name(target)
+    try:
+        write(tmp)
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot write ({_strerror(exc)})") from None
+    finally:
+        try:
+            if tmp.exists():
+                tmp.unlink()
+        except OSError:
+            pass
+    return shown
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_temporaries(folder) -> list[Path]:
+    """Delete ``.NAME.tmp-PID`` files in ``folder`` left by processes that no longer run."""
+    removed = []
+    folder = Path(folder)
+    if not folder.is_dir():
+        return removed
+    for p in folder.iterdir():
+        m = _TMP.match(p.name)
+        if m and int(m.group(1)) != os.getpid() and not _alive(int(m.group(1))) and p.is_file():
+            try:
+                p.unlink()
+                removed.append(p)
+            except OSError:
+                pass
+    return removed
