@@ -63,7 +63,15 @@ def resolve_target(path, what: str = "path") -> Path:
         symlink dangles.
     """
     p = _as_path(path, what)
-    if p.is_symlink():
+    folder = p.parent
+    limit = _name_max(folder) if folder.is_dir() else 255
+    if len(os.fsencode(p.name)) > limit:
+        raise OutputError(f"{p}: file name longer than {limit} bytes")
+    try:
+        link = p.is_symlink()
+    except OSError as exc:
+        raise OutputError(f"{p}: cannot use as an output file ({_strerror(exc)})") from None
+    if link:
         target = Path(os.path.realpath(p))
         if not target.exists():
             raise OutputError(f"{p}: a symlink to {target}, which does not exist; refusing to write through it")
@@ -72,6 +80,8 @@ def resolve_target(path, what: str = "path") -> Path:
         mode = os.stat(p).st_mode
     except FileNotFoundError:
         return p
+    except NotADirectoryError:
+        raise OutputError(f"{p}: a part of the path is not a folder") from None
     except OSError as exc:
         raise OutputError(f"{p}: cannot use as an output file ({_strerror(exc)})") from None
     if not stat.S_ISREG(mode):
@@ -115,9 +125,6 @@ def check_output_file(path, what: str = "path", suffixes: tuple[str, ...] | None
         raise OutputError(f"{p}: folder {folder} does not exist")
     if not folder.is_dir():
         raise OutputError(f"{p}: {folder} is not a folder")
-    limit = _name_max(folder)
-    if len(os.fsencode(p.name)) > limit:
-        raise OutputError(f"{p}: file name longer than {limit} bytes")
     _probe(folder, p)
     return p
 

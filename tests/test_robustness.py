@@ -1,0 +1,401 @@
+"""Reliability, round two (issue 13): special files, orphaned workers, resumes, damaged
+checkpoints, unusable output paths, user files in partial/, SIGTERM while writing."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biped_hill.cli import main
+from biped_hill.errors import CheckpointError, ModelError, OutputError
+from biped_hill.files import atomic_write, check_output_dir, check_output_file
+from biped_hill.model import default_urdf_path, load_robot
+from biped_hill.params import Sampling
+from biped_hill.sweep import PARTIAL, SweepGrid, read_csv, resume_sweep, run_sweep
+
+SMALL = ["--theta-knee", "84", "66", "--l-ex", "0.15", "--samples", "40", "--jobs", "1"]
+SMALL_GRID = SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,))
+SAMPLING = Sampling(samples=40)
+
+
+def _run(*argv, capsys=None):
+    rc = main([str(a) for a in argv])
+    return (rc, *capsys.readouterr()) if capsys is not None else rc
+
+
+# ---------------------------------------------------------------------------- 1. special files
+def test_a_fifo_target_is_refused_and_stays_a_fifo(tmp_path):
+    fifo = tmp_path / "out.html"
+    os.mkfifo(fifo)
+    with pytest.raises(OutputError, match="out.html: exists and is not a regular file"):
+        atomic_write(fifo, lambda p: p.write_text("x"))
+    assert fifo.is_fifo()
+    assert [p.name for p in tmp_path.iterdir()] == ["out.html"]
+
+
+def test_a_directory_target_is_refused(tmp_path):
+    (tmp_path / "report.md").mkdir()
+    with pytest.raises(OutputError, match="report.md: exists and is a directory"):
+        atomic_write(tmp_path / "report.md", lambda p: p.write_text("x"))
+    assert (tmp_path / "report.md").is_dir()
+
+
+def test_a_symlink_is_written_through_to_its_target(tmp_path):
+    real = tmp_path / "data" / "table.csv"
+    real.parent.mkdir()
+    real.write_text("old\n")
+    link = tmp_path / "table.csv"
+    link.symlink_to(real)
+    atomic_write(link, lambda p: p.write_text("new\n"))
+    assert link.is_symlink() and real.read_text() == "new\n"
+    dangling = tmp_path / "gone.csv"
+    dangling.symlink_to(tmp_path / "nowhere" / "x.csv")
+    with pytest.raises(OutputError, match="gone.csv: a symlink to .*does not exist"):
+        atomic_write(dangling, lambda p: p.write_text("x"))
+
+
+def test_replay_html_to_a_fifo_is_exit_2_before_any_work(tmp_path, capsys, monkeypatch):
+    import biped_hill.gait as gait
+
+    fifo = tmp_path / "anim.html"
+    os.mkfifo(fifo)
+    monkeypatch.setattr(gait, "run_gait", lambda *a, **k: pytest.fail("computed before checking --html"))
+    rc, out, err = _run("replay", "--html", fifo, capsys=capsys)
+    assert rc == 2 and "anim.html: exists and is not a regular file" in err and "Traceback" not in err
+    assert fifo.is_fifo()
+
+
+def test_sweep_refuses_a_special_file_among_its_outputs_before_computing(tmp_path, capsys, monkeypatch):
+    import biped_hill.sweep as sw
+
+    os.mkfifo(tmp_path / "sweep.csv")
+    monkeypatch.setattr(sw, "_run_task", lambda task: pytest.fail("computed before checking --out"))
+    rc, out, err = _run("sweep", "--out", tmp_path, *SMALL, capsys=capsys)
+    assert rc == 2 and "sweep.csv: exists and is not a regular file" in err
+    assert (tmp_path / "sweep.csv").is_fifo() and not (tmp_path / PARTIAL).exists()
+
+
+# ---------------------------------------------------------------------------- 2. orphaned workers
+def _group(pgid: int) -> list[int]:
+    """PIDs of the live (not zombie) processes of a process group."""
+    pids = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            fields = (d / "stat").read_text().rsplit(") ", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # the process ended while we looked
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            pids.append(int(d.name))
+    return pids
+
+
+def test_sigkill_of_a_parallel_sweep_leaves_no_worker_behind(tmp_path):
+    """Workers notice their parent is gone and exit: nothing of the sweep remains, pipes close."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "biped_hill.cli", "sweep", "--out", str(tmp_path)]
+        + ["--theta-knee", "30:84:20", "--samples", "4000", "--jobs", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,  # its own process group: every worker is found (and cleaned up) by it
+    )
+    pgid = proc.pid
+    try:
+        deadline = time.time() + 180
+        while len(_group(pgid)) < 3:  # the parent and its two workers
+            assert proc.poll() is None and time.time() < deadline, "the sweep did not start its workers"
+            time.sleep(0.05)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        # a `| tee` of the sweep returns: every holder of the pipes has exited
+        out, err = proc.communicate(timeout=30)
+        deadline = time.time() + 30
+        while _group(pgid) and time.time() < deadline:
+            time.sleep(0.05)
+        assert _group(pgid) == [], "workers of the killed sweep are still running"
+    finally:
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait(timeout=30)
+
+
+# ---------------------------------------------------------------------------- 3. resumes that lose data
+def _copy_urdf(folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    dst = folder / "robot.urdf"
+    dst.write_text(default_urdf_path().read_text())
+    return dst
+
+
+def test_a_relative_urdf_is_found_when_resumed_from_another_folder(tmp_path, monkeypatch):
+    _copy_urdf(tmp_path / "a")
+    monkeypatch.chdir(tmp_path / "a")
+    ckpt = tmp_path / "ck"
+    whole = run_sweep(SMALL_GRID, SAMPLING, urdf="robot.urdf", jobs=1, checkpoint=ckpt)
+    assert whole.n_failed == 0
+    next(ckpt.glob("task-0001-*.npz")).unlink()  # as if interrupted
+    monkeypatch.chdir(tmp_path)
+    resumed = resume_sweep(ckpt, jobs=1)
+    assert resumed.n_failed == 0
+    assert resumed.dataset.attrs["urdf"] == str(tmp_path / "a" / "robot.urdf")
+    assert resumed.dataset.identical(whole.dataset)
+
+
+def test_resume_refuses_a_changed_or_missing_urdf(tmp_path):
+    urdf = _copy_urdf(tmp_path)
+    ckpt = tmp_path / "ck"
+    run_sweep(SweepGrid(theta_knee=(84.0,), l_ex=(0.15,)), SAMPLING, urdf=urdf, jobs=1, checkpoint=ckpt)
+    urdf.write_text(urdf.read_text().replace('<mass value="58"/>', '<mass value="60"/>'))
+    with pytest.raises(CheckpointError, match="robot.urdf changed since the sweep started"):
+        resume_sweep(ckpt, jobs=1)
+    urdf.unlink()
+    with pytest.raises(CheckpointError, match="robot.urdf no longer exists"):
+        resume_sweep(ckpt, jobs=1)
+
+
+def test_sweep_with_a_missing_urdf_is_exit_2(tmp_path, capsys):
+    rc, out, err = _run("sweep", "--out", tmp_path / "o", "--urdf", tmp_path / "missing.urdf", *SMALL, capsys=capsys)
+    assert rc == 2 and "missing.urdf: no such file" in err
+    assert not list((tmp_path / "o").glob("sweep.*"))
+
+
+def test_failures_from_the_environment_keep_their_tasks_for_the_resume(tmp_path, capsys, monkeypatch):
+    import biped_hill.sweep as sw
+
+    real = sw._planned
+
+    def no_memory(theta_knee, *a, **k):
+        if theta_knee == 66.0:
+            raise MemoryError("planted")
+        return real(theta_knee, *a, **k)
+
+    monkeypatch.setattr(sw, "_planned", no_memory)
+    rc, out, err = _run("sweep", "--out", tmp_path, *SMALL, capsys=capsys)
+    assert rc == 1 and "outside the model" in err and "--resume" in err
+    names = sorted(p.name for p in (tmp_path / PARTIAL).iterdir())
+    assert names == ["manifest.json", "task-0000-000000000.npz"]  # the failed task is not checkpointed
+    monkeypatch.setattr(sw, "_planned", real)
+    rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
+    assert rc == 0, err
+    table = read_csv(tmp_path / "sweep.csv")
+    assert (table["error"] == "").all() and len(table) == 18
+    assert not (tmp_path / PARTIAL).exists()
+
+
+# ---------------------------------------------------------------------------- 4. flipped joint axes
+@pytest.mark.parametrize("joint, want", [("hip_1", "0 -1 0"), ("knee_2", "0 1 0")])
+def test_a_flipped_joint_axis_is_refused(tmp_path, joint, want):
+    text = default_urdf_path().read_text()
+    i = text.index(f'<joint name="{joint}"')
+    j = text.index("</joint>", i)
+    flipped = {"0 -1 0": "0 1 0", "0 1 0": "0 -1 0"}[want]
+    part = text[i:j].replace(f'<axis xyz="{want}"/>', f'<axis xyz="{flipped}"/>')
+    assert part != text[i:j]
+    path = tmp_path / "flipped.urdf"
+    path.write_text(text[:i] + part + text[j:])
+    with pytest.raises(ModelError, match=f"joint {joint} has axis {flipped}; this package needs axis {want}") as e:
+        load_robot(path)
+    assert "\n" not in str(e.value)
+
+
+# ---------------------------------------------------------------------------- 5. damaged checkpoints
+@pytest.fixture(scope="module")
+def clean_sweep(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("clean") / PARTIAL
+    result = run_sweep(SMALL_GRID, SAMPLING, jobs=1, checkpoint=folder)
+    return folder, result
+
+
+def _wrong_shape(path: Path):
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["f_max"] = arrays["f_max"][:, :0]
+    with open(path, "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+DAMAGE = {
+    "truncated": lambda p: p.write_bytes(p.read_bytes()[: p.stat().st_size // 2]),
+    "garbage": lambda p: p.write_bytes(b"\x00garbage" * 50),
+    "empty": lambda p: p.write_bytes(b""),
+    "wrong_shape": _wrong_shape,
+    "missing_array": lambda p: np.savez(open(p, "wb"), f_max=np.zeros((3, 1))),
+}
+
+
+@pytest.mark.parametrize("how", list(DAMAGE))
+def test_a_damaged_task_is_recomputed_and_named(tmp_path, clean_sweep, how, caplog):
+    import shutil
+
+    folder, whole = clean_sweep
+    ckpt = tmp_path / PARTIAL
+    shutil.copytree(folder, ckpt)
+    DAMAGE[how](ckpt / "task-0001-000000000.npz")
+    with caplog.at_level("WARNING", logger="biped_hill"):
+        resumed = resume_sweep(ckpt, jobs=1)
+    assert "recomputing 1 damaged checkpoint" in caplog.text and "task-0001-000000000.npz" in caplog.text
+    assert resumed.dataset.identical(whole.dataset)
+
+
+MANIFEST_DAMAGE = {
+    "empty": "",
+    "truncated": '{"biped_hill_version": "0.1", "grid": {"theta_',
+    "garbage": "\x00\x01 not json",
+    "a list": "[1, 2, 3]",
+    "no grid": json.dumps({"sampling": {}, "template": {}, "chunk": 4096}),
+    "bad value": None,  # filled in by the test: a grid value of the wrong type
+}
+
+
+@pytest.mark.parametrize("how", list(MANIFEST_DAMAGE))
+def test_a_damaged_manifest_is_exit_2_naming_the_file(tmp_path, clean_sweep, capsys, how):
+    import shutil
+
+    folder, _ = clean_sweep
+    shutil.copytree(folder, tmp_path / PARTIAL)
+    mpath = tmp_path / PARTIAL / "manifest.json"
+    text = MANIFEST_DAMAGE[how]
+    if text is None:
+        m = json.loads(mpath.read_text())
+        m["grid"]["theta_knee"] = ["eighty"]
+        text = json.dumps(m)
+    mpath.write_text(text)
+    rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
+    assert rc == 2, err
+    assert "manifest.json: damaged manifest" in err and "Traceback" not in err and err.count("\n") == 1
+    with pytest.raises(CheckpointError, match="manifest.json: damaged manifest"):
+        resume_sweep(tmp_path / PARTIAL, jobs=1)
+
+
+# ---------------------------------------------------------------------------- 6. unusable output paths
+def test_unusable_output_folders_are_refused_before_computing(tmp_path, capsys, monkeypatch):
+    import biped_hill.sweep as sw
+
+    monkeypatch.setattr(sw, "_run_task", lambda task: pytest.fail("computed before checking --out"))
+    (tmp_path / "a_file").write_text("x")
+    (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
+    for out, why in (
+        (tmp_path / "a_file", "exists and is not a folder"),
+        (tmp_path / "a_file" / "sub", "cannot create the folder"),
+        (tmp_path / "dangling", "which does not exist"),
+        ("/proc/biped_hill_out", "cannot"),
+        ("/sys/biped_hill_out", "cannot"),
+    ):
+        for command in ("sweep", "reproduce"):
+            rc, _, err = _run(command, "--out", out, *SMALL, capsys=capsys)
+            assert rc == 2 and why in err and "Traceback" not in err, (command, out, err)
+
+
+def test_unusable_plot_and_html_paths_are_refused_before_computing(tmp_path, capsys, monkeypatch):
+    import biped_hill.gait as gait
+
+    monkeypatch.setattr(gait, "run_gait", lambda *a, **k: pytest.fail("computed before checking the path"))
+    long = "x" * 250 + ".png"  # fits, but not with a temporary suffix
+    (tmp_path / "file").write_text("x")
+    for argv, why in (
+        (["verify", "--plot", tmp_path / "missing" / "v.png"], "does not exist"),
+        (["verify", "--plot", tmp_path / "v.xyz"], "--plot = "),
+        (["verify", "--plot", tmp_path / "v"], "must end in"),
+        (["verify", "--plot", "/proc/v.png"], "cannot write in /proc"),
+        (["verify", "--plot", tmp_path / "file" / "v.png"], "is not a folder"),
+        (["verify", "--plot", tmp_path / "file" / "sub" / "v.png"], "is not a folder"),
+        (["verify", "--plot", tmp_path / ("y" * 300 + ".png")], "file name longer than"),
+        (["optimize", "--plot", tmp_path / "missing" / "s.png"], "does not exist"),
+        (["replay", "--html", tmp_path / "missing" / "a.html"], "does not exist"),
+        (["replay", "--html", "/sys/a.html"], "cannot write in /sys"),
+    ):
+        rc, _, err = _run(*argv, capsys=capsys)
+        assert rc == 2 and why in err and "Traceback" not in err, (argv, err)
+    assert check_output_file(tmp_path / long) == tmp_path / long
+
+
+def test_a_name_that_fits_only_without_the_temporary_suffix_is_written(tmp_path):
+    target = tmp_path / ("x" * 250 + ".csv")
+    atomic_write(target, lambda p: p.write_text("ok\n"))
+    assert target.read_text() == "ok\n" and len(list(tmp_path.iterdir())) == 1
+
+
+def test_a_full_disk_while_writing_is_one_line_and_the_sweep_stays_resumable(tmp_path, capsys, monkeypatch):
+    import errno
+
+    import biped_hill.sweep as sw
+
+    def full(ds, path):
+        raise OutputError(f"{path}: cannot write ({os.strerror(errno.ENOSPC)})")
+
+    monkeypatch.setattr(sw, "write_csv", full)
+    rc, out, err = _run("sweep", "--out", tmp_path, *SMALL, capsys=capsys)
+    assert rc == 2 and "No space left on device" in err and "--resume" in err and err.count("\n") == 1
+    assert len(list((tmp_path / PARTIAL).glob("task-*.npz"))) == 2
+    monkeypatch.undo()
+    rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
+    assert rc == 0 and len(read_csv(tmp_path / "sweep.csv")) == 18
+
+
+def test_check_output_dir_creates_the_folder(tmp_path):
+    assert check_output_dir(tmp_path / "a" / "b").is_dir()
+
+
+# ---------------------------------------------------------------------------- 7. a user's files in partial/
+def test_only_the_files_the_sweep_wrote_are_deleted(tmp_path, capsys, caplog):
+    (tmp_path / PARTIAL).mkdir()
+    (tmp_path / PARTIAL / "notes.txt").write_text("my notes\n")
+    (tmp_path / PARTIAL / "task-mine.npz").write_text("not the sweep's\n")
+    rc, out, err = _run("sweep", "--out", tmp_path, *SMALL, capsys=capsys)
+    assert rc == 0, err
+    assert sorted(p.name for p in (tmp_path / PARTIAL).iterdir()) == ["notes.txt", "task-mine.npz"]
+    assert "kept" in caplog.text and "files the sweep did not write" in caplog.text
+
+
+# ---------------------------------------------------------------------------- 8. SIGTERM while writing
+TERM_WHILE_WRITING = """
+import os, signal, sys
+import biped_hill.sweep as sw
+real = sw.write_csv
+def slow(ds, path):
+    def write(p):
+        p.write_text("half a table")
+        os.kill(os.getpid(), signal.SIGTERM)
+    sw.atomic_write(path, write)
+sw.write_csv = slow
+from biped_hill.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_sigterm_while_writing_the_final_files_leaves_a_resumable_sweep(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-c", TERM_WHILE_WRITING, "sweep", "--out", str(tmp_path), *SMALL],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 130, proc.stderr
+    assert "interrupted while writing" in proc.stderr and "biped-hill sweep --resume" in proc.stderr
+    assert not [p.name for p in tmp_path.iterdir() if ".tmp-" in p.name]
+    assert len(list((tmp_path / PARTIAL).glob("task-*.npz"))) == 2
+
+
+def test_stale_temporaries_are_removed_on_resume(tmp_path, capsys, monkeypatch):
+    import biped_hill.sweep as sw
+
+    run_sweep(SMALL_GRID, SAMPLING, jobs=1, checkpoint=tmp_path / PARTIAL)
+    dead = 2**22 + 12345  # above pid_max on common systems: no such process
+    for p in (tmp_path / f".sweep.csv.tmp-{dead}", tmp_path / PARTIAL / f".task-0000-000000000.npz.tmp-{dead}"):
+        p.write_text("left by a killed run")
+    mine = tmp_path / f".sweep.nc.tmp-{os.getppid()}"  # a live process's: kept
+    mine.write_text("being written")
+    rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
+    assert rc == 0, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, "sweep.csv", "sweep.nc"])
