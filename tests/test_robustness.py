@@ -388,7 +388,6 @@ def test_sigterm_while_writing_the_final_files_leaves_a_resumable_sweep(tmp_path
 
 
 def test_stale_temporaries_are_removed_on_resume(tmp_path, capsys, monkeypatch):
-    import biped_hill.sweep as sw
 
     run_sweep(SMALL_GRID, SAMPLING, jobs=1, checkpoint=tmp_path / PARTIAL)
     dead = 2**22 + 12345  # above pid_max on common systems: no such process
@@ -399,3 +398,74 @@ def test_stale_temporaries_are_removed_on_resume(tmp_path, capsys, monkeypatch):
     rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
     assert rc == 0, err
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, "sweep.csv", "sweep.nc"])
+
+
+# ---------------------------------------------------------------------------- issue 14: resuming
+REPRO = ["--theta-knee", "84", "--l-ex", "0.15", "--samples", "60", "--jobs", "1"]
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduced")
+    assert main(["reproduce", "--out", str(out), *REPRO]) == 0
+    return out
+
+
+def _files(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+@pytest.mark.parametrize("stop_in", ["hip", "com"])
+def test_an_interrupted_reproduce_resumes_to_the_same_files(tmp_path, reproduced, capsys, monkeypatch, stop_in):
+    import biped_hill.sweep as sw
+
+    real = sw._run_task
+
+    def interrupt(task):
+        if task.anchor == stop_in:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(sw, "_run_task", interrupt)
+    rc, out, err = _run("reproduce", "--out", tmp_path, *REPRO, capsys=capsys)
+    assert rc == 130 and f"resume with: biped-hill reproduce --resume {tmp_path}" in err, err
+    monkeypatch.setattr(sw, "_run_task", real)
+    rc, out, err = _run("reproduce", "--resume", tmp_path, "--jobs", "1", capsys=capsys)
+    assert rc == 0, err
+    assert _files(tmp_path) == _files(reproduced)
+    for name in ("sweep.nc", "sweep.csv", "sweep_com.nc", "sweep_com.csv"):
+        assert (tmp_path / name).read_bytes() == (reproduced / name).read_bytes(), name
+    rc, out, err = _run("reproduce", "--resume", tmp_path, capsys=capsys)
+    assert rc == 0 and "is complete" in out
+
+
+def test_sweep_resume_refuses_other_grid_options_and_says_when_complete(tmp_path, capsys, monkeypatch):
+    import biped_hill.sweep as sw
+
+    real = sw._run_task
+
+    def interrupt_the_second(task):
+        if task.k:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(sw, "_run_task", interrupt_the_second)
+    rc, out, err = _run("sweep", "--out", tmp_path, *SMALL, capsys=capsys)
+    assert rc == 130 and f"biped-hill sweep --resume {tmp_path}" in err
+    monkeypatch.setattr(sw, "_run_task", real)
+    for option, value, shown in (
+        ("--theta-knee", "84", "84 differs from the resumed sweep's 84 66"),
+        ("--samples", "400", "--samples 400 differs from the resumed sweep's 40"),
+        ("--anchor", "com", "--anchor com differs"),
+        ("--k2", "1e5", "--k2 100000 differs from the resumed sweep's 30000"),
+        ("--urdf", str(default_urdf_path()), "--urdf"),
+    ):
+        rc, out, err = _run("sweep", "--resume", tmp_path, option, value, capsys=capsys)
+        assert rc == 2 and shown in err and "keeps the recorded parameters" in err, (option, err)
+    # the recorded values themselves are accepted
+    rc, out, err = _run("sweep", "--resume", tmp_path, "--theta-knee", "84", "66", "--samples", "40", capsys=capsys)
+    assert rc == 0, err
+    rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
+    assert rc == 0 and "is complete" in out
+    rc, out, err = _run("sweep", "--resume", tmp_path / "never", capsys=capsys)
+    assert rc == 2 and "no sweep to resume" in err
