@@ -257,6 +257,9 @@ def _cmd_verify(args) -> int:
     return 0
 
 
+MAX_AXIS_VALUES = 1_000_000  # values of one grid axis from START:STOP:NUM
+
+
 def _grid_values(text: str) -> list[float]:
     """A grid option item: a number, or START:STOP:NUM for NUM evenly spaced values."""
     import numpy as np
@@ -271,6 +274,10 @@ def _grid_values(text: str) -> list[float]:
             raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:NUM") from None
         if num < 1:
             raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at least 1")
+        if num > MAX_AXIS_VALUES:
+            raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at most {MAX_AXIS_VALUES}")
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise argparse.ArgumentTypeError(f"{text!r}: START and STOP must be finite")
         return [float(x) for x in np.linspace(start, stop, num)]
     try:
         return [float(text)]

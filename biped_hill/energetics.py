@@ -147,6 +147,32 @@ def friction_ratio(grf: np.ndarray, weight: float) -> np.ndarray:
     return ratio
 
 
+SLACK_MAX = 10.0  # m: a tendon slack length beyond this (either sign) is no muscle of a biped
+
+
+def unphysical(x_b0: np.ndarray, *results: np.ndarray) -> np.ndarray:
+    """Gaits whose numbers are meaningless: a non-finite result or a tendon slack beyond SLACK_MAX.
+
+    Parameters
+    ----------
+    x_b0 : ndarray, shape (..., 4)
+        Tendon slack lengths, m.
+    results : ndarrays, shape (...)
+        F_max, COT_F, COT_Fh (any results that must be finite).
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+    """
+    bad = ~np.all(np.abs(np.asarray(x_b0)) <= SLACK_MAX, axis=-1)
+    for r in results:
+        bad = bad | ~np.isfinite(r)
+    return bad
+
+
+UNPHYSICAL_REASON = f"a result is not finite or a tendon slack length exceeds {SLACK_MAX:g} m (soft tendon k2)"
+
+
 def infeasibility(t: np.ndarray, moment_arms: np.ndarray, t_stance: np.ndarray, grf_z: np.ndarray) -> list[str]:
     """The reasons a gait is infeasible; these two rules are the only ones.
 

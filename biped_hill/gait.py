@@ -14,6 +14,7 @@ import numpy as np
 
 from .dynamics import StepDynamics, step_dynamics
 from .energetics import (
+    UNPHYSICAL_REASON,
     Summary,
     cost_of_transport,
     friction_ratio,
@@ -23,6 +24,7 @@ from .energetics import (
     moment_arm_fails,
     muscle_work,
     signed_peak,
+    unphysical,
 )
 from .model import Robot, load_robot
 from .muscle import Contractile, GeometryBatch, MuscleForces, hill_contractile, muscle_forces, slack_lengths
@@ -182,6 +184,8 @@ class GeometryScores:
     moment_arm_fails : ndarray of bool, shape (G, 4)
         Muscles whose moment arm changes sign or vanishes.
     feasible : ndarray of bool, shape (G,)
+    unphysical : ndarray of bool, shape (G,)
+        A result is not finite or a tendon slack length exceeds SLACK_MAX (see energetics).
     """
 
     geometries: GeometryBatch
@@ -193,6 +197,7 @@ class GeometryScores:
     peak_fh: np.ndarray
     moment_arm_fails: np.ndarray
     feasible: np.ndarray
+    unphysical: np.ndarray | None = None
 
 
 def score_geometries(
@@ -210,7 +215,7 @@ def score_geometries(
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), _ = hill_phases(phase_forces(robot, planned, batch), hill)
+        (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
         work_f, work_fh = muscle_works(planned, (st, fl))
         peak = signed_peak(st.forces.tension, fl.forces.tension)
         fails = moment_arm_fails(
@@ -224,11 +229,12 @@ def score_geometries(
                 peak,
                 signed_peak(st.contractile.f_h, fl.contractile.f_h),
                 fails,
+                unphysical(x_b0, np.max(np.abs(peak), axis=-1), work_f, work_fh),
             )
         )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails = (np.concatenate(x) for x in zip(*parts, strict=True))
+    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, bad = (np.concatenate(x) for x in zip(*parts, strict=True))
     return GeometryScores(
-        geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, ~np.any(fails, axis=-1) & grf_ok
+        geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, ~np.any(fails, axis=-1) & grf_ok & ~bad, bad
     )
 
 
@@ -257,6 +263,8 @@ def muscle_layer(
     res = plan.residuals
     cot = lambda w: cost_of_transport(w, robot.mass, g, tpl.step_length)  # noqa: E731
     tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
+    if unphysical(x_b0, np.max(np.abs(tension_peak)), work_f, work_fh):
+        reasons.append(UNPHYSICAL_REASON)
     summary = Summary(
         cot_pmb=planned.cot_pmb,
         cot_f=cot(work_f),

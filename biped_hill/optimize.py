@@ -19,12 +19,14 @@ import numpy as np
 
 from .errors import ParameterError
 from .gait import hill_phases, muscle_works, phase_forces, plan_gait
+from .limits import check_memory
 from .model import Robot
 from .muscle import HillBatch
 from .params import GaitParams, Geometry, HillParams, Sampling, check_range
 from .template import solve_template
 
 CLAIM_TOL = 0.01  # fraction of a bound's range: "at the bound"
+BYTES_PER_CANDIDATE_SAMPLE = 80  # peak memory of scoring one candidate, per time sample (measured: ~65)
 
 
 @dataclass(frozen=True)
@@ -323,8 +325,11 @@ def optimize_muscles(
     for name, value, lo in (("seed", seed, 0), ("maxiter", maxiter, 1), ("popsize", popsize, 1)):
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
             raise ParameterError(name, value, f"must be an integer >= {lo}")
-    ev = MuscleEvaluator(robot, gait, geometry, sampling)
     variables = space.variables()
+    n_pop = popsize * len(variables)  # differential evolution scores this many candidates at once
+    n_time = 2 * (sampling or Sampling()).samples
+    check_memory("popsize", popsize, n_pop * n_time * BYTES_PER_CANDIDATE_SAMPLE, f"a population of {n_pop} candidates")
+    ev = MuscleEvaluator(robot, gait, geometry, sampling)
 
     def objective(x):
         batch, slack, tk, geos = _decode(space, hill, x)

@@ -22,6 +22,10 @@ from .errors import ParameterError
 N_MUSCLES = 4
 ANCHORS = ("hip", "com")
 L_EX_MAX = 10.0  # m
+# N/m: a softer tendon stretches kilometres under the model's kilonewton tensions (63 km at
+# 1e-3); the optimizer searches from 1e3, the paper uses 3e4. Between K2_MIN and a stiffness
+# that keeps the tendon slack within energetics.SLACK_MAX a gait is scored but infeasible.
+K2_MIN = 1.0
 
 
 def _fmt(value: float, unit: str) -> str:
@@ -205,7 +209,9 @@ def _per_muscle(name: str, value, lo, lo_open: bool, unit: str, hi=None):
     values = tuple(value)
     if len(values) != N_MUSCLES:
         raise ParameterError(name, value, f"must be one number or {N_MUSCLES} numbers (one per muscle)")
-    return tuple(check_range(f"{name}[{i}]", v, lo, None, lo_open=lo_open, unit=unit) for i, v in enumerate(values))
+    return tuple(
+        check_range(f"{name}[{i}]", v, lo, hi, lo_open=lo_open, hi_open=False, unit=unit) for i, v in enumerate(values)
+    )
 
 
 @dataclass(frozen=True)
@@ -220,7 +226,7 @@ class HillParams:
     k1 : float
         Parallel spring stiffness, N/m, >= 0. Default 1e3.
     k2 : float
-        Series (tendon) stiffness, N/m, > 0. Default 3e4.
+        Series (tendon) stiffness, N/m, >= K2_MIN (1). Default 3e4.
     c1 : float
         Parallel damping, N s/m, >= 0. Default 10.
     x_a0 : float
@@ -240,7 +246,7 @@ class HillParams:
     def __post_init__(self):
         # upper bounds far beyond any muscle or actuator keep the Hill arithmetic finite
         _set(self, "k1", _per_muscle("k1", self.k1, 0.0, False, "N/m", 1e12))
-        _set(self, "k2", _per_muscle("k2", self.k2, 0.0, True, "N/m", 1e15))
+        _set(self, "k2", _per_muscle("k2", self.k2, K2_MIN, False, "N/m", 1e15))
         _set(self, "c1", _per_muscle("c1", self.c1, 0.0, False, "N s/m", 1e9))
         _set(self, "x_a0", _per_muscle("x_a0", self.x_a0, 0.0, True, "m", 100.0))
         if self.x_b0 is not None:

@@ -101,6 +101,24 @@ def _check_playback(speed, steps) -> None:
         raise ParameterError("speed", speed, "must be a finite number > 0")
 
 
+MAX_FRAMES = 200_000  # about 55 min at 60 frames per second
+
+
+def _check_frames(result, steps: int, speed: float, fps: int = FPS) -> int:
+    """Frames per step; ParameterError when the whole animation would exceed MAX_FRAMES."""
+    t_step = float(result.plan.flight.t[-1])
+    per_step = t_step / speed * fps
+    total = steps * per_step
+    if not total <= MAX_FRAMES:
+        raise ParameterError(
+            "steps / speed",
+            (steps, speed),
+            f"{total:.3g} frames at {fps} fps; at most {MAX_FRAMES} can be shown",
+            f"{steps} / {speed:g}",
+        )
+    return max(2, int(math.ceil(per_step)))
+
+
 def replay_frames(result, robot: Robot, steps: int = 1, speed: float = 1.0, fps: int = FPS) -> ReplayFrames:
     """Sample ``steps`` consecutive steps of a gait for display.
 
@@ -108,13 +126,15 @@ def replay_frames(result, robot: Robot, steps: int = 1, speed: float = 1.0, fps:
     odd k. Between samples of the plan, positions are interpolated linearly.
     """
     _check_playback(speed, steps)
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
+        raise ParameterError("fps", fps, "must be a positive integer")
+    n_step = _check_frames(result, steps, speed, fps)
     plan = result.plan
     L = plan.template.step_length
     t_plan = np.concatenate([plan.stance.t, plan.flight.t[1:]])
     q_plan = np.concatenate([plan.stance.q, plan.flight.q[1:]])
     tension_plan = np.concatenate([result.stance.forces.tension, result.flight.forces.tension[1:]])
     t_step = float(plan.flight.t[-1])
-    n_step = max(2, int(math.ceil(t_step / speed * fps)))
     local = np.linspace(0.0, t_step, n_step, endpoint=False)
     interp = lambda x: np.stack([np.interp(local, t_plan, x[:, k]) for k in range(x.shape[1])], axis=1)  # noqa: E731
     q_role = interp(q_plan)
@@ -368,6 +388,7 @@ def replay(
     until Ctrl-C with ``loop``, and stops the server. Returns the ReplayFrames shown.
     """
     _check_playback(speed, steps)
+    _check_frames(result, steps, speed)
     robot = robot or load_robot()
     own = server is None
     server = server or MeshcatServer()
@@ -423,9 +444,11 @@ def export_html(
 
     The page inlines three.js and every scene command; it needs no server or network.
     """
-    from .sweep import atomic_write
+    from .files import atomic_write, check_output_file
 
     _check_playback(speed, steps)
+    _check_frames(result, steps, speed)
+    check_output_file(path, "path")
     with MeshcatServer() as server:
         build_scene(server.visualizer, result, robot, steps, speed, loop)
         page = server.visualizer.static_html()

@@ -36,9 +36,11 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .energetics import UNPHYSICAL_REASON
 from .errors import BipedHillError, CheckpointError, OutputError, ParameterError
 from .files import atomic_write, remove_stale_temporaries
 from .gait import plan_gait, score_geometries
+from .limits import check_memory
 from .model import load_robot
 from .muscle import GeometryBatch
 from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
@@ -48,6 +50,8 @@ GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
 HILL_DIMS = ("k1", "k2", "c1", "x_a0")
 DIMS = GAIT_DIMS + HILL_DIMS
 LOG = logging.getLogger("biped_hill")
+# peak memory of one gait through the sweep: task arrays, the Dataset and the CSV table
+BYTES_PER_GAIT = 2048
 UNITS = {
     "theta_knee": "deg",
     "L_ex": "m",
@@ -81,9 +85,13 @@ PLAN_VARS = {
 
 
 def _values(name: str, values) -> tuple[float, ...]:
+    from .params import check_real
+
+    if values is None or isinstance(values, str | bytes):
+        raise ParameterError(name, values, "must be a number or a sequence of numbers")
     if np.ndim(values) == 0:
         values = (values,)
-    out = tuple(float(v) for v in values)
+    out = tuple(check_real(name, v) for v in values)
     if not out:
         raise ParameterError(name, values, "needs at least one value")
     if len(set(out)) != len(out):
@@ -108,7 +116,19 @@ class SweepGrid:
     x_a0: tuple = (0.25,)
 
     def __post_init__(self):
-        for name in ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0"):
+        names = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0")
+        sizes = []
+        for name in names:  # the size first: a grid too big for memory is refused before any work
+            value = getattr(self, name)
+            if value is None or isinstance(value, str | bytes):
+                raise ParameterError(name, value, "must be a number or a sequence of numbers")
+            try:
+                sizes.append(1 if np.ndim(value) == 0 else len(value))
+            except TypeError:
+                raise ParameterError(name, value, "must be a number or a sequence of numbers") from None
+        n = float(np.prod(np.array(sizes, dtype=float)))
+        check_memory("grid", "x".join(str(k) for k in sizes), n * BYTES_PER_GAIT, f"a grid of {n:.6g} gaits")
+        for name in names:
             object.__setattr__(self, name, _values(name, getattr(self, name)))
         # every value through the parameter classes' own checks
         for v in self.theta_knee:
@@ -243,10 +263,12 @@ def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None):
     return _PLANS[key]
 
 
-def _reasons(fails: np.ndarray, lifts_off: bool) -> str:
+def _reasons(fails: np.ndarray, lifts_off: bool, unphysical: bool = False) -> str:
     parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
     if lifts_off:
         parts.append("stance vertical ground reaction negative")
+    if unphysical:
+        parts.append(UNPHYSICAL_REASON)
     return "; ".join(parts)
 
 
@@ -355,7 +377,7 @@ def _run_task(task: _Task) -> dict:
             out["peak_tension"][idx, h] = sc.peak_tension
             out["peak_fh"][idx, h] = sc.peak_fh
             for j, g in enumerate(idx):
-                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], lifts_off)
+                out["infeasible_reasons"][g, h] = _reasons(sc.moment_arm_fails[j], lifts_off, sc.unphysical[j])
     return out
 
 

@@ -31,7 +31,7 @@ from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from .contact import LWA, contact_jacobian, impact_map
 from .energetics import GRF_TOL
-from .errors import ParameterError
+from .errors import BipedHillError, ParameterError
 from .gait import GaitResult
 from .model import BASE, JOINTS, Robot
 from .muscle import muscle_geometry, torques_from_tensions
@@ -40,6 +40,13 @@ from .params import check_range
 LEVELS = ("muscle-end", "contractile")
 DEFAULT_TARGET = 1e-3  # rad: largest joint-angle error over the step for a pass
 TANGENTIAL_TOL = 1e-6  # m: a toe this close to the ground at the planned touch-down has landed
+RTOL_MIN = 100 * np.finfo(float).eps  # scipy's solve_ivp raises a smaller rtol to this silently
+ATOL_MIN = 1e-15  # below the float resolution of the states (metres and radians of order 1)
+MAX_EVALUATIONS = 200_000  # per level; the defaults take about 12,500 at the contractile level
+
+
+class SolverError(BipedHillError):
+    """The forward integration failed or exceeded its budget of right-hand-side evaluations."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +64,9 @@ class VerifySettings:
     tension_scale : float
         Factor on every planned input (1 = the plan). A value other than 1 deliberately
         perturbs the inputs, to show that the check can fail.
+    max_evaluations : int
+        Budget of right-hand-side evaluations per level (stiff muscles or tight tolerances
+        would otherwise run for minutes); exceeding it raises SolverError. Default 200000.
     takeoff_jump : bool
         Contractile level only. The planned tension jumps at take-off (the multibody ground
         reaction is not zero there), so the plan's x_a jumps by -dT/k2, which takes an
@@ -71,10 +81,14 @@ class VerifySettings:
     target: float = DEFAULT_TARGET
     tension_scale: float = 1.0
     takeoff_jump: bool = True
+    max_evaluations: int = MAX_EVALUATIONS
 
     def __post_init__(self):
-        object.__setattr__(self, "rtol", check_range("rtol", self.rtol, 0.0, 1e-2, hi_open=False))
-        object.__setattr__(self, "atol", check_range("atol", self.atol, 0.0, 1e-2, hi_open=False))
+        object.__setattr__(self, "rtol", check_range("rtol", self.rtol, RTOL_MIN, 1e-2, lo_open=False, hi_open=False))
+        object.__setattr__(self, "atol", check_range("atol", self.atol, ATOL_MIN, 1e-2, lo_open=False, hi_open=False))
+        n = self.max_evaluations
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 100 <= n <= 10**9:
+            raise ParameterError("max_evaluations", n, "must be an integer in [100, 1000000000]")
         object.__setattr__(self, "target", check_range("target", self.target, 0.0, None, unit="rad"))
         object.__setattr__(self, "tension_scale", check_range("tension_scale", self.tension_scale, None, None))
         if self.method not in ("RK45", "DOP853", "Radau", "BDF", "LSODA"):
@@ -317,6 +331,11 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
     plan = result.plan
     s, f = plan.stance, plan.flight
     opts = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol)
+    budget = _Budget(settings, level)
+
+    def solve_ivp(fun, *args, **kwargs):  # every integration counts against the level's budget
+        return budget.solve(fun, *args, **kwargs)
+
     y0 = np.concatenate([s.q[0], s.v[0]])
     if level == "contractile":
         y0 = np.concatenate([y0, result.stance.contractile.x_a[0]])
@@ -401,6 +420,40 @@ def verify_level(robot: Robot, result: GaitResult, level: str, settings: VerifyS
         touchdown_kind=kind,
         passed=bool(found and max(max_s, max_f) < settings.target),
     )
+
+
+class _OverBudget(Exception):
+    pass
+
+
+class _Budget:
+    """Counts right-hand-side evaluations over a level's integrations and checks each result."""
+
+    def __init__(self, settings: VerifySettings, level: str):
+        self.settings, self.level, self.used = settings, level, 0
+
+    def solve(self, fun, *args, **kwargs):
+        def counted(t, y):
+            self.used += 1
+            if self.used > self.settings.max_evaluations:
+                raise _OverBudget
+            return fun(t, y)
+
+        st = self.settings
+        try:
+            sol = solve_ivp(counted, *args, **kwargs)
+        except _OverBudget:
+            raise SolverError(
+                f"verify, level {self.level}: the integrator needed more than max_evaluations = "
+                f"{st.max_evaluations} evaluations (method {st.method}, rtol {st.rtol:g}, atol {st.atol:g}); "
+                "loosen the tolerances or use --method Radau for stiff muscles"
+            ) from None
+        if sol.status < 0:
+            raise SolverError(
+                f"verify, level {self.level}: solve_ivp failed ({sol.message}; method {st.method}, "
+                f"rtol {st.rtol:g}, atol {st.atol:g})"
+            )
+        return sol
 
 
 def verify_gait(

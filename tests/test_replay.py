@@ -26,17 +26,23 @@ from conftest import assert_close  # noqa: E402
 SERVER_MODULE = "biped_hill.meshcat_server"
 
 
+# every process this test session starts inherits this tag: the scan below sees only them,
+# not the servers of another test suite running on the same machine (that made it flaky)
+TAG = f"BIPED_HILL_TEST_TAG={os.getpid()}-{time.time_ns()}"
+os.environ["BIPED_HILL_TEST_TAG"] = TAG.split("=", 1)[1]
+
+
 def _servers() -> set[int]:
-    """PIDs of running Meshcat servers of this package."""
+    """PIDs of running Meshcat servers started by this test session (even if orphaned)."""
     out = set()
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
             try:
                 cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+                if SERVER_MODULE in cmd and TAG.encode() in (d / "environ").read_bytes().split(b"\0"):
+                    out.add(int(d.name))
             except OSError:
-                continue
-            if SERVER_MODULE in cmd:
-                out.add(int(d.name))
+                continue  # ended while we looked, or not ours to read
     return out
 
 
