@@ -9,6 +9,8 @@ import argparse
 import dataclasses
 import json
 import math
+import os
+import re
 import signal
 import sys
 from pathlib import Path
@@ -21,7 +23,17 @@ from .paper import PAPER
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error in one line and exits 2."""
+    """argparse that reports a usage error in one line and exits 2.
+
+    Arguments such as ``-inf``, ``-nan`` and ``-1e-3`` are values, not options (argparse's
+    default only knows ``-1`` and ``-.5``), so ``--zd0 -1e-3`` reaches the range check.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
+        )
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -548,6 +560,10 @@ def _cmd_reproduce(args) -> int:
         out = check_output_dir(args.out, "--out")
     check_output_dir(out / "figures", "--out")
     _final_files(out, REPRODUCE_FILES)
+    try:  # the figures need the optional extra: say so before the sweeps, not after
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise BipedHillError("reproduce needs matplotlib: pip install 'biped_hill[plot]'") from None
     rep = reproduce(out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=anchor)
     if args.json:
         from .sweep import optimum_dict
@@ -576,11 +592,17 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo
+
+
 def _cmd_replay(args) -> int:
     from .gait import run_gait
     from .model import load_robot
-    from .replay import export_html, replay
+    from .params import check_range
+    from .replay import _meshcat, export_html, replay
 
+    check_range("wait", args.wait, 0.0, MAX_WAIT, lo_open=False, hi_open=False, unit="s")
+    _meshcat()  # the optional extra, before any work
     if args.html:
         from .files import check_output_file
 
@@ -799,6 +821,9 @@ def main(argv=None) -> int:
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
+    except BrokenPipeError:  # `biped-hill ... | head`: the reader has gone, so stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except SweepIncomplete as exc:
         hint = _resume_hint(args) if exc.folder is not None else ""
         print(f"biped-hill: {exc}{hint}", file=sys.stderr)

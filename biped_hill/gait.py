@@ -28,7 +28,7 @@ from .energetics import (
 )
 from .model import Robot, load_robot
 from .muscle import Contractile, GeometryBatch, MuscleForces, hill_contractile, muscle_forces, slack_lengths
-from .params import GaitParams, Geometry, HillParams, Sampling
+from .params import GaitParams, Geometry, HillParams, Sampling, check_type
 from .plan import Plan, plan_step
 from .template import Template
 
@@ -134,6 +134,9 @@ def plan_gait(
     robot: Robot, gait: GaitParams | None = None, sampling: Sampling | None = None, template: Template | None = None
 ) -> PlannedGait:
     """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
+    check_type("robot", robot, Robot, optional=False)
+    check_type("gait", gait, GaitParams)
+    check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
     return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan))
@@ -246,6 +249,11 @@ def muscle_layer(
     sampling: Sampling | None = None,
 ) -> GaitResult:
     """Muscle geometry, Hill model, energetics and feasibility on a planned gait."""
+    check_type("robot", robot, Robot, optional=False)
+    check_type("planned", planned, PlannedGait, optional=False)
+    check_type("geometry", geometry, Geometry)
+    check_type("hill", hill, HillParams)
+    check_type("sampling", sampling, Sampling)
     geometry = geometry or Geometry()
     hill = hill or HillParams()
     sampling = sampling or Sampling()
@@ -323,6 +331,14 @@ def run_gait(
     -------
     GaitResult
     """
+    for name, value, cls in (
+        ("gait", gait, GaitParams),
+        ("geometry", geometry, Geometry),
+        ("hill", hill, HillParams),
+        ("sampling", sampling, Sampling),
+        ("robot", robot, Robot),
+    ):  # before any work
+        check_type(name, value, cls)
     robot = robot or load_robot()
     sampling = sampling or Sampling()
     return muscle_layer(robot, plan_gait(robot, gait, sampling), geometry, hill, sampling)

@@ -248,6 +248,32 @@ def _require(cond: bool, path: Path, message: str):
         raise ModelError(f"{path}: {message}")
 
 
+def _check_urdf_numbers(tree, path: Path) -> None:
+    """Masses and inertias as written: Pinocchio reads 'nan' or 'inf' without complaint."""
+    for link in tree.getroot().iter("link"):
+        name = link.get("name")
+        for tag, attrs in (("mass", ("value",)), ("inertia", ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))):
+            for element in link.findall(f"inertial/{tag}"):
+                for attr in attrs:
+                    text = element.get(attr)
+                    try:
+                        ok = text is None or math.isfinite(float(text))
+                    except ValueError:
+                        ok = False
+                    _require(ok, path, f"link {name} has {tag} {attr} = {text!r} (must be a finite number)")
+
+
+def _check_meshes(tree, path: Path) -> None:
+    """Every mesh file a visual or collision names must exist (replay loads them)."""
+    for mesh in tree.getroot().iter("mesh"):
+        name = mesh.get("filename") or ""
+        if name.startswith("package://"):
+            continue  # resolved through ROS package paths, which this package does not know
+        file = Path(name.removeprefix("file://"))
+        file = file if file.is_absolute() else path.parent / file
+        _require(file.is_file(), path, f"mesh file {name!r} not found (looked for {file})")
+
+
 def load_robot(urdf_path: str | Path | None = None) -> Robot:
     """Load the biped (default: the shipped biped5.urdf) into Pinocchio and check it.
 
@@ -257,12 +283,19 @@ def load_robot(urdf_path: str | Path | None = None) -> Robot:
         One line naming the file and the problem when the file is missing, not a URDF,
         or lacks a joint, a toe frame or the expected leg geometry.
     """
+    if urdf_path is not None and (isinstance(urdf_path, bool) or not isinstance(urdf_path, str | os.PathLike)):
+        raise ModelError(f"urdf_path = {urdf_path!r}: must be a file path (str or os.PathLike)")
     path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    _require(not path.is_dir(), path, "is a folder, not a URDF file")
     _require(path.is_file(), path, "no such file")
     try:
-        ET.parse(path)
+        tree = ET.parse(path)
     except ET.ParseError as exc:
         raise ModelError(f"{path}: not valid XML ({exc})") from None
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    _check_urdf_numbers(tree, path)
+    _check_meshes(tree, path)
     with _captured_stderr() as captured:
         try:
             model = pin.buildModelFromUrdf(str(path))

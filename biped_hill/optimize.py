@@ -22,7 +22,7 @@ from .gait import hill_phases, muscle_works, phase_forces, plan_gait
 from .limits import check_memory
 from .model import Robot
 from .muscle import HillBatch
-from .params import GaitParams, Geometry, HillParams, Sampling, check_range
+from .params import GaitParams, Geometry, HillParams, Sampling, check_range, check_type
 from .template import solve_template
 
 CLAIM_TOL = 0.01  # fraction of a bound's range: "at the bound"
@@ -320,6 +320,15 @@ def optimize_muscles(
     popsize: int = 20,
 ) -> MuscleOptimum:
     """Find the Hill parameters that minimize COT_Fh of a gait (see the module docstring)."""
+    check_type("robot", robot, Robot, optional=False)
+    for name, value, cls in (
+        ("gait", gait, GaitParams),
+        ("geometry", geometry, Geometry),
+        ("hill", hill, HillParams),
+        ("space", space, SearchSpace),
+        ("sampling", sampling, Sampling),
+    ):
+        check_type(name, value, cls)
     gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
     space = space or SearchSpace()
     for name, value, lo in (("seed", seed, 0), ("maxiter", maxiter, 1), ("popsize", popsize, 1)):

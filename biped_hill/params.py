@@ -75,6 +75,20 @@ def check_range(
     return value
 
 
+def check_type(name: str, value, cls, optional: bool = True):
+    """Return ``value`` if it is a ``cls`` (or None when ``optional``), else raise ParameterError.
+
+    Public functions call it at their edge, so that a wrong type is one line naming the
+    argument instead of an AttributeError deep inside.
+    """
+    if (value is None and optional) or isinstance(value, cls):
+        return value
+    names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
+    text = repr(value)
+    shown = f"{text[:60]}..." if len(text) > 60 else text
+    raise ParameterError(name, value, f"must be a {names}, not {type(value).__name__}", shown)
+
+
 def _set(obj, name, value):
     object.__setattr__(obj, name, value)
 

@@ -29,8 +29,10 @@ import pinocchio as pin
 
 from . import jets
 from .errors import BipedHillError, ParameterError
+from .gait import GaitResult
 from .model import Robot, com_jet, load_robot
 from .muscle import attachment_points
+from .params import check_type
 from .plan import swap_legs
 
 FPS = 60
@@ -106,6 +108,7 @@ MAX_FRAMES = 200_000  # about 55 min at 60 frames per second
 
 def _check_frames(result, steps: int, speed: float, fps: int = FPS) -> int:
     """Frames per step; ParameterError when the whole animation would exceed MAX_FRAMES."""
+    check_type("result", result, GaitResult, optional=False)
     t_step = float(result.plan.flight.t[-1])
     per_step = t_step / speed * fps
     total = steps * per_step

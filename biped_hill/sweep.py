@@ -43,7 +43,7 @@ from .gait import plan_gait, score_geometries
 from .limits import check_memory
 from .model import load_robot
 from .muscle import GeometryBatch
-from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .params import GaitParams, Geometry, HillParams, Sampling, TemplateParams, check_type
 from .template import solve_template
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
@@ -796,6 +796,9 @@ def run_sweep(
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
     """
+    check_type("grid", grid, SweepGrid)
+    check_type("sampling", sampling, Sampling)
+    check_type("template", template, TemplateParams)
     grid = grid or SweepGrid()
     sampling = sampling or Sampling()
     template = template or TemplateParams()

@@ -35,7 +35,7 @@ from .errors import BipedHillError, ParameterError
 from .gait import GaitResult
 from .model import BASE, JOINTS, Robot
 from .muscle import muscle_geometry, torques_from_tensions
-from .params import check_range
+from .params import check_range, check_type
 
 LEVELS = ("muscle-end", "contractile")
 DEFAULT_TARGET = 1e-3  # rad: largest joint-angle error over the step for a pass
@@ -460,9 +460,18 @@ def verify_gait(
     robot: Robot, result: GaitResult, levels=LEVELS, settings: VerifySettings | None = None
 ) -> Verification:
     """Run the forward check at each of ``levels`` (default both)."""
+    check_type("robot", robot, Robot, optional=False)
+    check_type("result", result, GaitResult, optional=False)
+    check_type("settings", settings, VerifySettings)
     settings = settings or VerifySettings()
     if isinstance(levels, str):
         levels = (levels,)
+    try:
+        levels = tuple(levels)
+    except TypeError:
+        raise ParameterError("levels", levels, f"must be a sequence of {', '.join(LEVELS)}") from None
+    if not levels:
+        raise ParameterError("levels", levels, f"needs at least one of {', '.join(LEVELS)} (nothing would be checked)")
     for level in levels:  # refuse bad input before any level is computed
         _check_level(result, level)
     return Verification(settings, {lv: verify_level(robot, result, lv, settings) for lv in levels})
