@@ -466,12 +466,13 @@ def verify_gait(
     settings = settings or VerifySettings()
     if isinstance(levels, str):
         levels = (levels,)
+    given = levels
     try:
         levels = tuple(levels)
     except TypeError:
         raise ParameterError("levels", levels, f"must be a sequence of {', '.join(LEVELS)}") from None
     if not levels:
-        raise ParameterError("levels", levels, f"needs at least one of {', '.join(LEVELS)} (nothing would be checked)")
+        raise ParameterError("levels", given, f"needs at least one of {', '.join(LEVELS)} (nothing would be checked)")
     for level in levels:  # refuse bad input before any level is computed
         _check_level(result, level)
     return Verification(settings, {lv: verify_level(robot, result, lv, settings) for lv in levels})

@@ -469,3 +469,202 @@ def test_sweep_resume_refuses_other_grid_options_and_says_when_complete(tmp_path
     assert rc == 0 and "is complete" in out
     rc, out, err = _run("sweep", "--resume", tmp_path / "never", capsys=capsys)
     assert rc == 2 and "no sweep to resume" in err
+
+
+# ---------------------------------------------------------------------------- 9. unbounded work
+def test_a_grid_too_big_for_memory_is_refused_with_its_size(capsys):
+    import biped_hill.limits as limits
+    from biped_hill.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"grid = '100000x100000x3x3.*a grid of 9e\+10 gaits would need about"):
+        SweepGrid(theta_knee=np.linspace(30, 84, 100000), l_ex=np.linspace(0.1, 0.2, 100000))
+    assert limits.memory_budget() > SweepGrid().size * 2048  # the paper's grid is far inside
+    with pytest.raises(SystemExit) as e:  # an argparse usage error
+        main(["sweep", "--out", "/nonexistent/never", "--theta-knee", "30:84:100000000"])
+    assert e.value.code == 2 and "NUM must be at most 1000000" in capsys.readouterr().err
+
+
+def test_a_population_too_big_for_memory_is_refused(robot):
+    from biped_hill.errors import ParameterError
+    from biped_hill.optimize import optimize_muscles
+
+    with pytest.raises(ParameterError, match="popsize = 1000000: a population of 2000000 candidates would need"):
+        optimize_muscles(robot, popsize=1_000_000)
+
+
+@pytest.mark.parametrize("kw", [{"steps": 1_000_000}, {"speed": 1e-6}])
+def test_a_replay_of_too_many_frames_is_refused_before_any_work(tmp_path, robot, kw):
+    from biped_hill.errors import ParameterError
+    from biped_hill.gait import run_gait
+    from biped_hill.replay import export_html, replay_frames
+
+    r = run_gait(sampling=Sampling(samples=40), robot=robot)
+    with pytest.raises(ParameterError, match="frames at 60 fps; at most 200000 can be shown"):
+        replay_frames(r, robot, **kw)
+    with pytest.raises(ParameterError, match="at most 200000"):
+        export_html(r, tmp_path / "a.html", robot, **kw)
+    assert not (tmp_path / "a.html").exists()
+
+
+def test_the_verification_solver_is_bounded_and_its_failures_are_one_line(robot):
+    from biped_hill.errors import ParameterError
+    from biped_hill.gait import run_gait
+    from biped_hill.verify import SolverError, VerifySettings, verify_level
+
+    r = run_gait(sampling=Sampling(samples=60), robot=robot)
+    with pytest.raises(SolverError, match="level contractile: the integrator needed more than max_evaluations = 500"):
+        verify_level(robot, r, "contractile", VerifySettings(max_evaluations=500))
+    for name, value in (("atol", 1e-300), ("atol", 1e-20), ("rtol", 1e-15)):
+        with pytest.raises(ParameterError, match=f"{name} = .*must lie in"):
+            VerifySettings(**{name: value})
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_a_failed_integration_is_a_solver_error(robot, monkeypatch):
+    import biped_hill.verify as V
+    from biped_hill.gait import run_gait
+
+    r = run_gait(sampling=Sampling(samples=60), robot=robot)
+    real = V._rhs_factory
+
+    def blows_up(*a, **k):
+        rhs = real(*a, **k)
+        return lambda t, y: rhs(t, y) * (np.inf if t > 0.05 else 1.0)
+
+    monkeypatch.setattr(V, "_rhs_factory", blows_up)
+    with pytest.raises(V.SolverError, match="level muscle-end: solve_ivp failed"):
+        V.verify_level(robot, r, "muscle-end")
+
+
+# ---------------------------------------------------------------------------- 10. absurd parameters
+def test_a_tendon_of_kilometres_is_refused_or_infeasible(robot, capsys):
+    from biped_hill.errors import ParameterError
+    from biped_hill.gait import run_gait
+    from biped_hill.params import HillParams
+
+    with pytest.raises(ParameterError, match=r"k2 = 0.001 N/m: must lie in \[1, 1e\+15\]"):
+        HillParams(k2=1e-3)
+    soft = run_gait(hill=HillParams(k2=1.0), sampling=Sampling(samples=60), robot=robot)
+    assert np.max(np.abs(soft.x_b0)) > 10.0
+    assert not soft.summary.feasible and any("tendon slack" in x for x in soft.summary.infeasible_reasons)
+    # the same rule in a sweep
+    sw = run_sweep(SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), k2=(1.0, 3e4)), Sampling(samples=60), jobs=1)
+    feasible = sw.dataset.feasible.sel(theta_knee=84.0, L_ex=0.15).values
+    assert not feasible[..., 0, :, :].any() and feasible[..., 1, :, :].any()
+    assert "tendon slack" in str(sw.dataset.infeasible_reasons.values.ravel()[0])
+    # the defaults and the optimizer's search bounds stay accepted and feasible
+    for k2 in (1e3, 3e4, 1e9):
+        assert "tendon slack" not in " ".join(
+            run_gait(hill=HillParams(k2=k2), sampling=Sampling(samples=60), robot=robot).summary.infeasible_reasons
+        )
+
+
+def test_a_non_finite_result_is_never_feasible(robot, monkeypatch):
+    import biped_hill.gait as G
+
+    real = G.muscle_works
+    monkeypatch.setattr(G, "muscle_works", lambda *a: tuple(w * np.nan for w in real(*a)))
+    r = G.run_gait(sampling=Sampling(samples=60), robot=robot)
+    assert not r.summary.feasible and any("not finite" in x for x in r.summary.infeasible_reasons)
+    planned = G.plan_gait(robot, sampling=Sampling(samples=60))
+    assert not G.score_geometries(robot, planned, SweepGrid(l_ex=(0.15,)).geometry_batch()).feasible.any()
+
+
+# ---------------------------------------------------------------------------- 11. library types
+def test_wrong_types_at_the_public_functions_are_parameter_errors(robot, result, tmp_path):
+    from biped_hill.errors import ParameterError
+    from biped_hill.gait import muscle_layer, plan_gait, run_gait
+    from biped_hill.optimize import optimize_muscles
+    from biped_hill.params import HillParams
+    from biped_hill.replay import replay_frames
+    from biped_hill.verify import verify_gait
+
+    cases = [
+        (lambda: run_gait("84", robot=robot), "gait = '84': must be a GaitParams, not str"),
+        (lambda: run_gait(geometry=0.15, robot=robot), "geometry = 0.15: must be a Geometry"),
+        (lambda: run_gait(hill={"k1": 1}, robot=robot), "hill = .*must be a HillParams, not dict"),
+        (lambda: run_gait(robot="biped5.urdf"), "robot = 'biped5.urdf': must be a Robot"),
+        (lambda: plan_gait(robot, sampling=400), "sampling = 400: must be a Sampling"),
+        (lambda: muscle_layer(robot, result), "planned = .*must be a PlannedGait"),
+        (lambda: SweepGrid(theta_knee=None), "theta_knee = None: must be a number or a sequence"),
+        (lambda: SweepGrid(l_ex="0.15"), "l_ex = '0.15': must be a number or a sequence"),
+        (lambda: SweepGrid(k1=(1e3, "x")), "k1 = 'x': must be a real number"),
+        (lambda: run_sweep(grid=(84.0,)), "grid = .*must be a SweepGrid"),
+        (lambda: verify_gait(robot, result, levels=[]), "levels = \\[\\]: needs at least one"),
+        (lambda: verify_gait(robot, "result"), "result = 'result': must be a GaitResult"),
+        (lambda: optimize_muscles(robot, hill=3e4), "hill = 30000.0: must be a HillParams"),
+        (lambda: replay_frames(result, robot, fps=0), "fps = 0: must be a positive integer"),
+        (lambda: replay_frames("gait", robot), "result = 'gait': must be a GaitResult"),
+        (lambda: HillParams(k1=(1.0, 2.0, 3.0, 1e13)), r"k1\[3\] = .*must lie in \[0, 1e\+12\]"),
+        (lambda: HillParams(x_a0=(0.25, 0.25, 0.25, 1e3)), r"x_a0\[3\] = .*must lie in"),
+        (lambda: load_robot(3), "urdf_path = 3: must be a file path"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ParameterError if "urdf_path" not in message else ModelError, match=message) as e:
+            call()
+        assert "\n" not in str(e.value)
+
+
+# ---------------------------------------------------------------------------- 12. the smaller ones
+def test_small_cli_edges(capsys, tmp_path):
+    for argv, message in (
+        (["replay", "--wait", "-1"], "wait = -1 s: must lie in [0, 86400] s"),
+        (["replay", "--wait", "nan"], "wait = nan s: must be finite"),
+        (["replay", "--wait", "inf"], "wait = inf s: must be finite"),
+        (["gait", "--theta-knee", "-inf"], "theta_knee = -inf deg: must be finite"),
+        (["gait", "--theta-knee", "-1e-3"], "theta_knee = -0.001 deg"),
+        (["gait", "--urdf", tmp_path], "is a folder, not a URDF file"),
+    ):
+        rc, out, err = _run(*argv, capsys=capsys)
+        assert rc == 2 and message in err and "Traceback" not in err, (argv, err)
+    with pytest.raises(SystemExit) as e:  # an argparse usage error, no longer "values must be distinct"
+        main(["sweep", "--out", str(tmp_path), "--theta-knee", "30:inf:3"])
+    assert e.value.code == 2 and "START and STOP must be finite" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (('<mass value="58"/>', '<mass value="nan"/>'), "link torso has mass value = 'nan' (must be a finite number)"),
+        (('<mass value="2"/>', '<mass value="inf"/>'), "has mass value = 'inf'"),
+        (('ixx="1.2083333333333333"', 'ixx="nan"'), "link torso has inertia ixx = 'nan'"),
+        (
+            (
+                '<geometry><box size="0.12 0.2 0.5"/></geometry>',
+                '<geometry><mesh filename="meshes/torso.stl"/></geometry>',
+            ),
+            "mesh file 'meshes/torso.stl' not found",
+        ),
+    ],
+)
+def test_urdf_numbers_and_meshes_are_checked(tmp_path, edit, message):
+    text = default_urdf_path().read_text()
+    assert edit[0] in text
+    path = tmp_path / "bad.urdf"
+    path.write_text(text.replace(edit[0], edit[1], 1))
+    with pytest.raises(ModelError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        load_robot(path)
+    if "mesh" in message:  # with the file there it loads
+        (tmp_path / "meshes").mkdir()
+        (tmp_path / "meshes" / "torso.stl").write_text("solid x\nendsolid x\n")
+        load_robot(path)
+
+
+def test_a_closed_stdout_ends_quietly():
+    proc = subprocess.run(
+        f"{sys.executable} -m biped_hill.cli gait --samples 40 | head -c 10",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.stdout == "biped-hill" and "BrokenPipe" not in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_run_gait_checks_its_arguments_before_planning(robot, monkeypatch):
+    import biped_hill.gait as G
+    from biped_hill.errors import ParameterError
+
+    monkeypatch.setattr(G, "plan_gait", lambda *a, **k: pytest.fail("planned before checking the arguments"))
+    with pytest.raises(ParameterError, match="geometry = 0.15: must be a Geometry"):
+        G.run_gait(geometry=0.15, robot=robot)
