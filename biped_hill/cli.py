@@ -813,6 +813,7 @@ def _resume_hint(args) -> str:
 def main(argv=None) -> int:
     from .sweep import SweepIncomplete
 
+    as_program = argv is None  # the `biped-hill` command itself, not a call from Python
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
     args.argv = argv
@@ -836,6 +837,9 @@ def main(argv=None) -> int:
         return 2
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if as_program:  # the outcome is decided: a late Ctrl-C must not turn it into a death by signal
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -838,6 +838,8 @@ def run_sweep(
         damaged = []
         for task in tasks:
             path = folder / f"{task.name}.npz"
+            if path.exists() and not path.is_file():
+                raise CheckpointError(f"{path}: not a file where a checkpoint belongs; remove it to resume")
             if path.exists():
                 try:
                     done.append((task, _load_task(path, task)))

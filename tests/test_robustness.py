@@ -234,6 +234,31 @@ DAMAGE = {
 }
 
 
+def test_a_folder_where_a_checkpoint_belongs_is_exit_2(tmp_path, clean_sweep, capsys):
+    import shutil
+
+    shutil.copytree(clean_sweep[0], tmp_path / PARTIAL)
+    task = tmp_path / PARTIAL / "task-0001-000000000.npz"
+    task.unlink()
+    task.mkdir()
+    rc, out, err = _run("sweep", "--resume", tmp_path, capsys=capsys)
+    assert rc == 2 and err.count("\n") == 1 and "task-0001-000000000.npz: not a file" in err, err
+
+
+def test_once_the_command_is_done_a_late_signal_cannot_kill_it(monkeypatch, capsys):
+    """A Ctrl-C after the files are written made a finished run die by SIGINT (exit -2)."""
+    monkeypatch.setattr(sys, "argv", ["biped-hill", "gait", "--samples", "40", "--json"])
+    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    try:
+        assert main() == 0
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN == signal.getsignal(signal.SIGTERM)
+    finally:
+        signal.signal(signal.SIGINT, saved[0])
+        signal.signal(signal.SIGTERM, saved[1])
+    assert main(["gait", "--samples", "40", "--json"]) == 0  # a call from Python keeps its handlers
+    assert signal.getsignal(signal.SIGINT) == saved[0]
+
+
 @pytest.mark.parametrize("how", list(DAMAGE))
 def test_a_damaged_task_is_recomputed_and_named(tmp_path, clean_sweep, how, caplog):
     import shutil

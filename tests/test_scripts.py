@@ -36,3 +36,24 @@ def test_bench_sweep_runs():
     )
     assert proc.returncode == 0, proc.stderr
     assert "ratio" in proc.stdout and "108-gait sweep" in proc.stdout
+
+
+def test_probe_reliability_small_is_clean():
+    """The adversarial probe of issue 13 at a small size: every case refuses or succeeds cleanly."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("probe_reliability", SCRIPTS / "probe_reliability.py")
+    probe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(probe)
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPTS / "probe_reliability.py"), "--small"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
+    last = proc.stdout.strip().splitlines()[-1]
+    n_clean, n_cases = int(last.split()[0]), int(last.split()[2])
+    assert last.endswith("cases clean") and n_clean == n_cases >= 60, last
+    for name in probe.Probe.CLASSES:
+        assert f"{name} " in proc.stdout, name
