@@ -695,6 +695,30 @@ def _execute_dask(tasks, scheduler, jobs, finished) -> None:
             cluster.close()
 
 
+WATCH_PERIOD = 1.0  # s between the parent's checks of its workers
+STOPPED_WORKER_GRACE = 30.0  # s a worker may stay stopped (SIGSTOP, a debugger) before the sweep gives up
+
+
+def _process_state(pid: int) -> str:
+    """The one-letter state of a process from /proc ("T": stopped), "" when unknown."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(") ", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return ""
+
+
+def _check_stopped_workers(pool, stopped_since: dict) -> None:
+    """Stop the sweep when a worker has been stopped for longer than STOPPED_WORKER_GRACE."""
+    now = time.monotonic()
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        if _process_state(proc.pid) in ("T", "t"):
+            since = stopped_since.setdefault(proc.pid, now)
+            if now - since > STOPPED_WORKER_GRACE:
+                raise _Stopped(f"worker process {proc.pid} has been stopped for {now - since:.0f} s (SIGSTOP?)")
+        else:
+            stopped_since.pop(proc.pid, None)
+
+
 def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
     """Run tasks (in worker processes when jobs > 1, or on a Dask cluster), saving each to
     ``folder`` as it finishes."""
@@ -721,7 +745,7 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
             for task in tasks:
                 finished(task, _run_task(task))
         else:
-            from concurrent.futures import as_completed
+            from concurrent.futures import FIRST_COMPLETED, wait
             from concurrent.futures.process import BrokenProcessPool
 
             context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
@@ -732,8 +756,12 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
             # the workers are forked now: import xarray (for the results) while they compute
             threading.Thread(target=importlib.import_module, args=("xarray",), daemon=True).start()
             try:
-                for fut in as_completed(futures):
-                    finished(futures[fut], fut.result())
+                pending, stopped_since = set(futures), {}
+                while pending:
+                    done, pending = wait(pending, timeout=WATCH_PERIOD, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        finished(futures[fut], fut.result())
+                    _check_stopped_workers(pool, stopped_since)
             except BrokenProcessPool:
                 raise _Stopped("a worker process died") from None
         stopped = False
@@ -743,8 +771,8 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
         if pool is not None:
             if stopped:  # do not wait for running tasks: their results would be lost anyway
                 for proc in list((getattr(pool, "_processes", None) or {}).values()):
-                    if proc.is_alive():
-                        proc.terminate()
+                    if proc.is_alive():  # a stopped worker ignores SIGTERM until continued
+                        proc.kill() if _process_state(proc.pid) == "T" else proc.terminate()
             pool.shutdown(wait=True, cancel_futures=True)
         signal.signal(signal.SIGTERM, previous)
     return results

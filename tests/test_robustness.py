@@ -130,6 +130,48 @@ def test_sigkill_of_a_parallel_sweep_leaves_no_worker_behind(tmp_path):
         proc.wait(timeout=30)
 
 
+STOPPED_SWEEP = """
+import sys
+import biped_hill.sweep as sw
+sw.STOPPED_WORKER_GRACE = 1.0
+from biped_hill.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_stopped_worker_ends_the_sweep_instead_of_hanging_it(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-c", STOPPED_SWEEP, "sweep", "--out", str(tmp_path)]
+        + ["--theta-knee", "30:84:20", "--samples", "4000", "--jobs", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.time() + 180
+        while len(_group(proc.pid)) < 3:
+            assert proc.poll() is None and time.time() < deadline, "the sweep did not start its workers"
+            time.sleep(0.05)
+        worker = max(p for p in _group(proc.pid) if p != proc.pid)
+        os.kill(worker, signal.SIGSTOP)
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 1, err
+        assert f"worker process {worker} has been stopped" in err and "--resume" in err and "Traceback" not in err
+        deadline = time.time() + 30
+        while _group(proc.pid) and time.time() < deadline:
+            time.sleep(0.05)
+        assert _group(proc.pid) == []  # the stopped worker was killed too
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait(timeout=30)
+
+
 # ---------------------------------------------------------------------------- 3. resumes that lose data
 def _copy_urdf(folder: Path) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
