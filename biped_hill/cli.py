@@ -565,6 +565,14 @@ def _cmd_reproduce(args) -> int:
     except ImportError:
         raise BipedHillError("reproduce needs matplotlib: pip install 'biped_hill[plot]'") from None
     rep = reproduce(out, grid, sampling, jobs=args.jobs, progress=None, scheduler=args.scheduler, anchor=anchor)
+    kept = [f for f in (PARTIAL, f"{PARTIAL}_hip", f"{PARTIAL}_com") if (out / f / "manifest.json").exists()]
+    if kept:  # reproduce keeps a sweep's checkpoint only when gaits failed for the machine's reasons
+        print(
+            f"biped-hill: some gaits failed for a reason outside the model (see the error column); their "
+            f"checkpoints are kept in {', '.join(kept)}: fix it and run biped-hill reproduce --resume {out}",
+            file=sys.stderr,
+        )
+    status = 1 if kept else 0
     if args.json:
         from .sweep import optimum_dict
 
@@ -572,7 +580,7 @@ def _cmd_reproduce(args) -> int:
         out["verification_passed"] = None if rep.verification is None else rep.verification.passed
         out["files"] = {k: str(v) for k, v in rep.files.items()}
         print(json.dumps(_jsonable(out), allow_nan=False))
-        return 0
+        return status
     _print_sweep(rep.sweep, out, rep.files.values())
     if rep.optimum_result is not None:
         s = rep.optimum_result.summary
@@ -589,7 +597,7 @@ def _cmd_reproduce(args) -> int:
         ]
         print("verification of the optimum: " + ", ".join(verdicts))
     print(f"report: {rep.files['report_html']} and {rep.files['report_md']}")
-    return 0
+    return status
 
 
 MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo

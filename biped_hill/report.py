@@ -590,8 +590,9 @@ def reproduce(
         f"netcdf_{other}": write_netcdf(alt_sweep.dataset, out / f"sweep_{other}.nc"),
         f"csv_{other}": write_csv(alt_sweep.dataset, out / f"sweep_{other}.csv"),
     }
-    for folder in (PARTIAL, f"{PARTIAL}_{other}"):
-        remove_checkpoint(out / folder)  # only the files the sweeps wrote
+    for folder, done in ((PARTIAL, sweep), (f"{PARTIAL}_{other}", alt_sweep)):
+        if not done.n_retry:  # gaits that failed for the machine's reasons stay resumable
+            remove_checkpoint(out / folder)  # only the files the sweeps wrote
     robot = load_robot()
     result = verification = muscles = None
     figs = {}

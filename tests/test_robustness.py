@@ -735,3 +735,24 @@ def test_run_gait_checks_its_arguments_before_planning(robot, monkeypatch):
     monkeypatch.setattr(G, "plan_gait", lambda *a, **k: pytest.fail("planned before checking the arguments"))
     with pytest.raises(ParameterError, match="geometry = 0.15: must be a Geometry"):
         G.run_gait(geometry=0.15, robot=robot)
+
+
+def test_reproduce_keeps_the_checkpoint_of_gaits_that_failed_for_the_machine(tmp_path, reproduced, capsys, monkeypatch):
+    import biped_hill.sweep as sw
+
+    real = sw._planned
+
+    def no_memory(theta_knee, sampling, template, urdf, anchor="hip", solved=None):
+        if anchor == "com":
+            raise MemoryError("planted")
+        return real(theta_knee, sampling, template, urdf, anchor, solved)
+
+    monkeypatch.setattr(sw, "_planned", no_memory)
+    rc, out, err = _run("reproduce", "--out", tmp_path, *REPRO, capsys=capsys)
+    assert rc == 1 and "outside the model" in err and f"reproduce --resume {tmp_path}" in err, err
+    assert not (tmp_path / PARTIAL).exists() and (tmp_path / f"{PARTIAL}_com" / "manifest.json").exists()
+    monkeypatch.setattr(sw, "_planned", real)
+    rc, out, err = _run("reproduce", "--resume", tmp_path, "--jobs", "1", capsys=capsys)
+    assert rc == 0, err
+    assert (tmp_path / "sweep_com.csv").read_bytes() == (reproduced / "sweep_com.csv").read_bytes()
+    assert _files(tmp_path) == _files(reproduced)
