@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import errno
+import importlib.util
 import io
 import json
 import os
@@ -357,25 +358,29 @@ class Probe:
                 )
                 same = r.returncode == 0 and (out / "sweep.csv").read_bytes() == (whole / "sweep.csv").read_bytes()
                 self.record(f"{name}: resumed to the same table", same, r.stderr.decode()[-200:])
-        # SIGKILL of the parent: no worker survives
-        out = self.fresh("sigkill")
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "biped_hill.cli", "sweep", "--out", str(out), *grid, "--jobs", "2"],
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            start_new_session=True,
-        )
-        try:
-            time.sleep(rng.uniform(1.0, 3.0))
-            proc.kill()
-            proc.wait(timeout=30)
-            deadline = time.time() + 30
-            while _group(proc.pid) and time.time() < deadline:
-                time.sleep(0.1)
-            self.record("signals SIGKILL of the parent: no worker left", not _group(proc.pid))
-        finally:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
+        # SIGKILL of the parent: no worker survives (the process pool, and a Dask LocalCluster)
+        pools = [[]]
+        if not self.small and importlib.util.find_spec("distributed") is not None:
+            pools.append(["--scheduler", "local"])
+        for extra in pools:
+            out = self.fresh("sigkill")
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "biped_hill.cli", "sweep", "--out", str(out), *grid, "--jobs", "2", *extra],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,
+            )
+            try:
+                time.sleep(rng.uniform(1.0, 3.0) + (3.0 if extra else 0.0))
+                proc.kill()
+                proc.wait(timeout=30)
+                deadline = time.time() + 30
+                while _group(proc.pid) and time.time() < deadline:
+                    time.sleep(0.1)
+                self.record(f"signals SIGKILL of the parent {' '.join(extra)}: no worker left", not _group(proc.pid))
+            finally:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGKILL)
 
     CLASSES = ("options", "urdf", "paths", "checkpoint", "disk", "work", "library", "signals")
 
