@@ -26,7 +26,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a usage error in one line and exits 2.
 
     Arguments such as ``-inf``, ``-nan`` and ``-1e-3`` are values, not options (argparse's
-    default only knows ``-1`` and ``-.5``), so ``--zd0 -1e-3`` reaches the range check.
+    default only knows ``-1`` and ``-.5``), so ``--theta-knee -1e-3`` reaches the range check.
     """
 
     def __init__(self, *args, **kwargs):
