@@ -7,8 +7,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
+import os
+import re
+import signal
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -28,11 +33,18 @@ class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error in one line and exits 2."""
+    """argparse that reports a usage error in one line and exits 2.
+
+    Arguments such as ``-inf``, ``-nan`` and ``-1e-3`` are values, not options (argparse's
+    default only knows ``-1`` and ``-.5``), so ``--theta-knee -1e-3`` reaches the range check.
+    """
 
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("formatter_class", _Formatter)
         super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
+        )
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -397,12 +409,38 @@ def format_verification(verification) -> str:
     return "\n".join(lines)
 
 
+# the file endings matplotlib's Agg, PDF, SVG and PS backends write
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+
+
+def _check_plot(path, option: str):
+    """Check a figure path and that matplotlib is installed, before any work; None if no plot."""
+    if not path:
+        return None
+    from .files import check_output_file
+
+    target = check_output_file(path, option, FIGURE_SUFFIXES)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise BipedHillError(f"{option} needs matplotlib: pip install 'biped_hill[plot]'") from None
+    return target
+
+
+def _save_figure(fig, path, dpi) -> None:
+    from .files import atomic_write
+
+    fmt = Path(path).suffix.lower().lstrip(".")
+    atomic_write(path, lambda p: fig.savefig(p, dpi=dpi, format=fmt))
+
+
 def _cmd_verify(args) -> int:
     from .gait import run_gait
     from .model import load_robot
     from .verify import LEVELS, VerifySettings, verify_gait
 
     settings = VerifySettings(rtol=args.rtol, atol=args.atol, method=args.method)
+    _check_plot(args.plot, "--plot")
     robot = load_robot(args.urdf)
     result = run_gait(robot=robot, **_gait_inputs(args))
     levels = LEVELS if args.level == "both" else (args.level,)
@@ -410,7 +448,7 @@ def _cmd_verify(args) -> int:
     if args.plot:
         from .figures import plot_verification
 
-        plot_verification(result, verification).savefig(args.plot, dpi=110)
+        _save_figure(plot_verification(result, verification), args.plot, 110)
     if args.json:
         print(dumps(verify_dict(verification)))
     else:
@@ -418,6 +456,9 @@ def _cmd_verify(args) -> int:
         if args.plot:
             print(f"\nplot written to {args.plot}")
     return 0
+
+
+MAX_AXIS_VALUES = 1_000_000  # values of one grid axis from START:STOP:NUM
 
 
 def _grid_values(text: str) -> list[float]:
@@ -434,6 +475,10 @@ def _grid_values(text: str) -> list[float]:
             raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:NUM") from None
         if num < 1:
             raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at least 1")
+        if num > MAX_AXIS_VALUES:
+            raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at most {MAX_AXIS_VALUES}")
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise argparse.ArgumentTypeError(f"{text!r}: START and STOP must be finite")
         return [float(x) for x in np.linspace(start, stop, num)]
     try:
         return [float(text)]
@@ -525,22 +570,117 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
     print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
 
 
-def _cmd_sweep(args) -> int:
-    import shutil
-    from pathlib import Path
+_UNSET = object()
+# the options that define a sweep: a resumed sweep keeps the recorded ones
+SWEEP_DEFINING = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "xa0", "samples", "anchor")
 
-    from .sweep import PARTIAL, optimum_dict, resume_sweep, run_sweep, sidecar_path, write_csv, write_netcdf
+
+def _given_options(args) -> set:
+    """The destinations of the options given on the command line (not left at their default)."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[args.command]
+    for action in sub._actions:
+        if action.dest != "help":
+            action.default = _UNSET
+    again = parser.parse_args(args.argv)
+    return {k for k, v in vars(again).items() if v is not _UNSET and k in {a.dest for a in sub._actions}}
+
+
+def _check_resume_options(args, recorded: dict) -> None:
+    """Refuse sweep-defining options that differ from the recorded sweep's (they would be ignored)."""
+    given = _given_options(args) & (set(SWEEP_DEFINING) | {"urdf"})
+    if not given:
+        return
+    grid, sampling = _grid_from(args)
+    asked = {
+        "theta_knee": grid.theta_knee,
+        "l_ex": grid.l_ex,
+        "theta_ex_knee": grid.theta_ex_knee,
+        "theta_ex_hip": grid.theta_ex_hip,
+        "k1": grid.k1,
+        "k2": grid.k2,
+        "c1": grid.c1,
+        "xa0": grid.x_a0,
+        "samples": sampling.samples,
+        "anchor": args.anchor,
+        "hill_convention": grid.hill_convention,
+        "urdf": None if getattr(args, "urdf", None) is None else str(Path(args.urdf).absolute()),
+    }
+    rgrid, rsampling = recorded["grid"], recorded["sampling"]
+    had = {
+        "theta_knee": rgrid.theta_knee,
+        "l_ex": rgrid.l_ex,
+        "theta_ex_knee": rgrid.theta_ex_knee,
+        "theta_ex_hip": rgrid.theta_ex_hip,
+        "k1": rgrid.k1,
+        "k2": rgrid.k2,
+        "c1": rgrid.c1,
+        "xa0": rgrid.x_a0,
+        "samples": rsampling.samples,
+        "anchor": recorded["anchor"],
+        "hill_convention": rgrid.hill_convention,
+        "urdf": recorded["urdf"],
+    }
+    for dest in sorted(given):
+        if asked[dest] != had[dest]:
+            flag = "--" + dest.replace("_", "-")
+            shown = lambda v: " ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else str(v)  # noqa: E731
+            raise BipedHillError(
+                f"{flag} {shown(asked[dest])} differs from the resumed sweep's {shown(had[dest])}: "
+                "--resume keeps the recorded parameters (omit the option, or start a new sweep with --out)"
+            )
+
+
+def _final_files(out: Path, names) -> None:
+    """Check, before computing, that each final file of a run can replace what is there."""
+    from .files import resolve_target
+
+    for name in names:
+        resolve_target(out / name, "--out")
+
+
+def _resumable(out: Path, folders) -> str | None:
+    """Why ``out`` cannot be resumed: None if a checkpoint is there, else a message."""
+    if any((out / f / "manifest.json").exists() for f in folders):
+        return None
+    return "complete" if (out / "sweep.nc").is_file() else "missing"
+
+
+def _cmd_sweep(args) -> int:
+    from .files import check_output_dir, remove_stale_temporaries
+    from .sweep import (
+        PARTIAL,
+        SweepIncomplete,
+        optimum_dict,
+        remove_checkpoint,
+        resume_sweep,
+        run_sweep,
+        sidecar_path,
+        sweep_from_manifest,
+        write_csv,
+        write_netcdf,
+    )
 
     if args.resume:
         out = Path(args.resume)
+        state = _resumable(out, (PARTIAL,))
+        if state == "complete":
+            print(f"biped-hill: the sweep in {out} is complete (sweep.nc and sweep.csv); nothing to resume")
+            return 0
+        if state == "missing":
+            raise BipedHillError(f"{out}: no sweep to resume (no {PARTIAL}/manifest.json)")
+        _check_resume_options(args, sweep_from_manifest(out / PARTIAL))
+        check_output_dir(out, "--resume")
+        _final_files(out, ("sweep.nc", "sweep.csv"))
+        remove_stale_temporaries(out)
         result = resume_sweep(out / PARTIAL, jobs=args.jobs, progress=_progress(args), scheduler=args.scheduler)
     else:
         if not args.out:
             raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
         grid, sampling = _grid_from(args)
         anchor, clearance, rules = _physical_inputs(args)
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        out = check_output_dir(args.out, "--out")
+        _final_files(out, ("sweep.nc", "sweep.csv", "sweep.json"))
         result = run_sweep(
             grid,
             sampling,
@@ -553,25 +693,100 @@ def _cmd_sweep(args) -> int:
             clearance=clearance,
             rules=rules,
         )
-    files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
-    files.append(sidecar_path(files[1]))
-    shutil.rmtree(out / PARTIAL, ignore_errors=True)  # the final files hold everything now
+    try:
+        files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
+        files.append(sidecar_path(files[1]))
+    except KeyboardInterrupt:
+        raise SweepIncomplete(
+            f"sweep interrupted while writing its files; every gait is kept in {out / PARTIAL}",
+            0,
+            result.n_gaits,
+            out / PARTIAL,
+        ) from None
+    except BipedHillError as exc:
+        raise BipedHillError(
+            f"{exc}; every gait is kept in {out / PARTIAL}: resume with biped-hill sweep --resume {out}"
+        ) from None
+    if result.n_retry:
+        print(
+            f"biped-hill: {result.n_retry} gaits failed for a reason outside the model (see the error column); "
+            f"they are not checkpointed: fix it and run biped-hill sweep --resume {out}",
+            file=sys.stderr,
+        )
+    else:
+        remove_checkpoint(out / PARTIAL)  # the final files hold everything now
     if args.json:
         print(dumps(optimum_dict(result)))
     else:
         _print_sweep(result, out, files)
-    return 0
+    return 1 if result.n_retry else 0
+
+
+REPRODUCE_FILES = ("sweep.nc", "sweep.csv", "report.md", "report.html", "optimum.json")
 
 
 def _cmd_reproduce(args) -> int:
+    from .files import check_output_dir, remove_stale_temporaries
     from .report import reproduce
+    from .sweep import PARTIAL, read_netcdf, sweep_from_manifest
 
-    grid, sampling = _grid_from(args)
-    anchor, clearance, rules = _physical_inputs(args)
-    if not args.out:
-        raise BipedHillError("reproduce needs --out DIR")
+    if args.resume:
+        out = Path(args.resume)
+        recorded = None
+        for folder in (PARTIAL, f"{PARTIAL}_hip", f"{PARTIAL}_com"):  # the main sweep's, else the comparison's
+            if (out / folder / "manifest.json").exists():
+                recorded = sweep_from_manifest(out / folder)
+                if folder != PARTIAL:  # the comparison runs the other anchor
+                    recorded["anchor"] = "com" if recorded["anchor"] == "hip" else "hip"
+                break
+        if recorded is None and (out / "report.html").is_file():
+            print(f"biped-hill: the reproduction in {out} is complete (report.html); nothing to resume")
+            return 0
+        if recorded is None and (out / "sweep.nc").is_file():  # stopped after the sweeps: the rest again
+            from .params import Sampling
+            from .sweep import SweepGrid
+
+            attrs = read_netcdf(out / "sweep.nc").attrs
+            recorded = {
+                "grid": SweepGrid(
+                    **{k: v if k == "hill_convention" else tuple(v) for k, v in json.loads(attrs["grid"]).items()}
+                ),
+                "sampling": Sampling(**json.loads(attrs["sampling"])),
+                "anchor": attrs["anchor"],
+                "urdf": None,
+            }
+            if "clearance" in attrs:
+                recorded["clearance"] = json.loads(attrs["clearance"])
+            if "rules" in attrs:
+                from .params import FeasibilityRules
+
+                recorded["rules"] = FeasibilityRules(**json.loads(attrs["rules"]))
+        if recorded is None:
+            raise BipedHillError(f"{out}: no reproduction to resume (no {PARTIAL}/manifest.json, no sweep.nc)")
+        _check_resume_options(args, recorded)
+        grid, sampling, anchor = recorded["grid"], recorded["sampling"], recorded["anchor"]
+        clearance, rules, urdf = recorded.get("clearance"), recorded.get("rules"), recorded.get("urdf")
+        out = check_output_dir(out, "--resume")
+        remove_stale_temporaries(out)
+        remove_stale_temporaries(out / "figures")
+    else:
+        grid, sampling = _grid_from(args)
+        if not args.out:
+            raise BipedHillError("reproduce needs --out DIR (or --resume DIR)")
+        anchor, clearance, rules = _physical_inputs(args)
+        urdf = args.urdf
+        from .model import load_robot
+
+        load_robot(urdf)  # a bad model is refused before anything is created or computed
+        out = check_output_dir(args.out, "--out")
+    check_output_dir(out / "figures", "--out")
+    _final_files(out, REPRODUCE_FILES)
+    try:  # the figures need the optional extra: say so before the sweeps, not after
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise BipedHillError("reproduce needs matplotlib: pip install 'biped_hill[plot]'") from None
     rep = reproduce(
-        args.out,
+        out,
         grid,
         sampling,
         jobs=args.jobs,
@@ -580,17 +795,25 @@ def _cmd_reproduce(args) -> int:
         anchor=anchor,
         clearance=clearance,
         rules=rules,
-        urdf=args.urdf,
+        urdf=urdf,
     )
+    kept = sorted(f.parent.name for f in out.glob(f"{PARTIAL}*/manifest.json"))
+    if kept:  # reproduce keeps a sweep's checkpoint only when gaits failed for the machine's reasons
+        print(
+            f"biped-hill: some gaits failed for a reason outside the model (see the error column); their "
+            f"checkpoints are kept in {', '.join(kept)}: fix it and run biped-hill reproduce --resume {out}",
+            file=sys.stderr,
+        )
+    status = 1 if kept else 0
     if args.json:
         from .sweep import optimum_dict
 
-        out = optimum_dict(rep.sweep)
-        out["verification_passed"] = None if rep.verification is None else rep.verification.passed
-        out["files"] = {k: str(v) for k, v in rep.files.items()}
-        print(dumps(out))
-        return 0
-    _print_sweep(rep.sweep, args.out, rep.files.values())
+        obj = optimum_dict(rep.sweep)
+        obj["verification_passed"] = None if rep.verification is None else rep.verification.passed
+        obj["files"] = {k: str(v) for k, v in rep.files.items()}
+        print(dumps(obj))
+        return status
+    _print_sweep(rep.sweep, out, rep.files.values())
     if rep.optimum_result is not None:
         s = rep.optimum_result.summary
         print(
@@ -607,19 +830,30 @@ def _cmd_reproduce(args) -> int:
         ]
         print("verification of the optimum: " + ", ".join(verdicts))
     print(f"report: {rep.files['report_html']} and {rep.files['report_md']}")
-    return 0
+    return status
+
+
+MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo
 
 
 def _cmd_replay(args) -> int:
     from .gait import run_gait
     from .model import load_robot
-    from .replay import export_html, replay
+    from .params import check_range
+    from .replay import _meshcat, export_html, replay
 
+    check_range("wait", args.wait, 0.0, MAX_WAIT, lo_open=False, hi_open=False, unit="s")
     movie = args.gif or args.mp4
     if movie:
         from .replay import check_movie_path
 
         check_movie_path(movie)  # before the work: suffix and ffmpeg
+    else:
+        _meshcat()  # the optional extra, before any work
+    if args.html:
+        from .files import check_output_file
+
+        check_output_file(args.html, "--html")
     robot = load_robot(args.urdf)
     result = run_gait(robot=robot, **_gait_inputs(args))
     if movie:
@@ -695,6 +929,7 @@ def _cmd_optimize(args) -> int:
         free_geometry=args.free_geometry,
         free_theta_knee=args.free_theta_knee,
     )
+    _check_plot(args.plot, "--plot")
     robot = load_robot(args.urdf)
     opt = optimize_muscles(
         robot,
@@ -711,7 +946,7 @@ def _cmd_optimize(args) -> int:
         from .figures import fig_sensitivity
 
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
-        fig_sensitivity(sensitivity(ev, inputs["hill"]), opt).savefig(args.plot, dpi=100)
+        _save_figure(fig_sensitivity(sensitivity(ev, inputs["hill"]), opt), args.plot, 100)
     strict = _strict_verdict(robot, inputs, opt)
     if args.json:
         out = optimum_json(opt)
@@ -833,6 +1068,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_grid_options(p)
     p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+    p.add_argument(
+        "--resume", metavar="DIR", help="finish the interrupted reproduction in DIR (its parameters are kept)"
+    )
     p.set_defaults(func=_cmd_reproduce)
 
     p = add(
@@ -883,29 +1121,54 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _on_sigterm(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _resume_hint(args) -> str:
+    """How to finish an interrupted run of this command (empty when there is nothing to resume)."""
+    if args.command not in ("sweep", "reproduce"):
+        return ""
+    out = args.resume or args.out
+    return f"; resume with: biped-hill {args.command} --resume {out}" if out else ""
+
+
 def main(argv=None) -> int:
     """Run the ``biped-hill`` command with ``argv`` (default: the process arguments); the exit status."""
     from .sweep import SweepIncomplete
 
+    as_program = argv is None  # the `biped-hill` command itself, not a call from Python
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     if not argv:  # a usage and the commands, not one error line
         parser.print_help(sys.stderr)
         return 2
     args = parser.parse_args(argv)
+    args.argv = argv
     _configure_logging(args.quiet)
+    # SIGTERM stops the command like Ctrl-C, also while the final files are written: temporary
+    # files are removed and the checkpoints kept (the default action would leave both behind)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
+    except BrokenPipeError:  # `biped-hill ... | head`: the reader has gone, so stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except SweepIncomplete as exc:
-        hint = f"; resume with: biped-hill sweep --resume {exc.folder.parent}" if exc.folder is not None else ""
+        hint = _resume_hint(args) if exc.folder is not None else ""
         print(f"biped-hill: {exc}{hint}", file=sys.stderr)
         return 130 if "interrupted" in str(exc) else 1
     except KeyboardInterrupt:
-        print("biped-hill: interrupted", file=sys.stderr)
+        print(f"biped-hill: interrupted{_resume_hint(args)}", file=sys.stderr)
         return 130
     except BipedHillError as exc:
         print(f"biped-hill: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if as_program:  # the outcome is decided: a late Ctrl-C must not turn it into a death by signal
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 if __name__ == "__main__":  # pragma: no cover

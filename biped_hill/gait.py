@@ -16,6 +16,7 @@ import numpy as np
 from .display import html_table, short_repr
 from .dynamics import StepDynamics, step_dynamics
 from .energetics import (
+    UNPHYSICAL_REASON,
     Summary,
     cost_of_transport,
     friction_ratio,
@@ -28,6 +29,7 @@ from .energetics import (
     strain_exceeds,
     strain_reasons,
     strict_plan_reasons,
+    unphysical,
 )
 from .model import Robot, load_robot
 from .muscle import (
@@ -39,7 +41,7 @@ from .muscle import (
     slack_lengths,
     tendon_strain,
 )
-from .params import N_MUSCLES, PMB_SAMPLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
+from .params import N_MUSCLES, PMB_SAMPLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, check_type
 from .plan import Plan, plan_step
 from .quadrature import trapezoid_weights
 from .template import Template
@@ -204,6 +206,9 @@ def plan_gait(
     robot: Robot, gait: GaitParams | None = None, sampling: Sampling | None = None, template: Template | None = None
 ) -> PlannedGait:
     """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
+    check_type("robot", robot, Robot, optional=False)
+    check_type("gait", gait, GaitParams)
+    check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
     return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count)
@@ -256,6 +261,8 @@ class GeometryScores:
     feasible : ndarray of bool, shape (G,)
     strain_fails : ndarray of bool, shape (G, 4)
         Muscles whose tendon strain exceeds the strict limit (all False without strict rules).
+    unphysical : ndarray of bool, shape (G,)
+        A result is not finite or a tendon slack length exceeds SLACK_MAX (see energetics).
     """
 
     geometries: GeometryBatch
@@ -268,6 +275,7 @@ class GeometryScores:
     moment_arm_fails: np.ndarray
     feasible: np.ndarray
     strain_fails: np.ndarray | None = None
+    unphysical: np.ndarray | None = None
 
 
 def score_geometries(
@@ -308,11 +316,14 @@ def score_geometries(
                 signed_peak(st.contractile.f_h, fl.contractile.f_h),
                 fails,
                 strained,
+                unphysical(x_b0, np.max(np.abs(peak), axis=-1), work_f, work_fh),
             )
         )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained = (np.concatenate(x) for x in zip(*parts, strict=True))
-    feasible = ~np.any(fails, axis=-1) & ~np.any(strained, axis=-1) & plan_ok
-    return GeometryScores(geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, feasible, strained)
+    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad = (np.concatenate(x) for x in zip(*parts, strict=True))
+    feasible = ~np.any(fails, axis=-1) & ~np.any(strained, axis=-1) & plan_ok & ~bad
+    return GeometryScores(
+        geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, feasible, strain_fails=strained, unphysical=bad
+    )
 
 
 def _step_strain(stance: PhaseMuscles, flight: PhaseMuscles, x_b0: np.ndarray) -> np.ndarray:
@@ -335,6 +346,11 @@ def muscle_layer(
     ``rules`` (default: the paper's two rules) decides the feasibility verdict and its reasons.
     """
     rules = rules or FeasibilityRules()
+    check_type("robot", robot, Robot, optional=False)
+    check_type("planned", planned, PlannedGait, optional=False)
+    check_type("geometry", geometry, Geometry)
+    check_type("hill", hill, HillParams)
+    check_type("sampling", sampling, Sampling)
     geometry = geometry or Geometry()
     hill = hill or HillParams()
     sampling = sampling or Sampling()
@@ -354,6 +370,8 @@ def muscle_layer(
     res = plan.residuals
     cot = lambda w: cost_of_transport(w, robot.mass, g, tpl.step_length)  # noqa: E731
     tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
+    if unphysical(x_b0, np.max(np.abs(tension_peak)), work_f, work_fh):
+        reasons.append(UNPHYSICAL_REASON)
     summary = Summary(
         cot_pmb=planned.cot_pmb,
         cot_f=cot(work_f),
@@ -416,6 +434,14 @@ def run_gait(
     -------
     GaitResult
     """
+    for name, value, cls in (
+        ("gait", gait, GaitParams),
+        ("geometry", geometry, Geometry),
+        ("hill", hill, HillParams),
+        ("sampling", sampling, Sampling),
+        ("robot", robot, Robot),
+    ):  # before any work
+        check_type(name, value, cls)
     robot = robot or load_robot()
     sampling = sampling or Sampling()
     (hill or HillParams()).arrays(N_MUSCLES)  # per-muscle values for the paper's four muscles, before planning
@@ -565,6 +591,8 @@ def arrangement_layer(
         reasons.append(
             f"muscle {arr.names[i]}: tendon strain {strain[k, i]:.4g} > {rules.max_strain:g} (at t = {t_all[k]:.4f} s)"
         )
+    if unphysical(x_b0, np.nanmax(np.abs(signed_peak(st.forces.tension, fl.forces.tension))), work_f, work_fh):
+        reasons.append(UNPHYSICAL_REASON)
     pulling = hill.force_sign * np.concatenate([st.contractile.f_h, fl.contractile.f_h])  # tension-signed
     weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
     push = np.where(arr.tension_only, weights @ (pulling < 0.0) / weights.sum(), 0.0)

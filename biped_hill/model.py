@@ -35,6 +35,14 @@ TOE_FRAMES = ("toe_1", "toe_2")
 IX, IZ, HIP1, KNEE1, HIP2, KNEE2 = range(6)
 BASE = slice(0, 2)
 JOINTS = slice(2, 6)
+# PlanarChain.sign each joint kind needs: the hip angle is the thigh angle (axis -y), the knee
+# angle the flexion phi_th - phi_sh (axis +y)
+AXIS_SIGN = {"hip": 1.0, "knee": -1.0}
+AXIS_TEXT = {1.0: "0 -1 0", -1.0: "0 1 0"}
+AXIS_MEANING = {
+    "hip": "the angle is the thigh angle from the downward vertical, positive with the knee ahead",
+    "knee": "the angle is the knee flexion, positive with the knee forward",
+}
 
 
 def default_urdf_path() -> Path:
@@ -254,6 +262,32 @@ def _require(cond: bool, path: Path, message: str):
         raise ModelError(f"{path}: {message}")
 
 
+def _check_urdf_numbers(tree, path: Path) -> None:
+    """Masses and inertias as written: Pinocchio reads 'nan' or 'inf' without complaint."""
+    for link in tree.getroot().iter("link"):
+        name = link.get("name")
+        for tag, attrs in (("mass", ("value",)), ("inertia", ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))):
+            for element in link.findall(f"inertial/{tag}"):
+                for attr in attrs:
+                    text = element.get(attr)
+                    try:
+                        ok = text is None or math.isfinite(float(text))
+                    except ValueError:
+                        ok = False
+                    _require(ok, path, f"link {name} has {tag} {attr} = {text!r} (must be a finite number)")
+
+
+def _check_meshes(tree, path: Path) -> None:
+    """Every mesh file a visual or collision names must exist (replay loads them)."""
+    for mesh in tree.getroot().iter("mesh"):
+        name = mesh.get("filename") or ""
+        if name.startswith("package://"):
+            continue  # resolved through ROS package paths, which this package does not know
+        file = Path(name.removeprefix("file://"))
+        file = file if file.is_absolute() else path.parent / file
+        _require(file.is_file(), path, f"mesh file {name!r} not found (looked for {file})")
+
+
 def load_robot(source=None) -> Robot:
     """Load the biped into Pinocchio and check it.
 
@@ -279,11 +313,16 @@ def load_robot(source=None) -> Robot:
     if source is not None and not isinstance(source, str | os.PathLike):
         raise ModelError(f"robot: expected a URDF path, a pin.Model or a RobotWrapper, got {type(source).__name__}")
     path = Path(source) if source is not None else default_urdf_path()
+    _require(not path.is_dir(), path, "is a folder, not a URDF file")
     _require(path.is_file(), path, "no such file")
     try:
-        ET.parse(path)
+        tree = ET.parse(path)
     except ET.ParseError as exc:
         raise ModelError(f"{path}: not valid XML ({exc})") from None
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    _check_urdf_numbers(tree, path)
+    _check_meshes(tree, path)
     with _captured_stderr() as captured:
         try:
             model = pin.buildModelFromUrdf(str(path))
@@ -309,6 +348,17 @@ def _checked(model: pin.Model, path, urdf_path: Path | None, visual_model) -> Ro
     _require(chain.kind[1:3] == ("px", "pz"), path, "base_x and base_z must be prismatic along x and z")
     for i in range(3, model.njoints):
         _require(chain.kind[i] == "r", path, f"joint {model.names[i]} must be revolute about y")
+    # the plan writes q in the package's convention (hip = thigh angle, knee = flexion); an
+    # equivalent robot with a flipped axis would be driven mirror-wise, so it is refused
+    for i in range(3, model.njoints):
+        want = AXIS_SIGN[model.names[i].split("_")[0]]
+        if chain.sign[i] != want:
+            _require(
+                False,
+                path,
+                f"joint {model.names[i]} has axis {AXIS_TEXT[-want]}; this package needs axis {AXIS_TEXT[want]} "
+                f"({AXIS_MEANING[model.names[i].split('_')[0]]})",
+            )
     for i in range(2, model.njoints):
         inertia = model.inertias[i]
         link = _link_of_joint(model, i)

@@ -969,7 +969,6 @@ def reproduce(
     else than the cores, so none for ``jobs=1``); 0 draws them here, one after another. The
     files are the same.
     """
-    import shutil
     from dataclasses import asdict, replace
 
     from . import figures as F
@@ -983,6 +982,7 @@ def reproduce(
         SweepGrid,
         atomic_write,
         optimum_dict,
+        remove_checkpoint,
         run_sweep,
         sidecar_path,
         write_csv,
@@ -1012,7 +1012,8 @@ def reproduce(
             )
             files["csv" + (f"_{key}" if key else "")] = write_csv(runs[(anc, conv)].dataset, out / f"sweep{suffix}.csv")
             files["csv_metadata" + (f"_{key}" if key else "")] = sidecar_path(out / f"sweep{suffix}.csv")
-            shutil.rmtree(out / f"{PARTIAL}{suffix}", ignore_errors=True)
+            if not runs[(anc, conv)].n_retry:  # gaits that failed for the machine's reasons stay resumable
+                remove_checkpoint(out / f"{PARTIAL}{suffix}")  # only the files the sweep wrote
     sweep, alt_sweep = runs[(anchor, convention)], runs[(other, convention)]
     physical = run_sweep(
         grid,
@@ -1029,7 +1030,8 @@ def reproduce(
     files["netcdf_physical"] = write_netcdf(physical.dataset, out / "sweep_physical.nc")
     files["csv_physical"] = write_csv(physical.dataset, out / "sweep_physical.csv")
     files["csv_metadata_physical"] = sidecar_path(out / "sweep_physical.csv")
-    shutil.rmtree(out / f"{PARTIAL}_physical", ignore_errors=True)
+    if not physical.n_retry:
+        remove_checkpoint(out / f"{PARTIAL}_physical")
     timings["sweeps"] = time.perf_counter() - clock
     result = verification = muscles = None
     fig_dir = out / "figures"

@@ -18,11 +18,14 @@ dimension. Attributes record the package version and every parameter value used.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import itertools
 import json
+import logging
 import multiprocessing as mp
 import os
+import re
 import sys
 import threading
 import time
@@ -34,17 +37,32 @@ import numpy as np
 
 from . import __version__
 from .display import html_table, short_repr
-from .errors import BipedHillError, ParameterError
+from .energetics import UNPHYSICAL_REASON
+from .errors import BipedHillError, CheckpointError, OutputError, ParameterError
+from .files import atomic_write, remove_stale_temporaries
 from .gait import plan_gait, score_geometries
 from .jsonio import dumps
+from .limits import check_memory
 from .model import load_robot
 from .muscle import GeometryBatch
-from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams, check_convention
+from .params import (
+    FeasibilityRules,
+    GaitParams,
+    Geometry,
+    HillParams,
+    Sampling,
+    TemplateParams,
+    check_convention,
+    check_type,
+)
 from .template import solve_template
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
 HILL_DIMS = ("k1", "k2", "c1", "x_a0")
 DIMS = GAIT_DIMS + HILL_DIMS
+LOG = logging.getLogger("biped_hill")
+# peak memory of one gait through the sweep: task arrays, the Dataset and the CSV table
+BYTES_PER_GAIT = 2048
 UNITS = {
     "theta_knee": "deg",
     "L_ex": "m",
@@ -78,9 +96,13 @@ PLAN_VARS = {
 
 
 def _values(name: str, values) -> tuple[float, ...]:
+    from .params import check_real
+
+    if values is None or isinstance(values, str | bytes):
+        raise ParameterError(name, values, "must be a number or a sequence of numbers")
     if np.ndim(values) == 0:
         values = (values,)
-    out = tuple(float(v) for v in values)
+    out = tuple(check_real(name, v) for v in values)
     if not out:
         raise ParameterError(name, values, "needs at least one value")
     if len(set(out)) != len(out):
@@ -108,7 +130,19 @@ class SweepGrid:
     hill_convention: str = "physical"
 
     def __post_init__(self):
-        for name in ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0"):
+        names = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0")
+        sizes = []
+        for name in names:  # the size first: a grid too big for memory is refused before any work
+            value = getattr(self, name)
+            if value is None or isinstance(value, str | bytes):
+                raise ParameterError(name, value, "must be a number or a sequence of numbers")
+            try:
+                sizes.append(1 if np.ndim(value) == 0 else len(value))
+            except TypeError:
+                raise ParameterError(name, value, "must be a number or a sequence of numbers") from None
+        n = float(np.prod(np.array(sizes, dtype=float)))
+        check_memory("grid", "x".join(str(k) for k in sizes), n * BYTES_PER_GAIT, f"a grid of {n:.6g} gaits")
+        for name in names:
             object.__setattr__(self, name, _values(name, getattr(self, name)))
         check_convention(self.hill_convention, "hill_convention")
         # every value through the parameter classes' own checks
@@ -207,6 +241,9 @@ class SweepResult:
     n_gaits, n_feasible, n_failed : int
     elapsed : float
         Wall time of the computation, s.
+    n_retry : int
+        Gaits that failed for a reason outside the model (a file, memory): their tasks are
+        not checkpointed, so ``resume_sweep`` computes them again.
     """
 
     dataset: object
@@ -215,6 +252,7 @@ class SweepResult:
     n_feasible: int
     n_failed: int
     elapsed: float = field(default=0.0, compare=False)
+    n_retry: int = 0
 
     def _rows(self) -> list[tuple[str, str]]:
         o = self.optimum
@@ -275,13 +313,15 @@ def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, cl
     return _PLANS[key]
 
 
-def _reasons(fails: np.ndarray, lifts_off: bool, strict=(), strained=None) -> str:
+def _reasons(fails: np.ndarray, lifts_off: bool, strict=(), strained=None, unphysical: bool = False) -> str:
     parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
     if lifts_off:
         parts.append("stance vertical ground reaction negative")
     parts += list(strict)  # the strict rules of the plan (toes, impulse, friction)
     if strained is not None:
         parts += [f"muscle {i + 1}: tendon strain above the limit" for i in np.nonzero(strained)[0]]
+    if unphysical:
+        parts.append(UNPHYSICAL_REASON)
     return "; ".join(parts)
 
 
@@ -335,6 +375,10 @@ def _plan_values(planned) -> dict:
     }
 
 
+# failures that come from the machine (memory, files), not from the gait: a resume retries them
+ENVIRONMENT_ERRORS = (OSError, MemoryError, ImportError)
+
+
 def _run_task(task: _Task) -> dict:
     """Score one task. Never raises for a failing gait: errors are recorded per gait."""
     grid = task.grid
@@ -350,15 +394,22 @@ def _run_task(task: _Task) -> dict:
         "infeasible_reasons": np.full((n_geo, n_hill), "", dtype=object),
         "error": np.full((n_geo, n_hill), "", dtype=object),
         "plan": {},
+        "environment": False,  # a failure caused by the machine, not the gait: never checkpointed
     }
     theta_knee = grid.theta_knee[task.k]
     try:
         robot = _robot(task.urdf)
+    except Exception as exc:  # the model file went away or changed: not a property of the gaits
+        out["error"][:] = _error_text(exc)
+        out["environment"] = True
+        return out
+    try:
         planned = _planned(
             theta_knee, task.sampling, task.template, task.urdf, task.anchor, task.solved, task.clearance
         )
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = _error_text(exc)
+        out["environment"] = isinstance(exc, ENVIRONMENT_ERRORS)
         return out
     out["plan"] = _plan_values(planned)
     lifts_off = planned.lifts_off
@@ -376,6 +427,7 @@ def _run_task(task: _Task) -> dict:
                     parts.append((np.array([g]), one))
                 except Exception as exc:
                     out["error"][g, h] = _error_text(exc)
+                    out["environment"] = out["environment"] or isinstance(exc, ENVIRONMENT_ERRORS)
         for idx, sc in parts:
             out["f_max"][idx, h] = sc.f_max
             out["cot_f"][idx, h] = sc.cot_f
@@ -385,7 +437,7 @@ def _run_task(task: _Task) -> dict:
             out["peak_fh"][idx, h] = sc.peak_fh
             for j, g in enumerate(idx):
                 out["infeasible_reasons"][g, h] = _reasons(
-                    sc.moment_arm_fails[j], lifts_off, strict, sc.strain_fails[j]
+                    sc.moment_arm_fails[j], lifts_off, strict, sc.strain_fails[j], sc.unphysical[j]
                 )
     return out
 
@@ -404,6 +456,17 @@ def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None, clearance
 PARTIAL = "partial"
 
 
+TASK_FILE = re.compile(r"^task-\d{4}-\d{9}\.npz$")
+MANIFEST = "manifest.json"
+
+
+def urdf_sha256(urdf) -> str | None:
+    """SHA-256 of a URDF file (None for the shipped model)."""
+    if urdf is None:
+        return None
+    return hashlib.sha256(Path(urdf).read_bytes()).hexdigest()
+
+
 def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None) -> dict:
     out = {
         "biped_hill_version": __version__,
@@ -412,6 +475,7 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rul
         "sampling": asdict(sampling),
         "template": asdict(template),
         "urdf": None if urdf is None else str(urdf),
+        "urdf_sha256": urdf_sha256(urdf),
         "chunk": chunk,
     }
     # only when set, so that a checkpoint of the paper's rules keeps its manifest
@@ -430,8 +494,77 @@ def _recorded(manifest: dict) -> dict:
     return manifest
 
 
+def _damaged(mpath: Path, why: str) -> CheckpointError:
+    return CheckpointError(f"{mpath}: damaged manifest ({why}); delete {mpath.parent} to start over")
+
+
+def read_manifest(folder) -> dict:
+    """The manifest of a checkpoint folder, checked; CheckpointError naming the file if damaged."""
+    mpath = Path(folder) / MANIFEST
+    try:
+        m = json.loads(mpath.read_text())
+    except OSError as exc:
+        raise CheckpointError(f"{mpath}: cannot read ({exc.strerror or exc})") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise _damaged(mpath, _error_text(exc)) from None
+    need = {"grid": dict, "sampling": dict, "template": dict, "chunk": int}
+    bad = [k for k, kind in need.items() if not isinstance(m, dict) or not isinstance(m.get(k), kind)]
+    if bad:
+        raise _damaged(mpath, f"missing or wrong {', '.join(bad)}")
+    return m
+
+
+def sweep_from_manifest(folder) -> dict:
+    """The run_sweep arguments recorded in a checkpoint folder (CheckpointError if unusable)."""
+    folder = Path(folder)
+    m = _recorded(read_manifest(folder))
+    mpath = folder / MANIFEST
+    try:
+        kwargs = dict(
+            grid=SweepGrid(**{k: v if k == "hill_convention" else tuple(v) for k, v in m["grid"].items()}),
+            sampling=Sampling(**m["sampling"]),
+            template=TemplateParams(**m["template"]),
+            urdf=m.get("urdf"),
+            chunk=m["chunk"],
+            anchor=m.get("anchor", "hip"),
+            clearance=m.get("clearance"),
+            rules=FeasibilityRules(**m["rules"]) if "rules" in m else None,
+        )
+    except (TypeError, ValueError) as exc:
+        raise _damaged(mpath, _error_text(exc)) from None
+    urdf = kwargs["urdf"]
+    if urdf is not None:
+        if not isinstance(urdf, str):
+            raise _damaged(mpath, f"urdf = {urdf!r}")
+        if not Path(urdf).is_file():
+            raise CheckpointError(f"{mpath}: the sweep's robot model {urdf} no longer exists")
+        if urdf_sha256(urdf) != m.get("urdf_sha256"):
+            raise CheckpointError(f"{mpath}: the sweep's robot model {urdf} changed since the sweep started")
+    return kwargs
+
+
+def remove_checkpoint(folder) -> bool:
+    """Delete the files a sweep wrote in its checkpoint folder, and the folder if then empty.
+
+    Other files (a user's) are never deleted; returns True when the folder is gone.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return True
+    remove_stale_temporaries(folder)
+    for p in folder.iterdir():
+        if (p.name == MANIFEST or TASK_FILE.match(p.name)) and p.is_file() and not p.is_symlink():
+            p.unlink()
+    try:
+        folder.rmdir()
+    except OSError:
+        LOG.warning("biped-hill: kept %s: it holds files the sweep did not write", folder)
+        return False
+    return True
+
+
 def _save_task(folder: Path, task: _Task, out: dict) -> None:
-    arrays = {k: v for k, v in out.items() if k != "plan"}
+    arrays = {k: v for k, v in out.items() if k not in ("plan", "environment")}
     arrays["infeasible_reasons"] = np.asarray(arrays["infeasible_reasons"], dtype=str)
     arrays["error"] = np.asarray(arrays["error"], dtype=str)
     arrays["plan_names"] = np.array(list(out["plan"]), dtype=str)
@@ -444,10 +577,33 @@ def _save_task(folder: Path, task: _Task, out: dict) -> None:
     atomic_write(folder / f"{task.name}.npz", write)
 
 
-def _load_task(path: Path) -> dict:
-    with np.load(path, allow_pickle=False) as z:
-        out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
-        out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
+def _load_task(path: Path, task: _Task | None = None) -> dict:
+    """A saved task; ValueError when the file is damaged or does not fit ``task``."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
+            out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
+    except Exception as exc:  # truncated, garbage, empty, not an npz, missing arrays
+        raise ValueError(_error_text(exc)) from None
+    if task is not None:
+        n = (task.g1 - task.g0, len(task.grid.hill_sets()))
+        shapes = {
+            "f_max": n,
+            "cot_f": n,
+            "cot_fh": n,
+            "feasible": n,
+            "infeasible_reasons": n,
+            "error": n,
+            "peak_tension": n + (4,),
+            "peak_fh": n + (4,),
+        }
+        for k, shape in shapes.items():
+            if k not in out or out[k].shape != shape:
+                raise ValueError(f"array {k} missing or of shape {getattr(out.get(k), 'shape', None)}, not {shape}")
+        if not set(out["plan"]) <= set(RESIDUALS) | set(PLAN_VARS):
+            raise ValueError("unknown plan variables")
+        if out["feasible"].dtype != bool or out["error"].dtype.kind != "U":
+            raise ValueError("arrays of the wrong type")
     for k in ("infeasible_reasons", "error"):
         out[k] = out[k].astype(object)
     return out
@@ -464,11 +620,23 @@ class SweepIncomplete(BipedHillError):
         self.done, self.total, self.folder = done, total, folder
 
 
-def _worker_init():  # pragma: no cover - runs in worker processes
+PARENT_POLL = 0.2  # s between a worker's checks that its parent still runs
+
+
+def _watch_parent(parent: int) -> None:  # pragma: no cover - runs in worker processes
+    """End this worker as soon as its parent is gone (even by SIGKILL, which no handler sees)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL)
+    os._exit(1)
+
+
+def _worker_init(parent: int | None = None):  # pragma: no cover - runs in worker processes
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt does
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # and stops workers with SIGTERM
+    if parent is not None:  # orphaned workers would block on the result pipe forever
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="parent-watch").start()
 
 
 # ---------------------------------------------------------------------------- assembling
@@ -613,6 +781,30 @@ def _execute_dask(tasks, scheduler, jobs, finished) -> None:
             cluster.close()
 
 
+WATCH_PERIOD = 1.0  # s between the parent's checks of its workers
+STOPPED_WORKER_GRACE = 30.0  # s a worker may stay stopped (SIGSTOP, a debugger) before the sweep gives up
+
+
+def _process_state(pid: int) -> str:
+    """The one-letter state of a process from /proc ("T": stopped), "" when unknown."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(") ", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return ""
+
+
+def _check_stopped_workers(pool, stopped_since: dict) -> None:
+    """Stop the sweep when a worker has been stopped for longer than STOPPED_WORKER_GRACE."""
+    now = time.monotonic()
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        if _process_state(proc.pid) in ("T", "t"):
+            since = stopped_since.setdefault(proc.pid, now)
+            if now - since > STOPPED_WORKER_GRACE:
+                raise _Stopped(f"worker process {proc.pid} has been stopped for {now - since:.0f} s (SIGSTOP?)")
+        else:
+            stopped_since.pop(proc.pid, None)
+
+
 def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
     """Run tasks (in worker processes when jobs > 1, or on a Dask cluster), saving each to
     ``folder`` as it finishes."""
@@ -621,7 +813,7 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
     results = []
 
     def finished(task, out):
-        if folder is not None:
+        if folder is not None and not out.get("environment"):
             _save_task(folder, task, out)
         results.append((task, out))
         bar.update(task.size)
@@ -639,17 +831,23 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
             for task in tasks:
                 finished(task, _run_task(task))
         else:
-            from concurrent.futures import as_completed
+            from concurrent.futures import FIRST_COMPLETED, wait
             from concurrent.futures.process import BrokenProcessPool
 
             context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-            pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
+            pool = ProcessPoolExecutor(
+                max_workers=jobs, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
+            )
             futures = {pool.submit(_run_task, t): t for t in tasks}
             # the workers are forked now: import xarray (for the results) while they compute
             threading.Thread(target=importlib.import_module, args=("xarray",), daemon=True).start()
             try:
-                for fut in as_completed(futures):
-                    finished(futures[fut], fut.result())
+                pending, stopped_since = set(futures), {}
+                while pending:
+                    done, pending = wait(pending, timeout=WATCH_PERIOD, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        finished(futures[fut], fut.result())
+                    _check_stopped_workers(pool, stopped_since)
             except BrokenProcessPool:
                 raise _Stopped("a worker process died") from None
         stopped = False
@@ -659,8 +857,8 @@ def _execute(tasks, jobs, folder, bar, scheduler=None) -> list:
         if pool is not None:
             if stopped:  # do not wait for running tasks: their results would be lost anyway
                 for proc in list((getattr(pool, "_processes", None) or {}).values()):
-                    if proc.is_alive():
-                        proc.terminate()
+                    if proc.is_alive():  # a stopped worker ignores SIGTERM until continued
+                        proc.kill() if _process_state(proc.pid) == "T" else proc.terminate()
             pool.shutdown(wait=True, cancel_futures=True)
         signal.signal(signal.SIGTERM, previous)
     return results
@@ -718,6 +916,9 @@ def run_sweep(
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
     """
+    check_type("grid", grid, SweepGrid)
+    check_type("sampling", sampling, Sampling)
+    check_type("template", template, TemplateParams)
     grid = grid or SweepGrid()
     sampling = sampling or Sampling()
     template = template or TemplateParams()
@@ -732,26 +933,43 @@ def run_sweep(
     from tqdm import tqdm
 
     start = time.perf_counter()
+    if urdf is not None:  # recorded absolute: a resume from another folder finds the same file
+        urdf = str(Path(urdf).absolute())
+    robot = _robot(urdf)  # a missing or malformed model is bad input (ModelError), not 108 failures
     try:  # one template for every plan of the sweep (workers get it with their task)
-        solved = solve_template(template, _robot(urdf).mass, sampling.ode_rtol)
+        solved = solve_template(template, robot.mass, sampling.ode_rtol)
     except BipedHillError:
         solved = None  # each task then records the error for its gaits
     tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules)
     done, folder = [], None
     if checkpoint is not None:
         folder = Path(checkpoint)
-        folder.mkdir(parents=True, exist_ok=True)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"{folder}: cannot create the checkpoint folder ({exc.strerror or exc})") from None
+        remove_stale_temporaries(folder)
         manifest = _manifest(grid, sampling, template, urdf, chunk, anchor, clearance, rules)
-        mpath = folder / "manifest.json"
-        if mpath.exists():
-            if _recorded(json.loads(mpath.read_text())) != json.loads(json.dumps(manifest)):
-                raise BipedHillError(f"{folder}: holds a sweep with other parameters; use another folder")
+        mpath = folder / MANIFEST
+        if mpath.exists() or mpath.is_symlink():
+            if _recorded(read_manifest(folder)) != json.loads(json.dumps(manifest)):
+                raise CheckpointError(f"{folder}: holds a sweep with other parameters; use another folder")
         else:
             atomic_write(mpath, lambda p: p.write_text(json.dumps(manifest, indent=1)))
+        damaged = []
         for task in tasks:
             path = folder / f"{task.name}.npz"
+            if path.exists() and not path.is_file():
+                raise CheckpointError(f"{path}: not a file where a checkpoint belongs; remove it to resume")
             if path.exists():
-                done.append((task, _load_task(path)))
+                try:
+                    done.append((task, _load_task(path, task)))
+                except ValueError as exc:
+                    damaged.append(f"{path.name} ({exc})")
+        if damaged:
+            LOG.warning(
+                "biped-hill: recomputing %d damaged checkpoint(s) in %s: %s", len(damaged), folder, "; ".join(damaged)
+            )
     remaining = [t for t in tasks if not any(t is d for d, _ in done)]
     bar = tqdm(
         total=grid.size,
@@ -779,6 +997,7 @@ def run_sweep(
         n_feasible=int((ds["feasible"].values & (ds["error"].values == "")).sum()),
         n_failed=int((ds["error"].values != "").sum()),
         elapsed=time.perf_counter() - start,
+        n_retry=sum(t.size for t, out in results if out.get("environment")),
     )
 
 
@@ -787,38 +1006,12 @@ def resume_sweep(
 ) -> SweepResult:
     """Finish an interrupted sweep from its checkpoint folder (parameters from its manifest)."""
     folder = Path(checkpoint)
-    mpath = folder / "manifest.json"
-    if not mpath.is_file():
-        raise BipedHillError(f"{folder}: no sweep to resume (no manifest.json)")
-    m = _recorded(json.loads(mpath.read_text()))
-    grid = SweepGrid(**{k: v if k == "hill_convention" else tuple(v) for k, v in m["grid"].items()})
+    mpath = folder / MANIFEST
+    if not (mpath.exists() or mpath.is_symlink()):
+        raise CheckpointError(f"{folder}: no sweep to resume (no {MANIFEST})")
     return run_sweep(
-        grid,
-        Sampling(**m["sampling"]),
-        TemplateParams(**m["template"]),
-        urdf=m["urdf"],
-        jobs=jobs,
-        progress=progress,
-        checkpoint=folder,
-        chunk=m["chunk"],
-        scheduler=scheduler,
-        anchor=m.get("anchor", "hip"),
-        clearance=m.get("clearance"),
-        rules=FeasibilityRules(**m["rules"]) if "rules" in m else None,
+        jobs=jobs, progress=progress, checkpoint=folder, scheduler=scheduler, **sweep_from_manifest(folder)
     )
-
-
-def atomic_write(path, write) -> Path:
-    """Write through a temporary file in the same folder, then rename over ``path``."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
 
 
 def write_netcdf(ds, path) -> Path:
