@@ -117,7 +117,14 @@ def check_trends(ds) -> list[Trend]:
             monotone_trend(ds, var, "theta_ex_hip", +1, f"{var} rises with theta_ex_hip"),
         ]
     cot = ds["COT_F"].stack(other=[d for d in DIMS if d != "theta_knee"]).transpose("theta_knee", "other").values
-    spread = float(np.nanmax(np.ptp(cot, axis=1) / np.abs(np.nanmean(cot, axis=1))))
+    rows = np.any(np.isfinite(cot), axis=1)  # theta_knee values with at least one computed gait
+    if not rows.any():
+        out.append(Trend("COT_F depends on theta_knee alone", -1, 0, 0, 0, "not testable", "no gait computed", False))
+        out.append(Trend("COT_F falls with theta_knee", -1, 0, 0, 0, "not testable", "no gait computed"))
+        return out
+    c = cot[rows]
+    mean = np.nanmean(c, axis=1)
+    spread = float(np.max((np.nanmax(c, axis=1) - np.nanmin(c, axis=1)) / np.abs(mean)))
     alone = spread < 1e-9
     out.append(
         Trend(
@@ -131,7 +138,8 @@ def check_trends(ds) -> list[Trend]:
             counted=False,
         )
     )
-    means = np.nanmean(cot, axis=1)
+    means = np.full(len(cot), np.nan)
+    means[rows] = mean
     rises, falls, flat = count_steps(means)
     values = ", ".join(f"{k:g}: {c:.4f}" for k, c in zip(ds["theta_knee"].values, means, strict=True))
     out.append(_trend("COT_F falls with theta_knee", -1, rises, falls, flat, f"COT_F at theta_knee {values}"))

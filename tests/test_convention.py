@@ -250,3 +250,20 @@ def test_an_interrupted_sweep_from_before_the_convention_option_resumes(tmp_path
     resumed = resume_sweep(folder, jobs=1)
     np.testing.assert_array_equal(resumed.dataset.COT_Fh.values, whole.dataset.COT_Fh.values)
     assert resumed.dataset.attrs["hill_convention"] == "physical"
+
+
+def test_trends_of_a_sweep_with_no_computed_gait_are_not_testable():
+    import warnings
+
+    from biped_hill.analysis import check_trends
+
+    ds = run_sweep(SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,)), Sampling(samples=40), jobs=1).dataset.copy(
+        deep=True
+    )
+    for var in ("COT_F", "COT_Fh", "F_max"):
+        ds[var] = ds[var] * np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        trends = {t.claim: t.verdict for t in check_trends(ds)}
+    assert trends["COT_F depends on theta_knee alone"] == "not testable"
+    assert trends["COT_F falls with theta_knee"] == "not testable"
