@@ -305,11 +305,20 @@ def path_kinematics(robot: Robot, arr: Arrangement, q: np.ndarray, v: np.ndarray
     pos, phi, trig = joint_kinematics(chain, jets.Jet(np.stack([q, v, a])))
     joint_ids = [robot.model.getJointId(n) for n in JOINT_NAMES]
     x_m, dx_m, ddx_m, arm, darm = [], [], [], [], []
+    sites: dict = {}  # a site several muscles share is computed once
+
+    def site(s: Site):
+        key = (s.body, np.asarray(s.x, dtype=float).tobytes(), np.asarray(s.z, dtype=float).tobytes())
+        if key not in sites:
+            sites[key] = _site_jet(robot, pos, phi, trig, s)
+        return sites[key]
+
+    first = {j: (pos[j][0].truncate(1), pos[j][1].truncate(1)) for j in joint_ids}  # R needs one rate only
     for muscle in arr.muscles:
-        ends = [_site_jet(robot, pos, phi, trig, s) for s in (muscle.origin, muscle.insertion)]
+        ends = [site(s) for s in (muscle.origin, muscle.insertion)]
         ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]
         length = jets.sqrt(ex * ex + ez * ez)
-        ux, uz = ex / length, ez / length
+        ux, uz = (ex / length).truncate(1), (ez / length).truncate(1)
         x_m.append(length.d[0])
         dx_m.append(length.d[1])
         ddx_m.append(length.d[2])
@@ -321,7 +330,7 @@ def path_kinematics(robot: Robot, arr: Arrangement, q: np.ndarray, v: np.ndarray
             col = 0.0
             for sgn, (px, pz), chain_j in ((-1.0, ends[0], chains[0]), (1.0, ends[1], chains[1])):
                 if j in chain_j and j not in (chains[1] if sgn < 0 else chains[0]):
-                    rx, rz = px - pos[j][0], pz - pos[j][1]
+                    rx, rz = px.truncate(1) - first[j][0], pz.truncate(1) - first[j][1]
                     col = col + (ux * (-rz) + uz * rx) * (sgn * chain.sign[j])
             cols.append(col if isinstance(col, jets.Jet) else jets.Jet.constant(np.zeros_like(length.d[0]), 1))
         arm.append(np.stack([c.d[0] for c in cols], axis=-1))
@@ -372,15 +381,40 @@ def _basic_rates(R, dR, tau_rate, tension, active):
     return np.einsum("...mk,...k->...m", np.linalg.pinv(np.swapaxes(Ra, -1, -2)), rhs) * active
 
 
+def _mv(a, x):
+    """Batched matrix-vector product a (..., p, q) @ x (..., q) -> (..., p)."""
+    return (a @ x[..., None])[..., 0]
+
+
+def _gram(a, b=None):
+    """Batched a^T b (..., q, q) of (..., p, q) matrices (b defaults to a)."""
+    return np.swapaxes(a, -1, -2) @ (a if b is None else b)
+
+
+def _gram_solve(gram, rhs):
+    """x = gram^+ rhs for symmetric positive semi-definite (..., k, k) matrices: an LU solve where
+    the matrix is of full rank, the pseudo-inverse only where it is not (a rank-deficient active
+    set), so that the common case costs no SVD."""
+    k = gram.shape[-1]
+    g, b = gram.reshape(-1, k, k), rhs.reshape(-1, k)
+    size = (np.trace(g, axis1=-2, axis2=-1) / k) ** k
+    full = np.linalg.det(g) > 1e-10 * size
+    x = np.zeros_like(b)
+    if full.any():
+        x[full] = np.linalg.solve(g[full], b[full][..., None])[..., 0]
+    if (~full).any():
+        x[~full] = _mv(np.linalg.pinv(g[~full]), b[~full])
+    return x.reshape(rhs.shape)
+
+
 def _min_tension2_rates(R, dR, tau_rate, lam, active):
     """dT/dt of min-tension2 on its active set: T_A = R_A lambda with H lambda = -tau, H = R_A^T R_A,
     so H dlambda = -dtau - dH lambda and dT_A = dR_A lambda + R_A dlambda."""
     Ra, dRa = R * active[..., None], dR * active[..., None]
-    gram = np.einsum("...mk,...ml->...kl", Ra, Ra)
-    dgram = np.einsum("...mk,...ml->...kl", dRa, Ra)
+    dgram = _gram(dRa, Ra)
     dgram = dgram + np.swapaxes(dgram, -1, -2)
-    dlam = -np.einsum("...kl,...l->...k", np.linalg.pinv(gram), tau_rate + np.einsum("...kl,...l->...k", dgram, lam))
-    return np.einsum("...mk,...k->...m", dRa, lam) + np.einsum("...mk,...k->...m", Ra, dlam)
+    dlam = -_gram_solve(_gram(Ra), tau_rate + _mv(dgram, lam))
+    return _mv(dRa, lam) + _mv(Ra, dlam)
 
 
 def _project(force, free):
@@ -402,26 +436,26 @@ def _min_tension2(R, tau, tension_only, iterations: int = 60, tol: float = 1e-11
     free = ~np.asarray(tension_only)
     shape, (m, k) = R.shape[:-2], R.shape[-2:]
     Rf, tf = R.reshape(-1, m, k), tau.reshape(-1, k)
-    lam = -_solve(np.einsum("smk,sml->skl", Rf, Rf), tf)
+    lam = -_solve(_gram(Rf), tf)
     scale = np.maximum(1.0, np.max(np.abs(tf), axis=-1))
     reg = 1e-12 * np.einsum("smk,smk->s", Rf, Rf)[:, None, None] * np.eye(k)  # a Hessian with no active muscle
 
     def value(Rs, ts, lams):
-        t = _project(np.einsum("smk,sk->sm", Rs, lams), free)
+        t = _project(_mv(Rs, lams), free)
         return 0.5 * np.sum(t * t, axis=-1) + np.sum(ts * lams, axis=-1)
 
     todo = np.arange(len(Rf))
     for _ in range(iterations):
         Rs, ts, ls = Rf[todo], tf[todo], lam[todo]
-        force = np.einsum("smk,sk->sm", Rs, ls)
-        grad = np.einsum("smk,sm->sk", Rs, _project(force, free)) + ts
+        force = _mv(Rs, ls)
+        grad = _mv(np.swapaxes(Rs, -1, -2), _project(force, free)) + ts
         done = np.max(np.abs(grad), axis=-1) <= tol * scale[todo]
         todo, Rs, ts, ls, force, grad = todo[~done], Rs[~done], ts[~done], ls[~done], force[~done], grad[~done]
         if len(todo) == 0:
             break
         active = free | (force > 0.0)
         Ra = Rs * active[..., None]
-        hess = np.einsum("smk,sml->skl", Ra, Ra) + reg[todo]
+        hess = _gram(Ra) + reg[todo]
         step = -_solve(hess, grad)
         f0, slope, alpha = value(Rs, ts, ls), np.sum(grad * step, axis=-1), np.ones(len(todo))
         for _ in range(30):  # Armijo: f(l + a d) <= f(l) + 1e-4 a grad . d
@@ -433,13 +467,13 @@ def _min_tension2(R, tau, tension_only, iterations: int = 60, tol: float = 1e-11
         lam[todo] = ls + alpha[:, None] * step
     converged = np.ones(len(Rf), dtype=bool)
     converged[todo] = False
-    force = np.einsum("smk,sk->sm", Rf, lam)
+    force = _mv(Rf, lam)
     active = free | (force > 0.0)
     # the minimum-norm multipliers of the final active set (unique T; lambda is not when R_A is rank
     # deficient, and the rates need the minimum-norm one), kept where they leave the active set as it is
     Ra = Rf * active[..., None]
-    polished = -np.einsum("skl,sl->sk", np.linalg.pinv(np.einsum("smk,sml->skl", Ra, Ra)), tf)
-    pforce = np.einsum("smk,sk->sm", Rf, polished)
+    polished = -_gram_solve(_gram(Ra), tf)
+    pforce = _mv(Rf, polished)
     same = converged & np.all((free | (pforce > 0.0)) == active, axis=-1)
     lam = np.where(same[:, None], polished, lam)
     force = np.where(same[:, None], pforce, force)

@@ -91,6 +91,24 @@ def _add_convention_option(group) -> None:
     )
 
 
+def _add_arrangement_options(p) -> None:
+    a = p.add_argument_group("muscle arrangement")
+    a.add_argument(
+        "--arrangement",
+        choices=["single", "antagonist", "biarticular"],
+        default="single",
+        help="the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
+        "(antagonist), or those plus two bi-articular muscles per leg (biarticular)",
+    )
+    a.add_argument(
+        "--sharing",
+        choices=["min-tension2", "min-work"],
+        default=None,
+        help="how torques are shared among the muscles: min sum T^2 (min-tension2, used when not given) or min "
+        "muscle-end work (min-work); the single arrangement has one solution",
+    )
+
+
 def _add_gait_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("gait (the paper's units; defaults are its optimum)")
     g.add_argument("--theta-knee", type=float, default=84.0, metavar="DEG", help="swing-knee flexion in stance")
@@ -546,7 +564,9 @@ def _grid_from(args):
         given = getattr(args, attr)
         if given is not None:
             values[field_name] = [v for chunk in given for v in chunk]
-    return SweepGrid(**values, hill_convention=args.hill_convention), Sampling(
+    muscles = dict(arrangement=getattr(args, "arrangement", "single"), sharing=getattr(args, "sharing", None))
+    muscles["sharing"] = muscles["sharing"] or "min-tension2"
+    return SweepGrid(**values, hill_convention=args.hill_convention, **muscles), Sampling(
         samples=args.samples, pmb_samples=args.pmb_samples
     )
 
@@ -572,7 +592,21 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
 
 _UNSET = object()
 # the options that define a sweep: a resumed sweep keeps the recorded ones
-SWEEP_DEFINING = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "xa0", "samples", "anchor")
+SWEEP_DEFINING = (
+    "theta_knee",
+    "l_ex",
+    "theta_ex_knee",
+    "theta_ex_hip",
+    "k1",
+    "k2",
+    "c1",
+    "xa0",
+    "samples",
+    "anchor",
+    "hill_convention",
+    "arrangement",
+    "sharing",
+)
 
 
 def _given_options(args) -> set:
@@ -604,6 +638,8 @@ def _check_resume_options(args, recorded: dict) -> None:
         "samples": sampling.samples,
         "anchor": args.anchor,
         "hill_convention": grid.hill_convention,
+        "arrangement": grid.arrangement,
+        "sharing": grid.sharing,
         "urdf": None if getattr(args, "urdf", None) is None else str(Path(args.urdf).absolute()),
     }
     rgrid, rsampling = recorded["grid"], recorded["sampling"]
@@ -619,6 +655,8 @@ def _check_resume_options(args, recorded: dict) -> None:
         "samples": rsampling.samples,
         "anchor": recorded["anchor"],
         "hill_convention": rgrid.hill_convention,
+        "arrangement": rgrid.arrangement,
+        "sharing": rgrid.sharing,
         "urdf": recorded["urdf"],
     }
     for dest in sorted(given):
@@ -749,7 +787,7 @@ def _cmd_reproduce(args) -> int:
             attrs = read_netcdf(out / "sweep.nc").attrs
             recorded = {
                 "grid": SweepGrid(
-                    **{k: v if k == "hill_convention" else tuple(v) for k, v in json.loads(attrs["grid"]).items()}
+                    **{k: v if isinstance(v, str) else tuple(v) for k, v in json.loads(attrs["grid"]).items()}
                 ),
                 "sampling": Sampling(**json.loads(attrs["sampling"])),
                 "anchor": attrs["anchor"],
@@ -1013,21 +1051,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
     _add_gait_options(p)
-    a = p.add_argument_group("muscle arrangement")
-    a.add_argument(
-        "--arrangement",
-        choices=["single", "antagonist", "biarticular"],
-        default="single",
-        help="the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
-        "(antagonist), or those plus two bi-articular muscles per leg (biarticular) (single)",
-    )
-    a.add_argument(
-        "--sharing",
-        choices=["min-tension2", "min-work"],
-        default=None,
-        help="how torques are shared among the muscles: min sum T^2 or min muscle-end work "
-        "(min-tension2; the single arrangement has one solution)",
-    )
+    _add_arrangement_options(p)
     p.add_argument("--out", metavar="DIR", help="also write the time series as DIR/gait.nc")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=_cmd_gait)
@@ -1057,6 +1081,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Sweep gait, geometry and muscle parameters; write sweep.nc, sweep.csv and sweep.json.",
     )
     _add_grid_options(p)
+    _add_arrangement_options(p)
     p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
     p.add_argument("--resume", metavar="DIR", help="finish the interrupted sweep in DIR (its parameters are kept)")
     p.set_defaults(func=_cmd_sweep)

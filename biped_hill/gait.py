@@ -263,6 +263,11 @@ class GeometryScores:
         Muscles whose tendon strain exceeds the strict limit (all False without strict rules).
     unphysical : ndarray of bool, shape (G,)
         A result is not finite or a tendon slack length exceeds SLACK_MAX (see energetics).
+    sharing_fails : ndarray of bool, shape (G,), or None
+        For an arrangement (:func:`score_arrangement`, where the muscle axes have m entries): no
+        admissible tensions produce the torques at some sample.
+    slack_fails : ndarray of bool, shape (G, m), or None
+        For an arrangement: muscles whose tendon slack length is not positive.
     """
 
     geometries: GeometryBatch
@@ -276,6 +281,8 @@ class GeometryScores:
     feasible: np.ndarray
     strain_fails: np.ndarray | None = None
     unphysical: np.ndarray | None = None
+    sharing_fails: np.ndarray | None = None
+    slack_fails: np.ndarray | None = None
 
 
 def score_geometries(
@@ -613,3 +620,79 @@ def arrangement_layer(
         infeasible_reasons=tuple(reasons),
     )
     return ArrangementResult(arr, sharing, hill, planned, st, fl, tuple(shares), x_b0, summary)
+
+
+def score_arrangement(
+    robot: Robot,
+    planned: PlannedGait,
+    geometries: GeometryBatch,
+    hill: HillParams | None = None,
+    name: str = "single",
+    sharing: str = "min-tension2",
+    rules: FeasibilityRules | None = None,
+    chunk: int = 32,
+) -> GeometryScores:
+    """:func:`arrangement_layer`'s scores vectorized over many geometries (m muscles).
+
+    Equal to calling :func:`arrangement_layer` once per geometry (the tests hold it to that).
+    ``moment_arm_fails`` and ``strain_fails`` are (G, m); ``sharing_fails`` (G,) marks geometries
+    where the sharing rule found no admissible tensions at some sample.
+    """
+    from .actuation import arrangement, path_kinematics, share_forces
+
+    hill = hill or HillParams()
+    rules = rules or FeasibilityRules()
+    plan, dyn = planned.plan, planned.dynamics
+    scale = planned.weight * plan.template.step_length
+    plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
+    parts = []
+    for start in range(0, len(geometries), chunk):
+        batch = geometries[start : start + chunk]
+        arr = arrangement(name, robot, batch)
+        forces, ok = [], []
+        for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
+            kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
+            share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
+            forces.append(MuscleForces(kin, share.tension, share.dtension))
+            ok.append(np.all(share.feasible, axis=-1))
+        (st, fl), x_b0 = hill_phases(forces, hill)
+        work_f, work_fh = muscle_works(planned, (st, fl))
+        peak = signed_peak(st.forces.tension, fl.forces.tension)
+        arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
+        spans = np.any(arms != 0.0, axis=-3)
+        fails = np.any(spans & ~(np.all(arms > 0, axis=-3) | np.all(arms < 0, axis=-3)), axis=-1)
+        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
+        f_max = np.nanmax(np.abs(peak), axis=-1)
+        parts.append(
+            (
+                f_max,
+                work_f / scale,
+                work_fh / scale,
+                peak,
+                signed_peak(st.contractile.f_h, fl.contractile.f_h),
+                fails,
+                strained,
+                unphysical(x_b0, f_max, work_f, work_fh),
+                ~(ok[0] & ok[1]),
+                x_b0 <= 0.0,
+            )
+        )
+    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad, unshared, slack = (
+        np.concatenate(x) for x in zip(*parts, strict=True)
+    )
+    feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
+    return GeometryScores(
+        geometries,
+        hill,
+        f_max,
+        cot_f,
+        cot_fh,
+        peak_t,
+        peak_fh,
+        fails,
+        feasible,
+        strain_fails=strained,
+        unphysical=bad,
+        sharing_fails=unshared,
+        slack_fails=slack,
+    )

@@ -40,7 +40,7 @@ from .display import html_table, short_repr
 from .energetics import UNPHYSICAL_REASON
 from .errors import BipedHillError, CheckpointError, OutputError, ParameterError
 from .files import atomic_write, remove_stale_temporaries
-from .gait import plan_gait, score_geometries
+from .gait import plan_gait, score_arrangement, score_geometries
 from .jsonio import dumps
 from .limits import check_memory
 from .model import load_robot
@@ -116,7 +116,9 @@ class SweepGrid:
 
     Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles.
     ``hill_convention`` (not swept) is the Hill sign convention of every gait
-    (:class:`~biped_hill.params.HillConvention`; default "physical").
+    (:class:`~biped_hill.params.HillConvention`; default "physical"); ``arrangement`` and
+    ``sharing`` (not swept) the muscle arrangement and force-sharing rule of every gait
+    (:mod:`biped_hill.actuation`; default the paper's four muscles, whose sharing is exact).
     """
 
     theta_knee: tuple = (30.0, 48.0, 66.0, 84.0)
@@ -128,6 +130,8 @@ class SweepGrid:
     c1: tuple = (10.0,)
     x_a0: tuple = (0.25,)
     hill_convention: str = "physical"
+    arrangement: str = "single"
+    sharing: str = "min-tension2"
 
     def __post_init__(self):
         names = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0")
@@ -145,6 +149,12 @@ class SweepGrid:
         for name in names:
             object.__setattr__(self, name, _values(name, getattr(self, name)))
         check_convention(self.hill_convention, "hill_convention")
+        from .actuation import ARRANGEMENTS, SHARING_RULES
+
+        for name, choices in (("arrangement", ARRANGEMENTS), ("sharing", SHARING_RULES)):
+            value = getattr(self, name)
+            if not isinstance(value, str) or value not in choices:
+                raise ParameterError(name, value, f"must be one of {', '.join(choices)}")
         # every value through the parameter classes' own checks
         for v in self.theta_knee:
             GaitParams.from_degrees(v)
@@ -200,7 +210,9 @@ class Optimum:
 
     ``anchor``, ``template``, ``clearance`` and ``hill_convention`` are the sweep's, so that
     ``run_gait(*optimum.params())`` plans the same gait as the sweep did (its feasibility
-    rules are the sweep's ``rules`` attribute).
+    rules are the sweep's ``rules`` attribute). ``arrangement`` and ``sharing`` are the sweep's
+    muscles: for another arrangement than "single" score the gait with
+    :func:`~biped_hill.gait.arrangement_layer` (``run_gait`` scores the paper's four muscles).
     """
 
     theta_knee: float
@@ -218,6 +230,8 @@ class Optimum:
     anchor: str = "hip"
     template: TemplateParams = field(default_factory=TemplateParams)
     clearance: float | None = None
+    arrangement: str = "single"
+    sharing: str = "min-tension2"
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
         """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
@@ -313,15 +327,28 @@ def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, cl
     return _PLANS[key]
 
 
-def _reasons(fails: np.ndarray, lifts_off: bool, strict=(), strained=None, unphysical: bool = False) -> str:
-    parts = [f"muscle {i + 1}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
+def _reasons(
+    fails: np.ndarray,
+    lifts_off: bool,
+    strict=(),
+    strained=None,
+    unphysical: bool = False,
+    unshared: bool | None = None,
+    names=(1, 2, 3, 4),
+    slack=None,
+) -> str:
+    parts = [f"muscle {names[i]}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
+    if slack is not None:
+        parts += [f"muscle {names[i]}: tendon slack length not positive" for i in np.nonzero(slack)[0]]
     if lifts_off:
         parts.append("stance vertical ground reaction negative")
     parts += list(strict)  # the strict rules of the plan (toes, impulse, friction)
     if strained is not None:
-        parts += [f"muscle {i + 1}: tendon strain above the limit" for i in np.nonzero(strained)[0]]
+        parts += [f"muscle {names[i]}: tendon strain above the limit" for i in np.nonzero(strained)[0]]
     if unphysical:
         parts.append(UNPHYSICAL_REASON)
+    if unshared:
+        parts.append("no tensions within the muscles' limits produce the torques at some sample")
     return "; ".join(parts)
 
 
@@ -379,18 +406,40 @@ def _plan_values(planned) -> dict:
 ENVIRONMENT_ERRORS = (OSError, MemoryError, ImportError)
 
 
+def muscle_names(grid: SweepGrid, urdf=None) -> list:
+    """The sweep's ``muscle`` coordinate: 1..4 for the paper's arrangement, else the names."""
+    if grid.arrangement == "single":
+        return [1, 2, 3, 4]
+    from .actuation import arrangement
+
+    return list(arrangement(grid.arrangement, _robot(urdf), Geometry()).names)
+
+
+def _score(robot, planned, geos, hill, grid: SweepGrid, rules):
+    """The vectorized muscle layer of the grid's arrangement (the paper's: score_geometries)."""
+    if grid.arrangement == "single":
+        return score_geometries(robot, planned, geos, hill, rules=rules)
+    return score_arrangement(robot, planned, geos, hill, grid.arrangement, grid.sharing, rules)
+
+
 def _run_task(task: _Task) -> dict:
     """Score one task. Never raises for a failing gait: errors are recorded per gait."""
     grid = task.grid
     n_geo, hills = task.g1 - task.g0, grid.hill_sets()
     n_hill = len(hills)
+    names = [1, 2, 3, 4]
+    try:
+        names = muscle_names(grid, task.urdf)
+    except Exception:  # noqa: S110 - the model is loaded (and its error recorded) below
+        pass
+    n_m = len(names)
     out = {
         "f_max": np.full((n_geo, n_hill), np.nan),
         "cot_f": np.full((n_geo, n_hill), np.nan),
         "cot_fh": np.full((n_geo, n_hill), np.nan),
         "feasible": np.zeros((n_geo, n_hill), dtype=bool),
-        "peak_tension": np.full((n_geo, n_hill, 4), np.nan),
-        "peak_fh": np.full((n_geo, n_hill, 4), np.nan),
+        "peak_tension": np.full((n_geo, n_hill, n_m), np.nan),
+        "peak_fh": np.full((n_geo, n_hill, n_m), np.nan),
         "infeasible_reasons": np.full((n_geo, n_hill), "", dtype=object),
         "error": np.full((n_geo, n_hill), "", dtype=object),
         "plan": {},
@@ -418,12 +467,12 @@ def _run_task(task: _Task) -> dict:
     for h, (k1, k2, c1, xa0) in enumerate(hills):
         hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0, convention=grid.hill_convention)
         try:
-            parts = [(np.arange(n_geo), score_geometries(robot, planned, geos, hill, rules=task.rules))]
+            parts = [(np.arange(n_geo), _score(robot, planned, geos, hill, grid, task.rules))]
         except Exception:  # isolate the failing gaits: score them one by one
             parts = []
             for g in range(n_geo):
                 try:
-                    one = score_geometries(robot, planned, geos[g : g + 1], hill, rules=task.rules)
+                    one = _score(robot, planned, geos[g : g + 1], hill, grid, task.rules)
                     parts.append((np.array([g]), one))
                 except Exception as exc:
                     out["error"][g, h] = _error_text(exc)
@@ -437,7 +486,14 @@ def _run_task(task: _Task) -> dict:
             out["peak_fh"][idx, h] = sc.peak_fh
             for j, g in enumerate(idx):
                 out["infeasible_reasons"][g, h] = _reasons(
-                    sc.moment_arm_fails[j], lifts_off, strict, sc.strain_fails[j], sc.unphysical[j]
+                    sc.moment_arm_fails[j],
+                    lifts_off,
+                    strict,
+                    sc.strain_fails[j],
+                    sc.unphysical[j],
+                    None if sc.sharing_fails is None else sc.sharing_fails[j],
+                    names,
+                    None if sc.slack_fails is None else sc.slack_fails[j],
                 )
     return out
 
@@ -491,6 +547,8 @@ def _recorded(manifest: dict) -> dict:
     option recorded the physical convention implicitly."""
     if isinstance(manifest.get("grid"), dict):
         manifest["grid"].setdefault("hill_convention", "physical")
+        manifest["grid"].setdefault("arrangement", "single")
+        manifest["grid"].setdefault("sharing", "min-tension2")
     return manifest
 
 
@@ -521,7 +579,7 @@ def sweep_from_manifest(folder) -> dict:
     mpath = folder / MANIFEST
     try:
         kwargs = dict(
-            grid=SweepGrid(**{k: v if k == "hill_convention" else tuple(v) for k, v in m["grid"].items()}),
+            grid=SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in m["grid"].items()}),
             sampling=Sampling(**m["sampling"]),
             template=TemplateParams(**m["template"]),
             urdf=m.get("urdf"),
@@ -594,8 +652,8 @@ def _load_task(path: Path, task: _Task | None = None) -> dict:
             "feasible": n,
             "infeasible_reasons": n,
             "error": n,
-            "peak_tension": n + (4,),
-            "peak_fh": n + (4,),
+            "peak_tension": n + (len(muscle_names(task.grid, task.urdf)),),
+            "peak_fh": n + (len(muscle_names(task.grid, task.urdf)),),
         }
         for k, shape in shapes.items():
             if k not in out or out[k].shape != shape:
@@ -646,6 +704,8 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, 
         "biped_hill_version": __version__,
         "anchor": anchor,
         "hill_convention": grid.hill_convention,
+        "arrangement": grid.arrangement,
+        "sharing": grid.sharing,
         "clearance": dumps(clearance),
         "rules": dumps(rules),
         "grid": dumps(grid),
@@ -656,9 +716,10 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, 
     }
 
 
-def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict):
+def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict, urdf=None):
     import xarray as xr
 
+    names = muscle_names(grid, urdf)
     coords = grid.coords()
     shape = grid.shape
     n_geo = shape[1] * shape[2] * shape[3]
@@ -668,8 +729,8 @@ def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict):
         "COT_F": np.full((shape[0], n_geo, n_hill), np.nan),
         "COT_Fh": np.full((shape[0], n_geo, n_hill), np.nan),
         "feasible": np.zeros((shape[0], n_geo, n_hill), dtype=bool),
-        "peak_tension": np.full((shape[0], n_geo, n_hill, 4), np.nan),
-        "peak_Fh": np.full((shape[0], n_geo, n_hill, 4), np.nan),
+        "peak_tension": np.full((shape[0], n_geo, n_hill, len(names)), np.nan),
+        "peak_Fh": np.full((shape[0], n_geo, n_hill, len(names)), np.nan),
         "infeasible_reasons": np.full((shape[0], n_geo, n_hill), "", dtype=object),
         "error": np.full((shape[0], n_geo, n_hill), "not computed", dtype=object),
     }
@@ -710,7 +771,7 @@ def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict):
         data_vars[name] = (("theta_knee",), array, {"long_name": d, "units": u})
     return xr.Dataset(
         data_vars,
-        coords={**{k: (k, list(v), {"units": UNITS[k]}) for k, v in coords.items()}, "muscle": [1, 2, 3, 4]},
+        coords={**{k: (k, list(v), {"units": UNITS[k]}) for k, v in coords.items()}, "muscle": names},
         attrs=attrs,
     )
 
@@ -740,6 +801,8 @@ def find_optimum(ds) -> Optimum | None:
         anchor=ds.attrs.get("anchor", "hip"),
         template=TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams(),
         clearance=json.loads(ds.attrs["clearance"]) if "clearance" in ds.attrs else None,
+        arrangement=ds.attrs.get("arrangement", "single"),
+        sharing=ds.attrs.get("sharing", "min-tension2"),
     )
 
 
@@ -989,7 +1052,7 @@ def run_sweep(
     finally:
         bar.close()
     results.sort(key=lambda r: (r[0].k, r[0].g0))
-    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor, clearance, rules))
+    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor, clearance, rules), urdf)
     return SweepResult(
         dataset=ds,
         optimum=find_optimum(ds),

@@ -176,6 +176,15 @@ def main(argv=None) -> int:
         )
     line("whole `biped-hill sweep` command, start-up included", t_cmd, None, 1.0)
     line("  of which importing biped_hill (pinocchio, scipy.integrate) and xarray", t_imp)
+    # the same grid with other muscle arrangements (issue 16's target: biarticular <= 5x single)
+    from dataclasses import replace
+
+    for name, sharing in (("antagonist", "min-tension2"), ("biarticular", "min-tension2"), ("biarticular", "min-work")):
+        other = replace(grid, arrangement=name, sharing=sharing, x_a0=(0.1,))
+        t_arr = best(lambda other=other: sweep(1, other), args.repeat)
+        ratio = t_arr / t_b1
+        target = "  (target <= 5x: " + ("met)" if ratio <= 5 else "NOT met)") if sharing == "min-tension2" else ""
+        print(f"  run_sweep, 1 process, {name} {sharing:<13s}{t_arr:27.3f} s   {ratio:5.1f}x the single sweep{target}")
 
     # (c) a fine geometry sweep
     n = args.fine

@@ -137,3 +137,37 @@ def test_unusable_slack_lengths_sign_changes_and_strict_rules_are_reasons(robot,
     assert sum("moment arm" in r for r in got.infeasible_reasons) == sum(
         "moment arm" in r for r in ref.infeasible_reasons
     )
+
+
+def test_a_sweep_of_an_arrangement_equals_its_gaits_one_by_one(robot, tmp_path, capsys):
+    from biped_hill.sweep import PARTIAL, SweepGrid, resume_sweep, run_sweep
+
+    grid = SweepGrid(
+        theta_knee=(66.0, 84.0),
+        l_ex=(0.12, 0.2),
+        theta_ex_knee=(175.0,),
+        theta_ex_hip=(155.0,),
+        x_a0=(0.1,),
+        arrangement="antagonist",
+    )
+    sweep = run_sweep(grid, SAMPLING, jobs=1, checkpoint=tmp_path / PARTIAL)
+    ds = sweep.dataset
+    assert ds.attrs["arrangement"] == "antagonist" and ds.sizes["muscle"] == 8
+    assert list(ds.muscle.values)[:2] == ["hip_1_extensor", "hip_1_flexor"]
+    for tk in grid.theta_knee:
+        p = plan_gait(robot, GaitParams.from_degrees(tk), SAMPLING)
+        for l_ex in grid.l_ex:
+            s = arrangement_layer(
+                robot, p, "antagonist", Geometry.from_degrees(l_ex, 175.0, 155.0), HillParams(x_a0=0.1)
+            ).summary
+            point = ds.sel(theta_knee=tk, L_ex=l_ex).isel(theta_ex_knee=0, theta_ex_hip=0, k1=0, k2=0, c1=0, x_a0=0)
+            for var, want in (("COT_F", s.cot_f), ("COT_Fh", s.cot_fh), ("F_max", s.f_max)):
+                assert float(point[var]) == pytest.approx(want, rel=1e-12), (var, tk, l_ex)
+            assert bool(point.feasible) == s.feasible
+            assert_close(point.peak_tension.values, s.peak_tension, 1e-9 * s.f_max, "peak tensions")
+    # resumed from its checkpoint: the same numbers; a different arrangement is refused
+    sorted((tmp_path / PARTIAL).glob("task-*.npz"))[0].unlink()
+    again = resume_sweep(tmp_path / PARTIAL, jobs=1).dataset
+    np.testing.assert_array_equal(again.COT_Fh.values, ds.COT_Fh.values)
+    assert main(["sweep", "--resume", str(tmp_path), "--arrangement", "single"]) == 2
+    assert "--arrangement" in capsys.readouterr().err
