@@ -296,6 +296,8 @@ def arrangement_dict(result) -> dict:
     out["tension_only"] = [bool(x) for x in result.arrangement.tension_only]
     out["x_b0"] = [float(x) for x in result.x_b0]
     out["hill_convention"] = result.hill.convention
+    out["anchor"] = result.plan.params.anchor
+    out["clearance"] = result.plan.params.clearance
     out["version"] = __version__
     return to_jsonable(out)
 
@@ -324,7 +326,6 @@ def format_arrangement(result) -> str:
 
 
 def _cmd_gait(args) -> int:
-    from pathlib import Path
 
     from .gait import arrangement_layer, plan_gait, run_gait
     from .model import load_robot
@@ -332,9 +333,10 @@ def _cmd_gait(args) -> int:
     inputs = _gait_inputs(args)
     out = None
     if args.out:
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise BipedHillError(f"--out {out}: exists and is not a directory")
+        from .files import check_output_dir, resolve_target
+
+        out = check_output_dir(args.out, "--out")  # before the work: a folder that can take the file
+        resolve_target(out / "gait.nc", "--out")
     robot = load_robot(args.urdf)
     if args.arrangement == "single" and args.sharing is None:
         result = run_gait(robot=robot, **inputs)
@@ -343,7 +345,9 @@ def _cmd_gait(args) -> int:
     else:
         planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
         sharing = args.sharing or "min-tension2"
-        result = arrangement_layer(robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing)
+        result = arrangement_layer(
+            robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing, rules=inputs["rules"]
+        )
         text, obj = format_arrangement(result), arrangement_dict(result)
     if out is not None:
         from .sweep import write_netcdf
@@ -606,6 +610,12 @@ SWEEP_DEFINING = (
     "hill_convention",
     "arrangement",
     "sharing",
+    "pmb_samples",
+    "clearance",
+    "strict",
+    "mu",
+    "max_strain",
+    "physical",
 )
 
 
@@ -625,7 +635,10 @@ def _check_resume_options(args, recorded: dict) -> None:
     given = _given_options(args) & (set(SWEEP_DEFINING) | {"urdf"})
     if not given:
         return
+    from .params import FeasibilityRules
+
     grid, sampling = _grid_from(args)
+    anchor, clearance, rules = _physical_inputs(args)
     asked = {
         "theta_knee": grid.theta_knee,
         "l_ex": grid.l_ex,
@@ -640,6 +653,12 @@ def _check_resume_options(args, recorded: dict) -> None:
         "hill_convention": grid.hill_convention,
         "arrangement": grid.arrangement,
         "sharing": grid.sharing,
+        "pmb_samples": sampling.pmb_samples,
+        "clearance": clearance,
+        "strict": rules,
+        "mu": rules,
+        "max_strain": rules,
+        "physical": (anchor, clearance, rules),
         "urdf": None if getattr(args, "urdf", None) is None else str(Path(args.urdf).absolute()),
     }
     rgrid, rsampling = recorded["grid"], recorded["sampling"]
@@ -657,6 +676,12 @@ def _check_resume_options(args, recorded: dict) -> None:
         "hill_convention": rgrid.hill_convention,
         "arrangement": rgrid.arrangement,
         "sharing": rgrid.sharing,
+        "pmb_samples": rsampling.pmb_samples,
+        "clearance": recorded.get("clearance"),
+        "strict": recorded.get("rules") or FeasibilityRules(),
+        "mu": recorded.get("rules") or FeasibilityRules(),
+        "max_strain": recorded.get("rules") or FeasibilityRules(),
+        "physical": (recorded["anchor"], recorded.get("clearance"), recorded.get("rules") or FeasibilityRules()),
         "urdf": recorded["urdf"],
     }
     for dest in sorted(given):
@@ -763,42 +788,67 @@ def _cmd_sweep(args) -> int:
 REPRODUCE_FILES = ("sweep.nc", "sweep.csv", "report.md", "report.html", "optimum.json")
 
 
+def _reproduction_complete(out: Path) -> bool:
+    """Every file of a reproduction is there and no sweep checkpoint is left."""
+    from .sweep import PARTIAL
+
+    if any(out.glob(f"{PARTIAL}*/manifest.json")) or not all((out / n).is_file() for n in REPRODUCE_FILES):
+        return False
+    # the other anchor, both anchors under the other convention, and the physical preset
+    return len(list(out.glob("sweep_*.nc"))) >= 4
+
+
+def _recorded_reproduction(out: Path) -> dict | None:
+    """The main study's parameters of an interrupted reproduction in ``out``: from its main sweep's
+    checkpoint, else from a comparison sweep's (mapped back to the main anchor and convention), else
+    from the finished main sweep's file; None when there is none of them (or it is complete)."""
+    from .params import HILL_CONVENTIONS, FeasibilityRules, Sampling
+    from .report import convention_suffix
+    from .sweep import PARTIAL, SweepGrid, read_netcdf, sweep_from_manifest
+
+    folders = [out / PARTIAL] + sorted(p for p in out.glob(f"{PARTIAL}_*") if p.name != f"{PARTIAL}_physical")
+    for folder in folders:
+        if not (folder / "manifest.json").exists():
+            continue
+        recorded = sweep_from_manifest(folder)
+        suffix = folder.name[len(PARTIAL) :]
+        if suffix.startswith(("_hip", "_com")):  # the comparison runs the other anchor
+            recorded["anchor"] = "com" if recorded["anchor"] == "hip" else "hip"
+        for name in HILL_CONVENTIONS:  # ... and the other convention
+            if suffix.endswith(convention_suffix(name)):
+                main = next(c for c in HILL_CONVENTIONS if c != name)
+                recorded["grid"] = dataclasses.replace(recorded["grid"], hill_convention=main)
+        return recorded
+    if not (out / "sweep.nc").is_file() or _reproduction_complete(out):
+        return None
+    attrs = read_netcdf(out / "sweep.nc").attrs  # the sweeps finished: the rest again, from them
+    urdf = attrs.get("urdf")
+    recorded = {
+        "grid": SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in json.loads(attrs["grid"]).items()}),
+        "sampling": Sampling(**json.loads(attrs["sampling"])),
+        "anchor": attrs["anchor"],
+        "urdf": None if urdf is None or urdf.startswith("biped5 (package data)") else urdf,
+    }
+    if "clearance" in attrs:
+        recorded["clearance"] = json.loads(attrs["clearance"])
+    if "rules" in attrs:
+        recorded["rules"] = FeasibilityRules(**json.loads(attrs["rules"]))
+    if recorded["urdf"] is not None and not Path(recorded["urdf"]).is_file():
+        raise BipedHillError(f"{out / 'sweep.nc'}: the reproduction's robot model {recorded['urdf']} no longer exists")
+    return recorded
+
+
 def _cmd_reproduce(args) -> int:
     from .files import check_output_dir, remove_stale_temporaries
     from .report import reproduce
-    from .sweep import PARTIAL, read_netcdf, sweep_from_manifest
+    from .sweep import PARTIAL
 
     if args.resume:
         out = Path(args.resume)
-        recorded = None
-        for folder in (PARTIAL, f"{PARTIAL}_hip", f"{PARTIAL}_com"):  # the main sweep's, else the comparison's
-            if (out / folder / "manifest.json").exists():
-                recorded = sweep_from_manifest(out / folder)
-                if folder != PARTIAL:  # the comparison runs the other anchor
-                    recorded["anchor"] = "com" if recorded["anchor"] == "hip" else "hip"
-                break
-        if recorded is None and (out / "report.html").is_file():
+        recorded = _recorded_reproduction(out)
+        if recorded is None and _reproduction_complete(out):
             print(f"biped-hill: the reproduction in {out} is complete (report.html); nothing to resume")
             return 0
-        if recorded is None and (out / "sweep.nc").is_file():  # stopped after the sweeps: the rest again
-            from .params import Sampling
-            from .sweep import SweepGrid
-
-            attrs = read_netcdf(out / "sweep.nc").attrs
-            recorded = {
-                "grid": SweepGrid(
-                    **{k: v if isinstance(v, str) else tuple(v) for k, v in json.loads(attrs["grid"]).items()}
-                ),
-                "sampling": Sampling(**json.loads(attrs["sampling"])),
-                "anchor": attrs["anchor"],
-                "urdf": None,
-            }
-            if "clearance" in attrs:
-                recorded["clearance"] = json.loads(attrs["clearance"])
-            if "rules" in attrs:
-                from .params import FeasibilityRules
-
-                recorded["rules"] = FeasibilityRules(**json.loads(attrs["rules"]))
         if recorded is None:
             raise BipedHillError(f"{out}: no reproduction to resume (no {PARTIAL}/manifest.json, no sweep.nc)")
         _check_resume_options(args, recorded)
@@ -886,6 +936,9 @@ def _cmd_replay(args) -> int:
         from .replay import check_movie_path
 
         check_movie_path(movie)  # before the work: suffix and ffmpeg
+        from .files import check_output_file
+
+        check_output_file(movie, "--gif" if args.gif else "--mp4")
     else:
         _meshcat()  # the optional extra, before any work
     if args.html:
@@ -1027,7 +1080,6 @@ def _cmd_optimize(args) -> int:
 def _strict_verdict(robot, inputs, opt):
     """The optimum's Summary under the strict rules (None without --strict / --physical)."""
     from .gait import run_gait
-    from .params import HillParams
 
     if not inputs["rules"].strict:
         return None
@@ -1036,7 +1088,7 @@ def _strict_verdict(robot, inputs, opt):
     result = run(opt.hill)
     if np.any(opt.slack_offset):  # the optimized slack lengths are offsets from the default ones
         h = opt.hill
-        result = run(HillParams(h.k1, h.k2, h.c1, h.x_a0, tuple(result.x_b0 + opt.slack_offset)))
+        result = run(dataclasses.replace(h, x_b0=tuple(result.x_b0 + opt.slack_offset)))
     return result.summary
 
 

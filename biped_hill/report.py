@@ -722,9 +722,17 @@ def _table2_rows(result, runs: dict, anchor: str, muscles) -> list:
     return rows
 
 
+def convention_suffix(convention: str) -> str:
+    """The file-name part of a Hill convention (the physical one is not "_physical": that names
+    the physical-preset sweep)."""
+    return "_physical-convention" if convention == "physical" else f"_{convention}"
+
+
 def _sweep_suffix(anchor: str, convention: str, main_anchor: str, main_convention: str) -> str:
-    """File-name suffix of a sweep: "" for the main one, then _<anchor> and/or _<convention>."""
-    return ("" if anchor == main_anchor else f"_{anchor}") + ("" if convention == main_convention else f"_{convention}")
+    """File-name suffix of a sweep: "" for the main one, then _<anchor> and/or the convention's."""
+    return ("" if anchor == main_anchor else f"_{anchor}") + (
+        "" if convention == main_convention else convention_suffix(convention)
+    )
 
 
 @dataclass(frozen=True)

@@ -549,6 +549,11 @@ def _recorded(manifest: dict) -> dict:
         manifest["grid"].setdefault("hill_convention", "physical")
         manifest["grid"].setdefault("arrangement", "single")
         manifest["grid"].setdefault("sharing", "min-tension2")
+    if isinstance(manifest.get("sampling"), dict):  # written before the PMB sampling was an option
+        from .params import PMB_SAMPLES
+
+        manifest["sampling"].setdefault("pmb_samples", PMB_SAMPLES)
+    manifest.setdefault("urdf_sha256", None)  # (a recorded URDF without its hash cannot be checked: refused)
     return manifest
 
 

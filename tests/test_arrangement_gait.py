@@ -95,7 +95,7 @@ def test_gait_out_refuses_a_file_where_the_folder_goes(tmp_path, capsys):
     target = tmp_path / "file"
     target.write_text("x")
     assert main(["gait", "--out", str(target)]) == 2
-    assert "--out" in capsys.readouterr().err
+    assert "exists and is not a folder" in capsys.readouterr().err
 
 
 def test_reported_quantities_against_direct_computations(robot, planned):
