@@ -49,6 +49,15 @@ def signed_peak(*arrays: np.ndarray) -> np.ndarray:
     return np.take_along_axis(x, idx[..., None, :], axis=-2)[..., 0, :]
 
 
+def moment_arm_matrix_fails(moment_arms: np.ndarray) -> np.ndarray:
+    """Per muscle and joint, whether the moment arm on a joint the muscle spans (nonzero somewhere)
+    changes sign or vanishes over the step: (..., n, m, k) -> (..., m, k) bool. The geometric rule
+    of any arrangement (:func:`moment_arm_fails` is the paper's one-joint-per-muscle case)."""
+    m = moment_arms
+    spans = np.any(m != 0.0, axis=-3)
+    return spans & ~(np.all(m > 0.0, axis=-3) | np.all(m < 0.0, axis=-3))
+
+
 def moment_arm_fails(moment_arms: np.ndarray) -> np.ndarray:
     """Per muscle, whether its moment arm changes sign or vanishes over the step:
     (..., n, 4) -> (..., 4) bool. This is the geometric infeasibility rule."""

@@ -24,6 +24,7 @@ from .energetics import (
     infeasibility,
     joint_work,
     moment_arm_fails,
+    moment_arm_matrix_fails,
     muscle_work,
     signed_peak,
     strain_exceeds,
@@ -568,8 +569,7 @@ def arrangement_layer(
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
     arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])  # (n, m, 4)
     reasons = []
-    spans = np.any(arms != 0.0, axis=0)
-    for i, j in np.argwhere(spans & ~(np.all(arms > 0, axis=0) | np.all(arms < 0, axis=0))):
+    for i, j in np.argwhere(moment_arm_matrix_fails(arms)):
         k = int(np.argmin(np.abs(arms[:, i, j])))
         reasons.append(
             f"muscle {arr.names[i]}: moment arm on {('hip_1', 'knee_1', 'hip_2', 'knee_2')[j]} changes sign or "
@@ -659,8 +659,7 @@ def score_arrangement(
         work_f, work_fh = muscle_works(planned, (st, fl))
         peak = signed_peak(st.forces.tension, fl.forces.tension)
         arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
-        spans = np.any(arms != 0.0, axis=-3)
-        fails = np.any(spans & ~(np.all(arms > 0, axis=-3) | np.all(arms < 0, axis=-3)), axis=-1)
+        fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
         strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
         f_max = np.nanmax(np.abs(peak), axis=-1)
         parts.append(
