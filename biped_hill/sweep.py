@@ -430,7 +430,7 @@ def _run_task(task: _Task) -> dict:
     names = [1, 2, 3, 4]
     try:
         names = muscle_names(grid, task.urdf)
-    except Exception:  # noqa: S110 - the model is loaded (and its error recorded) below
+    except Exception:  # the model is loaded (and its error recorded) below
         pass
     n_m = len(names)
     out = {
