@@ -325,12 +325,26 @@ def format_arrangement(result) -> str:
     return "\n".join(lines)
 
 
-def _cmd_gait(args) -> int:
-
+def _scored_gait(robot, args):
+    """The gait of the options: run_gait for the paper's four muscles (the default), else the
+    arrangement layer with its sharing rule."""
     from .gait import arrangement_layer, plan_gait, run_gait
-    from .model import load_robot
 
     inputs = _gait_inputs(args)
+    if getattr(args, "arrangement", "single") == "single" and getattr(args, "sharing", None) is None:
+        return run_gait(robot=robot, **inputs)
+    planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
+    sharing = args.sharing or "min-tension2"
+    return arrangement_layer(
+        robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing, rules=inputs["rules"]
+    )
+
+
+def _cmd_gait(args) -> int:
+
+    from .model import load_robot
+
+    _gait_inputs(args)  # bad parameters are refused before anything is created or computed
     out = None
     if args.out:
         from .files import check_output_dir, resolve_target
@@ -338,17 +352,11 @@ def _cmd_gait(args) -> int:
         out = check_output_dir(args.out, "--out")  # before the work: a folder that can take the file
         resolve_target(out / "gait.nc", "--out")
     robot = load_robot(args.urdf)
-    if args.arrangement == "single" and args.sharing is None:
-        result = run_gait(robot=robot, **inputs)
-        text = format_summary(result)
-        obj = summary_dict(result)
-    else:
-        planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
-        sharing = args.sharing or "min-tension2"
-        result = arrangement_layer(
-            robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing, rules=inputs["rules"]
-        )
+    result = _scored_gait(robot, args)
+    if hasattr(result, "arrangement"):
         text, obj = format_arrangement(result), arrangement_dict(result)
+    else:
+        text, obj = format_summary(result), summary_dict(result)
     if out is not None:
         from .sweep import write_netcdf
         from .timeseries import gait_dataset
@@ -925,7 +933,6 @@ MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo
 
 
 def _cmd_replay(args) -> int:
-    from .gait import run_gait
     from .model import load_robot
     from .params import check_range
     from .replay import _meshcat, export_html, replay
@@ -946,7 +953,7 @@ def _cmd_replay(args) -> int:
 
         check_output_file(args.html, "--html")
     robot = load_robot(args.urdf)
-    result = run_gait(robot=robot, **_gait_inputs(args))
+    result = _scored_gait(robot, args)
     if movie:
         from .replay import export_movie
 
@@ -1156,6 +1163,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Play the gait in a browser (Meshcat server on 127.0.0.1), or write it as HTML with --html.",
     )
     _add_gait_options(p)
+    _add_arrangement_options(p)
     p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
     p.add_argument("--loop", action="store_true", help="play until Ctrl-C")
     p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating")

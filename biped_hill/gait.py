@@ -530,6 +530,10 @@ class ArrangementResult:
     def plan(self) -> Plan:
         return self.planned.plan
 
+    @property
+    def dynamics(self) -> StepDynamics:
+        return self.planned.dynamics
+
 
 def arrangement_layer(
     robot: Robot,

@@ -30,8 +30,9 @@ import numpy as np
 import pinocchio as pin
 
 from . import jets
+from .actuation import site_positions
 from .errors import BipedHillError, ParameterError
-from .gait import GaitResult
+from .gait import ArrangementResult, GaitResult
 from .model import Robot, com_jet, load_robot
 from .muscle import attachment_points
 from .params import check_type
@@ -112,7 +113,7 @@ MAX_FRAMES = 200_000  # about 55 min at 60 frames per second
 
 def _check_frames(result, steps: int, speed: float, fps: int = FPS) -> int:
     """Frames per step; ParameterError when the whole animation would exceed MAX_FRAMES."""
-    check_type("result", result, GaitResult, optional=False)
+    check_type("result", result, (GaitResult, ArrangementResult), optional=False)
     t_step = float(result.plan.flight.t[-1])
     per_step = t_step / speed * fps
     total = steps * per_step
@@ -150,7 +151,10 @@ def replay_frames(result, robot: Robot, steps: int = 1, speed: float = 1.0, fps:
     grf = np.where(
         stance[:, None], interp(np.concatenate([result.dynamics.grf, np.zeros((len(plan.flight.t) - 1, 2))])), 0.0
     )
-    ends_role = attachment_points(robot, result.geometry, q_role)
+    if isinstance(result, ArrangementResult):  # any arrangement: every muscle between its two sites
+        ends_role = np.stack([site_positions(robot, result.arrangement, q) for q in q_role])
+    else:
+        ends_role = attachment_points(robot, result.geometry, q_role)
     qs, ends, toes, ts = [], [], [], []
     for k in range(steps):
         shift = np.zeros(6)
@@ -265,7 +269,7 @@ def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: 
     # muscles: one pre-coloured segment per colour level, exactly one visible per frame
     scale = float(np.max(np.abs(frames.tension))) if frames.tension.size else 1.0
     levels = tension_levels(frames.tension, scale)
-    for i in range(4):
+    for i in range(frames.muscle_ends.shape[1]):
         for lv in range(2 * LEVELS):
             node = world["muscles"][f"muscle_{i + 1}"][f"level_{lv}"]
             node.set_object(g.Cylinder(1.0, 0.012), g.MeshLambertMaterial(color=_hex(level_colour(lv))))
@@ -290,7 +294,7 @@ def build_scene(vis, result, robot: Robot | None = None, steps: int = 1, speed: 
             w.set_transform(view)
             for name, placement, scale in zip(links, gdata.oMg, scales, strict=True):
                 w["robot"][name].set_transform(_scaled(placement.homogeneous, scale))
-            for i in range(4):
+            for i in range(frames.muscle_ends.shape[1]):
                 T, length = _segment_transform(*frames.muscle_ends[f, i])
                 for lv in range(2 * LEVELS):
                     node = w["muscles"][f"muscle_{i + 1}"][f"level_{lv}"]
@@ -548,7 +552,7 @@ def export_movie(
     ax.plot(frames.com_path[:, 0], frames.com_path[:, 1], color="black", lw=1.0, ls=":")
     legs = [ax.plot([], [], "-o", color=c, lw=4, ms=5)[0] for c in ("#444444", "#888888")]
     torso = ax.plot([], [], color="#444444", lw=6)[0]
-    muscles = [ax.plot([], [], lw=2.5, solid_capstyle="round")[0] for _ in range(4)]
+    muscles = [ax.plot([], [], lw=2.5, solid_capstyle="round")[0] for _ in range(frames.muscle_ends.shape[1])]
     grf = ax.annotate("", xy=(0, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="#2E8B57", lw=2))
     title = ax.set_title("", fontsize=9)
     half_width, height = 1.0, 1.5

@@ -171,3 +171,15 @@ def test_a_sweep_of_an_arrangement_equals_its_gaits_one_by_one(robot, tmp_path, 
     np.testing.assert_array_equal(again.COT_Fh.values, ds.COT_Fh.values)
     assert main(["sweep", "--resume", str(tmp_path), "--arrangement", "single"]) == 2
     assert "--arrangement" in capsys.readouterr().err
+
+
+def test_replay_draws_every_muscle_of_an_arrangement(robot, planned, tmp_path):
+    from biped_hill.replay import export_html, replay_frames
+
+    r = arrangement_layer(robot, planned, "biarticular")
+    frames = replay_frames(r, robot, steps=2)
+    assert frames.muscle_ends.shape[1:] == (12, 2, 2) and frames.tension.shape[1] == 12
+    lengths = np.linalg.norm(frames.muscle_ends[0, :, 1] - frames.muscle_ends[0, :, 0], axis=-1)
+    assert_close(lengths, r.stance.forces.kinematics.x_m[0], 1e-12, "muscle lengths drawn at the first frame")
+    path = export_html(r, tmp_path / "arr.html", robot)
+    assert path.stat().st_size > 10_000
