@@ -325,12 +325,11 @@ def format_arrangement(result) -> str:
     return "\n".join(lines)
 
 
-def _scored_gait(robot, args):
-    """The gait of the options: run_gait for the paper's four muscles (the default), else the
-    arrangement layer with its sharing rule."""
+def _scored_gait(robot, args, inputs: dict):
+    """The gait of the options (``inputs`` from :func:`_gait_inputs`): run_gait for the paper's four
+    muscles (the default), else the arrangement layer with its sharing rule."""
     from .gait import arrangement_layer, plan_gait, run_gait
 
-    inputs = _gait_inputs(args)
     if getattr(args, "arrangement", "single") == "single" and getattr(args, "sharing", None) is None:
         return run_gait(robot=robot, **inputs)
     planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
@@ -344,7 +343,7 @@ def _cmd_gait(args) -> int:
 
     from .model import load_robot
 
-    _gait_inputs(args)  # bad parameters are refused before anything is created or computed
+    inputs = _gait_inputs(args)  # bad parameters are refused before anything is created or computed
     out = None
     if args.out:
         from .files import check_output_dir, resolve_target
@@ -352,7 +351,7 @@ def _cmd_gait(args) -> int:
         out = check_output_dir(args.out, "--out")  # before the work: a folder that can take the file
         resolve_target(out / "gait.nc", "--out")
     robot = load_robot(args.urdf)
-    result = _scored_gait(robot, args)
+    result = _scored_gait(robot, args, inputs)
     if hasattr(result, "arrangement"):
         text, obj = format_arrangement(result), arrangement_dict(result)
     else:
@@ -953,7 +952,7 @@ def _cmd_replay(args) -> int:
 
         check_output_file(args.html, "--html")
     robot = load_robot(args.urdf)
-    result = _scored_gait(robot, args)
+    result = _scored_gait(robot, args, _gait_inputs(args))
     if movie:
         from .replay import export_movie
 

@@ -535,6 +535,23 @@ class ArrangementResult:
         return self.planned.dynamics
 
 
+def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParams, sharing: str):
+    """Both phases of an arrangement (Arrangement of one geometry or a batch): path kinematics,
+    tensions by the sharing rule, the Hill model. Returns ((stance, flight) PhaseMuscles, the two
+    Sharing results, x_b0)."""
+    from .actuation import path_kinematics, share_forces
+
+    plan, dyn = planned.plan, planned.dynamics
+    forces, shares = [], []
+    for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
+        kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
+        share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
+        forces.append(MuscleForces(kin, share.tension, share.dtension))
+        shares.append(share)
+    phases, x_b0 = hill_phases(forces, hill)
+    return phases, tuple(shares), x_b0
+
+
 def arrangement_layer(
     robot: Robot,
     planned: PlannedGait,
@@ -554,20 +571,14 @@ def arrangement_layer(
     lifting toe, a slack length that is not positive, and under strict ``rules`` the plan's strict
     rules and the tendon strain limit.
     """
-    from .actuation import arrangement, path_kinematics, share_forces
+    from .actuation import arrangement
 
     rules = rules or FeasibilityRules()
     geometry = geometry or Geometry()
     hill = hill or HillParams()
     arr = arrangement(name, robot, geometry, sites)
-    plan, dyn = planned.plan, planned.dynamics
-    forces, shares = [], []
-    for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
-        kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
-        share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
-        forces.append(MuscleForces(kin, share.tension, share.dtension))
-        shares.append(share)
-    (st, fl), x_b0 = hill_phases(forces, hill)
+    plan = planned.plan
+    (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
     work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
     scale = planned.weight * plan.template.step_length
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
@@ -602,19 +613,20 @@ def arrangement_layer(
         reasons.append(
             f"muscle {arr.names[i]}: tendon strain {strain[k, i]:.4g} > {rules.max_strain:g} (at t = {t_all[k]:.4f} s)"
         )
-    if unphysical(x_b0, np.nanmax(np.abs(signed_peak(st.forces.tension, fl.forces.tension))), work_f, work_fh):
+    peak = signed_peak(st.forces.tension, fl.forces.tension)
+    f_max = float(np.nanmax(np.abs(peak)))
+    if unphysical(x_b0, f_max, work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
     pulling = hill.force_sign * np.concatenate([st.contractile.f_h, fl.contractile.f_h])  # tension-signed
     weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
     push = np.where(arr.tension_only, weights @ (pulling < 0.0) / weights.sum(), 0.0)
-    peak = signed_peak(st.forces.tension, fl.forces.tension)
     summary = ArrangementSummary(
         cot_f=work_f / scale,
         cot_fh=work_fh / scale,
         cot_joint=planned.cot_joint,
         work_f=work_f,
         work_fh=work_fh,
-        f_max=float(np.nanmax(np.abs(peak))),
+        f_max=f_max,
         peak_tension=tuple(float(x) for x in peak),
         peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
         peak_strain=tuple(float(x) for x in signed_peak(strain)),
@@ -623,7 +635,7 @@ def arrangement_layer(
         feasible=not reasons,
         infeasible_reasons=tuple(reasons),
     )
-    return ArrangementResult(arr, sharing, hill, planned, st, fl, tuple(shares), x_b0, summary)
+    return ArrangementResult(arr, sharing, hill, planned, st, fl, shares, x_b0, summary)
 
 
 def score_arrangement(
@@ -642,24 +654,16 @@ def score_arrangement(
     ``moment_arm_fails`` and ``strain_fails`` are (G, m); ``sharing_fails`` (G,) marks geometries
     where the sharing rule found no admissible tensions at some sample.
     """
-    from .actuation import arrangement, path_kinematics, share_forces
+    from .actuation import arrangement
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    plan, dyn = planned.plan, planned.dynamics
-    scale = planned.weight * plan.template.step_length
+    scale = planned.weight * planned.plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        arr = arrangement(name, robot, batch)
-        forces, ok = [], []
-        for tr, inv in ((plan.stance, dyn.stance), (plan.flight, dyn.flight)):
-            kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
-            share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
-            forces.append(MuscleForces(kin, share.tension, share.dtension))
-            ok.append(np.all(share.feasible, axis=-1))
-        (st, fl), x_b0 = hill_phases(forces, hill)
+        (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arrangement(name, robot, batch), hill, sharing)
         work_f, work_fh = muscle_works(planned, (st, fl))
         peak = signed_peak(st.forces.tension, fl.forces.tension)
         arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
@@ -676,7 +680,7 @@ def score_arrangement(
                 fails,
                 strained,
                 unphysical(x_b0, f_max, work_f, work_fh),
-                ~(ok[0] & ok[1]),
+                ~(np.all(shares[0].feasible, axis=-1) & np.all(shares[1].feasible, axis=-1)),
                 x_b0 <= 0.0,
             )
         )
