@@ -270,3 +270,37 @@ def time_polynomial(coefficients: np.ndarray, t: np.ndarray, order: int) -> Jet:
     extra = c.shape[1:]
     tt = Jet(tt.d.reshape(tt.d.shape + (1,) * len(extra)))
     return polyval(list(c), tt)
+
+
+def bernstein_jet(coefficients: np.ndarray, t: np.ndarray, duration: float, order: int = 3) -> Jet:
+    """Jet of ``sum_k c_k B_k^N(t / duration)`` (Bernstein basis of degree N = len(c) - 1).
+
+    Each derivative is a Bernstein polynomial of the differenced coefficients (the stable
+    form), ``d/dt sum c_k B_k^N = (N / duration) sum (c_{k+1} - c_k) B_k^{N-1}``.
+
+    Parameters
+    ----------
+    coefficients : ndarray, shape (N + 1,)
+    t : ndarray, shape (n,), s;  duration : float, s
+    order : int
+
+    Returns
+    -------
+    Jet, d of shape (order + 1, n)
+    """
+    s = np.asarray(t, dtype=float) / duration
+    c = np.asarray(coefficients, dtype=float)
+    out, scale = [], 1.0
+    for _ in range(order + 1):
+        out.append(scale * (bernstein_basis(len(c) - 1, s) @ c) if len(c) else np.zeros_like(s))
+        n = len(c) - 1
+        scale *= n / duration if n > 0 else 0.0
+        c = np.diff(c)
+    return Jet(np.stack(out))
+
+
+def bernstein_basis(degree: int, s: np.ndarray) -> np.ndarray:
+    """B_k^degree(s) for k = 0..degree, shape (n, degree + 1)."""
+    k = np.arange(degree + 1)
+    binom = np.array([comb(degree, int(i)) for i in k], dtype=float)
+    return binom * s[:, None] ** k * (1.0 - s[:, None]) ** (degree - k)

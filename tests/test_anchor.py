@@ -83,14 +83,14 @@ def test_implicit_derivatives_agree_with_finite_differences(com_result):
 
 
 def test_hip_solves_the_implicit_equation_to_machine_precision(robot):
-    from biped_hill.plan import _com_anchored_hip
+    from biped_hill.stance import com_anchored_hip as _com_anchored_hip
     from biped_hill.template import solve_template
 
     tpl = solve_template(GaitParams().template, robot.mass)
     t = np.linspace(0.0, tpl.t_stance, 57)
     x, z = _com_anchored_hip(robot, tpl, np.radians(66.0), t)
     from biped_hill import jets
-    from biped_hill.plan import _legs_from_hip
+    from biped_hill.stance import legs_from_hip as _legs_from_hip
 
     q = _legs_from_hip(robot, jets.Jet(x.d[:1]), jets.Jet(z.d[:1]), np.radians(66.0), tpl.params.r0)
     cx, cz = com_jet(robot.chain, q)

@@ -17,7 +17,9 @@ from biped_hill.gait import plan_gait, run_gait, score_geometries
 from biped_hill.model import KNEE2
 from biped_hill.muscle import GeometryBatch
 from biped_hill.params import PHYSICAL, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
-from biped_hill.plan import FLIGHT_RISE, bernstein_jet, plan_step, swap_legs
+from biped_hill.flight import FLIGHT_RISE
+from biped_hill.jets import bernstein_jet
+from biped_hill.plan import plan_step, swap_legs
 from biped_hill.verify import verify_gait
 
 H = 0.02

@@ -1,0 +1,198 @@
+"""The stance phase of the plan: the hip on its anchor, the legs from the hip, the swing clearance.
+
+Toe 1 is pinned at the origin. The hip E follows the template path (anchor "hip") or is
+placed so that the multibody centre of mass follows it (anchor "com", Newton's method with
+order-by-order implicit derivatives). The stance leg comes from two-link inverse kinematics
+between toe and hip with the knee forward; the swing leg holds its knee flexion at
+``theta_knee`` and mirrors the stance leg's hip->toe line about the vertical.
+
+With ``GaitParams(clearance=H)`` the swing knee flexes beyond ``theta_knee`` by the least
+smooth addition (a non-negative Bernstein polynomial) that keeps its toe H above the ground
+(docs/model.md, "Physically consistent gaits"). Every function returns order-3 jets.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import jets
+from .errors import ParameterError, PlanError
+from .model import KNEE2, Robot, com_jet, frame_jet
+from .params import GaitParams
+from .template import Template
+
+
+def legs_from_hip(
+    robot: Robot, x: jets.Jet, z: jets.Jet, theta_knee: float, r0: float, extra: jets.Jet | None = None
+) -> jets.Jet:
+    """Stance configuration (as a jet) for a hip at (x, z) over the stance toe at the origin.
+
+    Stance leg by two-link inverse kinematics with the knee forward; swing leg with knee
+    flexion ``theta_knee`` (plus ``extra``, a jet of the same order as ``x``, when given)
+    whose hip->toe line mirrors the stance leg's about the vertical.
+    """
+    l = robot.link_length
+    r = jets.sqrt(x * x + z * z)
+    too_long = max(float(np.max(r.value)), r0)
+    if too_long >= 2.0 * l:
+        raise ParameterError(
+            "r0",
+            r0,
+            f"template leg reaches {too_long:.6g} m, as long as or longer than the leg can reach (2 l = {2 * l:.6g} m)",
+        )
+    psi1 = jets.arctan2(-x, z)  # hip->toe line, from the downward vertical, + toward +x
+    beta1 = jets.arccos(r / (2.0 * l)) * 2.0
+    phi1 = psi1 + beta1 * 0.5
+    if extra is None:
+        phi2 = -psi1 + 0.5 * theta_knee
+        beta2 = jets.Jet.constant(np.full_like(x.value, theta_knee), x.order)
+    else:
+        beta2 = extra + theta_knee
+        phi2 = -psi1 + beta2 * 0.5
+    return jets.Jet(np.stack([x.d, z.d, phi1.d, beta1.d, phi2.d, beta2.d], axis=-1))
+
+
+NEWTON_TOL = 1e-14  # m
+NEWTON_MAX = 30
+BERNSTEIN_DEGREE = 16  # degree of the stance added flexion (a polynomial in t / t_s)
+END_ORDER = 3  # the addition vanishes with its first END_ORDER derivatives at both ends when it can
+CLEARANCE_ITERATIONS = 12
+
+
+def com_anchored_hip(robot: Robot, template: Template, theta_knee: float, t: np.ndarray, extra=None):
+    """The hip (x, z) jets, order 3, that put the multibody COM on the template path.
+
+    The COM is c(E) = E + offset(legs(E)), the legs following from the hip by the stance
+    rules. The value solves c(E) = p(t) by Newton's method with the exact 2x2 Jacobian
+    dc/dE (directional jets); each derivative then follows by implicit differentiation,
+    order by order: the k-th derivative of c(E(t)) is J E^(k) plus terms of the lower
+    derivatives only, so E^(k) = J^-1 (p^(k) - [c^(k) with E^(k) = 0]). ``extra`` (an order-3
+    time jet or None) is the swing knee's added flexion; it does not depend on the hip.
+    """
+    chain, r0 = robot.chain, template.params.r0
+    px, pz = template.stance_state(t)
+
+    def com(ex: jets.Jet, ez: jets.Jet, time_jet: bool = False):
+        if extra is None:
+            add = None
+        elif time_jet:  # derivatives in time, to the order of ex
+            add = extra.truncate(ex.order)
+        else:  # a value, or a direction in E: the added flexion does not move with E
+            add = jets.Jet.constant(extra.value, ex.order)
+        return com_jet(chain, legs_from_hip(robot, ex, ez, theta_knee, r0, add))
+
+    def jacobian(ex0, ez0):
+        one, zero = np.ones_like(ex0), np.zeros_like(ex0)
+        cx_x, cz_x = com(jets.Jet([ex0, one]), jets.Jet([ez0, zero]))
+        cx_z, cz_z = com(jets.Jet([ex0, zero]), jets.Jet([ez0, one]))
+        return np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
+
+    target = np.stack([px.value, pz.value], axis=-1)
+    cx, cz = com(jets.Jet([px.value]), jets.Jet([pz.value]))
+    e = target - (np.stack([cx.value, cz.value], -1) - target)  # start: shift by the COM offset at the path
+    for _ in range(NEWTON_MAX):
+        cx, cz = com(jets.Jet([e[:, 0]]), jets.Jet([e[:, 1]]))
+        residual = np.stack([cx.value, cz.value], -1) - target
+        if np.max(np.abs(residual)) <= NEWTON_TOL:
+            break
+        e = e - np.linalg.solve(jacobian(e[:, 0], e[:, 1]), residual[..., None])[..., 0]
+    else:
+        raise PlanError(
+            f"COM-anchored stance: Newton's method did not converge (residual {np.max(np.abs(residual)):.3g} m)"
+        )
+    jac = jacobian(e[:, 0], e[:, 1])
+    dx, dz = [e[:, 0]], [e[:, 1]]
+    for k in range(1, 4):
+        zero = np.zeros_like(e[:, 0])
+        cx, cz = com(jets.Jet(dx + [zero]), jets.Jet(dz + [zero]), time_jet=True)
+        rhs = np.stack([px.d[k] - cx.d[k], pz.d[k] - cz.d[k]], -1)
+        step = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        dx.append(step[:, 0])
+        dz.append(step[:, 1])
+    return jets.Jet(dx), jets.Jet(dz)
+
+
+def stance_hip(robot: Robot, template: Template, params: GaitParams, t: np.ndarray, extra=None):
+    """The stance hip (x, z) jets, order 3, for the plan's anchor."""
+    if params.anchor == "hip":
+        return template.stance_state(t)
+    return com_anchored_hip(robot, template, params.theta_knee, t, extra)
+
+
+def stance_jet(robot: Robot, template: Template, params: GaitParams, t: np.ndarray):
+    """Stance configuration jet, d shape (4, n, 6), for the plan's anchor, and the swing
+    knee's added flexion (an order-3 jet, or None without a clearance)."""
+    if params.clearance is None:
+        x, z = stance_hip(robot, template, params, t)
+        return legs_from_hip(robot, x, z, params.theta_knee, template.params.r0), None
+    return cleared_stance(robot, template, params, t)
+
+
+def least_cover(basis: np.ndarray, need: np.ndarray, fixed_zero: np.ndarray) -> np.ndarray | None:
+    """Non-negative coefficients c with ``basis @ c >= need`` of least sum (None if none).
+
+    With a partition-of-unity basis the sum is proportional to the integral of the addition.
+    ``fixed_zero`` marks coefficients held at zero. Each row is scaled by its need so that
+    the solver's absolute tolerance is relative to what each sample asks for.
+    """
+    from scipy.optimize import linprog
+
+    rows = need > 0.0
+    if not np.any(rows):
+        return np.zeros(basis.shape[1])
+    scale = need[rows]
+    bounds = [(0.0, 0.0) if z else (0.0, None) for z in fixed_zero]
+    res = linprog(np.ones(basis.shape[1]), A_ub=-basis[rows] / scale[:, None], b_ub=-np.ones(rows.sum()), bounds=bounds)
+    return res.x if res.status == 0 else None
+
+
+def toe_height(robot: Robot, q: np.ndarray, leg: int) -> np.ndarray:
+    """Height of leg ``leg``'s toe (0 or 1) at configurations q (n, 6), m."""
+    return frame_jet(robot.model, robot.chain, robot.toe_ids[leg], jets.Jet(q[None]))[1].value
+
+
+def cleared_stance(robot: Robot, template: Template, params: GaitParams, t: np.ndarray):
+    """The stance with the swing knee flexed beyond theta_knee so its toe clears H.
+
+    The addition d(t) is a degree-16 polynomial in t / t_s with non-negative Bernstein
+    coefficients (so d >= 0), of least integral, covering at every sample the flexion the
+    mirrored leg needs for its toe to be H above the ground. Its first and last four
+    coefficients are zero (d vanishes with its first three derivatives at touch-down and
+    take-off) when that can cover the need; when the mirrored leg is below H at an end of
+    the stance (the COM anchor's lower hip), no such addition can, and the end coefficients
+    are freed. With the COM anchor the hip depends on the legs, so need and hip are iterated
+    until the bound holds at every sample.
+    """
+    H, l, r0, t_s = params.clearance, robot.link_length, template.params.r0, template.t_stance
+    s = t / t_s
+    basis = jets.bernstein_basis(BERNSTEIN_DEGREE, s)
+    ends = np.zeros(BERNSTEIN_DEGREE + 1, dtype=bool)
+    ends[: END_ORDER + 1] = ends[-(END_ORDER + 1) :] = True
+    extra, target = None, H
+    for _ in range(CLEARANCE_ITERATIONS):
+        x, z = stance_hip(robot, template, params, t, extra)
+        xv, zv = x.value, z.value
+        if np.any(zv <= target):
+            k = int(np.argmin(zv))
+            raise PlanError(f"clearance = {H:g} m: the hip is only {zv[k]:.4g} m high at t = {t[k]:.4f} s")
+        r = np.hypot(xv, zv)
+        reach = np.clip(r * (1.0 - target / zv) / (2.0 * l), -1.0, 1.0)  # cos(beta/2) of a toe at `target`
+        need = np.maximum(2.0 * np.arccos(reach) - params.theta_knee, 0.0)
+        coef = least_cover(basis, need, ends)
+        if coef is None:
+            coef = least_cover(basis, need, np.zeros_like(ends))
+        if coef is None:  # pragma: no cover - a non-negative polynomial always covers a bounded need
+            raise PlanError(f"clearance = {H:g} m: no added swing-knee flexion covers the need")
+        extra = jets.bernstein_jet(coef, t, t_s)
+        x, z = stance_hip(robot, template, params, t, extra)
+        q = legs_from_hip(robot, x, z, params.theta_knee, r0, extra)
+        beta = q.value[:, KNEE2]
+        if np.max(beta) >= np.pi:
+            raise PlanError(
+                f"clearance = {H:g} m needs a swing-knee flexion of {np.degrees(np.max(beta)):.1f} deg (>= 180 deg)"
+            )
+        lowest = float(np.min(toe_height(robot, q.value, 1)))
+        if lowest >= H:
+            return q, extra
+        target += (H - lowest) + 1e-12
+    raise PlanError(f"clearance = {H:g} m: the swing toe reaches only {lowest:.6g} m")
