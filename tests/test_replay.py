@@ -257,6 +257,25 @@ def test_interrupted_replay_stops_its_server(sig):
     assert _servers() - before == set()
 
 
+@pytest.mark.parametrize("delay", [0.1, 0.25])
+def test_a_signal_while_the_scene_is_sent_still_stops_the_replay(delay):
+    # the scene code (meshcat / Pinocchio's visualizer) can swallow the KeyboardInterrupt a
+    # signal raises inside it; the replay must still stop instead of looping forever
+    before = _servers()
+    proc = _run_cli("--wait", "0", "--loop", "--samples", "60")
+    try:
+        assert "Meshcat viewer: http://127.0.0.1:" in proc.stdout.readline()
+        time.sleep(delay)
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, f"SIGTERM {delay} s after the URL: exit {proc.returncode}"
+    time.sleep(0.3)
+    assert _servers() - before == set()
+
+
 def test_bad_playback_parameters(tmp_path):
     from biped_hill.errors import ParameterError
     from biped_hill.gait import run_gait

@@ -1,0 +1,134 @@
+"""Replay a gait in Meshcat: live in a browser, or as a self-contained HTML animation.
+
+The scene holds the links with the URDF's primitive shapes, the ground, the four muscles
+as segments between their attachment points coloured by tension (red shades pull, blue
+shades push, darker for larger magnitude), the ground reaction as an arrow during stance,
+and the planned path of the centre of mass. ``steps`` > 1 strings consecutive steps
+together, the legs alternating and the robot moving forward by the step length each time.
+
+meshcat is optional (``pip install biped_hill[replay]``) and imported on use. The live
+server (:class:`MeshcatServer`) listens on 127.0.0.1 only and is always stopped when the
+replay ends, Ctrl-C included.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import time
+
+from ..model import Robot, load_robot
+from .export import MOVIE_FPS, check_movie_path, export_html, export_movie
+from .frames import (
+    FPS,
+    LEVELS,
+    MAX_FRAMES,
+    ReplayFrames,
+    _check_frames,
+    _check_playback,
+    level_colour,
+    replay_frames,
+    tension_levels,
+)
+from .scene import _meshcat, build_scene  # noqa: F401  (_meshcat: the CLI checks for meshcat before computing)
+from .server import MeshcatServer
+
+__all__ = [
+    "FPS",
+    "LEVELS",
+    "MAX_FRAMES",
+    "MOVIE_FPS",
+    "MeshcatServer",
+    "ReplayFrames",
+    "build_scene",
+    "check_movie_path",
+    "export_html",
+    "export_movie",
+    "level_colour",
+    "replay",
+    "replay_frames",
+    "tension_levels",
+]
+
+log = logging.getLogger(__name__)
+
+
+def replay(
+    result,
+    robot: Robot | None = None,
+    speed: float = 1.0,
+    loop: bool = False,
+    steps: int = 1,
+    wait_for_viewer: float = 60.0,
+    server: MeshcatServer | None = None,
+):
+    """Play a gait in a browser through a live Meshcat server.
+
+    Prints the URL, waits up to ``wait_for_viewer`` s for a browser to connect (0: do not
+    wait), plays the animation in real time (``speed`` times slower or faster) once, or
+    until Ctrl-C with ``loop``, and stops the server. Returns the ReplayFrames shown.
+
+    The URL and what happens are logged at INFO level on the ``biped_hill.replay`` logger
+    (``logging.basicConfig(level=logging.INFO)`` shows them; the CLI prints them).
+    """
+    _check_playback(speed, steps)
+    _check_frames(result, steps, speed)
+    robot = robot or load_robot()
+    own = server is None
+    server = server or MeshcatServer()
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    received = []
+
+    def _terminate(signum, frame):
+        received.append(signum)  # remembered: code inside the scene may swallow the exception
+        raise KeyboardInterrupt
+
+    try:
+        if own:
+            server.start()
+        for sig in previous:
+            signal.signal(sig, _terminate)
+        log.info("Meshcat viewer: %s", server.web_url)
+        if wait_for_viewer > 0:
+            log.info("waiting up to %g s for a browser to open it ...", wait_for_viewer)
+            if not _wait_for_viewer(server, wait_for_viewer):
+                log.info(
+                    "no browser connected within %g s; playing anyway "
+                    "(a browser that opens the URL now still gets the scene)",
+                    wait_for_viewer,
+                )
+        frames = build_scene(server.visualizer, result, robot, steps, speed, loop)
+        if received:  # interrupted while the scene was sent, and the interrupt was lost there
+            raise KeyboardInterrupt
+        if loop:
+            log.info("playing in a loop; Ctrl-C stops")
+            while True:
+                time.sleep(1.0)
+        time.sleep(frames.duration + 0.5)
+        return frames
+    except KeyboardInterrupt:
+        log.info("stopped")
+        return None
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if own:
+            server.stop()
+
+
+def _wait_for_viewer(server: MeshcatServer, timeout: float, poll: float = 0.1) -> bool:
+    """Whether a browser connected to ``server`` within ``timeout`` seconds.
+
+    Asks the server how many browsers are connected (its ``viewers`` command answers at
+    once) until one is or the time is up, so the visualizer's request-reply socket is
+    never left waiting for an answer.
+    """
+    window = server.visualizer.window
+    deadline = time.monotonic() + timeout
+    while True:
+        window.zmq_socket.send(b"viewers")
+        if int(window.zmq_socket.recv().decode() or 0) > 0:
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(min(poll, max(0.0, deadline - time.monotonic())))
