@@ -967,39 +967,6 @@ def _cmd_replay(args) -> int:
     return 0
 
 
-def optimum_json(opt) -> dict:
-    """The JSON object of ``biped-hill optimize --json``.
-
-    k1, k2, c1 and x_a0 are always lists of four numbers (muscles 1..4), shared or not.
-    """
-    h = opt.hill.arrays()
-    return to_jsonable(
-        {
-            "k1": h["k1"],
-            "k2": h["k2"],
-            "c1": h["c1"],
-            "x_a0": h["x_a0"],
-            "slack_offset": list(opt.slack_offset),
-            "theta_knee_deg": math.degrees(opt.theta_knee),
-            "l_ex": opt.geometry.l_ex,
-            "theta_ex_knee_deg": math.degrees(opt.geometry.theta_ex_knee),
-            "theta_ex_hip_deg": math.degrees(opt.geometry.theta_ex_hip),
-            "cot_fh": opt.cot_fh,
-            "cot_fh_table1": opt.cot_fh_table1,
-            "cot_f": opt.cot_f,
-            "f_max_fh": opt.f_max_fh,
-            "f_max_fh_table1": opt.f_max_fh_table1,
-            "f_max": opt.f_max,
-            "paper_claim_holds": opt.paper_claim_holds,
-            "evaluations": opt.evaluations,
-            "seed": opt.seed,
-            "variables": opt.variables,
-            "message": opt.message,
-            "version": __version__,
-        }
-    )
-
-
 def _rounded(value, digits: int = 4) -> str:
     """A number (or one per muscle) to ``digits`` significant digits, for the text output."""
     if isinstance(value, tuple | list):
@@ -1026,6 +993,7 @@ def _cmd_optimize(args) -> int:
         free_geometry=args.free_geometry,
         free_theta_knee=args.free_theta_knee,
     )
+    arrangement = dict(arrangement=args.arrangement, sharing=args.sharing, rules=inputs["rules"])
     _check_plot(args.plot, "--plot")
     robot = load_robot(args.urdf)
     opt = optimize_muscles(
@@ -1038,15 +1006,16 @@ def _cmd_optimize(args) -> int:
         seed=args.seed,
         maxiter=args.maxiter,
         popsize=args.popsize,
+        **arrangement,
     )
     if args.plot:
         from .figures import fig_sensitivity
 
-        ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
+        ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"], **arrangement)
         _save_figure(fig_sensitivity(sensitivity(ev, inputs["hill"]), opt), args.plot, 100)
-    strict = _strict_verdict(robot, inputs, opt)
+    strict = _strict_verdict(robot, inputs, opt) if opt.summary is None else opt.summary
     if args.json:
-        out = optimum_json(opt)
+        out = opt.to_dict(__version__)
         if strict is not None:
             out["feasible"], out["infeasible_reasons"] = strict.feasible, list(strict.infeasible_reasons)
         print(dumps(out))
@@ -1075,9 +1044,12 @@ def _cmd_optimize(args) -> int:
     )
     verdict = "holds" if opt.paper_claim_holds else "does not hold"
     print(f"  the paper's claim (k1 -> 0 and k2 -> its upper bound: a bare force actuator) {verdict}")
+    if opt.arrangement is not None:
+        print(f"  arrangement {opt.arrangement} ({len(opt.muscles)} muscles), sharing {opt.sharing}")
     if strict is not None:
         verdict = "yes" if strict.feasible else "NO: " + "; ".join(strict.infeasible_reasons)
-        print(f"  feasible under the strict rules at the optimum: {verdict}")
+        rules = "the strict rules" if inputs["rules"].strict else "the gait's rules"
+        print(f"  feasible under {rules} at the optimum: {verdict}")
     if args.plot:
         print(f"  sensitivity figure written to {args.plot}")
     return 0
@@ -1196,6 +1168,7 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--fh-max", type=float, default=None, metavar="N", help="bound on the peak contractile force")
     o.add_argument("--free-geometry", action="store_true", help="also search L_ex and the extension angles")
     o.add_argument("--free-theta-knee", action="store_true", help="also search theta_knee in [30, 84] deg")
+    _add_arrangement_options(p)
     o.add_argument("--seed", type=int, default=0, help="random seed of the global search")
     o.add_argument("--maxiter", type=int, default=200, help="generations of the global search")
     o.add_argument("--popsize", type=int, default=20, help="population size factor")

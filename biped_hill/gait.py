@@ -535,10 +535,15 @@ class ArrangementResult:
         return self.planned.dynamics
 
 
-def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParams, sharing: str):
-    """Both phases of an arrangement (Arrangement of one geometry or a batch): path kinematics,
-    tensions by the sharing rule, the Hill model. Returns ((stance, flight) PhaseMuscles, the two
-    Sharing results, x_b0)."""
+def arrangement_forces(robot: Robot, planned: PlannedGait, arr, sharing: str) -> tuple[list, tuple]:
+    """The muscle-end half of an arrangement's two phases, independent of the Hill parameters: path
+    kinematics and tensions by the sharing rule (an Arrangement of one geometry or a batch).
+
+    Returns
+    -------
+    forces : list of 2 MuscleForces (stance, flight)
+    shares : tuple of 2 Sharing
+    """
     from .actuation import path_kinematics, share_forces
 
     plan, dyn = planned.plan, planned.dynamics
@@ -548,8 +553,16 @@ def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParam
         share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
         forces.append(MuscleForces(kin, share.tension, share.dtension))
         shares.append(share)
+    return forces, tuple(shares)
+
+
+def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParams, sharing: str):
+    """Both phases of an arrangement (Arrangement of one geometry or a batch): path kinematics,
+    tensions by the sharing rule, the Hill model. Returns ((stance, flight) PhaseMuscles, the two
+    Sharing results, x_b0)."""
+    forces, shares = arrangement_forces(robot, planned, arr, sharing)
     phases, x_b0 = hill_phases(forces, hill)
-    return phases, tuple(shares), x_b0
+    return phases, shares, x_b0
 
 
 def arrangement_layer(
@@ -638,6 +651,54 @@ def arrangement_layer(
     return ArrangementResult(arr, sharing, hill, planned, st, fl, shares, x_b0, summary)
 
 
+@dataclass(frozen=True)
+class LayerScores:
+    """An arrangement's scores with leading batch axes ``...`` (geometries, or Hill parameter sets
+    when the phases carry a HillBatch); m muscles. Fields without the batch's axis broadcast.
+
+    Attributes
+    ----------
+    f_max, cot_f, cot_fh : ndarray (...)
+    peak_tension, peak_fh : ndarray (..., m), N
+    moment_arm_fails, strain_fails, slack_fails : ndarray (..., m) bool
+    unphysical, sharing_fails, feasible : ndarray (...) bool
+    """
+
+    f_max: np.ndarray
+    cot_f: np.ndarray
+    cot_fh: np.ndarray
+    peak_tension: np.ndarray
+    peak_fh: np.ndarray
+    moment_arm_fails: np.ndarray
+    strain_fails: np.ndarray
+    unphysical: np.ndarray
+    sharing_fails: np.ndarray
+    slack_fails: np.ndarray
+    feasible: np.ndarray
+
+
+def arrangement_scores(planned: PlannedGait, phases, shares, x_b0, rules: FeasibilityRules) -> LayerScores:
+    """Costs and the feasibility verdict of :func:`arrangement_layer`, vectorized over the phases'
+    leading axes (``phases``, ``shares``, ``x_b0`` as :func:`_arrangement_phases` returns them)."""
+    st, fl = phases
+    scale = planned.weight * planned.plan.template.step_length
+    plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
+    work_f, work_fh = muscle_works(planned, (st, fl))
+    peak = signed_peak(st.forces.tension, fl.forces.tension)
+    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
+    fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
+    strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
+    f_max = np.nanmax(np.abs(peak), axis=-1)
+    bad = unphysical(x_b0, f_max, work_f, work_fh)
+    unshared = ~(np.all(shares[0].feasible, axis=-1) & np.all(shares[1].feasible, axis=-1))
+    slack = x_b0 <= 0.0
+    feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
+    peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
+    return LayerScores(
+        f_max, work_f / scale, work_fh / scale, peak, peak_fh, fails, strained, bad, unshared, slack, feasible
+    )
+
+
 def score_arrangement(
     robot: Robot,
     planned: PlannedGait,
@@ -658,48 +719,24 @@ def score_arrangement(
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    scale = planned.weight * planned.plan.template.step_length
-    plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arrangement(name, robot, batch), hill, sharing)
-        work_f, work_fh = muscle_works(planned, (st, fl))
-        peak = signed_peak(st.forces.tension, fl.forces.tension)
-        arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
-        fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
-        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
-        f_max = np.nanmax(np.abs(peak), axis=-1)
-        parts.append(
-            (
-                f_max,
-                work_f / scale,
-                work_fh / scale,
-                peak,
-                signed_peak(st.contractile.f_h, fl.contractile.f_h),
-                fails,
-                strained,
-                unphysical(x_b0, f_max, work_f, work_fh),
-                ~(np.all(shares[0].feasible, axis=-1) & np.all(shares[1].feasible, axis=-1)),
-                x_b0 <= 0.0,
-            )
-        )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad, unshared, slack = (
-        np.concatenate(x) for x in zip(*parts, strict=True)
-    )
-    feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
+        phases, shares, x_b0 = _arrangement_phases(robot, planned, arrangement(name, robot, batch), hill, sharing)
+        parts.append(arrangement_scores(planned, phases, shares, x_b0, rules))
+    s = {f: np.concatenate([getattr(p, f) for p in parts]) for f in LayerScores.__dataclass_fields__}
     return GeometryScores(
         geometries,
         hill,
-        f_max,
-        cot_f,
-        cot_fh,
-        peak_t,
-        peak_fh,
-        fails,
-        feasible,
-        strain_fails=strained,
-        unphysical=bad,
-        sharing_fails=unshared,
-        slack_fails=slack,
+        s["f_max"],
+        s["cot_f"],
+        s["cot_fh"],
+        s["peak_tension"],
+        s["peak_fh"],
+        s["moment_arm_fails"],
+        s["feasible"],
+        strain_fails=s["strain_fails"],
+        unphysical=s["unphysical"],
+        sharing_fails=s["sharing_fails"],
+        slack_fails=s["slack_fails"],
     )

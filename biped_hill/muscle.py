@@ -335,10 +335,12 @@ def tendon_strain(x_m: np.ndarray, x_a: np.ndarray, x_b0: np.ndarray) -> np.ndar
 
 @dataclass(frozen=True)
 class HillBatch:
-    """P Hill parameter sets at once (for optimization), arrays of shape (P, 4).
+    """P Hill parameter sets for m muscles at once (for optimization), arrays of shape (P, m).
 
     Same meaning, units and ranges as HillParams; ``x_b0`` None means the default slack
-    lengths of each set; one ``convention`` for all sets.
+    lengths of each set; one ``convention`` for all sets. A field of shape (P, 1) is shared by
+    the muscles of each set and broadcasts to the others' m (to any m when every field is
+    (P, 1)), as a scalar of HillParams does.
     """
 
     k1: np.ndarray
@@ -357,14 +359,24 @@ class HillBatch:
             "x_a0": (0.0, True, 100.0),
             "x_b0": (-100.0, False, 100.0),
         }
-        for name, (lo, lo_open, hi) in ranges.items():
+        arrays = {}
+        for name in ranges:
             value = getattr(self, name)
-            if value is None:
-                continue
-            a = np.atleast_2d(np.asarray(value, dtype=float))
-            if a.ndim != 2 or a.shape[-1] not in (1, 4):
-                raise ParameterError(name, a.shape, "must have shape (P, 4) or (P, 1)")
-            a = np.broadcast_to(a, (a.shape[0], 4))
+            if value is not None:
+                arrays[name] = a = np.atleast_2d(np.asarray(value, dtype=float))
+                if a.ndim != 2:
+                    raise ParameterError(name, a.shape, "must have shape (P, m) or (P, 1)")
+        widths = {a.shape[-1] for a in arrays.values()} - {1}
+        if len(widths) > 1:
+            shapes = ", ".join(f"{n} {a.shape}" for n, a in arrays.items())
+            raise ParameterError("muscles", shapes, "every field must have the same number of muscles m (or 1)")
+        m = widths.pop() if widths else 1
+        sets = {a.shape[0] for a in arrays.values()}
+        if len(sets) > 1:
+            raise ParameterError("sets", sorted(sets), "every field must have the same number of sets P")
+        for name, a in arrays.items():
+            lo, lo_open, hi = ranges[name]
+            a = np.broadcast_to(a, (a.shape[0], m))
             bad = ~np.isfinite(a) | ((a <= lo) if lo_open else (a < lo)) | (a > hi)
             if np.any(bad):
                 i, j = np.argwhere(bad)[0]
@@ -375,17 +387,24 @@ class HillBatch:
         return self.k1.shape[0]
 
     @property
+    def muscles(self) -> int:
+        """m, the number of muscles of each set (1: one set shared by any number of muscles)."""
+        return self.k1.shape[-1]
+
+    @property
     def force_sign(self) -> float:
         return HILL_CONVENTIONS[self.convention].sign
 
-    def arrays(self, n: int = 4) -> dict[str, np.ndarray]:
-        """The (P, 4) arrays; a batch holds the four muscles of the paper's arrangement only."""
-        if n != 4:
-            raise ParameterError("muscles", n, "a HillBatch holds parameter sets for 4 muscles")
+    def arrays(self, n: int | None = None) -> dict[str, np.ndarray]:
+        """The (P, n) arrays for n muscles (default: the batch's own m); a batch of shared sets
+        (m = 1) broadcasts to any n, a per-muscle batch needs n = m."""
+        n = self.muscles if n is None else n
+        if self.muscles not in (1, n):
+            raise ParameterError("muscles", n, f"this HillBatch holds parameter sets for {self.muscles} muscles")
         out = {"k1": self.k1, "k2": self.k2, "c1": self.c1, "x_a0": self.x_a0}
         if self.x_b0 is not None:
             out["x_b0"] = self.x_b0
-        return out
+        return {k: np.broadcast_to(v, (len(self), n)) for k, v in out.items()}
 
     def select(self, index) -> HillBatch:
         """The sets at ``index`` (a slice or an index array) as a HillBatch."""
@@ -393,8 +412,11 @@ class HillBatch:
         return HillBatch(pick(self.k1), pick(self.k2), pick(self.c1), pick(self.x_a0), pick(self.x_b0), self.convention)
 
     def params(self, i: int) -> HillParams:
-        """Set i as a HillParams."""
-        pick = lambda a: tuple(float(x) for x in a[i])  # noqa: E731
+        """Set i as a HillParams (per-muscle tuples; floats for a batch of shared sets)."""
+        if self.muscles == 1:
+            pick = lambda a: float(a[i, 0])  # noqa: E731
+        else:
+            pick = lambda a: tuple(float(x) for x in a[i])  # noqa: E731
         return HillParams(
             pick(self.k1),
             pick(self.k2),

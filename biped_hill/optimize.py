@@ -1,10 +1,16 @@
 """Which muscle parameters make the Hill muscle pay off: optimization and sensitivity.
 
 The plan, the joint torques and the muscle tensions of a gait do not depend on the Hill
-parameters, so :class:`MuscleEvaluator` computes them once and then scores many parameter
-sets in one vectorized pass (a :class:`~biped_hill.muscle.HillBatch`). The optimizer is a
-seeded, reproducible differential evolution (scipy) over the whole population at once,
-followed by a bounded local polish (L-BFGS-B).
+parameters (for any arrangement: the sharing rule gives the muscle-end tensions from the
+torques and the moment arms alone), so :class:`MuscleEvaluator` computes them once and then
+scores many parameter sets in one vectorized pass (a :class:`~biped_hill.muscle.HillBatch`),
+returning an :class:`Evaluation`. The search variables are data (:class:`Variable`: a
+parameter, a muscle or None for a value shared by all muscles, a transform, bounds);
+:func:`decode` turns a matrix of variable values into candidates and :func:`encode` back. The
+optimizer is a seeded, reproducible differential evolution (scipy) over the whole population
+at once, followed by a bounded local polish (L-BFGS-B).
+
+Angles are radians everywhere here (SI); degrees belong to the CLI and the report.
 
 The paper concludes that optimizing the stiffnesses drives the parallel spring to zero and
 the series spring to infinity (a bare force actuator). ``paper_claim_holds`` checks that
@@ -13,27 +19,207 @@ on the optimum found: k1 at its lower bound and k2 at its upper bound.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .errors import ParameterError
-from .gait import hill_phases, muscle_works, phase_forces, plan_gait
+from .gait import (
+    ArrangementSummary,
+    arrangement_forces,
+    arrangement_layer,
+    arrangement_scores,
+    hill_phases,
+    muscle_works,
+    phase_forces,
+    plan_gait,
+)
+from .jsonio import to_jsonable
 from .limits import check_memory
 from .model import Robot
 from .muscle import HillBatch
-from .params import GaitParams, Geometry, HillParams, Sampling, check_range, check_type
+from .params import (
+    N_MUSCLES,
+    FeasibilityRules,
+    GaitParams,
+    Geometry,
+    HillParams,
+    Sampling,
+    check_range,
+    check_type,
+)
 from .template import solve_template
 
 CLAIM_TOL = 0.01  # fraction of a bound's range: "at the bound"
-BYTES_PER_CANDIDATE_SAMPLE = 80  # peak memory of scoring one candidate, per time sample (measured: ~65)
+BYTES_PER_CANDIDATE_SAMPLE = 80  # peak memory of scoring one candidate of 4 muscles, per time sample (measured: ~65)
+INFEASIBLE_PENALTY = 1.0e3  # added to the COT_Fh of a candidate the gait layer finds infeasible
+PLAN_CACHE = 64  # plans kept for a search over theta_knee
+
+HILL_FIELDS = ("k1", "k2", "c1", "x_a0")
+MUSCLE_PARAMETERS = HILL_FIELDS + ("slack",)  # one value per muscle (or shared)
+GEOMETRY_PARAMETERS = ("l_ex", "theta_ex_knee", "theta_ex_hip")
+PARAMETERS = MUSCLE_PARAMETERS + GEOMETRY_PARAMETERS + ("theta_knee",)
+TRANSFORMS = {  # name -> (variable -> parameter, parameter -> variable)
+    "identity": (lambda v: v, lambda p: p),
+    "log10": (lambda v: 10.0**v, np.log10),
+}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One search variable.
+
+    Parameters
+    ----------
+    parameter : str
+        One of :data:`PARAMETERS`: a Hill parameter (k1 N/m, k2 N/m, c1 N s/m, x_a0 m), a tendon
+        slack offset ``slack`` (m, added to the default slack length), a geometry field (l_ex m,
+        theta_ex_knee and theta_ex_hip rad) or ``theta_knee`` (rad).
+    lower, upper : float
+        Bounds of the variable (after the transform: log10 of N/m for a log10 k2).
+    muscle : int or None
+        The muscle (0-based index in the arrangement's order) the value belongs to; None: one value
+        shared by every muscle (always None for the geometry and theta_knee).
+    transform : str
+        One of :data:`TRANSFORMS`: the parameter is ``transform(variable)`` (``log10``: the
+        variable is log10 of the parameter).
+    """
+
+    parameter: str
+    lower: float
+    upper: float
+    muscle: int | None = None
+    transform: str = "identity"
+
+    def __post_init__(self):
+        if self.parameter not in PARAMETERS:
+            raise ParameterError("parameter", self.parameter, f"must be one of {', '.join(PARAMETERS)}")
+        if self.transform not in TRANSFORMS:
+            raise ParameterError("transform", self.transform, f"must be one of {', '.join(TRANSFORMS)}")
+        if self.muscle is not None and (
+            self.parameter not in MUSCLE_PARAMETERS
+            or isinstance(self.muscle, bool)
+            or not isinstance(self.muscle, int)
+            or self.muscle < 0
+        ):
+            raise ParameterError("muscle", self.muscle, f"must be None or a muscle index >= 0 for {self.parameter}")
+        lo = check_range(f"{self.name} lower bound", self.lower)
+        hi = check_range(f"{self.name} upper bound", self.upper)
+        if not lo < hi:
+            raise ParameterError(self.name, (lo, hi), "needs lower bound < upper bound")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+
+    @property
+    def name(self) -> str:
+        """The variable's name: ``log10_k2``, ``k1_3`` (muscle 3, counted from 1), ``theta_knee``."""
+        prefix = "" if self.transform == "identity" else f"{self.transform}_"
+        return prefix + self.parameter + ("" if self.muscle is None else f"_{self.muscle + 1}")
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        return self.lower, self.upper
+
+    def value(self, x):
+        """The parameter's value(s) for variable value(s) ``x``."""
+        return TRANSFORMS[self.transform][0](x)
+
+    def variable(self, value):
+        """The variable's value(s) for parameter value(s) ``value`` (the inverse of :meth:`value`)."""
+        return TRANSFORMS[self.transform][1](value)
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """P candidates of a search: what :func:`decode` makes of a (n, P) variable matrix.
+
+    Attributes
+    ----------
+    hill : HillBatch of P sets, (P, m)
+    slack_offset : ndarray (P, m) m, or None (not searched)
+    theta_knee : ndarray (P,) rad, or None (the gait's)
+    geometry : tuple of P Geometry, or None (the evaluator's)
+    """
+
+    hill: HillBatch
+    slack_offset: np.ndarray | None = None
+    theta_knee: np.ndarray | None = None
+    geometry: tuple | None = None
+
+    def __len__(self) -> int:
+        return len(self.hill)
+
+    @property
+    def per_candidate_layer(self) -> bool:
+        """The plan or the muscle-end forces change from one candidate to the next."""
+        return self.theta_knee is not None or self.geometry is not None
+
+    def select(self, i: int) -> Candidates:
+        """Candidate i alone."""
+        return Candidates(
+            self.hill.select(slice(i, i + 1)),
+            None if self.slack_offset is None else self.slack_offset[i : i + 1],
+            None if self.theta_knee is None else self.theta_knee[i : i + 1],
+            None if self.geometry is None else self.geometry[i : i + 1],
+        )
+
+
+def decode(variables, base: HillParams, x: np.ndarray, muscles: int = N_MUSCLES, geometry: Geometry | None = None):
+    """Variable values (n, P) -> :class:`Candidates` of P sets for ``muscles`` muscles.
+
+    Parameters not searched keep the values of ``base`` (HillParams) and ``geometry``.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 2 or x.shape[0] != len(variables):
+        raise ParameterError("x", x.shape, f"must have shape ({len(variables)}, P)")
+    P = x.shape[1]
+    table = base.arrays(muscles)
+    per_muscle = {k: np.array(np.broadcast_to(table[k], (P, muscles))) for k in HILL_FIELDS}
+    if any(v.parameter == "slack" for v in variables):
+        per_muscle["slack"] = np.zeros((P, muscles))
+    scalars = {}
+    for var, row in zip(variables, x, strict=True):
+        value = var.value(row)
+        if var.parameter not in per_muscle:
+            scalars[var.parameter] = value
+        elif var.muscle is None:
+            per_muscle[var.parameter][:] = value[:, None]
+        elif var.muscle < muscles:
+            per_muscle[var.parameter][:, var.muscle] = value
+        else:
+            raise ParameterError(var.name, var.muscle + 1, f"names a muscle beyond the arrangement's {muscles}")
+    hill = HillBatch(*(per_muscle[k] for k in HILL_FIELDS), convention=base.convention)
+    geo = None
+    if any(p in scalars for p in GEOMETRY_PARAMETERS):
+        g = geometry or Geometry()
+        columns = [np.broadcast_to(scalars.get(p, getattr(g, p)), (P,)) for p in GEOMETRY_PARAMETERS]
+        geo = tuple(Geometry(*(float(c[s]) for c in columns)) for s in range(P))
+    return Candidates(hill, per_muscle.get("slack"), scalars.get("theta_knee"), geo)
+
+
+def encode(variables, candidates: Candidates) -> np.ndarray:
+    """The (n, P) variable values of ``candidates`` (the inverse of :func:`decode`; a shared
+    variable reads its first muscle)."""
+    rows = []
+    for var in variables:
+        if var.parameter in HILL_FIELDS:
+            value = candidates.hill.arrays()[var.parameter][:, var.muscle or 0]
+        elif var.parameter == "slack":
+            value = candidates.slack_offset[:, var.muscle or 0]
+        elif var.parameter == "theta_knee":
+            value = candidates.theta_knee
+        else:
+            value = np.array([getattr(g, var.parameter) for g in candidates.geometry])
+        rows.append(var.variable(np.asarray(value, dtype=float)))
+    return np.array(rows)
 
 
 @dataclass(frozen=True)
 class SearchSpace:
-    """What the optimizer may change, and within which bounds.
+    """What the optimizer may change, and within which bounds (SI units: N/m, m, rad).
 
-    Default: one set for the four muscles, k1 in [0, 1e4] N/m, k2 in [1e3, 1e9] N/m searched
+    Default: one set for all the muscles, k1 in [0, 1e4] N/m, k2 in [1e3, 1e9] N/m searched
     as log10(k2), c1 and x_a0 fixed at the gait's HillParams (Table 1).
 
     Parameters
@@ -45,11 +231,13 @@ class SearchSpace:
     free_slack : bool, with slack : (lo, hi) m
         Offsets added to the default tendon slack lengths.
     per_muscle : bool
-        Each muscle its own parameters (four times the variables).
+        Each muscle its own parameters (m times the variables, m the arrangement's muscles).
     fh_max : float or None
         Bound on the peak contractile force |F_h| (N), by a penalty.
-    free_geometry : bool, with l_ex (m) and theta_ex_knee, theta_ex_hip (deg) bounds
-    free_theta_knee : bool, with theta_knee bounds (deg)
+    free_geometry : bool, with l_ex (m) and theta_ex_knee, theta_ex_hip (rad) bounds
+        Default angles [150, 180] deg.
+    free_theta_knee : bool, with theta_knee bounds (rad)
+        Default [30, 84] deg.
     """
 
     k1: tuple = (0.0, 1.0e4)
@@ -64,10 +252,10 @@ class SearchSpace:
     fh_max: float | None = None
     free_geometry: bool = False
     l_ex: tuple = (0.05, 0.25)
-    theta_ex_knee: tuple = (150.0, 180.0)
-    theta_ex_hip: tuple = (150.0, 180.0)
+    theta_ex_knee: tuple = (math.radians(150.0), math.pi)
+    theta_ex_hip: tuple = (math.radians(150.0), math.pi)
     free_theta_knee: bool = False
-    theta_knee: tuple = (30.0, 84.0)
+    theta_knee: tuple = (math.radians(30.0), math.radians(84.0))
 
     def __post_init__(self):
         for name in ("k1", "log10_k2", "c1", "x_a0", "slack", "l_ex", "theta_ex_knee", "theta_ex_hip", "theta_knee"):
@@ -78,85 +266,214 @@ class SearchSpace:
             object.__setattr__(self, name, (lo, hi))
         if self.k1[0] < 0 or self.c1[0] < 0 or self.x_a0[0] <= 0 or self.log10_k2[1] > 15:
             raise ParameterError("bounds", self, "k1, c1 >= 0, x_a0 > 0 and k2 <= 1e15 N/m")
+        for name in ("theta_ex_knee", "theta_ex_hip", "theta_knee"):
+            lo, hi = getattr(self, name)
+            if lo <= 0.0 or hi > math.pi:
+                raise ParameterError(name, getattr(self, name), "angle bounds must lie in (0, pi] rad")
         if self.fh_max is not None:
             object.__setattr__(self, "fh_max", check_range("fh_max", self.fh_max, 0.0, None, unit="N"))
 
-    def variables(self) -> list[tuple[str, float, float]]:
-        """(name, lower, upper) of each optimization variable, in order."""
-        per = ("_1", "_2", "_3", "_4") if self.per_muscle else ("",)
-        out = [(f"k1{m}", *self.k1) for m in per] + [(f"log10_k2{m}", *self.log10_k2) for m in per]
-        if self.free_c1:
-            out += [(f"c1{m}", *self.c1) for m in per]
-        if self.free_xa0:
-            out += [(f"x_a0{m}", *self.x_a0) for m in per]
-        if self.free_slack:
-            out += [(f"slack{m}", *self.slack) for m in per]
+    def variables(self, muscles: int = N_MUSCLES) -> tuple[Variable, ...]:
+        """The search variables, in order, for an arrangement of ``muscles`` muscles."""
+        per = tuple(range(muscles)) if self.per_muscle else (None,)
+        rows = [("k1", self.k1, "identity", True), ("k2", self.log10_k2, "log10", True)]
+        rows += [("c1", self.c1, "identity", self.free_c1), ("x_a0", self.x_a0, "identity", self.free_xa0)]
+        rows += [("slack", self.slack, "identity", self.free_slack)]
+        out = [Variable(p, *b, m, t) for p, b, t, free in rows if free for m in per]
         if self.free_geometry:
-            out += [("l_ex", *self.l_ex), ("theta_ex_knee", *self.theta_ex_knee), ("theta_ex_hip", *self.theta_ex_hip)]
+            out += [Variable(p, *getattr(self, p)) for p in GEOMETRY_PARAMETERS]
         if self.free_theta_knee:
-            out += [("theta_knee", *self.theta_knee)]
-        return out
+            out.append(Variable("theta_knee", *self.theta_knee))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The scores of P candidates (one gait), arrays of shape (P,).
+
+    Attributes
+    ----------
+    cot_fh : COT_Fh of each candidate
+    f_max_fh : largest |F_h| over muscles and time, N
+    cot_f : COT_F, the bare actuator at the muscle ends (independent of the Hill parameters;
+        differs between candidates only when their plans or geometries do)
+    f_max : largest |T| over muscles and time, N (as cot_f)
+    x_b0 : (P, m) tendon slack lengths used, m
+    feasible : (P,) bool, or None
+        The gait layer's verdict (:func:`~biped_hill.gait.arrangement_scores`: moment arms,
+        sharing, toe lift-off, slack lengths, strict rules and strain, unphysical numbers) for an
+        arrangement; None for the paper's closed-form muscles, which the optimizer scores by cost
+        alone (as it always has: their verdict is :func:`~biped_hill.gait.muscle_layer`'s).
+    """
+
+    cot_fh: np.ndarray
+    f_max_fh: np.ndarray
+    cot_f: np.ndarray
+    f_max: np.ndarray
+    x_b0: np.ndarray
+    feasible: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.cot_fh)
+
+    @classmethod
+    def concatenate(cls, parts) -> Evaluation:
+        """One Evaluation of the candidates of ``parts`` in order."""
+        parts = list(parts)
+        join = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
+        feasible = None if parts[0].feasible is None else join("feasible")
+        return cls(join("cot_fh"), join("f_max_fh"), join("cot_f"), join("f_max"), join("x_b0"), feasible)
+
+
+@dataclass(frozen=True)
+class _Layer:
+    """The Hill-independent half of one gait: plan, muscle-end forces, and the sharing (None for
+    the paper's closed-form muscles)."""
+
+    planned: object
+    forces: list
+    shares: tuple | None
 
 
 class MuscleEvaluator:
     """COT_Fh and the peak contractile force of one gait for many Hill parameter sets.
 
-    The plan, dynamics and muscle-end forces are computed once per (theta_knee, geometry)
-    and remembered; each call then costs only the Hill layer and the work integrals.
+    Parameters
+    ----------
+    robot, gait, geometry, sampling
+    arrangement : str or None
+        None (or "single" without ``sharing``): the paper's four closed-form muscles, the numbers
+        of :func:`~biped_hill.gait.muscle_layer`; else a name of
+        :data:`~biped_hill.actuation.ARRANGEMENTS`, scored as
+        :func:`~biped_hill.gait.arrangement_layer` does (with its feasibility verdict).
+    sharing : str or None
+        The arrangement's sharing rule (default min-tension2).
+    rules : FeasibilityRules, optional
+        The feasibility rules of an arrangement's verdict.
+    sites : SiteParams, optional
+        The arrangement's sites.
+
+    The plan and the muscle-end forces of the evaluator's own gait and geometry are computed once;
+    other theta_knee values (a search over it) reuse a bounded cache of plans.
     """
 
-    def __init__(self, robot: Robot, gait: GaitParams, geometry: Geometry, sampling: Sampling | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        gait: GaitParams,
+        geometry: Geometry,
+        sampling: Sampling | None = None,
+        arrangement: str | None = None,
+        sharing: str | None = None,
+        rules: FeasibilityRules | None = None,
+        sites=None,
+    ):
+        from .actuation import SHARING_RULES
+        from .actuation import arrangement as build
+
         self.robot, self.gait, self.geometry = robot, gait, geometry
         self.sampling = sampling or Sampling()
-        self._plans: dict = {}
-        self._forces: dict = {}
+        self.rules = rules or FeasibilityRules()
+        if sharing is not None and sharing not in SHARING_RULES:
+            raise ParameterError("sharing", sharing, f"must be one of {', '.join(SHARING_RULES)}")
+        if arrangement == "single" and sharing is None:
+            arrangement = None
+        self.arrangement, self.sites = arrangement, sites
+        self.sharing = None if arrangement is None else (sharing or "min-tension2")
+        self.names = ("knee_1", "hip_1", "hip_2", "knee_2") if arrangement is None else build(arrangement, robot).names
         self._solved = None
+        self._plans: dict = {}
+        self._own = None
         self.evaluations = 0
 
-    def _template(self):
-        """The gait's template, solved once for every theta_knee tried."""
-        if self._solved is None:
-            self._solved = solve_template(self.gait.template, self.robot.mass, self.sampling.ode_rtol)
-        return self._solved
+    @property
+    def muscles(self) -> int:
+        """m, the number of muscles."""
+        return len(self.names)
 
-    def _muscles(self, theta_knee: float, geometry: Geometry):
-        key = (theta_knee, geometry)
-        if key not in self._forces:
-            if theta_knee not in self._plans:
-                if len(self._plans) > 64:
-                    self._plans.clear()
-                gait = replace(self.gait, theta_knee=theta_knee)  # anchor, clearance kept
-                self._plans[theta_knee] = plan_gait(self.robot, gait, self.sampling, self._template())
-            planned = self._plans[theta_knee]
-            if len(self._forces) > 256:
-                self._forces.clear()
-            self._forces[key] = (planned, phase_forces(self.robot, planned, geometry))
-        return self._forces[key]
+    def _plan(self, theta_knee: float):
+        if theta_knee not in self._plans:
+            if self._solved is None:  # the template does not depend on theta_knee: solved once
+                self._solved = solve_template(self.gait.template, self.robot.mass, self.sampling.ode_rtol)
+            if len(self._plans) >= PLAN_CACHE:
+                self._plans.clear()
+            gait = replace(self.gait, theta_knee=theta_knee)  # anchor, clearance kept
+            self._plans[theta_knee] = plan_gait(self.robot, gait, self.sampling, self._solved)
+        return self._plans[theta_knee]
 
-    def evaluate(self, hill: HillBatch, slack_offset=None, theta_knee=None, geometry=None) -> tuple:
+    def _layer(self, theta_knee: float, geometry: Geometry) -> _Layer:
+        from .actuation import arrangement
+
+        own = theta_knee == self.gait.theta_knee and geometry == self.geometry
+        if own and self._own is not None:
+            return self._own
+        planned = self._plan(theta_knee)
+        if self.arrangement is None:
+            layer = _Layer(planned, phase_forces(self.robot, planned, geometry), None)
+        else:
+            arr = arrangement(self.arrangement, self.robot, geometry, self.sites)
+            layer = _Layer(planned, *arrangement_forces(self.robot, planned, arr, self.sharing))
+        if own:
+            self._own = layer
+        return layer
+
+    def evaluate(self, hill: HillBatch, slack_offset=None, theta_knee=None, geometry=None) -> Evaluation:
         """Score P parameter sets.
 
         Parameters
         ----------
-        hill : HillBatch of P sets
-        slack_offset : (P, 4) array or None
+        hill : HillBatch of P sets (m muscles, or shared sets)
+        slack_offset : (P, m) array or None
             Added to each set's default tendon slack lengths, m.
-        theta_knee, geometry : optional, instead of the evaluator's own
-
-        Returns
-        -------
-        cot_fh : (P,)   peak_fh : (P,) largest |F_h| over muscles and time, N
-        cot_f : float   peak_t : float, largest |T|, N (the bare actuator: independent of hill)
+        theta_knee : float, rad, optional; geometry : Geometry, optional
+            Instead of the evaluator's own.
         """
-        tk = self.gait.theta_knee if theta_knee is None else theta_knee
-        planned, forces = self._muscles(tk, geometry or self.geometry)
-        phases, _ = hill_phases(forces, hill, slack_offset)
-        work_f, work_fh = muscle_works(planned, phases)
-        peak_fh = np.max([np.abs(pm.contractile.f_h).max(axis=(-2, -1)) for pm in phases], axis=0)
-        peak_t = max(float(np.abs(f.tension).max()) for f in forces)
-        self.evaluations += len(hill)
-        scale = planned.weight * planned.plan.template.step_length
-        return work_fh / scale, peak_fh, float(work_f) / scale, peak_t
+        layer = self._layer(self.gait.theta_knee if theta_knee is None else theta_knee, geometry or self.geometry)
+        planned, forces, shares = layer.planned, layer.forces, layer.shares
+        P = len(hill)
+        phases, x_b0 = hill_phases(forces, hill, slack_offset)
+        self.evaluations += P
+        full = lambda v: np.full(P, float(v))  # noqa: E731
+        if shares is None:
+            peak_t = max(float(np.abs(f.tension).max()) for f in forces)
+            work_f, work_fh = muscle_works(planned, phases)
+            peak_fh = np.max([np.abs(pm.contractile.f_h).max(axis=(-2, -1)) for pm in phases], axis=0)
+            scale = planned.weight * planned.plan.template.step_length
+            return Evaluation(work_fh / scale, peak_fh, full(work_f / scale), full(peak_t), x_b0)
+        s = arrangement_scores(planned, phases, shares, x_b0, self.rules)
+        peak_fh = np.nanmax(np.abs(s.peak_fh), axis=-1)
+        return Evaluation(s.cot_fh, peak_fh, full(s.cot_f), full(s.f_max), x_b0, np.broadcast_to(s.feasible, (P,)))
+
+    def evaluate_candidates(self, candidates: Candidates) -> Evaluation:
+        """Score decoded candidates: in one pass, or one at a time when their plans or geometries differ."""
+        if not candidates.per_candidate_layer:
+            return self.evaluate(candidates.hill, candidates.slack_offset)
+        parts = []
+        for s in range(len(candidates)):
+            one = candidates.select(s)
+            parts.append(
+                self.evaluate(
+                    one.hill,
+                    one.slack_offset,
+                    None if one.theta_knee is None else float(one.theta_knee[0]),
+                    None if one.geometry is None else one.geometry[0],
+                )
+            )
+        return Evaluation.concatenate(parts)
+
+    def gait_result(self, hill: HillParams, theta_knee: float | None = None, geometry: Geometry | None = None):
+        """The full gait layer at one parameter set: :func:`~biped_hill.gait.muscle_layer`'s
+        GaitResult for the paper's muscles, :func:`~biped_hill.gait.arrangement_layer`'s
+        ArrangementResult for an arrangement."""
+        from .gait import muscle_layer
+
+        planned = self._plan(self.gait.theta_knee if theta_knee is None else theta_knee)
+        geometry = geometry or self.geometry
+        if self.arrangement is None:
+            return muscle_layer(self.robot, planned, geometry, hill, self.sampling, self.rules)
+        return arrangement_layer(
+            self.robot, planned, self.arrangement, geometry, hill, self.sharing, self.sites, self.rules
+        )
 
 
 @dataclass(frozen=True)
@@ -229,16 +546,13 @@ def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: 
     )
 
 
-def paper_claim_holds(space: SearchSpace, values: dict) -> bool:
+def paper_claim_holds(space: SearchSpace, hill: HillParams) -> bool:
     """k1 within CLAIM_TOL of its range of the lower bound and log10 k2 within CLAIM_TOL of
-    its range of the upper bound, for every muscle: the optimum is a bare force actuator."""
+    its range of the upper bound, for every muscle of ``hill``: the optimum is a bare force actuator."""
     k1_lo, k1_hi = space.k1
     k2_lo, k2_hi = space.log10_k2
-    k1s = [v for n, v in values.items() if n.startswith("k1")]
-    k2s = [v for n, v in values.items() if n.startswith("log10_k2")]
-    return all(k <= k1_lo + CLAIM_TOL * (k1_hi - k1_lo) for k in k1s) and all(
-        k >= k2_hi - CLAIM_TOL * (k2_hi - k2_lo) for k in k2s
-    )
+    k1, k2 = np.atleast_1d(hill.k1), np.log10(np.atleast_1d(hill.k2))
+    return bool(np.all(k1 <= k1_lo + CLAIM_TOL * (k1_hi - k1_lo)) and np.all(k2 >= k2_hi - CLAIM_TOL * (k2_hi - k2_lo)))
 
 
 @dataclass(frozen=True)
@@ -247,10 +561,11 @@ class MuscleOptimum:
 
     Attributes
     ----------
-    variables : dict name -> value (k2 as log10 in the names log10_k2*)
+    variables : dict name -> value (SI: k2 as log10 of N/m in the names log10_k2*, angles rad)
     hill : HillParams at the optimum (per muscle when searched so)
-    slack_offset : ndarray (4,), m (zero unless searched)
-    theta_knee, geometry : the gait's, or the optimized ones
+    slack_offset : ndarray (m,), m (zero unless searched)
+    theta_knee : float, rad;  geometry : Geometry
+        The gait's, or the optimized ones.
     cot_fh, f_max_fh : at the optimum (f_max_fh: largest |F_h|, N)
     cot_fh_table1, f_max_fh_table1 : with the gait's HillParams (Table 1 by default)
     cot_f, f_max : the bare force actuator (muscle ends)
@@ -263,6 +578,16 @@ class MuscleOptimum:
         Generations of the global search (differential evolution).
     hit_maxiter : bool
         The global search stopped at ``maxiter`` generations without converging.
+    arrangement, sharing : str or None
+        The muscle arrangement and its sharing rule; None: the paper's closed-form four muscles.
+    muscles : tuple of str
+        The muscles' names, in the order of the per-muscle values.
+    x_b0 : ndarray (m,)
+        Tendon slack lengths at the optimum, m.
+    summary : ArrangementSummary or None
+        For an arrangement: the full gait layer (:func:`~biped_hill.gait.arrangement_layer`) at
+        the optimum, with its feasibility verdict and reasons, each muscle's peak strain and the
+        fraction of the step in which a tension-only muscle's contractile element would push.
     """
 
     variables: dict
@@ -283,44 +608,70 @@ class MuscleOptimum:
     message: str = ""
     generations: int = 0
     hit_maxiter: bool = False
+    arrangement: str | None = None
+    sharing: str | None = None
+    muscles: tuple = ("knee_1", "hip_1", "hip_2", "knee_2")
+    x_b0: np.ndarray | None = field(repr=False, default=None)
+    summary: ArrangementSummary | None = field(repr=False, default=None)
+
+    @property
+    def gait_hill(self) -> HillParams:
+        """The HillParams that give this optimum in a gait call: ``hill`` with the optimum's slack
+        lengths when they were searched (the offsets are relative to the default ones)."""
+        if not np.any(self.slack_offset):
+            return self.hill
+        return replace(self.hill, x_b0=tuple(float(x) for x in self.x_b0))
+
+    def to_dict(self, version: str | None = None) -> dict:
+        """The JSON object of ``biped-hill optimize --json`` (degrees for the angles).
+
+        k1, k2, c1 and x_a0 are always lists of one number per muscle, shared or not. An
+        arrangement adds its name, sharing rule, muscle names and its verdict at the optimum.
+        """
+        h = self.hill.arrays(len(self.muscles))
+        out = {
+            "k1": h["k1"],
+            "k2": h["k2"],
+            "c1": h["c1"],
+            "x_a0": h["x_a0"],
+            "slack_offset": list(self.slack_offset),
+            "theta_knee_deg": math.degrees(self.theta_knee),
+            "l_ex": self.geometry.l_ex,
+            "theta_ex_knee_deg": math.degrees(self.geometry.theta_ex_knee),
+            "theta_ex_hip_deg": math.degrees(self.geometry.theta_ex_hip),
+            "cot_fh": self.cot_fh,
+            "cot_fh_table1": self.cot_fh_table1,
+            "cot_f": self.cot_f,
+            "f_max_fh": self.f_max_fh,
+            "f_max_fh_table1": self.f_max_fh_table1,
+            "f_max": self.f_max,
+            "paper_claim_holds": self.paper_claim_holds,
+            "evaluations": self.evaluations,
+            "seed": self.seed,
+            "variables": self.variables,
+            "message": self.message,
+        }
+        if self.arrangement is not None:
+            s = self.summary
+            out.update(
+                arrangement=self.arrangement,
+                sharing=self.sharing,
+                muscles=list(self.muscles),
+                x_b0=self.x_b0,
+                peak_strain=s.peak_strain,
+                fh_push_fraction=s.fh_push_fraction,
+                feasible=s.feasible,
+                infeasible_reasons=s.infeasible_reasons,
+            )
+        if version is not None:
+            out["version"] = version
+        return to_jsonable(out)
 
 
 def _shared(hill: HillParams) -> HillParams:
-    """The same parameter set with one value per field (all four muscles share it)."""
+    """The same parameter set with one value per field where all muscles share it."""
     one = lambda v: v[0] if isinstance(v, tuple) and len(set(v)) == 1 else v  # noqa: E731
     return HillParams(one(hill.k1), one(hill.k2), one(hill.c1), one(hill.x_a0), hill.x_b0, hill.convention)
-
-
-def _decode(space: SearchSpace, base: HillParams, x: np.ndarray):
-    """Variables (n, S) -> HillBatch, slack offsets, theta_knee and geometry per candidate."""
-    names = [v[0] for v in space.variables()]
-    vals = dict(zip(names, x, strict=True))
-    S = x.shape[1]
-    table = base.arrays()
-
-    def group(prefix, default, transform=lambda v: v):
-        if f"{prefix}_1" in vals:
-            return np.stack([transform(vals[f"{prefix}_{m}"]) for m in range(1, 5)], axis=1)
-        if prefix in vals:
-            return np.repeat(transform(vals[prefix])[:, None], 4, axis=1)
-        return np.broadcast_to(default, (S, 4))
-
-    hill = HillBatch(
-        k1=group("k1", table["k1"]),
-        k2=group("log10_k2", table["k2"], lambda v: 10.0**v),
-        c1=group("c1", table["c1"]),
-        x_a0=group("x_a0", table["x_a0"]),
-        convention=base.convention,
-    )
-    slack = group("slack", np.zeros(4)) if space.free_slack else None
-    tk = np.radians(vals["theta_knee"]) if "theta_knee" in vals else None
-    geo = None
-    if "l_ex" in vals:
-        geo = [
-            Geometry.from_degrees(a, b, c)
-            for a, b, c in zip(vals["l_ex"], vals["theta_ex_knee"], vals["theta_ex_hip"], strict=True)
-        ]
-    return hill, slack, tk, geo
 
 
 def optimize_muscles(
@@ -333,8 +684,17 @@ def optimize_muscles(
     seed: int = 0,
     maxiter: int = 200,
     popsize: int = 20,
+    arrangement: str | None = None,
+    sharing: str | None = None,
+    rules: FeasibilityRules | None = None,
 ) -> MuscleOptimum:
-    """Find the Hill parameters that minimize COT_Fh of a gait (see the module docstring)."""
+    """Find the Hill parameters that minimize COT_Fh of a gait (see the module docstring).
+
+    ``arrangement`` and ``sharing`` choose the muscles (:class:`MuscleEvaluator`; default the
+    paper's four). For an arrangement, a candidate the gait layer finds infeasible under
+    ``rules`` pays INFEASIBLE_PENALTY on its COT_Fh, so that a feasible optimum wins wherever one
+    exists; the optimum's own verdict is in ``summary``.
+    """
     check_type("robot", robot, Robot, optional=False)
     for name, value, cls in (
         ("gait", gait, GaitParams),
@@ -342,6 +702,7 @@ def optimize_muscles(
         ("hill", hill, HillParams),
         ("space", space, SearchSpace),
         ("sampling", sampling, Sampling),
+        ("rules", rules, FeasibilityRules),
     ):
         check_type(name, value, cls)
     gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
@@ -349,63 +710,66 @@ def optimize_muscles(
     for name, value, lo in (("seed", seed, 0), ("maxiter", maxiter, 1), ("popsize", popsize, 1)):
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
             raise ParameterError(name, value, f"must be an integer >= {lo}")
-    variables = space.variables()
+    ev = MuscleEvaluator(robot, gait, geometry, sampling, arrangement, sharing, rules)
+    m = ev.muscles
+    hill.arrays(m)  # per-muscle values must match the arrangement, before any work
+    variables = space.variables(m)
     n_pop = popsize * len(variables)  # differential evolution scores this many candidates at once
-    n_time = 2 * (sampling or Sampling()).samples
-    check_memory("popsize", popsize, n_pop * n_time * BYTES_PER_CANDIDATE_SAMPLE, f"a population of {n_pop} candidates")
-    ev = MuscleEvaluator(robot, gait, geometry, sampling)
+    n_time = 2 * ev.sampling.samples
+    need = n_pop * n_time * BYTES_PER_CANDIDATE_SAMPLE * max(1, m // N_MUSCLES)
+    check_memory("popsize", popsize, need, f"a population of {n_pop} candidates")
 
     def objective(x):
-        batch, slack, tk, geos = _decode(space, hill, x)
-        if tk is None and geos is None:
-            cot, peak, _, _ = ev.evaluate(batch, slack)
-        else:  # the plan or the muscle forces change with each candidate
-            cot, peak = np.empty(x.shape[1]), np.empty(x.shape[1])
-            for s in range(x.shape[1]):
-                one = batch.select(slice(s, s + 1))
-                c, p, _, _ = ev.evaluate(
-                    one,
-                    None if slack is None else slack[s : s + 1],
-                    None if tk is None else float(tk[s]),
-                    None if geos is None else geos[s],
-                )
-                cot[s], peak[s] = c[0], p[0]
+        scores = ev.evaluate_candidates(decode(variables, hill, x, m, geometry))
+        cot = scores.cot_fh
         if space.fh_max is not None:
-            cot = cot + 10.0 * np.maximum(0.0, peak / space.fh_max - 1.0)
+            cot = cot + 10.0 * np.maximum(0.0, scores.f_max_fh / space.fh_max - 1.0)
+        if scores.feasible is not None:
+            cot = np.where(scores.feasible, cot, cot + INFEASIBLE_PENALTY)
         return np.where(np.isfinite(cot), cot, 1e6)
 
-    box = minimize_box(objective, [(lo, hi) for _, lo, hi in variables], seed, maxiter, popsize)
-    batch, slack, tk, geos = _decode(space, hill, box.x[:, None])
-    theta_knee = gait.theta_knee if tk is None else float(tk[0])
-    geo = geometry if geos is None else geos[0]
-    cot, peak, cot_f, peak_t = ev.evaluate(batch, slack, theta_knee, geo)
-    t1 = HillBatch(
-        *(np.asarray(v)[None] for v in (hill.arrays()[k] for k in ("k1", "k2", "c1", "x_a0"))),
-        convention=hill.convention,
-    )
-    cot_t1, peak_t1, _, _ = ev.evaluate(t1, None, theta_knee, geo)
-    values = dict(zip([v[0] for v in variables], box.x, strict=True))
-    claim = paper_claim_holds(space, values)
+    box = minimize_box(objective, [v.bounds for v in variables], seed, maxiter, popsize)
+    best = decode(variables, hill, box.x[:, None], m, geometry)
+    theta_knee = gait.theta_knee if best.theta_knee is None else float(best.theta_knee[0])
+    geo = geometry if best.geometry is None else best.geometry[0]
+    at = ev.evaluate(best.hill, best.slack_offset, theta_knee, geo)
+    table1 = ev.evaluate(table1_batch(hill, m), None, theta_knee, geo)
+    found = best.hill.params(0) if space.per_muscle else _shared(best.hill.params(0))
+    slack = np.zeros(m) if best.slack_offset is None else np.asarray(best.slack_offset[0])
+    summary = None
+    if ev.arrangement is not None:
+        gait_hill = found if best.slack_offset is None else replace(found, x_b0=tuple(float(x) for x in at.x_b0[0]))
+        summary = ev.gait_result(gait_hill, theta_knee, geo).summary
     return MuscleOptimum(
-        variables={k: float(v) for k, v in values.items()},
-        hill=batch.params(0) if space.per_muscle else _shared(batch.params(0)),
-        slack_offset=np.zeros(4) if slack is None else np.asarray(slack[0]),
+        variables={v.name: float(x) for v, x in zip(variables, box.x, strict=True)},
+        hill=found,
+        slack_offset=slack,
         theta_knee=theta_knee,
         geometry=geo,
-        cot_fh=float(cot[0]),
-        f_max_fh=float(peak[0]),
-        cot_fh_table1=float(cot_t1[0]),
-        f_max_fh_table1=float(peak_t1[0]),
-        cot_f=cot_f,
-        f_max=peak_t,
-        paper_claim_holds=bool(claim),
+        cot_fh=float(at.cot_fh[0]),
+        f_max_fh=float(at.f_max_fh[0]),
+        cot_fh_table1=float(table1.cot_fh[0]),
+        f_max_fh_table1=float(table1.f_max_fh[0]),
+        cot_f=float(at.cot_f[0]),
+        f_max=float(at.f_max[0]),
+        paper_claim_holds=paper_claim_holds(space, found),
         evaluations=box.evaluations,
         seed=seed,
         space=space,
         message=box.message,
         generations=box.generations,
         hit_maxiter=box.hit_maxiter,
+        arrangement=ev.arrangement,
+        sharing=ev.sharing,
+        muscles=ev.names,
+        x_b0=np.asarray(at.x_b0[0]),
+        summary=summary,
     )
+
+
+def table1_batch(hill: HillParams, muscles: int = N_MUSCLES) -> HillBatch:
+    """``hill`` as a HillBatch of one set for ``muscles`` muscles."""
+    return HillBatch(*(hill.arrays(muscles)[k][None] for k in HILL_FIELDS), convention=hill.convention)
 
 
 @dataclass(frozen=True)
@@ -440,35 +804,36 @@ class Sensitivity:
 def sensitivity(
     evaluator: MuscleEvaluator, base: HillParams | None = None, n: int = 61, k1_values=(0.0, 1e2, 1e3, 1e4)
 ) -> Sensitivity:
-    """One-parameter sweeps around ``base`` (Table 1 by default), all vectorized."""
+    """One-parameter sweeps around ``base`` (Table 1 by default), all vectorized; the swept
+    parameter is shared by all the evaluator's muscles, the others are ``base``'s (its first
+    muscle's value)."""
     base = base or HillParams()
-    b = base.arrays()
+    b = base.arrays(evaluator.muscles)
 
     def batch(k1, k2, c1):
         k1, k2, c1 = np.broadcast_arrays(np.asarray(k1, float), np.asarray(k2, float), np.asarray(c1, float))
-        rep = lambda v: np.repeat(v.reshape(-1, 1), 4, axis=1)  # noqa: E731
-        return HillBatch(
-            rep(k1), rep(k2), rep(c1), np.broadcast_to(b["x_a0"], (k1.size, 4)), convention=base.convention
-        )
+        col = lambda v: v.reshape(-1, 1)  # noqa: E731  one value shared by the muscles of each set
+        x_a0 = np.broadcast_to(b["x_a0"], (k1.size, evaluator.muscles))
+        return HillBatch(col(k1), col(k2), col(c1), x_a0, convention=base.convention)
 
     k2 = np.logspace(3, 9, n)
     rows = [evaluator.evaluate(batch(k1, k2, b["c1"][0])) for k1 in k1_values]
     k1 = np.linspace(0.0, 1e4, n)
     c1 = np.linspace(0.0, 100.0, n)
-    ck1, pk1, cot_f, f_max = evaluator.evaluate(batch(k1, b["k2"][0], b["c1"][0]))
-    cc1, pc1, _, _ = evaluator.evaluate(batch(b["k1"][0], b["k2"][0], c1))
+    by_k1 = evaluator.evaluate(batch(k1, b["k2"][0], b["c1"][0]))
+    by_c1 = evaluator.evaluate(batch(b["k1"][0], b["k2"][0], c1))
     return Sensitivity(
         k2=k2,
         k1_values=np.asarray(k1_values, float),
-        cot_fh_k2=np.stack([r[0] for r in rows]),
-        peak_fh_k2=np.stack([r[1] for r in rows]),
+        cot_fh_k2=np.stack([r.cot_fh for r in rows]),
+        peak_fh_k2=np.stack([r.f_max_fh for r in rows]),
         k1=k1,
-        cot_fh_k1=ck1,
-        peak_fh_k1=pk1,
+        cot_fh_k1=by_k1.cot_fh,
+        peak_fh_k1=by_k1.f_max_fh,
         c1=c1,
-        cot_fh_c1=cc1,
-        peak_fh_c1=pc1,
-        cot_f=cot_f,
-        f_max=f_max,
+        cot_fh_c1=by_c1.cot_fh,
+        peak_fh_c1=by_c1.f_max_fh,
+        cot_f=float(by_k1.cot_f[0]),
+        f_max=float(by_k1.f_max[0]),
         base=base,
     )

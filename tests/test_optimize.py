@@ -6,17 +6,21 @@ import numpy as np
 import pytest
 
 from biped_hill.cli import main
-from biped_hill.gait import muscle_layer, plan_gait
+from biped_hill.gait import arrangement_layer, muscle_layer, plan_gait, run_gait
 from biped_hill.muscle import HillBatch
 from biped_hill.optimize import (
+    Candidates,
     MuscleEvaluator,
     SearchSpace,
+    Variable,
+    decode,
+    encode,
     minimize_box,
     optimize_muscles,
     paper_claim_holds,
     sensitivity,
 )
-from biped_hill.params import GaitParams, Geometry, HillParams, Sampling
+from biped_hill.params import PHYSICAL, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
 
 SAMPLING = Sampling(samples=120)
 
@@ -54,27 +58,29 @@ def test_fast_path_equals_the_full_gait_call(robot, evaluator):
         HillParams(k1=(0.0, 10.0, 500.0, 2e3), k2=(3e4, 5e4, 1e5, 2e4)),
     ):
         arrays = hill.arrays()
-        fast_cot, fast_peak, cot_f, _ = evaluator.evaluate(_batch([arrays[k] for k in ("k1", "k2", "c1", "x_a0")]))
+        fast = evaluator.evaluate(_batch([arrays[k] for k in ("k1", "k2", "c1", "x_a0")]))
         full = muscle_layer(robot, planned, Geometry(), hill, SAMPLING).summary
-        assert fast_cot[0] == pytest.approx(full.cot_fh, rel=1e-12), hill
-        assert fast_peak[0] == pytest.approx(max(abs(x) for x in full.peak_fh), rel=1e-12), hill
-        assert cot_f == pytest.approx(full.cot_f, rel=1e-12)
+        assert fast.cot_fh[0] == pytest.approx(full.cot_fh, rel=1e-12), hill
+        assert fast.f_max_fh[0] == pytest.approx(max(abs(x) for x in full.peak_fh), rel=1e-12), hill
+        assert fast.cot_f[0] == pytest.approx(full.cot_f, rel=1e-12)
+        assert fast.f_max[0] == pytest.approx(full.f_max, rel=1e-12)
+        assert fast.feasible is None  # the paper's muscles: scored by cost alone
 
 
 def test_stiff_tendon_without_parallel_elements_is_the_bare_actuator(evaluator):
-    cot, peak, cot_f, f_max = evaluator.evaluate(_batch((0.0, 1e12, 0.0, 0.25)))
-    assert cot[0] == pytest.approx(cot_f, rel=1e-4)
-    assert peak[0] == pytest.approx(f_max, rel=1e-6)
+    e = evaluator.evaluate(_batch((0.0, 1e12, 0.0, 0.25)))
+    assert e.cot_fh[0] == pytest.approx(e.cot_f[0], rel=1e-4)
+    assert e.f_max_fh[0] == pytest.approx(e.f_max[0], rel=1e-6)
 
 
 def test_optimum_is_a_local_minimum(robot, optimum, evaluator):
     names = list(optimum.variables)
-    bounds = {n: (lo, hi) for n, lo, hi in SearchSpace().variables()}
+    bounds = {v.name: v.bounds for v in SearchSpace().variables()}
     x = np.array([optimum.variables[n] for n in names])
 
     def cot_at(v):
         k1, lk2 = v
-        return evaluator.evaluate(_batch((k1, 10.0**lk2, 10.0, 0.25)))[0][0]
+        return evaluator.evaluate(_batch((k1, 10.0**lk2, 10.0, 0.25))).cot_fh[0]
 
     base = cot_at(x)
     assert base == pytest.approx(optimum.cot_fh, rel=1e-12)
@@ -97,28 +103,17 @@ def test_same_seed_same_result(robot, optimum):
 
 def test_optimum_beats_or_matches_table1_and_reports_the_claim(optimum):
     assert optimum.cot_fh <= optimum.cot_fh_table1
-    assert optimum.paper_claim_holds == paper_claim_holds(SearchSpace(), optimum.variables)
+    assert optimum.paper_claim_holds == paper_claim_holds(SearchSpace(), optimum.hill)
 
 
 def test_claim_rule():
     space = SearchSpace()
-    assert paper_claim_holds(space, {"k1": 0.0, "log10_k2": 9.0})
-    assert paper_claim_holds(space, {"k1": 50.0, "log10_k2": 8.95})
-    assert not paper_claim_holds(space, {"k1": 500.0, "log10_k2": 9.0})
-    assert not paper_claim_holds(space, {"k1": 0.0, "log10_k2": 8.0})
-    assert not paper_claim_holds(
-        space,
-        {
-            "k1_1": 0.0,
-            "k1_2": 0.0,
-            "k1_3": 0.0,
-            "k1_4": 900.0,
-            "log10_k2_1": 9,
-            "log10_k2_2": 9,
-            "log10_k2_3": 9,
-            "log10_k2_4": 9,
-        },
-    )
+    assert paper_claim_holds(space, HillParams(k1=0.0, k2=1e9))
+    assert paper_claim_holds(space, HillParams(k1=50.0, k2=10**8.95))
+    assert not paper_claim_holds(space, HillParams(k1=500.0, k2=1e9))
+    assert not paper_claim_holds(space, HillParams(k1=0.0, k2=1e8))
+    assert not paper_claim_holds(space, HillParams(k1=(0.0, 0.0, 0.0, 900.0), k2=1e9))
+    assert not paper_claim_holds(space, HillParams(k1=0.0, k2=(1e9, 1e9, 1e8, 1e9)))
 
 
 def test_per_muscle_search_and_a_force_bound(robot):
@@ -131,16 +126,20 @@ def test_per_muscle_search_and_a_force_bound(robot):
     assert b.f_max_fh <= bound * 1.01, (b.f_max_fh, bound)
 
 
-def test_free_theta_knee_and_geometry_search_runs(robot):
-    r = optimize_muscles(
-        robot,
-        space=SearchSpace(free_theta_knee=True, free_geometry=True),
-        sampling=Sampling(samples=40),
-        maxiter=3,
-        popsize=4,
-    )
-    assert 30.0 <= np.degrees(r.theta_knee) <= 84.0
-    assert 0.05 <= r.geometry.l_ex <= 0.25
+def test_free_theta_knee_and_geometry_search_matches_a_fresh_gait_call(robot):
+    """The optimum of a search over theta_knee and the geometry is the gait at what it returns
+    (radians decoded, plan and geometry of that candidate), and no worse than Table 1 there."""
+    sampling = Sampling(samples=40)
+    space = SearchSpace(free_theta_knee=True, free_geometry=True)
+    r = optimize_muscles(robot, space=space, sampling=sampling, maxiter=3, popsize=4)
+    assert r.theta_knee != GaitParams().theta_knee and r.geometry != Geometry()
+    assert r.variables["theta_knee"] == r.theta_knee and r.variables["l_ex"] == r.geometry.l_ex
+    full = run_gait(GaitParams(theta_knee=r.theta_knee), r.geometry, r.hill, sampling, robot).summary
+    assert r.cot_fh == pytest.approx(full.cot_fh, rel=1e-9) and r.cot_f == pytest.approx(full.cot_f, rel=1e-9)
+    assert r.f_max_fh == pytest.approx(max(abs(x) for x in full.peak_fh), rel=1e-9)
+    table1 = run_gait(GaitParams(theta_knee=r.theta_knee), r.geometry, HillParams(), sampling, robot).summary
+    assert r.cot_fh_table1 == pytest.approx(table1.cot_fh, rel=1e-9)
+    assert r.cot_fh <= table1.cot_fh
 
 
 def test_sensitivity_and_its_figure(evaluator):
@@ -199,3 +198,144 @@ def test_bad_search_bounds_are_parameter_errors():
         SearchSpace(fh_max=-1.0)
     with pytest.raises(ParameterError, match="k2"):
         HillBatch(np.zeros((1, 4)), np.zeros((1, 4)), np.zeros((1, 4)), np.ones((1, 4)))
+
+
+# ---------------------------------------------------------------------------- any muscle arrangement
+ARR_SAMPLING = Sampling(samples=40)
+PHYSICAL_GAIT = GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"])  # passes the strict plan rules
+
+
+@pytest.fixture(scope="module")
+def planned40(robot):
+    return plan_gait(robot, GaitParams(), ARR_SAMPLING)
+
+
+@pytest.fixture(scope="module")
+def antagonist_optimum(robot):
+    space = SearchSpace(free_xa0=True)
+    return optimize_muscles(robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
+
+
+def test_variables_are_data_and_decoding_round_trips():
+    space = SearchSpace(per_muscle=True, free_c1=True, free_xa0=True, free_slack=True, free_geometry=True)
+    space = SearchSpace(**{**space.__dict__, "free_theta_knee": True})
+    variables = space.variables(8)
+    names = [v.name for v in variables]
+    assert len(names) == 5 * 8 + 4 and len(set(names)) == len(names)
+    assert names[:2] == ["k1_1", "k1_2"] and "log10_k2_8" in names and names[-1] == "theta_knee"
+    rng = np.random.default_rng(0)
+    x = np.array([rng.uniform(v.lower, v.upper, 5) for v in variables])
+    cand = decode(variables, HillParams(), x, 8)
+    assert isinstance(cand, Candidates) and len(cand) == 5 and cand.hill.muscles == 8
+    row = names.index("log10_k2_3")
+    assert np.allclose(cand.hill.k2[:, 2], 10.0 ** x[row], rtol=1e-15)  # muscle 3 (index 2), log10 undone
+    assert np.allclose(cand.slack_offset[:, 7], x[names.index("slack_8")])
+    assert np.allclose([g.theta_ex_hip for g in cand.geometry], x[names.index("theta_ex_hip")])  # radians
+    assert np.allclose(encode(variables, cand), x, rtol=1e-12, atol=1e-15)
+    shared = SearchSpace().variables(12)  # shared: one value in every muscle of each set
+    one = decode(shared, HillParams(), np.array([[10.0, 20.0], [4.0, 5.0]]), 12)
+    assert one.hill.k1.shape == (2, 12) and np.all(one.hill.k1[1] == 20.0) and np.all(one.hill.k2[0] == 1e4)
+    assert np.allclose(encode(shared, one), [[10.0, 20.0], [4.0, 5.0]])
+    from biped_hill.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="parameter"):
+        Variable("k3", 0.0, 1.0)
+    with pytest.raises(ParameterError, match="muscle"):
+        Variable("theta_knee", 0.5, 1.0, muscle=0)
+    with pytest.raises(ParameterError, match="k1_9"):
+        decode((Variable("k1", 0.0, 1.0, muscle=8),), HillParams(), np.zeros((1, 1)), 8)
+
+
+def test_hill_batch_holds_any_number_of_muscles():
+    from biped_hill.errors import ParameterError
+
+    b = HillBatch(np.zeros((2, 8)), np.full((2, 1), 1e5), np.full((2, 8), 10.0), np.full((2, 1), 0.2))
+    assert b.muscles == 8 and b.arrays()["k2"].shape == (2, 8) and len(b.params(1).k2) == 8
+    shared = HillBatch(np.zeros((3, 1)), np.full((3, 1), 1e5), np.ones((3, 1)), np.full((3, 1), 0.2))
+    assert shared.arrays(12)["c1"].shape == (3, 12) and shared.params(0).k2 == 1e5
+    with pytest.raises(ParameterError, match="muscles"):
+        b.arrays(4)
+    with pytest.raises(ParameterError, match="muscles"):
+        HillBatch(np.zeros((2, 8)), np.ones((2, 4)), np.ones((2, 8)), np.ones((2, 8)))
+
+
+@pytest.mark.parametrize(
+    "name, sharing", [("antagonist", "min-tension2"), ("biarticular", "min-tension2"), ("biarticular", "min-work")]
+)
+def test_arrangement_evaluation_is_the_gait_layer(robot, name, sharing):
+    """Costs and the feasibility verdict of the vectorized evaluation equal arrangement_layer's, set by set,
+    for sets the gait layer accepts and sets it rejects (x_b0 <= 0, tendon strain under strict rules)."""
+    rules = FeasibilityRules(strict=True, max_strain=0.5)
+    planned = plan_gait(robot, PHYSICAL_GAIT, ARR_SAMPLING)
+    ev = MuscleEvaluator(robot, PHYSICAL_GAIT, Geometry(), ARR_SAMPLING, name, sharing, rules)
+    sets = [HillParams(k1=0.0, k2=1e5, x_a0=0.1), HillParams(), HillParams(k1=10.0, k2=2e3, c1=1.0, x_a0=0.08)]
+    m = ev.muscles
+    batch = HillBatch(*(np.array([h.arrays(m)[k] for h in sets]) for k in ("k1", "k2", "c1", "x_a0")))
+    fast = ev.evaluate(batch)
+    verdicts = []
+    for i, hill in enumerate(sets):
+        full = arrangement_layer(robot, planned, name, Geometry(), hill, sharing, rules=rules).summary
+        assert fast.cot_fh[i] == pytest.approx(full.cot_fh, rel=1e-12) and fast.cot_f[i] == pytest.approx(full.cot_f)
+        assert fast.f_max_fh[i] == pytest.approx(np.max(np.abs(full.peak_fh)), rel=1e-12)
+        assert fast.f_max[i] == pytest.approx(full.f_max, rel=1e-12)
+        assert bool(fast.feasible[i]) == full.feasible, (i, full.infeasible_reasons)
+        verdicts.append(full.feasible)
+    assert verdicts == [True, False, False]  # the check sees both verdicts
+
+
+def test_arrangement_optimum_is_the_gait_layer_at_its_parameters(robot, planned40, antagonist_optimum):
+    opt = antagonist_optimum
+    assert opt.arrangement == "antagonist" and opt.sharing == "min-tension2" and len(opt.muscles) == 8
+    full = arrangement_layer(robot, planned40, "antagonist", Geometry(), opt.gait_hill, "min-tension2").summary
+    assert opt.cot_fh == pytest.approx(full.cot_fh, rel=1e-12) and opt.cot_f == pytest.approx(full.cot_f, rel=1e-12)
+    assert opt.f_max_fh == pytest.approx(np.max(np.abs(full.peak_fh)), rel=1e-12)
+    assert opt.summary == full and full.feasible  # x_a0 searched: the optimizer found a feasible set
+    assert opt.cot_fh <= opt.cot_fh_table1
+    # Table 1's x_a0 = 0.25 m is longer than some antagonist muscles: every set infeasible, reported so
+    fixed = optimize_muscles(robot, sampling=ARR_SAMPLING, maxiter=2, popsize=3, arrangement="antagonist")
+    assert not fixed.summary.feasible and any("slack length" in r for r in fixed.summary.infeasible_reasons)
+
+
+def test_infeasible_candidates_lose_to_feasible_ones(robot):
+    """Under strict rules with a tight strain limit, soft tendons are infeasible: the optimum avoids them,
+    where the same search with a loose limit does not."""
+    space = SearchSpace(log10_k2=(3.0, 7.0), free_xa0=True)
+    kw = dict(gait=PHYSICAL_GAIT, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
+    loose = optimize_muscles(robot, rules=FeasibilityRules(strict=True, max_strain=100.0), **kw)
+    tight = optimize_muscles(robot, rules=FeasibilityRules(strict=True, max_strain=0.03), **kw)
+    assert loose.summary.feasible and max(loose.summary.peak_strain) > 0.03  # the limit binds
+    assert tight.summary.feasible and max(tight.summary.peak_strain) <= 0.03 and tight.cot_fh > loose.cot_fh
+
+
+def test_arrangement_same_seed_same_result(robot, antagonist_optimum):
+    space = SearchSpace(free_xa0=True)
+    again = optimize_muscles(robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
+    assert again.variables == antagonist_optimum.variables and again.cot_fh == antagonist_optimum.cot_fh
+
+
+@pytest.mark.parametrize("name, sharing", [("antagonist", "min-work"), ("biarticular", "min-tension2")])
+def test_stiff_tendon_limit_per_arrangement(robot, name, sharing):
+    ev = MuscleEvaluator(robot, GaitParams(), Geometry(), ARR_SAMPLING, name, sharing)
+    one = lambda v: np.full((1, 1), v)  # noqa: E731
+    stiff = ev.evaluate(HillBatch(one(0.0), one(1e12), one(0.0), one(0.1)))
+    soft = ev.evaluate(HillBatch(one(0.0), one(1e4), one(0.0), one(0.1)))
+    assert stiff.cot_fh[0] == pytest.approx(stiff.cot_f[0], rel=1e-4)
+    assert abs(soft.cot_fh[0] - soft.cot_f[0]) > 1e-3 * soft.cot_f[0]  # the limit is not trivially reached
+
+
+def test_single_through_the_arrangement_layer_matches_the_paper_path(robot, evaluator):
+    via = MuscleEvaluator(robot, GaitParams(), Geometry(), SAMPLING, "single", "min-tension2")
+    batch = _batch((0.0, 1e5, 10.0, 0.25), (100.0, 3e4, 10.0, 0.25))
+    a, b = via.evaluate(batch), evaluator.evaluate(batch)
+    assert np.allclose(a.cot_fh, b.cot_fh, rtol=1e-9) and np.allclose(a.f_max_fh, b.f_max_fh, rtol=1e-9)
+    assert np.all(a.feasible) and b.feasible is None
+
+
+def test_optimize_command_with_an_arrangement(capsys):
+    args = ["optimize", "--json", "--samples", "40", "--maxiter", "2", "--popsize", "3", "--arrangement", "antagonist"]
+    assert main(args + ["--sharing", "min-work", "--free-xa0"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["arrangement"] == "antagonist" and out["sharing"] == "min-work" and len(out["muscles"]) == 8
+    assert all(len(out[k]) == 8 for k in ("k1", "k2", "c1", "x_a0", "x_b0", "fh_push_fraction", "peak_strain"))
+    assert isinstance(out["feasible"], bool) and isinstance(out["infeasible_reasons"], list)
+    assert main(args[:-2] + ["--per-muscle"]) == 0 and "feasible under" not in capsys.readouterr().out
