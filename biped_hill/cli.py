@@ -992,6 +992,7 @@ def _cmd_optimize(args) -> int:
         fh_max=args.fh_max,
         free_geometry=args.free_geometry,
         free_theta_knee=args.free_theta_knee,
+        pull_only=args.pull_only,
     )
     arrangement = dict(arrangement=args.arrangement, sharing=args.sharing, rules=inputs["rules"])
     _check_plot(args.plot, "--plot")
@@ -1168,6 +1169,12 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--fh-max", type=float, default=None, metavar="N", help="bound on the peak contractile force")
     o.add_argument("--free-geometry", action="store_true", help="also search L_ex and the extension angles")
     o.add_argument("--free-theta-knee", action="store_true", help="also search theta_knee in [30, 84] deg")
+    o.add_argument(
+        "--pull-only",
+        action="store_true",
+        help="with --arrangement antagonist|biarticular: penalize contractile elements of tension-only muscles "
+        "that would push (F_h < 0), graded on the fraction of the step they push",
+    )
     _add_arrangement_options(p)
     o.add_argument("--seed", type=int, default=0, help="random seed of the global search")
     o.add_argument("--maxiter", type=int, default=200, help="generations of the global search")

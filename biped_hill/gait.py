@@ -565,6 +565,15 @@ def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParam
     return phases, shares, x_b0
 
 
+def push_fraction(planned: PlannedGait, phases, hill, tension_only) -> np.ndarray:
+    """Per muscle, the fraction of the step's time in which a tension-only muscle's contractile
+    element would have to push (tension-signed F_h < 0), (..., m); 0 for push-pull muscles."""
+    plan = planned.plan
+    pulling = hill.force_sign * np.concatenate([pm.contractile.f_h for pm in phases], axis=-2)  # tension-signed
+    weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
+    return np.where(tension_only, np.einsum("n,...nm->...m", weights, pulling < 0.0) / weights.sum(), 0.0)
+
+
 def arrangement_layer(
     robot: Robot,
     planned: PlannedGait,
@@ -630,9 +639,7 @@ def arrangement_layer(
     f_max = float(np.nanmax(np.abs(peak)))
     if unphysical(x_b0, f_max, work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
-    pulling = hill.force_sign * np.concatenate([st.contractile.f_h, fl.contractile.f_h])  # tension-signed
-    weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
-    push = np.where(arr.tension_only, weights @ (pulling < 0.0) / weights.sum(), 0.0)
+    push = push_fraction(planned, (st, fl), hill, arr.tension_only)
     summary = ArrangementSummary(
         cot_f=work_f / scale,
         cot_fh=work_fh / scale,
@@ -662,6 +669,8 @@ class LayerScores:
     peak_tension, peak_fh : ndarray (..., m), N
     moment_arm_fails, strain_fails, slack_fails : ndarray (..., m) bool
     unphysical, sharing_fails, feasible : ndarray (...) bool
+    fh_push_fraction : ndarray (..., m)
+        :func:`push_fraction` (reported, not a rule of the verdict).
     """
 
     f_max: np.ndarray
@@ -675,11 +684,15 @@ class LayerScores:
     sharing_fails: np.ndarray
     slack_fails: np.ndarray
     feasible: np.ndarray
+    fh_push_fraction: np.ndarray
 
 
-def arrangement_scores(planned: PlannedGait, phases, shares, x_b0, rules: FeasibilityRules) -> LayerScores:
+def arrangement_scores(
+    planned: PlannedGait, phases, shares, x_b0, hill, tension_only, rules: FeasibilityRules
+) -> LayerScores:
     """Costs and the feasibility verdict of :func:`arrangement_layer`, vectorized over the phases'
-    leading axes (``phases``, ``shares``, ``x_b0`` as :func:`_arrangement_phases` returns them)."""
+    leading axes (``phases``, ``shares``, ``x_b0`` as :func:`_arrangement_phases` returns them,
+    for ``hill`` and the arrangement's ``tension_only`` (m,) bool)."""
     st, fl = phases
     scale = planned.weight * planned.plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
@@ -694,8 +707,9 @@ def arrangement_scores(planned: PlannedGait, phases, shares, x_b0, rules: Feasib
     slack = x_b0 <= 0.0
     feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
     peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
+    push = push_fraction(planned, phases, hill, tension_only)
     return LayerScores(
-        f_max, work_f / scale, work_fh / scale, peak, peak_fh, fails, strained, bad, unshared, slack, feasible
+        f_max, work_f / scale, work_fh / scale, peak, peak_fh, fails, strained, bad, unshared, slack, feasible, push
     )
 
 
@@ -722,8 +736,9 @@ def score_arrangement(
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        phases, shares, x_b0 = _arrangement_phases(robot, planned, arrangement(name, robot, batch), hill, sharing)
-        parts.append(arrangement_scores(planned, phases, shares, x_b0, rules))
+        arr = arrangement(name, robot, batch)
+        phases, shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
+        parts.append(arrangement_scores(planned, phases, shares, x_b0, hill, arr.tension_only, rules))
     s = {f: np.concatenate([getattr(p, f) for p in parts]) for f in LayerScores.__dataclass_fields__}
     return GeometryScores(
         geometries,

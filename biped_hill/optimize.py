@@ -4,11 +4,11 @@ The plan, the joint torques and the muscle tensions of a gait do not depend on t
 parameters (for any arrangement: the sharing rule gives the muscle-end tensions from the
 torques and the moment arms alone), so :class:`MuscleEvaluator` computes them once and then
 scores many parameter sets in one vectorized pass (a :class:`~biped_hill.muscle.HillBatch`),
-returning an :class:`Evaluation`. The search variables are data (:class:`Variable`: a
-parameter, a muscle or None for a value shared by all muscles, a transform, bounds);
-:func:`decode` turns a matrix of variable values into candidates and :func:`encode` back. The
-optimizer is a seeded, reproducible differential evolution (scipy) over the whole population
-at once, followed by a bounded local polish (L-BFGS-B).
+returning an :class:`Evaluation`. The search variables are data (:mod:`biped_hill.search`:
+:class:`~biped_hill.search.Variable`, :class:`~biped_hill.search.SearchSpace`,
+``decode`` / ``encode``; re-exported here). The optimizer is a seeded, reproducible
+differential evolution (scipy) over the whole population at once, followed by a bounded local
+polish (L-BFGS-B).
 
 Angles are radians everywhere here (SI); degrees belong to the CLI and the report.
 
@@ -46,245 +46,45 @@ from .params import (
     Geometry,
     HillParams,
     Sampling,
-    check_range,
     check_type,
+)
+from .search import (
+    CLAIM_TOL,
+    HILL_FIELDS,
+    BoxResult,
+    Candidates,
+    SearchSpace,
+    Variable,
+    decode,
+    encode,
+    minimize_box,
+    paper_claim_holds,
 )
 from .template import solve_template
 
-CLAIM_TOL = 0.01  # fraction of a bound's range: "at the bound"
+__all__ = [
+    "CLAIM_TOL",
+    "BoxResult",
+    "Candidates",
+    "Evaluation",
+    "MuscleEvaluator",
+    "MuscleOptimum",
+    "SearchSpace",
+    "Sensitivity",
+    "Variable",
+    "decode",
+    "encode",
+    "minimize_box",
+    "objective_values",
+    "optimize_muscles",
+    "paper_claim_holds",
+    "sensitivity",
+    "table1_batch",
+]
+
 BYTES_PER_CANDIDATE_SAMPLE = 80  # peak memory of scoring one candidate of 4 muscles, per time sample (measured: ~65)
 INFEASIBLE_PENALTY = 1.0e3  # added to the COT_Fh of a candidate the gait layer finds infeasible
 PLAN_CACHE = 64  # plans kept for a search over theta_knee
-
-HILL_FIELDS = ("k1", "k2", "c1", "x_a0")
-MUSCLE_PARAMETERS = HILL_FIELDS + ("slack",)  # one value per muscle (or shared)
-GEOMETRY_PARAMETERS = ("l_ex", "theta_ex_knee", "theta_ex_hip")
-PARAMETERS = MUSCLE_PARAMETERS + GEOMETRY_PARAMETERS + ("theta_knee",)
-TRANSFORMS = {  # name -> (variable -> parameter, parameter -> variable)
-    "identity": (lambda v: v, lambda p: p),
-    "log10": (lambda v: 10.0**v, np.log10),
-}
-
-
-@dataclass(frozen=True)
-class Variable:
-    """One search variable.
-
-    Parameters
-    ----------
-    parameter : str
-        One of :data:`PARAMETERS`: a Hill parameter (k1 N/m, k2 N/m, c1 N s/m, x_a0 m), a tendon
-        slack offset ``slack`` (m, added to the default slack length), a geometry field (l_ex m,
-        theta_ex_knee and theta_ex_hip rad) or ``theta_knee`` (rad).
-    lower, upper : float
-        Bounds of the variable (after the transform: log10 of N/m for a log10 k2).
-    muscle : int or None
-        The muscle (0-based index in the arrangement's order) the value belongs to; None: one value
-        shared by every muscle (always None for the geometry and theta_knee).
-    transform : str
-        One of :data:`TRANSFORMS`: the parameter is ``transform(variable)`` (``log10``: the
-        variable is log10 of the parameter).
-    """
-
-    parameter: str
-    lower: float
-    upper: float
-    muscle: int | None = None
-    transform: str = "identity"
-
-    def __post_init__(self):
-        if self.parameter not in PARAMETERS:
-            raise ParameterError("parameter", self.parameter, f"must be one of {', '.join(PARAMETERS)}")
-        if self.transform not in TRANSFORMS:
-            raise ParameterError("transform", self.transform, f"must be one of {', '.join(TRANSFORMS)}")
-        if self.muscle is not None and (
-            self.parameter not in MUSCLE_PARAMETERS
-            or isinstance(self.muscle, bool)
-            or not isinstance(self.muscle, int)
-            or self.muscle < 0
-        ):
-            raise ParameterError("muscle", self.muscle, f"must be None or a muscle index >= 0 for {self.parameter}")
-        lo = check_range(f"{self.name} lower bound", self.lower)
-        hi = check_range(f"{self.name} upper bound", self.upper)
-        if not lo < hi:
-            raise ParameterError(self.name, (lo, hi), "needs lower bound < upper bound")
-        object.__setattr__(self, "lower", lo)
-        object.__setattr__(self, "upper", hi)
-
-    @property
-    def name(self) -> str:
-        """The variable's name: ``log10_k2``, ``k1_3`` (muscle 3, counted from 1), ``theta_knee``."""
-        prefix = "" if self.transform == "identity" else f"{self.transform}_"
-        return prefix + self.parameter + ("" if self.muscle is None else f"_{self.muscle + 1}")
-
-    @property
-    def bounds(self) -> tuple[float, float]:
-        return self.lower, self.upper
-
-    def value(self, x):
-        """The parameter's value(s) for variable value(s) ``x``."""
-        return TRANSFORMS[self.transform][0](x)
-
-    def variable(self, value):
-        """The variable's value(s) for parameter value(s) ``value`` (the inverse of :meth:`value`)."""
-        return TRANSFORMS[self.transform][1](value)
-
-
-@dataclass(frozen=True)
-class Candidates:
-    """P candidates of a search: what :func:`decode` makes of a (n, P) variable matrix.
-
-    Attributes
-    ----------
-    hill : HillBatch of P sets, (P, m)
-    slack_offset : ndarray (P, m) m, or None (not searched)
-    theta_knee : ndarray (P,) rad, or None (the gait's)
-    geometry : tuple of P Geometry, or None (the evaluator's)
-    """
-
-    hill: HillBatch
-    slack_offset: np.ndarray | None = None
-    theta_knee: np.ndarray | None = None
-    geometry: tuple | None = None
-
-    def __len__(self) -> int:
-        return len(self.hill)
-
-    @property
-    def per_candidate_layer(self) -> bool:
-        """The plan or the muscle-end forces change from one candidate to the next."""
-        return self.theta_knee is not None or self.geometry is not None
-
-    def select(self, i: int) -> Candidates:
-        """Candidate i alone."""
-        return Candidates(
-            self.hill.select(slice(i, i + 1)),
-            None if self.slack_offset is None else self.slack_offset[i : i + 1],
-            None if self.theta_knee is None else self.theta_knee[i : i + 1],
-            None if self.geometry is None else self.geometry[i : i + 1],
-        )
-
-
-def decode(variables, base: HillParams, x: np.ndarray, muscles: int = N_MUSCLES, geometry: Geometry | None = None):
-    """Variable values (n, P) -> :class:`Candidates` of P sets for ``muscles`` muscles.
-
-    Parameters not searched keep the values of ``base`` (HillParams) and ``geometry``.
-    """
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 2 or x.shape[0] != len(variables):
-        raise ParameterError("x", x.shape, f"must have shape ({len(variables)}, P)")
-    P = x.shape[1]
-    table = base.arrays(muscles)
-    per_muscle = {k: np.array(np.broadcast_to(table[k], (P, muscles))) for k in HILL_FIELDS}
-    if any(v.parameter == "slack" for v in variables):
-        per_muscle["slack"] = np.zeros((P, muscles))
-    scalars = {}
-    for var, row in zip(variables, x, strict=True):
-        value = var.value(row)
-        if var.parameter not in per_muscle:
-            scalars[var.parameter] = value
-        elif var.muscle is None:
-            per_muscle[var.parameter][:] = value[:, None]
-        elif var.muscle < muscles:
-            per_muscle[var.parameter][:, var.muscle] = value
-        else:
-            raise ParameterError(var.name, var.muscle + 1, f"names a muscle beyond the arrangement's {muscles}")
-    hill = HillBatch(*(per_muscle[k] for k in HILL_FIELDS), convention=base.convention)
-    geo = None
-    if any(p in scalars for p in GEOMETRY_PARAMETERS):
-        g = geometry or Geometry()
-        columns = [np.broadcast_to(scalars.get(p, getattr(g, p)), (P,)) for p in GEOMETRY_PARAMETERS]
-        geo = tuple(Geometry(*(float(c[s]) for c in columns)) for s in range(P))
-    return Candidates(hill, per_muscle.get("slack"), scalars.get("theta_knee"), geo)
-
-
-def encode(variables, candidates: Candidates) -> np.ndarray:
-    """The (n, P) variable values of ``candidates`` (the inverse of :func:`decode`; a shared
-    variable reads its first muscle)."""
-    rows = []
-    for var in variables:
-        if var.parameter in HILL_FIELDS:
-            value = candidates.hill.arrays()[var.parameter][:, var.muscle or 0]
-        elif var.parameter == "slack":
-            value = candidates.slack_offset[:, var.muscle or 0]
-        elif var.parameter == "theta_knee":
-            value = candidates.theta_knee
-        else:
-            value = np.array([getattr(g, var.parameter) for g in candidates.geometry])
-        rows.append(var.variable(np.asarray(value, dtype=float)))
-    return np.array(rows)
-
-
-@dataclass(frozen=True)
-class SearchSpace:
-    """What the optimizer may change, and within which bounds (SI units: N/m, m, rad).
-
-    Default: one set for all the muscles, k1 in [0, 1e4] N/m, k2 in [1e3, 1e9] N/m searched
-    as log10(k2), c1 and x_a0 fixed at the gait's HillParams (Table 1).
-
-    Parameters
-    ----------
-    k1 : (lo, hi), N/m
-    log10_k2 : (lo, hi), log10 of N/m
-    free_c1 : bool, with c1 : (lo, hi) N s/m
-    free_xa0 : bool, with x_a0 : (lo, hi) m
-    free_slack : bool, with slack : (lo, hi) m
-        Offsets added to the default tendon slack lengths.
-    per_muscle : bool
-        Each muscle its own parameters (m times the variables, m the arrangement's muscles).
-    fh_max : float or None
-        Bound on the peak contractile force |F_h| (N), by a penalty.
-    free_geometry : bool, with l_ex (m) and theta_ex_knee, theta_ex_hip (rad) bounds
-        Default angles [150, 180] deg.
-    free_theta_knee : bool, with theta_knee bounds (rad)
-        Default [30, 84] deg.
-    """
-
-    k1: tuple = (0.0, 1.0e4)
-    log10_k2: tuple = (3.0, 9.0)
-    free_c1: bool = False
-    c1: tuple = (0.0, 100.0)
-    free_xa0: bool = False
-    x_a0: tuple = (0.05, 0.5)
-    free_slack: bool = False
-    slack: tuple = (-0.05, 0.05)
-    per_muscle: bool = False
-    fh_max: float | None = None
-    free_geometry: bool = False
-    l_ex: tuple = (0.05, 0.25)
-    theta_ex_knee: tuple = (math.radians(150.0), math.pi)
-    theta_ex_hip: tuple = (math.radians(150.0), math.pi)
-    free_theta_knee: bool = False
-    theta_knee: tuple = (math.radians(30.0), math.radians(84.0))
-
-    def __post_init__(self):
-        for name in ("k1", "log10_k2", "c1", "x_a0", "slack", "l_ex", "theta_ex_knee", "theta_ex_hip", "theta_knee"):
-            lo, hi = getattr(self, name)
-            lo, hi = check_range(f"{name} lower bound", lo), check_range(f"{name} upper bound", hi)
-            if not lo < hi:
-                raise ParameterError(name, (lo, hi), "needs lower bound < upper bound")
-            object.__setattr__(self, name, (lo, hi))
-        if self.k1[0] < 0 or self.c1[0] < 0 or self.x_a0[0] <= 0 or self.log10_k2[1] > 15:
-            raise ParameterError("bounds", self, "k1, c1 >= 0, x_a0 > 0 and k2 <= 1e15 N/m")
-        for name in ("theta_ex_knee", "theta_ex_hip", "theta_knee"):
-            lo, hi = getattr(self, name)
-            if lo <= 0.0 or hi > math.pi:
-                raise ParameterError(name, getattr(self, name), "angle bounds must lie in (0, pi] rad")
-        if self.fh_max is not None:
-            object.__setattr__(self, "fh_max", check_range("fh_max", self.fh_max, 0.0, None, unit="N"))
-
-    def variables(self, muscles: int = N_MUSCLES) -> tuple[Variable, ...]:
-        """The search variables, in order, for an arrangement of ``muscles`` muscles."""
-        per = tuple(range(muscles)) if self.per_muscle else (None,)
-        rows = [("k1", self.k1, "identity", True), ("k2", self.log10_k2, "log10", True)]
-        rows += [("c1", self.c1, "identity", self.free_c1), ("x_a0", self.x_a0, "identity", self.free_xa0)]
-        rows += [("slack", self.slack, "identity", self.free_slack)]
-        out = [Variable(p, *b, m, t) for p, b, t, free in rows if free for m in per]
-        if self.free_geometry:
-            out += [Variable(p, *getattr(self, p)) for p in GEOMETRY_PARAMETERS]
-        if self.free_theta_knee:
-            out.append(Variable("theta_knee", *self.theta_knee))
-        return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -304,6 +104,9 @@ class Evaluation:
         sharing, toe lift-off, slack lengths, strict rules and strain, unphysical numbers) for an
         arrangement; None for the paper's closed-form muscles, which the optimizer scores by cost
         alone (as it always has: their verdict is :func:`~biped_hill.gait.muscle_layer`'s).
+    fh_push_fraction : (P, m), or None
+        For an arrangement, per muscle, the fraction of the step in which a tension-only muscle's
+        contractile element would push (:func:`~biped_hill.gait.push_fraction`); None as ``feasible``.
     """
 
     cot_fh: np.ndarray
@@ -312,6 +115,7 @@ class Evaluation:
     f_max: np.ndarray
     x_b0: np.ndarray
     feasible: np.ndarray | None = None
+    fh_push_fraction: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.cot_fh)
@@ -321,8 +125,11 @@ class Evaluation:
         """One Evaluation of the candidates of ``parts`` in order."""
         parts = list(parts)
         join = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
-        feasible = None if parts[0].feasible is None else join("feasible")
-        return cls(join("cot_fh"), join("f_max_fh"), join("cot_f"), join("f_max"), join("x_b0"), feasible)
+        judged = parts[0].feasible is not None
+        return cls(
+            *(join(n) for n in ("cot_fh", "f_max_fh", "cot_f", "f_max", "x_b0")),
+            *((join("feasible"), join("fh_push_fraction")) if judged else ()),
+        )
 
 
 @dataclass(frozen=True)
@@ -380,7 +187,11 @@ class MuscleEvaluator:
             arrangement = None
         self.arrangement, self.sites = arrangement, sites
         self.sharing = None if arrangement is None else (sharing or "min-tension2")
-        self.names = ("knee_1", "hip_1", "hip_2", "knee_2") if arrangement is None else build(arrangement, robot).names
+        if arrangement is None:
+            self.names, self.tension_only = ("knee_1", "hip_1", "hip_2", "knee_2"), np.zeros(N_MUSCLES, dtype=bool)
+        else:
+            arr = build(arrangement, robot, geometry, sites)
+            self.names, self.tension_only = arr.names, arr.tension_only
         self._solved = None
         self._plans: dict = {}
         self._own = None
@@ -440,9 +251,10 @@ class MuscleEvaluator:
             peak_fh = np.max([np.abs(pm.contractile.f_h).max(axis=(-2, -1)) for pm in phases], axis=0)
             scale = planned.weight * planned.plan.template.step_length
             return Evaluation(work_fh / scale, peak_fh, full(work_f / scale), full(peak_t), x_b0)
-        s = arrangement_scores(planned, phases, shares, x_b0, self.rules)
+        s = arrangement_scores(planned, phases, shares, x_b0, hill, self.tension_only, self.rules)
         peak_fh = np.nanmax(np.abs(s.peak_fh), axis=-1)
-        return Evaluation(s.cot_fh, peak_fh, full(s.cot_f), full(s.f_max), x_b0, np.broadcast_to(s.feasible, (P,)))
+        feasible = np.broadcast_to(s.feasible, (P,))
+        return Evaluation(s.cot_fh, peak_fh, full(s.cot_f), full(s.f_max), x_b0, feasible, s.fh_push_fraction)
 
     def evaluate_candidates(self, candidates: Candidates) -> Evaluation:
         """Score decoded candidates: in one pass, or one at a time when their plans or geometries differ."""
@@ -474,85 +286,6 @@ class MuscleEvaluator:
         return arrangement_layer(
             self.robot, planned, self.arrangement, geometry, hill, self.sharing, self.sites, self.rules
         )
-
-
-@dataclass(frozen=True)
-class BoxResult:
-    """A bounded minimization: x (n,), fun, evaluations, and what each stage found.
-
-    ``generations`` is the number of generations of the global search; ``hit_maxiter`` is
-    True when it stopped because it reached ``maxiter`` rather than converging.
-    """
-
-    x: np.ndarray
-    fun: float
-    evaluations: int
-    global_fun: float
-    local_fun: float
-    message: str
-    generations: int = 0
-    hit_maxiter: bool = False
-
-
-def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: int = 20, tol: float = 1e-8):
-    """Differential evolution (seeded; the population scored in one call) then L-BFGS-B.
-
-    Parameters
-    ----------
-    fun_batch : callable, (n, S) array -> (S,) objective values
-    bounds : list of (lo, hi)
-    """
-    from scipy.optimize import differential_evolution, minimize
-
-    lo, hi = np.array(bounds, dtype=float).T
-    count = [0]
-
-    def batch(x):
-        x = np.asarray(x, dtype=float)
-        if x.ndim == 1:
-            x = x[:, None]
-        count[0] += x.shape[1]
-        return np.asarray(fun_batch(x), dtype=float)
-
-    de = differential_evolution(
-        batch,
-        list(zip(lo, hi, strict=True)),
-        seed=seed,
-        maxiter=maxiter,
-        popsize=popsize,
-        tol=tol,
-        vectorized=True,
-        updating="deferred",
-        polish=False,
-        init="sobol",
-    )
-    local = minimize(
-        lambda x: float(batch(x[:, None])[0]),
-        de.x,
-        method="L-BFGS-B",
-        bounds=list(zip(lo, hi, strict=True)),
-        options={"maxiter": 200},
-    )
-    best = local if local.fun <= de.fun else de
-    return BoxResult(
-        np.clip(np.asarray(best.x, dtype=float), lo, hi),
-        float(best.fun),
-        count[0],
-        float(de.fun),
-        float(local.fun),
-        f"global: {de.message}; local: {local.message}",
-        int(de.nit),
-        bool(not de.success and de.nit >= maxiter),
-    )
-
-
-def paper_claim_holds(space: SearchSpace, hill: HillParams) -> bool:
-    """k1 within CLAIM_TOL of its range of the lower bound and log10 k2 within CLAIM_TOL of
-    its range of the upper bound, for every muscle of ``hill``: the optimum is a bare force actuator."""
-    k1_lo, k1_hi = space.k1
-    k2_lo, k2_hi = space.log10_k2
-    k1, k2 = np.atleast_1d(hill.k1), np.log10(np.atleast_1d(hill.k2))
-    return bool(np.all(k1 <= k1_lo + CLAIM_TOL * (k1_hi - k1_lo)) and np.all(k2 >= k2_hi - CLAIM_TOL * (k2_hi - k2_lo)))
 
 
 @dataclass(frozen=True)
@@ -674,6 +407,20 @@ def _shared(hill: HillParams) -> HillParams:
     return HillParams(one(hill.k1), one(hill.k2), one(hill.c1), one(hill.x_a0), hill.x_b0, hill.convention)
 
 
+def objective_values(space: SearchSpace, scores: Evaluation) -> np.ndarray:
+    """What the optimizer minimizes for scored candidates, (P,): COT_Fh, plus the penalties of
+    ``space.fh_max``, of the gait layer's infeasible verdict and of ``space.pull_only``; 1e6 where
+    not finite."""
+    cot = scores.cot_fh
+    if space.fh_max is not None:
+        cot = cot + 10.0 * np.maximum(0.0, scores.f_max_fh / space.fh_max - 1.0)
+    if scores.feasible is not None:
+        cot = np.where(scores.feasible, cot, cot + INFEASIBLE_PENALTY)
+        if space.pull_only:  # graded: the less a contractile element pushes, the better
+            cot = cot + INFEASIBLE_PENALTY * scores.fh_push_fraction.sum(axis=-1)
+    return np.where(np.isfinite(cot), cot, 1e6)
+
+
 def optimize_muscles(
     robot: Robot,
     gait: GaitParams | None = None,
@@ -693,7 +440,9 @@ def optimize_muscles(
     ``arrangement`` and ``sharing`` choose the muscles (:class:`MuscleEvaluator`; default the
     paper's four). For an arrangement, a candidate the gait layer finds infeasible under
     ``rules`` pays INFEASIBLE_PENALTY on its COT_Fh, so that a feasible optimum wins wherever one
-    exists; the optimum's own verdict is in ``summary``.
+    exists; with ``space.pull_only`` a candidate also pays INFEASIBLE_PENALTY times the summed
+    fractions of the step in which its tension-only contractile elements push. The optimum's own
+    verdict is in ``summary``.
     """
     check_type("robot", robot, Robot, optional=False)
     for name, value, cls in (
@@ -720,13 +469,7 @@ def optimize_muscles(
     check_memory("popsize", popsize, need, f"a population of {n_pop} candidates")
 
     def objective(x):
-        scores = ev.evaluate_candidates(decode(variables, hill, x, m, geometry))
-        cot = scores.cot_fh
-        if space.fh_max is not None:
-            cot = cot + 10.0 * np.maximum(0.0, scores.f_max_fh / space.fh_max - 1.0)
-        if scores.feasible is not None:
-            cot = np.where(scores.feasible, cot, cot + INFEASIBLE_PENALTY)
-        return np.where(np.isfinite(cot), cot, 1e6)
+        return objective_values(space, ev.evaluate_candidates(decode(variables, hill, x, m, geometry)))
 
     box = minimize_box(objective, [v.bounds for v in variables], seed, maxiter, popsize)
     best = decode(variables, hill, box.x[:, None], m, geometry)

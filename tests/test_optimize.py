@@ -339,3 +339,29 @@ def test_optimize_command_with_an_arrangement(capsys):
     assert all(len(out[k]) == 8 for k in ("k1", "k2", "c1", "x_a0", "x_b0", "fh_push_fraction", "peak_strain"))
     assert isinstance(out["feasible"], bool) and isinstance(out["infeasible_reasons"], list)
     assert main(args[:-2] + ["--per-muscle"]) == 0 and "feasible under" not in capsys.readouterr().out
+
+
+def test_pull_only_penalizes_contractile_elements_that_push(robot):
+    """--pull-only: a tension-only muscle's contractile element pushing (F_h < 0, the gait layer's
+    fh_push_fraction) is penalized. Without parallel elements (k1 = c1 = 0) F_h = T >= 0 never pushes;
+    a damper (c1 > 0) makes it push while the muscle lengthens slack."""
+    from biped_hill.optimize import INFEASIBLE_PENALTY, objective_values
+
+    ev = MuscleEvaluator(robot, GaitParams(), Geometry(), ARR_SAMPLING, "antagonist")
+    col = lambda *v: np.array(v, float)[:, None]  # noqa: E731
+    scores = ev.evaluate(HillBatch(col(0.0, 0.0), col(1e5, 1e5), col(0.0, 10.0), col(0.1, 0.1)))
+    push = scores.fh_push_fraction.sum(axis=-1)
+    assert push[0] == 0.0 and push[1] > 0.05 and np.all(scores.feasible)
+    plain = objective_values(SearchSpace(), scores)
+    pull = objective_values(SearchSpace(pull_only=True), scores)
+    assert np.array_equal(plain, scores.cot_fh)
+    assert pull[0] == plain[0] and pull[1] == pytest.approx(plain[1] + INFEASIBLE_PENALTY * push[1])
+    opt = optimize_muscles(
+        robot,
+        space=SearchSpace(free_xa0=True, free_c1=True, pull_only=True),
+        sampling=ARR_SAMPLING,
+        maxiter=3,
+        popsize=4,
+        arrangement="antagonist",
+    )
+    assert opt.space.pull_only and opt.summary.feasible
