@@ -269,6 +269,12 @@ class GeometryScores:
         admissible tensions produce the torques at some sample.
     slack_fails : ndarray of bool, shape (G, m), or None
         For an arrangement: muscles whose tendon slack length is not positive.
+    fh_push_fraction : ndarray, shape (G, m), or None
+        For an arrangement: :func:`push_fraction` (reported, not a rule of the verdict).
+
+    :func:`arrangement_scores` gives the same scores for the leading axes of its phases (a
+    HillBatch's P sets instead of G geometries: ``geometries`` None there, fields without the
+    batch's axis broadcast).
     """
 
     geometries: GeometryBatch
@@ -284,6 +290,7 @@ class GeometryScores:
     unphysical: np.ndarray | None = None
     sharing_fails: np.ndarray | None = None
     slack_fails: np.ndarray | None = None
+    fh_push_fraction: np.ndarray | None = None
 
 
 def score_geometries(
@@ -658,38 +665,9 @@ def arrangement_layer(
     return ArrangementResult(arr, sharing, hill, planned, st, fl, shares, x_b0, summary)
 
 
-@dataclass(frozen=True)
-class LayerScores:
-    """An arrangement's scores with leading batch axes ``...`` (geometries, or Hill parameter sets
-    when the phases carry a HillBatch); m muscles. Fields without the batch's axis broadcast.
-
-    Attributes
-    ----------
-    f_max, cot_f, cot_fh : ndarray (...)
-    peak_tension, peak_fh : ndarray (..., m), N
-    moment_arm_fails, strain_fails, slack_fails : ndarray (..., m) bool
-    unphysical, sharing_fails, feasible : ndarray (...) bool
-    fh_push_fraction : ndarray (..., m)
-        :func:`push_fraction` (reported, not a rule of the verdict).
-    """
-
-    f_max: np.ndarray
-    cot_f: np.ndarray
-    cot_fh: np.ndarray
-    peak_tension: np.ndarray
-    peak_fh: np.ndarray
-    moment_arm_fails: np.ndarray
-    strain_fails: np.ndarray
-    unphysical: np.ndarray
-    sharing_fails: np.ndarray
-    slack_fails: np.ndarray
-    feasible: np.ndarray
-    fh_push_fraction: np.ndarray
-
-
 def arrangement_scores(
     planned: PlannedGait, phases, shares, x_b0, hill, tension_only, rules: FeasibilityRules
-) -> LayerScores:
+) -> GeometryScores:
     """Costs and the feasibility verdict of :func:`arrangement_layer`, vectorized over the phases'
     leading axes (``phases``, ``shares``, ``x_b0`` as :func:`_arrangement_phases` returns them,
     for ``hill`` and the arrangement's ``tension_only`` (m,) bool)."""
@@ -708,8 +686,21 @@ def arrangement_scores(
     feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
     peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
     push = push_fraction(planned, phases, hill, tension_only)
-    return LayerScores(
-        f_max, work_f / scale, work_fh / scale, peak, peak_fh, fails, strained, bad, unshared, slack, feasible, push
+    return GeometryScores(
+        None,
+        hill,
+        f_max,
+        work_f / scale,
+        work_fh / scale,
+        peak,
+        peak_fh,
+        fails,
+        feasible,
+        strained,
+        bad,
+        unshared,
+        slack,
+        push,
     )
 
 
@@ -739,19 +730,5 @@ def score_arrangement(
         arr = arrangement(name, robot, batch)
         phases, shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
         parts.append(arrangement_scores(planned, phases, shares, x_b0, hill, arr.tension_only, rules))
-    s = {f: np.concatenate([getattr(p, f) for p in parts]) for f in LayerScores.__dataclass_fields__}
-    return GeometryScores(
-        geometries,
-        hill,
-        s["f_max"],
-        s["cot_f"],
-        s["cot_fh"],
-        s["peak_tension"],
-        s["peak_fh"],
-        s["moment_arm_fails"],
-        s["feasible"],
-        strain_fails=s["strain_fails"],
-        unphysical=s["unphysical"],
-        sharing_fails=s["sharing_fails"],
-        slack_fails=s["slack_fails"],
-    )
+    fields = [f for f in GeometryScores.__dataclass_fields__ if f not in ("geometries", "hill")]
+    return GeometryScores(geometries, hill, **{f: np.concatenate([getattr(p, f) for p in parts]) for f in fields})
