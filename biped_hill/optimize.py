@@ -85,6 +85,7 @@ __all__ = [
 BYTES_PER_CANDIDATE_SAMPLE = 80  # peak memory of scoring one candidate of 4 muscles, per time sample (measured: ~65)
 INFEASIBLE_PENALTY = 1.0e3  # added to the COT_Fh of a candidate the gait layer finds infeasible
 PLAN_CACHE = 64  # plans kept for a search over theta_knee
+PAPER_MUSCLES = ("knee_1", "hip_1", "hip_2", "knee_2")  # the paper's muscles 1..4 (the single arrangement's order)
 
 
 @dataclass(frozen=True)
@@ -188,7 +189,7 @@ class MuscleEvaluator:
         self.arrangement, self.sites = arrangement, sites
         self.sharing = None if arrangement is None else (sharing or "min-tension2")
         if arrangement is None:
-            self.names, self.tension_only = ("knee_1", "hip_1", "hip_2", "knee_2"), np.zeros(N_MUSCLES, dtype=bool)
+            self.names, self.tension_only = PAPER_MUSCLES, np.zeros(N_MUSCLES, dtype=bool)
         else:
             arr = build(arrangement, robot, geometry, sites)
             self.names, self.tension_only = arr.names, arr.tension_only
@@ -343,7 +344,7 @@ class MuscleOptimum:
     hit_maxiter: bool = False
     arrangement: str | None = None
     sharing: str | None = None
-    muscles: tuple = ("knee_1", "hip_1", "hip_2", "knee_2")
+    muscles: tuple = PAPER_MUSCLES
     x_b0: np.ndarray | None = field(repr=False, default=None)
     summary: ArrangementSummary | None = field(repr=False, default=None)
 
