@@ -269,6 +269,12 @@ class GeometryScores:
         admissible tensions produce the torques at some sample.
     slack_fails : ndarray of bool, shape (G, m), or None
         For an arrangement: muscles whose tendon slack length is not positive.
+    fh_push_fraction : ndarray, shape (G, m), or None
+        For an arrangement: :func:`push_fraction` (reported, not a rule of the verdict).
+
+    :func:`arrangement_scores` gives the same scores for the leading axes of its phases (a
+    HillBatch's P sets instead of G geometries: ``geometries`` None there, fields without the
+    batch's axis broadcast).
     """
 
     geometries: GeometryBatch
@@ -284,6 +290,7 @@ class GeometryScores:
     unphysical: np.ndarray | None = None
     sharing_fails: np.ndarray | None = None
     slack_fails: np.ndarray | None = None
+    fh_push_fraction: np.ndarray | None = None
 
 
 def score_geometries(
@@ -535,10 +542,15 @@ class ArrangementResult:
         return self.planned.dynamics
 
 
-def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParams, sharing: str):
-    """Both phases of an arrangement (Arrangement of one geometry or a batch): path kinematics,
-    tensions by the sharing rule, the Hill model. Returns ((stance, flight) PhaseMuscles, the two
-    Sharing results, x_b0)."""
+def arrangement_forces(robot: Robot, planned: PlannedGait, arr, sharing: str) -> tuple[list, tuple]:
+    """The muscle-end half of an arrangement's two phases, independent of the Hill parameters: path
+    kinematics and tensions by the sharing rule (an Arrangement of one geometry or a batch).
+
+    Returns
+    -------
+    forces : list of 2 MuscleForces (stance, flight)
+    shares : tuple of 2 Sharing
+    """
     from .actuation import path_kinematics, share_forces
 
     plan, dyn = planned.plan, planned.dynamics
@@ -548,8 +560,25 @@ def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParam
         share = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, sharing)
         forces.append(MuscleForces(kin, share.tension, share.dtension))
         shares.append(share)
+    return forces, tuple(shares)
+
+
+def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParams, sharing: str):
+    """Both phases of an arrangement (Arrangement of one geometry or a batch): path kinematics,
+    tensions by the sharing rule, the Hill model. Returns ((stance, flight) PhaseMuscles, the two
+    Sharing results, x_b0)."""
+    forces, shares = arrangement_forces(robot, planned, arr, sharing)
     phases, x_b0 = hill_phases(forces, hill)
-    return phases, tuple(shares), x_b0
+    return phases, shares, x_b0
+
+
+def push_fraction(planned: PlannedGait, phases, hill, tension_only) -> np.ndarray:
+    """Per muscle, the fraction of the step's time in which a tension-only muscle's contractile
+    element would have to push (tension-signed F_h < 0), (..., m); 0 for push-pull muscles."""
+    plan = planned.plan
+    pulling = hill.force_sign * np.concatenate([pm.contractile.f_h for pm in phases], axis=-2)  # tension-signed
+    weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
+    return np.where(tension_only, np.einsum("n,...nm->...m", weights, pulling < 0.0) / weights.sum(), 0.0)
 
 
 def arrangement_layer(
@@ -617,9 +646,7 @@ def arrangement_layer(
     f_max = float(np.nanmax(np.abs(peak)))
     if unphysical(x_b0, f_max, work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
-    pulling = hill.force_sign * np.concatenate([st.contractile.f_h, fl.contractile.f_h])  # tension-signed
-    weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
-    push = np.where(arr.tension_only, weights @ (pulling < 0.0) / weights.sum(), 0.0)
+    push = push_fraction(planned, (st, fl), hill, arr.tension_only)
     summary = ArrangementSummary(
         cot_f=work_f / scale,
         cot_fh=work_fh / scale,
@@ -636,6 +663,45 @@ def arrangement_layer(
         infeasible_reasons=tuple(reasons),
     )
     return ArrangementResult(arr, sharing, hill, planned, st, fl, shares, x_b0, summary)
+
+
+def arrangement_scores(
+    planned: PlannedGait, phases, shares, x_b0, hill, tension_only, rules: FeasibilityRules
+) -> GeometryScores:
+    """Costs and the feasibility verdict of :func:`arrangement_layer`, vectorized over the phases'
+    leading axes (``phases``, ``shares``, ``x_b0`` as :func:`_arrangement_phases` returns them,
+    for ``hill`` and the arrangement's ``tension_only`` (m,) bool)."""
+    st, fl = phases
+    scale = planned.weight * planned.plan.template.step_length
+    plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
+    work_f, work_fh = muscle_works(planned, (st, fl))
+    peak = signed_peak(st.forces.tension, fl.forces.tension)
+    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
+    fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
+    strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
+    f_max = np.nanmax(np.abs(peak), axis=-1)
+    bad = unphysical(x_b0, f_max, work_f, work_fh)
+    unshared = ~(np.all(shares[0].feasible, axis=-1) & np.all(shares[1].feasible, axis=-1))
+    slack = x_b0 <= 0.0
+    feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
+    peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
+    push = push_fraction(planned, phases, hill, tension_only)
+    return GeometryScores(
+        None,
+        hill,
+        f_max,
+        work_f / scale,
+        work_fh / scale,
+        peak,
+        peak_fh,
+        fails,
+        feasible,
+        strained,
+        bad,
+        unshared,
+        slack,
+        push,
+    )
 
 
 def score_arrangement(
@@ -658,48 +724,11 @@ def score_arrangement(
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    scale = planned.weight * planned.plan.template.step_length
-    plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arrangement(name, robot, batch), hill, sharing)
-        work_f, work_fh = muscle_works(planned, (st, fl))
-        peak = signed_peak(st.forces.tension, fl.forces.tension)
-        arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
-        fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
-        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
-        f_max = np.nanmax(np.abs(peak), axis=-1)
-        parts.append(
-            (
-                f_max,
-                work_f / scale,
-                work_fh / scale,
-                peak,
-                signed_peak(st.contractile.f_h, fl.contractile.f_h),
-                fails,
-                strained,
-                unphysical(x_b0, f_max, work_f, work_fh),
-                ~(np.all(shares[0].feasible, axis=-1) & np.all(shares[1].feasible, axis=-1)),
-                x_b0 <= 0.0,
-            )
-        )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad, unshared, slack = (
-        np.concatenate(x) for x in zip(*parts, strict=True)
-    )
-    feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
-    return GeometryScores(
-        geometries,
-        hill,
-        f_max,
-        cot_f,
-        cot_fh,
-        peak_t,
-        peak_fh,
-        fails,
-        feasible,
-        strain_fails=strained,
-        unphysical=bad,
-        sharing_fails=unshared,
-        slack_fails=slack,
-    )
+        arr = arrangement(name, robot, batch)
+        phases, shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
+        parts.append(arrangement_scores(planned, phases, shares, x_b0, hill, arr.tension_only, rules))
+    fields = [f for f in GeometryScores.__dataclass_fields__ if f not in ("geometries", "hill")]
+    return GeometryScores(geometries, hill, **{f: np.concatenate([getattr(p, f) for p in parts]) for f in fields})
