@@ -287,45 +287,63 @@ def _step_figure(result, curves, ylabel: str, title: str):
     return fig
 
 
+def _muscle_labels(result) -> tuple:
+    """Each muscle's label: T_1..T_4 for the paper's muscles, the arrangement's names otherwise."""
+    arrangement = getattr(result, "arrangement", None)
+    if arrangement is None:
+        return tuple(f"T_{i + 1}" for i in range(result.stance.forces.tension.shape[1]))
+    return tuple(arrangement.names)
+
+
 def fig10_tensions(result):
-    """Fig. 10: the four muscle tensions over the step (stance solid, flight dashed)."""
+    """Fig. 10: every muscle's tension over the step (stance solid, flight dashed); the paper's four
+    muscles (a GaitResult) or an arrangement's (an ArrangementResult)."""
     st, fl = result.stance.forces.tension, result.flight.forces.tension
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
-    curves = [(f"T_{i + 1}", colors[i], st[:, i], fl[:, i]) for i in range(4)]
+    if st.shape[1] > len(colors):
+        colors = tuple(_pyplot().colormaps["tab20"](i % 20) for i in range(st.shape[1]))
+    curves = [(label, colors[i], st[:, i], fl[:, i]) for i, label in enumerate(_muscle_labels(result))]
     return _step_figure(
         result, curves, "muscle tension T [N] (tension > 0)", "Fig. 10  Muscle-end forces (stance solid, flight dashed)"
     )
 
 
-def fig11_muscle1_forces(result):
-    """Fig. 11: muscle 1 tension and contractile force."""
-    st, fl = result.stance, result.flight
+def _muscle_title(result, muscle: int) -> str:
+    """ "Muscle 1" for the paper's first muscle, else the muscle's name."""
+    arrangement = getattr(result, "arrangement", None)
+    return f"Muscle {muscle + 1}" if arrangement is None else f"Muscle {arrangement.names[muscle]}"
+
+
+def fig11_muscle1_forces(result, muscle: int = 0):
+    """Fig. 11: muscle 1 (or the muscle of index ``muscle``) tension and contractile force."""
+    st, fl, k = result.stance, result.flight, muscle
     sign = result.hill.force_sign  # both curves in the Hill convention's sign: F = s T beside F_h
-    end = "muscle end T_1" if sign > 0 else "muscle end F_1 = -T_1 (the paper's F)"
+    n = str(k + 1) if getattr(result, "arrangement", None) is None else result.arrangement.names[k]
+    end = f"muscle end T_{n}" if sign > 0 else f"muscle end F_{n} = -T_{n} (the paper's F)"
     curves = [
-        (end, "tab:blue", sign * st.forces.tension[:, 0], sign * fl.forces.tension[:, 0]),
-        ("contractile element F_h,1", "tab:red", st.contractile.f_h[:, 0], fl.contractile.f_h[:, 0]),
+        (end, "tab:blue", sign * st.forces.tension[:, k], sign * fl.forces.tension[:, k]),
+        (f"contractile element F_h,{n}", "tab:red", st.contractile.f_h[:, k], fl.contractile.f_h[:, k]),
     ]
     return _step_figure(
         result,
         curves,
         "force [N] (tension > 0)" if sign > 0 else "force [N] (compression > 0, the paper's sign)",
-        "Fig. 11  Muscle 1: muscle-end and contractile forces (stance solid, flight dashed)",
+        f"Fig. 11  {_muscle_title(result, k)}: muscle-end and contractile forces (stance solid, flight dashed)",
     )
 
 
-def fig12_muscle1_velocities(result):
-    """Fig. 12: muscle 1 muscle-end and contractile-element velocities."""
-    st, fl = result.stance, result.flight
+def fig12_muscle1_velocities(result, muscle: int = 0):
+    """Fig. 12: muscle 1 (or the muscle of index ``muscle``) muscle-end and contractile-element velocities."""
+    st, fl, k = result.stance, result.flight, muscle
     curves = [
-        ("muscle end dx_m/dt", "tab:blue", st.forces.kinematics.dx_m[:, 0], fl.forces.kinematics.dx_m[:, 0]),
-        ("contractile element dx_a/dt", "tab:red", st.contractile.dx_a[:, 0], fl.contractile.dx_a[:, 0]),
+        ("muscle end dx_m/dt", "tab:blue", st.forces.kinematics.dx_m[:, k], fl.forces.kinematics.dx_m[:, k]),
+        ("contractile element dx_a/dt", "tab:red", st.contractile.dx_a[:, k], fl.contractile.dx_a[:, k]),
     ]
     return _step_figure(
         result,
         curves,
         "velocity [m/s] (> 0: lengthening)",
-        "Fig. 12  Muscle 1: muscle-end and contractile velocities (stance solid, flight dashed)",
+        f"Fig. 12  {_muscle_title(result, k)}: muscle-end and contractile velocities (stance solid, flight dashed)",
     )
 
 

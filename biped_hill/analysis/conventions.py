@@ -1,9 +1,4 @@
-"""What the study's numbers say: the paper's trends, statistics over the grid, the sign conventions.
-
-Pure functions over a sweep's Dataset, gait results and sensitivity sweeps; each returns a
-frozen dataclass of counts and values. The report only renders them, so every verdict it
-prints is computed here, from the data, by rules stated in the docstrings.
-"""
+"""The paper's two sign conventions: its Hill statements decided for each, and which one it matches."""
 
 from __future__ import annotations
 
@@ -11,211 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .paper import PAPER
-from .quadrature import trapezoid_weights
-from .sweep import DIMS, GAIT_DIMS, Optimum, find_optimum
+from ..paper import PAPER
+from ..quadrature import trapezoid_weights
+from .trends import Trend, _trend, count_steps
 
-FLAT_TOL = 1e-3  # relative change below which an adjacent pair "stays" (0.1 %)
 NEARLY_ALL = 0.9  # fraction of stance that counts as "nearly all of stance"
-
-
-# ---------------------------------------------------------------------------- trends
-@dataclass(frozen=True)
-class Trend:
-    """One of the paper's trend claims, counted on the sweep.
-
-    Attributes
-    ----------
-    claim : str
-    direction : int
-        +1: the claim says the value rises; -1: it falls.
-    rises, falls, flat : int
-        Adjacent pairs (both gaits feasible) along the claim's parameter that rise, fall, or
-        stay within FLAT_TOL (relative).
-    verdict : str
-        "holds" when the claimed direction wins among the pairs that change, "does not hold"
-        when it does not, "not testable" when no pair changes.
-    detail : str
-    """
-
-    claim: str
-    direction: int
-    rises: int
-    falls: int
-    flat: int
-    verdict: str
-    detail: str
-    counted: bool = True  # False: a claim decided by another measure than adjacent pairs
-
-    @property
-    def held(self) -> int:
-        """Pairs that move in the claimed direction."""
-        return self.rises if self.direction > 0 else self.falls
-
-    @property
-    def against(self) -> int:
-        return self.falls if self.direction > 0 else self.rises
-
-    @property
-    def unchanged(self) -> int:
-        return self.flat
-
-
-def count_steps(values: np.ndarray, ok: np.ndarray | None = None, tol: float = FLAT_TOL, axis: int = 0):
-    """Rises, falls and flat steps between neighbours along ``axis`` (both neighbours ``ok``).
-
-    A step is flat when it changes by at most ``tol`` relative to the larger magnitude.
-    """
-    v = np.asarray(values, dtype=float)
-    ok = np.ones(v.shape, dtype=bool) if ok is None else np.asarray(ok, dtype=bool)
-    v, ok = np.moveaxis(v, axis, 0), np.moveaxis(ok, axis, 0)
-    diff = np.diff(v, axis=0)
-    both = ok[1:] & ok[:-1] & np.isfinite(diff)
-    flat = np.abs(diff) <= tol * np.maximum(np.abs(v[1:]), np.abs(v[:-1]))
-    return (
-        int(np.sum((diff > 0) & ~flat & both)),
-        int(np.sum((diff < 0) & ~flat & both)),
-        int(np.sum(flat & both)),
-    )
-
-
-def _trend(claim: str, direction: int, rises: int, falls: int, flat: int, what: str) -> Trend:
-    held, against = (rises, falls) if direction > 0 else (falls, rises)
-    if held + against == 0:
-        verdict = "not testable"
-    else:
-        verdict = "holds" if held > against else "does not hold"
-    detail = f"{what}: {rises} rise, {falls} fall, {flat} within {100 * FLAT_TOL:g} %"
-    return Trend(claim, direction, rises, falls, flat, verdict, detail)
-
-
-def feasible(ds):
-    """Boolean DataArray over the sweep's dims: feasible, computed without error, finite COT_Fh."""
-    return (ds["feasible"] & (ds["error"] == "") & np.isfinite(ds["COT_Fh"])).transpose(*ds["COT_Fh"].dims)
-
-
-def monotone_trend(ds, var: str, dim: str, direction: int, claim: str) -> Trend:
-    """Count adjacent pairs along ``dim`` (other dims fixed, both gaits feasible) where ``var``
-    rises, falls or stays (+1: the claim says it rises, -1: falls)."""
-    if ds.sizes[dim] < 2:
-        return Trend(claim, direction, 0, 0, 0, "not testable", f"only one value of {dim}")
-    values = ds[var].transpose(dim, ...)
-    ok = feasible(ds).transpose(*values.dims).values
-    rises, falls, flat = count_steps(values.values, ok)
-    n = rises + falls + flat
-    return _trend(claim, direction, rises, falls, flat, f"of {n} adjacent feasible pairs along {dim}")
-
-
-def check_trends(ds) -> list[Trend]:
-    """The trends of the paper's section 4, one by one."""
-    out = []
-    for var in ("F_max", "COT_Fh"):
-        out += [
-            monotone_trend(ds, var, "theta_knee", -1, f"{var} falls with theta_knee"),
-            monotone_trend(ds, var, "L_ex", -1, f"{var} falls with L_ex"),
-            monotone_trend(ds, var, "theta_ex_knee", -1, f"{var} falls with theta_ex_knee"),
-            monotone_trend(ds, var, "theta_ex_hip", +1, f"{var} rises with theta_ex_hip"),
-        ]
-    cot = ds["COT_F"].stack(other=[d for d in DIMS if d != "theta_knee"]).transpose("theta_knee", "other").values
-    rows = np.any(np.isfinite(cot), axis=1)  # theta_knee values with at least one computed gait
-    if not rows.any():
-        out.append(Trend("COT_F depends on theta_knee alone", -1, 0, 0, 0, "not testable", "no gait computed", False))
-        out.append(Trend("COT_F falls with theta_knee", -1, 0, 0, 0, "not testable", "no gait computed"))
-        return out
-    c = cot[rows]
-    mean = np.nanmean(c, axis=1)
-    spread = float(np.max((np.nanmax(c, axis=1) - np.nanmin(c, axis=1)) / np.abs(mean)))
-    alone = spread < 1e-9
-    out.append(
-        Trend(
-            "COT_F depends on theta_knee alone",
-            -1,
-            0,
-            0,
-            int(alone),
-            "holds" if alone else "does not hold",
-            f"largest relative spread of COT_F across geometries and muscles at one theta_knee: {spread:.1e}",
-            counted=False,
-        )
-    )
-    means = np.full(len(cot), np.nan)
-    means[rows] = mean
-    rises, falls, flat = count_steps(means)
-    values = ", ".join(f"{k:g}: {c:.4f}" for k, c in zip(ds["theta_knee"].values, means, strict=True))
-    out.append(_trend("COT_F falls with theta_knee", -1, rises, falls, flat, f"COT_F at theta_knee {values}"))
-    return out
-
-
-# ---------------------------------------------------------------------------- the grid
-@dataclass(frozen=True)
-class SliceStats:
-    """COT_Fh against COT_F over the feasible gaits of one L_ex value (or of the whole grid).
-
-    Attributes
-    ----------
-    l_ex : float or None
-        m (None: the whole grid).
-    n_gaits, n_feasible : int
-    n_fh_above_f : int
-        Feasible gaits with COT_Fh > COT_F (the Hill muscle costs more than a bare actuator).
-    median_ratio : float
-        Median of COT_Fh / COT_F over the feasible gaits (NaN when there are none).
-    best : Optimum or None
-        The feasible gait with the smallest COT_Fh.
-    """
-
-    l_ex: float | None
-    n_gaits: int
-    n_feasible: int
-    n_fh_above_f: int
-    median_ratio: float
-    best: Optimum | None
-
-
-@dataclass(frozen=True)
-class GridStats:
-    """:class:`SliceStats` of a sweep, whole and per L_ex, with the sweep's anchor and convention."""
-
-    anchor: str
-    hill_convention: str
-    whole: SliceStats
-    per_l_ex: tuple
-
-
-def _slice_stats(ds, l_ex) -> SliceStats:
-    ok = feasible(ds).values
-    ratio = ds["COT_Fh"].values[ok] / ds["COT_F"].transpose(*ds["COT_Fh"].dims).values[ok]
-    return SliceStats(
-        l_ex=l_ex,
-        n_gaits=int(ok.size),
-        n_feasible=int(ok.sum()),
-        n_fh_above_f=int(np.sum(ratio > 1.0)),
-        median_ratio=float(np.median(ratio)) if ratio.size else float("nan"),
-        best=find_optimum(ds),
-    )
-
-
-def grid_statistics(ds) -> GridStats:
-    """How often, and by how much, the Hill muscle costs more than the bare actuator over a sweep."""
-    per = tuple(_slice_stats(ds.sel(L_ex=[v]), float(v)) for v in ds["L_ex"].values)
-    return GridStats(
-        anchor=ds.attrs.get("anchor", "hip"),
-        hill_convention=ds.attrs.get("hill_convention", "physical"),
-        whole=_slice_stats(ds, None),
-        per_l_ex=per,
-    )
-
-
-def paper_point(ds) -> dict | None:
-    """The paper's optimum as a point of this sweep (its first muscle set), or None if off the grid."""
-    point = dict(zip(GAIT_DIMS, PAPER["optimum"], strict=True))
-    for name, value in point.items():
-        if not np.any(np.isclose(ds[name].values, value)):
-            return None
-    point = {k: float(ds[k].values[np.isclose(ds[k].values, v)][0]) for k, v in point.items()}
-    for d in DIMS[len(GAIT_DIMS) :]:
-        point[d] = float(ds[d].values[0])
-    return point
 
 
 # ---------------------------------------------------------------------------- the conventions
@@ -254,18 +49,19 @@ def faster_fraction(t: np.ndarray, dx_a: np.ndarray, dx_m: np.ndarray) -> float:
     return float(np.sum(w * (np.abs(dx_a) > np.abs(dx_m))) / np.sum(w))
 
 
-def hill_facts(result) -> HillFacts:
-    """The paper's Hill-muscle statements evaluated on one GaitResult."""
-    s, st = result.summary, result.stance
+def hill_facts(result, muscle: int = 0) -> HillFacts:
+    """The paper's Hill-muscle statements evaluated on one GaitResult (or ArrangementResult), for the
+    muscle of index ``muscle`` (the paper's muscle 1 by default; see :func:`paper_muscle`)."""
+    s, st, k = result.summary, result.stance, muscle
     return HillFacts(
         convention=result.hill.convention,
         cot_f=s.cot_f,
         cot_fh=s.cot_fh,
-        peak_t1=s.peak_tension[0],
-        peak_fh1=s.peak_fh[0],
-        fh1_excess=abs(s.peak_fh[0]) / abs(s.peak_tension[0]) - 1.0,
+        peak_t1=s.peak_tension[k],
+        peak_fh1=s.peak_fh[k],
+        fh1_excess=abs(s.peak_fh[k]) / abs(s.peak_tension[k]) - 1.0,
         faster_fraction=faster_fraction(
-            result.plan.stance.t, st.contractile.dx_a[:, 0], st.forces.kinematics.dx_m[:, 0]
+            result.plan.stance.t, st.contractile.dx_a[:, k], st.forces.kinematics.dx_m[:, k]
         ),
     )
 

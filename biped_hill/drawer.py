@@ -1,0 +1,82 @@
+"""Figures drawn into PNG files, in worker processes while the caller goes on computing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def _save(fig, path: Path) -> Path:
+    from .files import atomic_write
+
+    atomic_write(path, lambda p: fig.savefig(p, dpi=100, format="png"))
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def _draw_one(func, args, path) -> Path:  # pragma: no cover - runs in a drawing process
+    return _save(func(*args), path)
+
+
+class FigureDrawer:
+    """Draws figures into PNG files in worker processes while the caller goes on computing.
+
+    ``workers`` processes (forked, matplotlib imported once before) draw one figure each
+    at a time, from arguments pickled to them; ``workers=0`` (or no ``fork`` on this
+    platform) draws in this process, one after another. :meth:`wait` returns name -> path
+    in submission order; a figure that fails raises BipedHillError naming it, and
+    :meth:`close` stops the workers.
+    """
+
+    def __init__(self, workers: int = 2):
+        import multiprocessing as mp
+
+        self.workers = int(workers) if "fork" in mp.get_all_start_methods() else 0
+        self._pool = None
+        self._futures = {}  # name -> Future (or the path, when drawn here)
+
+    def draw(self, jobs) -> None:
+        """Draw ``jobs``, a list of (name, figure function, its arguments, PNG path)."""
+        if self.workers <= 0:
+            for name, func, args, path in jobs:
+                self._futures[name] = _save(func(*args), path)
+            return
+        if self._pool is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            from .figures import _pyplot
+
+            _pyplot()  # imported once here, inherited by the forked workers
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+        for name, func, args, path in jobs:
+            self._futures[name] = self._pool.submit(_draw_one, func, args, path)
+
+    def wait(self) -> dict:
+        """Wait for every figure; name -> path, in the order they were asked for."""
+        from concurrent.futures import Future
+
+        from .errors import BipedHillError
+
+        out = {}
+        for name, fut in self._futures.items():
+            if not isinstance(fut, Future):
+                out[name] = fut
+                continue
+            try:
+                out[name] = fut.result()
+            except Exception as exc:
+                self.close()
+                text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+                raise BipedHillError(f"figure {name}: {type(exc).__name__}: {text}") from None
+        return out
+
+    def close(self) -> None:
+        """Stop the workers (figures not drawn yet are dropped)."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                if proc.is_alive():
+                    proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)

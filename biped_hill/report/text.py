@@ -1,0 +1,28 @@
+"""How the report writes a gait point, an optimum and a difference to the paper."""
+
+from __future__ import annotations
+
+
+def fmt_point(point) -> str:
+    """A gait point in the paper's units: an Optimum, or (theta_knee deg, L_ex m, theta_ex_knee deg,
+    theta_ex_hip deg)."""
+    if not isinstance(point, tuple):
+        point = (point.theta_knee, point.l_ex, point.theta_ex_knee, point.theta_ex_hip)
+    return "{:g} deg, {:g} m, {:g} deg, {:g} deg".format(*point)
+
+
+def fmt_gait(o, anchor: str) -> str:
+    """An Optimum's gait in the paper's units, with the anchor and the Hill convention."""
+    return f"{fmt_point(o)} (optimum, anchor {anchor}, {o.hill_convention} convention)"
+
+
+def fmt_best(best) -> str:
+    """An Optimum with its costs and peak force ("none feasible" for None)."""
+    if best is None:
+        return "none feasible"
+    return f"{fmt_point(best)}: COT_F {best.cot_f:.3f}, COT_Fh {best.cot_fh:.3f}, F_max {best.f_max:.0f} N"
+
+
+def fmt_pct(compared) -> str:
+    """The difference of a :class:`~biped_hill.analysis.Compared` to the paper, in whole %."""
+    return f"{compared.percent:+.0f} %"

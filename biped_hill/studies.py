@@ -1,0 +1,121 @@
+"""The gaits the report compares beyond the sweep: the paper's Hill statements under each sign
+convention, and every muscle arrangement under both sharing rules; and the optimum's muscle layer
+under the study's arrangement.
+
+Each function plans and scores gaits, then hands the numbers to :mod:`biped_hill.analysis`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from .analysis import FREE_LENGTH_RATIO, ArrangementRow, arrangement_summary, muscle_names, paper_muscle
+from .paper import PAPER
+
+
+@dataclass(frozen=True)
+class OptimumGait:
+    """One planned gait's muscle layer under an arrangement.
+
+    Attributes
+    ----------
+    result : GaitResult or ArrangementResult
+        Under the arrangement (a GaitResult for the paper's).
+    plain : GaitResult
+        The same plan with the paper's four muscles (its plan's facts, the stick figure).
+    summary : Summary
+        ``plain``'s summary with the arrangement's muscles (:func:`~biped_hill.analysis.arrangement_summary`).
+    geometry : Geometry
+    """
+
+    result: object
+    plain: object
+    summary: object
+    geometry: object
+
+
+def optimum_layer(
+    robot, planned, geometry, hill, sampling=None, arrangement="single", sharing="min-tension2", rules=None
+) -> OptimumGait:
+    """One planned gait's muscle layer under ``arrangement`` and ``sharing`` (an :class:`OptimumGait`)."""
+    from .gait import arrangement_layer, muscle_layer
+
+    plain = muscle_layer(robot, planned, geometry, hill, sampling, rules)
+    if arrangement == "single":
+        return OptimumGait(plain, plain, plain.summary, geometry)
+    result = arrangement_layer(robot, planned, arrangement, geometry, hill, sharing, rules=rules)
+    return OptimumGait(result, plain, arrangement_summary(plain.summary, result.summary), geometry)
+
+
+def convention_study(
+    robot, sampling=None, anchor="hip", optima=None, clearance=None, arrangement="single", sharing="min-tension2"
+) -> object:
+    """The paper's Hill statements under each convention at the paper's optimum gait (Table 1 muscles).
+
+    Returns a :class:`~biped_hill.analysis.ConventionComparison`; ``optima`` maps each convention to its
+    sweep's optimum, where the same quantities are computed too (under ``arrangement`` and ``sharing``,
+    for the paper's muscle 1's counterpart, :func:`~biped_hill.analysis.paper_muscle`).
+    """
+    from .analysis import compare_conventions, hill_facts, stiffness_claim
+    from .gait import muscle_layer, plan_gait
+    from .optimize import MuscleEvaluator, optimize_muscles, sensitivity
+    from .params import HILL_CONVENTIONS, GaitParams, Geometry, HillParams
+
+    theta_knee, l_ex, knee, hip = PAPER["optimum"]
+    gait = GaitParams.from_degrees(theta_knee, anchor=anchor, clearance=clearance)
+    geometry = Geometry.from_degrees(l_ex, knee, hip)
+    planned = plan_gait(robot, gait, sampling)
+    evaluator = MuscleEvaluator(robot, gait, geometry, sampling)
+    facts, claims, at_optimum = {}, {}, {}
+    for name in HILL_CONVENTIONS:
+        hill = replace(HillParams(), convention=name)
+        facts[name] = hill_facts(muscle_layer(robot, planned, geometry, hill, sampling))
+        found = optimize_muscles(robot, gait, geometry, hill, sampling=sampling)
+        claims[name] = stiffness_claim(sensitivity(evaluator, hill), found)
+        best = (optima or {}).get(name)
+        if best is not None:
+            g, geo, h = best.params()
+            g = replace(g, anchor=anchor, template=gait.template, clearance=gait.clearance)
+            planned_best = plan_gait(robot, g, sampling)
+            if arrangement == "single":
+                result = muscle_layer(robot, planned_best, geo, h, sampling)
+            else:
+                result = optimum_layer(robot, planned_best, geo, h, sampling, arrangement, sharing).result
+            at_optimum[name] = hill_facts(result, paper_muscle(muscle_names(result)))
+    return compare_conventions(facts, claims, dict(optima or {}), at_optimum)
+
+
+def arrangement_study(robot, gaits: dict, sampling=None, hill=None, ratio: float = FREE_LENGTH_RATIO) -> list:
+    """Every shipped arrangement under both sharing rules at each gait.
+
+    Parameters
+    ----------
+    gaits : dict of label -> (GaitParams, Geometry)
+    hill : HillParams (default Table 1)
+        For the paper's ``single`` arrangement as given; the new arrangements' muscles are
+        shorter than Table 1's free length x_a0 = 0.25 m, so there each muscle's x_a0 is
+        ``ratio`` times its length at the start of the step (the paper's 0.25 m is about half of
+        its muscles' lengths), the rest of ``hill`` unchanged.
+
+    Returns
+    -------
+    list of ArrangementRow
+    """
+    from .actuation import ARRANGEMENTS, SHARING_RULES, arrangement, path_kinematics
+    from .gait import arrangement_layer, plan_gait
+    from .params import HillParams
+
+    hill = hill or HillParams()
+    rows = []
+    for label, (gait, geometry) in gaits.items():
+        planned = plan_gait(robot, gait, sampling)
+        for name in ARRANGEMENTS:
+            own = hill
+            if name != "single":
+                s0 = planned.plan.stance
+                x_m0 = path_kinematics(robot, arrangement(name, robot, geometry), s0.q[:1], s0.v[:1], s0.a[:1]).x_m[0]
+                own = replace(hill, x_a0=tuple(float(x) for x in ratio * x_m0))
+            for rule in SHARING_RULES if name != "single" else SHARING_RULES[:1]:
+                r = arrangement_layer(robot, planned, name, geometry, own, rule)
+                rows.append(ArrangementRow(label, name, len(r.arrangement), rule, r.summary))
+    return rows
