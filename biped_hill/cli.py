@@ -597,7 +597,8 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
             f"COT_F {o.cot_f:.4f} (paper {PAPER['cot_f']:g}), COT_Fh {o.cot_fh:.4f} (paper {PAPER['cot_fh']:g}), "
             f"F_max {o.f_max:.0f} N ({o.hill_convention} Hill convention)"
         )
-        print("paper's optimum: theta_knee 84 deg, L_ex 0.15 m, theta_ex_knee 175 deg, theta_ex_hip 155 deg")
+        paper = "theta_knee {:g} deg, L_ex {:g} m, theta_ex_knee {:g} deg, theta_ex_hip {:g} deg"
+        print("paper's optimum: " + paper.format(*PAPER["optimum"]))
     print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
 
 
@@ -910,9 +911,10 @@ def _cmd_reproduce(args) -> int:
         return status
     _print_sweep(rep.sweep, out, rep.files.values())
     if rep.optimum_result is not None:
-        s = rep.optimum_result.summary
+        s, k = rep.summary, rep.paper_muscle  # the paper's muscle 1 (its counterpart in another arrangement)
         print(
-            f"optimum gait: peak T_1 {s.peak_tension[0]:.0f} N (paper 3341), peak F_h,1 {s.peak_fh[0]:.0f} N "
+            f"optimum gait: peak T_1 {s.peak_tension[k]:.0f} N (paper {PAPER['peak_t1']:g}), "
+            f"peak F_h,1 {s.peak_fh[k]:.0f} N "
             f"(paper {PAPER['peak_fh1'] * rep.optimum_result.hill.force_sign:g}), PMB COT {s.cot_pmb:.3f} "
             f"(paper {PAPER['cot_pmb']:g})"
         )
@@ -1150,6 +1152,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Reproduce the study: sweep, optimum, its verification, figures and the report.",
     )
     _add_grid_options(p)
+    _add_arrangement_options(p)
     p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
     p.add_argument(
         "--resume", metavar="DIR", help="finish the interrupted reproduction in DIR (its parameters are kept)"

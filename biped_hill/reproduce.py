@@ -72,7 +72,7 @@ def figure_captions(arrangement: str = "single", muscle: str | None = None) -> d
     return {
         **FIGURES,
         "fig09_stick": "Fig. 9: stick diagram of the optimum step with the bone extensions, the paper's four muscles "
-        f"and the COM path (the {arrangement} arrangement's muscles: the last figure)",
+        f"and the COM path (the {arrangement} arrangement's muscles: the figure of the arrangements below)",
         "fig10_tensions": f"Fig. 10: muscle tensions of the optimum, {arrangement} arrangement (stance solid, flight "
         "dashed)",
         "fig11_muscle1_forces": f"Fig. 11: {muscle} (the paper's muscle 1) tension and contractile force",

@@ -361,3 +361,83 @@ def test_a_failing_figure_in_a_worker_names_the_figure_and_stops_the_workers(tmp
     finally:
         drawer.close()
     assert not (tmp_path / "broken.png").exists() and mp.active_children() == []
+
+
+# ---------------------------------------------------------------------------- reproduce --arrangement
+ARRANGED = SweepGrid(
+    theta_knee=(84.0,),
+    l_ex=(0.15,),
+    theta_ex_knee=(175.0,),
+    theta_ex_hip=(155.0,),
+    x_a0=(0.05,),  # Table 1's 0.25 m is longer than these muscles: no tendon would be left
+    c1=(300.0,),  # a less stiff contractile element keeps the verification's integration short
+    arrangement="biarticular",
+)
+
+
+@pytest.fixture(scope="module")
+def arranged(tmp_path_factory):
+    from biped_hill.verify import VerifySettings
+
+    out = tmp_path_factory.mktemp("arranged")
+    loose = VerifySettings(rtol=1e-6, atol=1e-8)
+    return reproduce(out, ARRANGED, Sampling(samples=40), jobs=1, verify_settings=loose), out
+
+
+def test_a_reproduction_of_an_arrangement_reports_its_muscles(arranged):
+    from biped_hill.sweep import read_netcdf
+
+    rep, out = arranged
+    names = list(rep.optimum_result.arrangement.names)
+    assert len(names) == 12 and list(read_netcdf(out / "sweep.nc")["muscle"].values) == names
+    md = (out / "report.md").read_text()
+    assert "Muscle arrangement biarticular (12 muscles: hip_1_extensor, " in md
+    peaks = rep.optimum_result.summary.peak_tension  # the arrangement's tensions, not the paper's four
+    assert "| peak tensions [N] | " + ", ".join(f"{n} {t:.0f}" for n, t in zip(names, peaks, strict=True)) in md
+    k = names.index("knee_1_extensor")
+    assert rep.paper_muscle == k and rep.summary.peak_tension == peaks
+    assert f"| peak tension of knee_1_extensor (the paper's T_1) at the optimum [N] | 3341 | {peaks[k]:.0f} |" in md
+    assert f"| COT_F / COT_joint / COT_Fh | {rep.optimum_result.summary.cot_f:.4f} / " in md
+    assert "## Muscle arrangements" in md and "it is not run for the biarticular arrangement" in md
+    assert rep.verification is not None and "### Verification by forward dynamics" in md
+    saved = json.loads((out / "optimum.json").read_text())
+    assert len(saved["optimum_summary"]["peak_tension"]) == 12
+    assert saved["arrangement_summary"]["peak_strain"] == list(rep.optimum_result.summary.peak_strain)
+    assert (out / "figures" / "arrangements.png").is_file() and not (out / "figures" / "sensitivity.png").exists()
+
+
+def test_an_arrangements_figures_show_each_of_its_muscles(arranged):
+    rep = arranged[0]
+    result, k = rep.optimum_result, rep.paper_muscle
+    names = list(result.arrangement.names)
+    (ax,) = F.fig10_tensions(result).get_axes()
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == names
+    curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+    assert len(curves) == 2 * len(names)
+    np.testing.assert_array_equal(curves[2 * k].get_ydata(), result.stance.forces.tension[:, k])
+    (ax,) = F.fig11_muscle1_forces(result, k).get_axes()
+    assert "knee_1_extensor" in ax.get_title()
+    np.testing.assert_array_equal(ax.get_lines()[0].get_ydata(), result.stance.forces.tension[:, k])
+    (ax,) = F.fig12_muscle1_velocities(result, k).get_axes()
+    np.testing.assert_array_equal(ax.get_lines()[2].get_ydata(), result.stance.contractile.dx_a[:, k])
+
+
+def test_the_default_reproduction_names_no_arrangement(study):
+    rep, out = study
+    md = (out / "report.md").read_text()
+    assert "Muscle arrangement " not in md and "| peak tensions T_1..T_4 [N] |" in md
+    assert rep.paper_muscle == 0 and rep.summary is rep.optimum_result.summary
+    assert not (out / "figures" / "arrangements.png").exists()
+
+
+def test_reproduce_takes_the_arrangement_and_resume_refuses_another(tmp_path, capsys):
+    from biped_hill.cli import _grid_from, build_parser
+    from biped_hill.sweep import PARTIAL
+
+    argv = ["reproduce", "--out", "x", "--arrangement", "antagonist", "--sharing", "min-work"]
+    grid, _ = _grid_from(build_parser().parse_args(argv))
+    assert (grid.arrangement, grid.sharing) == ("antagonist", "min-work")
+    run_sweep(ARRANGED, Sampling(samples=40), jobs=1, checkpoint=tmp_path / PARTIAL)  # an interrupted study
+    for option in (["--arrangement", "antagonist"], ["--sharing", "min-work"]):
+        assert main(["reproduce", "--resume", str(tmp_path), *option]) == 2
+        assert "differs from the resumed sweep" in capsys.readouterr().err, option

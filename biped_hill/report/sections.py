@@ -58,16 +58,23 @@ def no_optimum_section(reasons) -> list:
     return [Paragraph(text)]
 
 
-def _causes(mine, hill, whole, opt) -> dict:
-    """The likely cause of each difference to the paper (mine: OurNumbers, whole: SliceStats)."""
+def _causes(mine, hill, whole, opt, single: bool = True) -> dict:
+    """The likely cause of each difference to the paper (mine: OurNumbers, whole: SliceStats;
+    ``single``: the paper's arrangement)."""
+    cot_f = (
+        "COT_F = joint-level COT exactly (a closed-form identity the tests hold); it depends on the plan "
+        "only: the anchor of the template, the mirrored swing leg and the periodic flight quintics."
+        if single
+        else "Another arrangement than the paper's: COT_F depends on how its sharing rule splits the planned "
+        "joint torques among the muscles (see 'Muscle arrangements' for the joint-level COT)."
+    )
     return {
         "cot_pmb": "Same template: our a_i, t_s, t_f and L match the sanity values of the specification (MODEL.md "
         "section 5; the paper itself states none of them). W_PMB = int |F_r dr/dt| dt over stance; the paper does "
         "not say how it integrated the template work.",
         "optimum": "The muscle geometry is a reconstruction (the paper's figures are missing); the COT_Fh "
         "landscape depends on it through the moment arms.",
-        "cot_f": "COT_F = joint-level COT exactly (a closed-form identity the tests hold); it depends on the plan "
-        "only: the anchor of the template, the mirrored swing leg and the periodic flight quintics.",
+        "cot_f": cot_f,
         "cot_fh": f"With Table 1's tendon (k2 = {mine.k2_1:g} N/m) the peak muscle-1 tension stretches the tendon by "
         f"{100 * mine.stretch_1:.1f} cm: elastic storage changes the contractile work. At this optimum COT_Fh "
         f"{'<' if opt.cot_fh < opt.cot_f else '>='} COT_F; over the feasible grid {whole.n_fh_above_f} of "
@@ -120,7 +127,7 @@ def _labels(muscle: str | None) -> dict:
 
 def paper_table_section(mine, other, anchors: tuple, hill, whole, opt, muscle: str | None = None) -> list:
     """The paper's numbers against ours (OurNumbers of the main anchor, and of the other or None)."""
-    causes = _causes(mine, hill, whole, opt)
+    causes = _causes(mine, hill, whole, opt, muscle is None)
     ours, theirs = _cells(mine), None if other is None else _cells(other)
     rows = []
     for key, (label, paper_text) in _labels(muscle).items():
