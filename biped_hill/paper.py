@@ -13,6 +13,7 @@ PAPER = {
     "peak_t1": 3341.0,  # N, peak stance-knee tension
     "peak_fh1": 3478.0,  # N, peak contractile force of muscle 1
 }
+FH1_EXCESS = PAPER["peak_fh1"] / PAPER["peak_t1"] - 1  # its peak |F_h,1| above its peak |T_1|, relative
 TABLE2 = [
     ("Human", 0.28),
     ("Monopod I", 0.7),

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..paper import PAPER
+from ..paper import FH1_EXCESS, PAPER
 from ..quadrature import trapezoid_weights
 from .trends import Trend, _trend, count_steps
 
@@ -158,12 +158,12 @@ def convention_statements(facts: dict, claims: dict) -> list[Statement]:
         ),
         Statement(
             "peak contractile force of muscle 1 above its peak muscle-end force",
-            f"{100 * (PAPER['peak_fh1'] / PAPER['peak_t1'] - 1):+.1f} %",
+            f"{100 * FH1_EXCESS:+.1f} %",
             {
                 c: f"{100 * facts[c].fh1_excess:+.1f} % ({facts[c].peak_fh1:.0f} N vs {facts[c].peak_t1:.0f} N)"
                 for c in names
             },
-            _nearest(PAPER["peak_fh1"] / PAPER["peak_t1"] - 1, {c: facts[c].fh1_excess for c in names}),
+            _nearest(FH1_EXCESS, {c: facts[c].fh1_excess for c in names}),
             "nearest to the paper's excess",
         ),
         Statement(

@@ -20,7 +20,7 @@ from ..analysis import (
     physical_comparison,
     rejection_reasons,
 )
-from ..paper import PAPER, TABLE2
+from ..paper import FH1_EXCESS, PAPER, TABLE2
 from .blocks import Figure, Heading, Paragraph, Table
 from .comparisons import (
     anchor_section,
@@ -83,7 +83,7 @@ def _causes(mine, hill, whole, opt, single: bool = True) -> dict:
         "peak_t1": "Set by the body weight on the stance knee and the knee moment arm (L_ex, theta_ex_knee).",
         "peak_fh1": f"F_h = F - k1 (x_a - x_a0) - c1 dx_a/dt with F = {'T' if hill.force_sign > 0 else '-T'} "
         f"(the {hill.convention} convention): the parallel spring and damper shift the peak; "
-        "magnitudes are compared (the paper writes -3478 N).",
+        f"magnitudes are compared (the paper writes -{PAPER['peak_fh1']:g} N).",
     }
 
 
@@ -117,7 +117,7 @@ def _labels(muscle: str | None) -> dict:
         "cot_f": ("COT_F at the optimum", f"{PAPER['cot_f']:g}"),
         "cot_fh": ("COT_Fh at the optimum", f"{PAPER['cot_fh']:g}"),
         "peak_t1": (f"{t1} at the optimum [N]", f"{PAPER['peak_t1']:g}"),
-        "peak_fh1": (f"{fh1} at the optimum [N]", f"{PAPER['peak_fh1']:g} (4 % above T_1)"),
+        "peak_fh1": (f"{fh1} at the optimum [N]", f"{PAPER['peak_fh1']:g} ({100 * FH1_EXCESS:.0f} % above T_1)"),
         "pp_cot_f": ("COT_F at the paper's optimum point", f"{PAPER['cot_f']:g}"),
         "pp_cot_fh": ("COT_Fh at the paper's optimum point", f"{PAPER['cot_fh']:g}"),
         "pp_peak_t1": ("peak T_1 at the paper's optimum point [N]", f"{PAPER['peak_t1']:g}"),
