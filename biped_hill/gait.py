@@ -32,6 +32,7 @@ from .energetics import (
     strict_plan_reasons,
     unphysical,
 )
+from .jsonio import to_jsonable
 from .model import Robot, load_robot
 from .muscle import (
     Contractile,
@@ -198,6 +199,26 @@ class GaitResult:
     def __repr__(self) -> str:
         """Parameters and headline numbers only (the trajectories are in the attributes)."""
         return short_repr("GaitResult", self._rows())
+
+    def to_dict(self) -> dict:
+        """The summary, the plan's anchor and clearance, the rules, the inputs (angles in degrees, as
+        on the command line) and the slack lengths used, as plain JSON types
+        (:func:`~biped_hill.jsonio.to_jsonable`); ``biped-hill gait --json`` prints it."""
+        out = to_jsonable(self.summary)
+        out["anchor"] = self.gait.anchor
+        out["clearance"] = self.gait.clearance
+        out["rules"] = to_jsonable(self.rules)
+        out["inputs"] = {
+            "theta_knee_deg": math.degrees(self.gait.theta_knee),
+            "l_ex": self.geometry.l_ex,
+            "theta_ex_knee_deg": math.degrees(self.geometry.theta_ex_knee),
+            "theta_ex_hip_deg": math.degrees(self.geometry.theta_ex_hip),
+            **{k: v for k, v in to_jsonable(self.hill).items() if k != "x_b0"},
+            "samples": self.sampling.samples,
+            "pmb_samples": self.sampling.pmb_count,
+        }
+        out["x_b0"] = [float(x) for x in self.x_b0]  # the series-element offsets used (given or from T(0))
+        return to_jsonable(out)
 
     def _repr_html_(self) -> str:
         return html_table("GaitResult", self._rows())
@@ -533,6 +554,21 @@ class ArrangementResult:
     @property
     def dynamics(self) -> StepDynamics:
         return self.planned.dynamics
+
+    def to_dict(self) -> dict:
+        """The summary, the arrangement's name, sharing rule and muscles (names, tension-only), the
+        slack lengths, the Hill convention and the plan's anchor and clearance, as plain JSON types
+        (:func:`~biped_hill.jsonio.to_jsonable`); ``biped-hill gait --arrangement NAME --json`` prints it."""
+        out = to_jsonable(self.summary)
+        out["arrangement"] = self.arrangement.name
+        out["sharing"] = self.sharing
+        out["muscles"] = list(self.arrangement.names)
+        out["tension_only"] = [bool(x) for x in self.arrangement.tension_only]
+        out["x_b0"] = [float(x) for x in self.x_b0]
+        out["hill_convention"] = self.hill.convention
+        out["anchor"] = self.plan.params.anchor
+        out["clearance"] = self.plan.params.clearance
+        return to_jsonable(out)
 
 
 def _arrangement_phases(robot: Robot, planned: PlannedGait, arr, hill: HillParams, sharing: str):

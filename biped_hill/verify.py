@@ -36,6 +36,7 @@ from .display import html_table, short_repr
 from .energetics import GRF_TOL
 from .errors import BipedHillError, ParameterError
 from .gait import ArrangementResult, GaitResult
+from .jsonio import to_jsonable
 from .model import BASE, JOINTS, Robot, frame_jet
 from .muscle import hill_rate, muscle_geometry, torques_from_tensions
 from .params import check_range, check_type
@@ -167,6 +168,29 @@ class LevelVerification:
     early_touchdown_reason: str | None
     passed: bool
 
+    def to_dict(self) -> dict:
+        """The level's verdict and errors as plain JSON types (:func:`~biped_hill.jsonio.to_jsonable`;
+        the simulated trajectories are left out)."""
+        return to_jsonable(
+            {
+                "max_angle_error_stance": self.max_angle_error_stance,
+                "max_angle_error_flight": self.max_angle_error_flight,
+                "max_hip_error": self.max_hip_error,
+                "touchdown_time": self.touchdown_time,
+                "touchdown_time_error": self.touchdown_time_error,
+                "touchdown_kind": self.touchdown_kind,
+                "touchdown_hip_error": self.touchdown_hip_error,
+                "touchdown_toe_error": self.touchdown_toe_error,
+                "first_grf_zero_time": self.first_grf_zero_time,
+                "min_grf_z": self.min_grf_z,
+                "impact_energy_loss": self.impact_energy_loss,
+                "takeoff_fh_impulse": self.takeoff_fh_impulse,
+                "evaluations": self.evaluations,
+                "early_touchdown_reason": self.early_touchdown_reason,
+                "passed": self.passed,
+            }
+        )
+
 
 @dataclass(frozen=True, repr=False)
 class Verification:
@@ -202,6 +226,22 @@ class Verification:
     def __repr__(self) -> str:
         """The verdicts only (the simulated trajectories are in ``levels``)."""
         return short_repr("Verification", self._rows())
+
+    def to_dict(self) -> dict:
+        """Each level's :meth:`LevelVerification.to_dict`, the planned touch-down and first contact, the
+        verdict, the target and the integrator settings, as plain JSON types; ``biped-hill verify
+        --json`` prints it."""
+        st = self.settings
+        return to_jsonable(
+            {
+                "levels": {name: lv.to_dict() for name, lv in self.levels.items()},
+                "planned_touchdown_time": self.planned_touchdown_time,
+                "planned_first_contact_time": self.planned_first_contact_time,
+                "passed": self.passed,
+                "target": st.target,
+                "settings": {"rtol": st.rtol, "atol": st.atol, "method": st.method, "takeoff_jump": st.takeoff_jump},
+            }
+        )
 
     def _repr_html_(self) -> str:
         return html_table("Verification", self._rows())

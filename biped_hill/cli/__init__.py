@@ -1,0 +1,74 @@
+"""The ``biped-hill`` command: argument parsing, printing, JSON and exit codes (no physics).
+
+Exit status: 0 on success, 2 on a bad parameter or model (one line on stderr, no traceback).
+
+One module per command (:mod:`~biped_hill.cli.gait`, :mod:`~biped_hill.cli.verify`,
+:mod:`~biped_hill.cli.sweep`, :mod:`~biped_hill.cli.reproduce`, :mod:`~biped_hill.cli.replay`,
+:mod:`~biped_hill.cli.optimize`), the options they share defined once in
+:mod:`~biped_hill.cli.options` (defaults from the parameter dataclasses),
+:mod:`~biped_hill.cli.output` (messages, progress, figure files) and
+:mod:`~biped_hill.cli.parser` (:func:`build_parser`); :func:`main` here runs a command.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+from ..errors import BipedHillError
+from .output import _configure_logging
+from .parser import build_parser
+from .reproduce import _recorded_reproduction  # noqa: F401 - the tests read an interrupted study with it
+
+__all__ = ["build_parser", "main"]
+
+
+def _on_sigterm(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _resume_hint(args) -> str:
+    """How to finish an interrupted run of this command (empty when there is nothing to resume)."""
+    if args.command not in ("sweep", "reproduce"):
+        return ""
+    out = args.resume or args.out
+    return f"; resume with: biped-hill {args.command} --resume {out}" if out else ""
+
+
+def main(argv=None) -> int:
+    """Run the ``biped-hill`` command with ``argv`` (default: the process arguments); the exit status."""
+    from ..sweep import SweepIncomplete
+
+    as_program = argv is None  # the `biped-hill` command itself, not a call from Python
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    if not argv:  # a usage and the commands, not one error line
+        parser.print_help(sys.stderr)
+        return 2
+    args = parser.parse_args(argv)
+    args.argv = argv
+    _configure_logging(args.quiet)
+    # SIGTERM stops the command like Ctrl-C, also while the final files are written: temporary
+    # files are removed and the checkpoints kept (the default action would leave both behind)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # `biped-hill ... | head`: the reader has gone, so stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except SweepIncomplete as exc:
+        hint = _resume_hint(args) if exc.folder is not None else ""
+        print(f"biped-hill: {exc}{hint}", file=sys.stderr)
+        return 130 if "interrupted" in str(exc) else 1
+    except KeyboardInterrupt:
+        print(f"biped-hill: interrupted{_resume_hint(args)}", file=sys.stderr)
+        return 130
+    except BipedHillError as exc:
+        print(f"biped-hill: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if as_program:  # the outcome is decided: a late Ctrl-C must not turn it into a death by signal
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)

@@ -1,0 +1,152 @@
+"""``biped-hill gait``: plan, solve and score one gait, printed as a table or one JSON object."""
+
+from __future__ import annotations
+
+from .. import __version__
+from ..jsonio import dumps
+from ..paper import PAPER
+from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
+
+
+def _physical_note(result) -> str:
+    """The clearance and strict rules in the summary's first line (nothing at the defaults)."""
+    parts = [] if result.gait.clearance is None else [f"clearance {result.gait.clearance:g} m"]
+    if result.rules.strict:
+        parts.append(f"strict rules (mu {result.rules.mu:g}, max tendon strain {result.rules.max_strain:g})")
+    return "".join(f"; {p}" for p in parts)
+
+
+def _summary_rows(result) -> list[tuple[str, str, float | None]]:
+    """(quantity, this package's value, the paper's or None) of the summary table."""
+    s = result.summary
+    return [
+        ("PMB template COT", f"{s.cot_pmb:.4f}", PAPER["cot_pmb"]),
+        ("COT_F (muscle ends)", f"{s.cot_f:.4f}", PAPER["cot_f"]),
+        ("COT_joint (joint torques)", f"{s.cot_joint:.4f}", None),
+        ("COT_Fh (contractile elements)", f"{s.cot_fh:.4f}", PAPER["cot_fh"]),
+        ("F_max = max |T|  [N]", f"{s.f_max:.1f}", None),
+        ("peak tension muscle 1  [N]", f"{s.peak_tension[0]:.1f}", PAPER["peak_t1"]),
+        ("peak F_h muscle 1  [N]", f"{s.peak_fh[0]:.1f}", PAPER["peak_fh1"] * result.hill.force_sign),
+        ("peak tensions 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_tension), None),
+        ("peak F_h 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_fh), None),
+        ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),
+        ("step length  [m]", f"{s.step_length:.6f}", None),
+        ("min swing-toe height  [m]", f"{s.min_swing_toe_height:.4f} at t = {s.min_swing_toe_height_time:.4f} s", None),
+        *(
+            [("min stance swing-toe height  [m]", f"{s.min_stance_swing_toe_height:.4f}", None)]
+            if result.gait.clearance is not None  # the clearance bound (not shown at the defaults)
+            else []
+        ),
+        ("min stance GRF_z  [N]", f"{s.min_grf_z:.2f}", None),
+        ("max friction ratio |GRF_x|/GRF_z", f"{s.max_friction_ratio:.4f}", None),
+        ("take-off GRF (x, z)  [N]", "({:.2f}, {:.2f})".format(*s.takeoff_grf), None),
+        ("touch-down hip error (dx, dz)  [m]", "({:.5f}, {:.5f})".format(*s.touchdown_hip_error), None),
+        ("touch-down impulse (x, z)  [N s]", "({:.3f}, {:.3f})".format(*s.touchdown_impulse), None),
+        ("impact energy loss  [J]", f"{s.impact_energy_loss:.3f}", None),
+    ]
+
+
+def format_summary(result) -> str:
+    """A readable summary of a :class:`~biped_hill.gait.GaitResult` with the paper's numbers beside ours."""
+    s = result.summary
+    inp = result.to_dict()["inputs"]
+    rows = _summary_rows(result)
+    width = max(len(r[0]) for r in rows)
+    lines = [
+        "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
+        "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
+        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m, Hill convention {convention}; "
+        "{samples} samples per phase".format(anchor=result.gait.anchor, **inp)
+        + _physical_note(result),
+        "",
+        f"{'quantity':<{width}}  {'this package':>22}  paper",
+    ]
+    for name, ours, paper in rows:
+        lines.append(f"{name:<{width}}  {ours:>22}  {'' if paper is None else f'{paper:g}'}")
+    lines.append("")
+    if s.feasible:
+        lines.append("feasible: yes")
+    else:
+        lines.append("feasible: NO")
+        lines.extend(f"  - {r}" for r in s.infeasible_reasons)
+    return "\n".join(lines)
+
+
+def arrangement_heading(result) -> str:
+    """``arrangement NAME (m muscles), sharing RULE``: the muscles of an ArrangementResult, in one phrase."""
+    return f"arrangement {result.arrangement.name} ({len(result.arrangement)} muscles), sharing {result.sharing}"
+
+
+def format_arrangement(result) -> str:
+    """A readable per-muscle table of an :class:`~biped_hill.gait.ArrangementResult`."""
+    s = result.summary
+    lines = [
+        f"biped-hill gait: {arrangement_heading(result)}, Hill convention {result.hill.convention}",
+        "",
+        f"COT_F {s.cot_f:.4f}   COT_Fh {s.cot_fh:.4f}   joint COT {s.cot_joint:.4f}   F_max {s.f_max:.0f} N",
+        "",
+        f"{'muscle':<20} {'kind':<13} {'peak T [N]':>11} {'peak F_h [N]':>13} {'peak strain':>12} {'F_h < 0':>8}",
+    ]
+    for i, name in enumerate(result.arrangement.names):
+        kind = "tension-only" if result.arrangement.tension_only[i] else "push-pull"
+        lines.append(
+            f"{name:<20} {kind:<13} {s.peak_tension[i]:>11.0f} {s.peak_fh[i]:>13.0f} {s.peak_strain[i]:>12.3f} "
+            f"{100 * s.fh_push_fraction[i]:>7.0f}%"
+        )
+    lines.append("")
+    lines.append("feasible: yes" if s.feasible else "feasible: NO")
+    lines.extend(f"  - {r}" for r in s.infeasible_reasons)
+    return "\n".join(lines)
+
+
+def _scored_gait(robot, args, inputs: dict):
+    """The gait of the options (``inputs`` from :func:`_gait_inputs`): run_gait for the paper's four
+    muscles (the default), else the arrangement layer with its sharing rule."""
+    from ..gait import arrangement_layer, plan_gait, run_gait
+    from ..sweep import SweepGrid
+    from .options import field_default
+
+    default = field_default(SweepGrid, "arrangement")
+    if getattr(args, "arrangement", default) == default and getattr(args, "sharing", None) is None:
+        return run_gait(robot=robot, **inputs)
+    planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
+    sharing = args.sharing or field_default(SweepGrid, "sharing")
+    return arrangement_layer(
+        robot, planned, args.arrangement, inputs["geometry"], inputs["hill"], sharing, rules=inputs["rules"]
+    )
+
+
+def _cmd_gait(args) -> int:
+    from ..model import load_robot
+
+    inputs = _gait_inputs(args)  # bad parameters are refused before anything is created or computed
+    out = None
+    if args.out:
+        from ..files import check_output_dir, resolve_target
+
+        out = check_output_dir(args.out, "--out")  # before the work: a folder that can take the file
+        resolve_target(out / "gait.nc", "--out")
+    robot = load_robot(args.urdf)
+    result = _scored_gait(robot, args, inputs)
+    text = format_arrangement(result) if hasattr(result, "arrangement") else format_summary(result)
+    obj = {**result.to_dict(), "version": __version__}
+    if out is not None:
+        from ..sweep import write_netcdf
+        from ..timeseries import gait_dataset
+
+        out.mkdir(parents=True, exist_ok=True)
+        path = write_netcdf(gait_dataset(result), out / "gait.nc")
+        obj["files"] = {"gait_nc": str(path)}
+        text += f"\n\ntime series written to {path}"
+    print(dumps(obj) if args.json else text)
+    return 0
+
+
+def add_gait_command(add) -> None:
+    """The ``gait`` subcommand (``add(name, **kwargs)`` makes a subparser)."""
+    p = add("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
+    _add_gait_options(p)
+    _add_arrangement_options(p)
+    p.add_argument("--out", metavar="DIR", help="also write the time series as DIR/gait.nc")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.set_defaults(func=_cmd_gait)

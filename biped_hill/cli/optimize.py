@@ -1,0 +1,171 @@
+"""``biped-hill optimize``: the Hill parameters that minimize COT_Fh of one gait, and their sensitivity."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .. import __version__
+from ..jsonio import dumps, to_jsonable
+from .options import _add_gait_options, _gait_inputs
+from .output import _check_plot, _save_figure
+
+
+def optimum_json(opt) -> dict:
+    """The JSON object of ``biped-hill optimize --json``.
+
+    k1, k2, c1 and x_a0 are always lists of four numbers (muscles 1..4), shared or not.
+    """
+    h = opt.hill.arrays()
+    return to_jsonable(
+        {
+            "k1": h["k1"],
+            "k2": h["k2"],
+            "c1": h["c1"],
+            "x_a0": h["x_a0"],
+            "slack_offset": list(opt.slack_offset),
+            "theta_knee_deg": math.degrees(opt.theta_knee),
+            "l_ex": opt.geometry.l_ex,
+            "theta_ex_knee_deg": math.degrees(opt.geometry.theta_ex_knee),
+            "theta_ex_hip_deg": math.degrees(opt.geometry.theta_ex_hip),
+            "cot_fh": opt.cot_fh,
+            "cot_fh_table1": opt.cot_fh_table1,
+            "cot_f": opt.cot_f,
+            "f_max_fh": opt.f_max_fh,
+            "f_max_fh_table1": opt.f_max_fh_table1,
+            "f_max": opt.f_max,
+            "paper_claim_holds": opt.paper_claim_holds,
+            "evaluations": opt.evaluations,
+            "seed": opt.seed,
+            "variables": opt.variables,
+            "message": opt.message,
+            "version": __version__,
+        }
+    )
+
+
+def _rounded(value, digits: int = 4) -> str:
+    """A number (or one per muscle) to ``digits`` significant digits, for the text output."""
+    if isinstance(value, tuple | list):
+        return "(" + ", ".join(f"{float(v):.{digits}g}" for v in value) + ")"
+    return f"{float(value):.{digits}g}"
+
+
+def _cmd_optimize(args) -> int:
+    from ..model import load_robot
+    from ..optimize import MuscleEvaluator, SearchSpace, optimize_muscles, sensitivity
+    from ..params import check_range
+
+    inputs = _gait_inputs(args)
+    k2_min = check_range("k2_min", args.k2_min, 0.0, None, unit="N/m")
+    k2_max = check_range("k2_max", args.k2_max, 0.0, None, unit="N/m")
+    space = SearchSpace(
+        k1=(0.0, args.k1_max),
+        log10_k2=(math.log10(k2_min), math.log10(k2_max)),
+        free_c1=args.free_c1,
+        free_xa0=args.free_xa0,
+        free_slack=args.free_slack,
+        per_muscle=args.per_muscle,
+        fh_max=args.fh_max,
+        free_geometry=args.free_geometry,
+        free_theta_knee=args.free_theta_knee,
+    )
+    _check_plot(args.plot, "--plot")
+    robot = load_robot(args.urdf)
+    opt = optimize_muscles(
+        robot,
+        inputs["gait"],
+        inputs["geometry"],
+        inputs["hill"],
+        space,
+        inputs["sampling"],
+        seed=args.seed,
+        maxiter=args.maxiter,
+        popsize=args.popsize,
+    )
+    if args.plot:
+        from ..figures import fig_sensitivity
+
+        ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"])
+        _save_figure(fig_sensitivity(sensitivity(ev, inputs["hill"]), opt), args.plot, 100)
+    strict = _strict_verdict(robot, inputs, opt)
+    if args.json:
+        out = optimum_json(opt)
+        if strict is not None:
+            out["feasible"], out["infeasible_reasons"] = strict.feasible, list(strict.infeasible_reasons)
+        print(dumps(out))
+        return 0
+    h = opt.hill
+    print(
+        f"biped-hill optimize: {', '.join(opt.variables)} by differential evolution (seed {opt.seed}) and "
+        f"L-BFGS-B; {opt.evaluations} evaluations; Hill convention {h.convention}"
+    )
+    if opt.hit_maxiter:
+        print(
+            f"  the global search stopped at --maxiter {args.maxiter} generations before converging "
+            "(raise --maxiter for a converged optimum)"
+        )
+    print(
+        f"  optimum: k1 = {_rounded(h.k1)} N/m, k2 = {_rounded(h.k2)} N/m, c1 = {_rounded(h.c1)} N s/m, "
+        f"x_a0 = {_rounded(h.x_a0)} m"
+    )
+    print(
+        f"  COT_Fh at the optimum {opt.cot_fh:.4f}; with Table 1 {opt.cot_fh_table1:.4f}; "
+        f"bare actuator COT_F {opt.cot_f:.4f}"
+    )
+    print(
+        f"  peak |F_h| at the optimum {opt.f_max_fh:.0f} N; with Table 1 {opt.f_max_fh_table1:.0f} N; "
+        f"bare actuator max |T| {opt.f_max:.0f} N"
+    )
+    verdict = "holds" if opt.paper_claim_holds else "does not hold"
+    print(f"  the paper's claim (k1 -> 0 and k2 -> its upper bound: a bare force actuator) {verdict}")
+    if strict is not None:
+        verdict = "yes" if strict.feasible else "NO: " + "; ".join(strict.infeasible_reasons)
+        print(f"  feasible under the strict rules at the optimum: {verdict}")
+    if args.plot:
+        print(f"  sensitivity figure written to {args.plot}")
+    return 0
+
+
+def _strict_verdict(robot, inputs, opt):
+    """The optimum's Summary under the strict rules (None without --strict / --physical)."""
+    from ..gait import run_gait
+
+    if not inputs["rules"].strict:
+        return None
+    gait = dataclasses.replace(inputs["gait"], theta_knee=opt.theta_knee)
+    run = lambda hill: run_gait(gait, opt.geometry, hill, inputs["sampling"], robot, inputs["rules"])  # noqa: E731
+    result = run(opt.hill)
+    if np.any(opt.slack_offset):  # the optimized slack lengths are offsets from the default ones
+        h = opt.hill
+        result = run(dataclasses.replace(h, x_b0=tuple(result.x_b0 + opt.slack_offset)))
+    return result.summary
+
+
+def add_optimize_command(add) -> None:
+    """The ``optimize`` subcommand."""
+    p = add(
+        "optimize",
+        help="the muscle parameters that minimize COT_Fh of a gait, and their sensitivity",
+        description="Optimize the Hill parameters of a gait (differential evolution, then L-BFGS-B).",
+    )
+    _add_gait_options(p)
+    o = p.add_argument_group("search")
+    o.add_argument("--k1-max", type=float, default=1.0e4, help="upper bound of k1, N/m (lower: 0)")
+    o.add_argument("--k2-min", type=float, default=1.0e3, help="lower bound of k2, N/m (searched in log10)")
+    o.add_argument("--k2-max", type=float, default=1.0e9, help="upper bound of k2, N/m")
+    o.add_argument("--free-c1", action="store_true", help="also search c1 in [0, 100] N s/m")
+    o.add_argument("--free-xa0", action="store_true", help="also search x_a0 in [0.05, 0.5] m")
+    o.add_argument("--free-slack", action="store_true", help="also search tendon slack offsets in [-0.05, 0.05] m")
+    o.add_argument("--per-muscle", action="store_true", help="each muscle its own parameters")
+    o.add_argument("--fh-max", type=float, default=None, metavar="N", help="bound on the peak contractile force")
+    o.add_argument("--free-geometry", action="store_true", help="also search L_ex and the extension angles")
+    o.add_argument("--free-theta-knee", action="store_true", help="also search theta_knee in [30, 84] deg")
+    o.add_argument("--seed", type=int, default=0, help="random seed of the global search")
+    o.add_argument("--maxiter", type=int, default=200, help="generations of the global search")
+    o.add_argument("--popsize", type=int, default=20, help="population size factor")
+    p.add_argument("--plot", metavar="FILE", help="write the sensitivity figure (PNG)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_optimize)

@@ -1,0 +1,323 @@
+"""The parser pieces the commands share: each option defined once, its default from the library.
+
+The defaults shown by ``--help`` are the parameter dataclasses' own (GaitParams, Geometry,
+HillParams, Sampling, FeasibilityRules, SweepGrid), read by :func:`field_default`, in the
+paper's units where the option takes them (degrees). The ``*_inputs`` functions turn the parsed
+options back into validated parameter objects.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import re
+
+from ..errors import BipedHillError
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Defaults from the parser itself, shown unless there is none (None) or it is a flag (False)."""
+
+    def _get_help_string(self, action):
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error in one line and exits 2.
+
+    Arguments such as ``-inf``, ``-nan`` and ``-1e-3`` are values, not options (argparse's
+    default only knows ``-1`` and ``-.5``), so ``--theta-knee -1e-3`` reaches the range check.
+    """
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
+        )
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _common_options() -> argparse.ArgumentParser:
+    """Options of every command."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument(
+        "-q", "--quiet", action="store_true", help="print only the results and errors (no progress bars or messages)"
+    )
+    return p
+
+
+def field_default(cls, name: str):
+    """The default of dataclass ``cls``'s field ``name`` (its default factory called if it has one)."""
+    (f,) = [f for f in dataclasses.fields(cls) if f.name == name]
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    raise TypeError(f"{cls.__name__}.{name} has no default")
+
+
+def degrees_default(cls, name: str) -> float:
+    """A radian field's default in degrees (the paper's unit on the command line)."""
+    return math.degrees(field_default(cls, name))
+
+
+def _add_convention_option(group) -> None:
+    from ..params import HILL_CONVENTIONS, HillParams
+
+    group.add_argument(
+        "--hill-convention",
+        choices=list(HILL_CONVENTIONS),
+        default=field_default(HillParams, "convention"),
+        help="the force fed to the Hill equations: the tension T (physical) or the paper's F = -T, its eqs. "
+        "(7)-(9) as printed (paper)",
+    )
+
+
+def _add_arrangement_options(p) -> None:
+    from ..actuation import ARRANGEMENTS, SHARING_RULES
+    from ..sweep import SweepGrid
+
+    a = p.add_argument_group("muscle arrangement")
+    a.add_argument(
+        "--arrangement",
+        choices=list(ARRANGEMENTS),
+        default=field_default(SweepGrid, "arrangement"),
+        help="the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
+        "(antagonist), or those plus two bi-articular muscles per leg (biarticular)",
+    )
+    a.add_argument(
+        "--sharing",
+        choices=list(SHARING_RULES),
+        default=None,
+        help="how torques are shared among the muscles: min sum T^2 (min-tension2) or min muscle-end work "
+        f"(min-work); when not given: {field_default(SweepGrid, 'sharing')}; the single arrangement has one solution",
+    )
+
+
+def _add_anchor_option(group) -> None:
+    from ..params import ANCHORS, GaitParams
+
+    group.add_argument(
+        "--anchor",
+        choices=list(ANCHORS),
+        default=None,  # None tells --physical that no anchor was asked for
+        help="what follows the template in stance: the hip (the paper; default: "
+        f"{field_default(GaitParams, 'anchor')}) or the multibody COM",
+    )
+
+
+def _add_samples_options(group) -> None:
+    """--samples and --pmb-samples."""
+    from ..params import Sampling
+
+    group.add_argument("--samples", type=int, default=field_default(Sampling, "samples"), help="samples per phase")
+    group.add_argument(
+        "--pmb-samples",
+        type=_pmb_samples,
+        default=field_default(Sampling, "pmb_samples"),
+        metavar="N|samples",
+        help="samples of the template stance for COT_PMB; 'samples': the same as --samples "
+        "(the default does not follow --samples, so the default COT_PMB stays as it was)",
+    )
+
+
+def _add_urdf_option(p) -> None:
+    p.add_argument("--urdf", default=None, help="robot model (default: the shipped biped5.urdf)")
+
+
+def _add_gait_options(p: argparse.ArgumentParser) -> None:
+    """One gait's parameters (gait, verify, replay, optimize)."""
+    from ..params import GaitParams, Geometry, HillParams
+
+    g = p.add_argument_group("gait (the paper's units; defaults are its optimum)")
+    g.add_argument(
+        "--theta-knee",
+        type=float,
+        default=degrees_default(GaitParams, "theta_knee"),
+        metavar="DEG",
+        help="swing-knee flexion in stance",
+    )
+    g.add_argument(
+        "--l-ex", type=float, default=field_default(Geometry, "l_ex"), metavar="M", help="bone extension length"
+    )
+    for flag, name, what in (("--theta-ex-knee", "theta_ex_knee", "knee"), ("--theta-ex-hip", "theta_ex_hip", "hip")):
+        g.add_argument(
+            flag, type=float, default=degrees_default(Geometry, name), metavar="DEG", help=f"{what} extension angle"
+        )
+    h = p.add_argument_group("Hill muscle (SI units; defaults are the paper's Table 1)")
+    for flag, name, unit, what in HILL_OPTIONS:
+        h.add_argument(flag, type=float, default=field_default(HillParams, name), metavar=unit, help=what)
+    _add_convention_option(h)
+    _add_anchor_option(g)
+    _add_physical_options(p)
+    s = p.add_argument_group("numerics and model")
+    _add_samples_options(s)
+    _add_urdf_option(s)
+
+
+# the Hill options: flag, HillParams field, metavar, help
+HILL_OPTIONS = (
+    ("--k1", "k1", "N/M", "parallel stiffness"),
+    ("--k2", "k2", "N/M", "series (tendon) stiffness"),
+    ("--c1", "c1", "NS/M", "parallel damping"),
+    ("--xa0", "x_a0", "M", "parallel-spring free length"),
+)
+
+
+def _pmb_samples(text: str):
+    """--pmb-samples: a number, or 'samples' for the same as --samples (None in Sampling)."""
+    if text == "samples":
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer or 'samples'") from None
+
+
+def _add_physical_options(p: argparse.ArgumentParser) -> None:
+    from ..params import PHYSICAL, FeasibilityRules
+
+    g = p.add_argument_group("physically consistent gaits (defaults: the paper's plan and rules)")
+    g.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="swing-toe clearance: the swing knee flexes beyond theta-knee where needed (none: the mirrored leg)",
+    )
+    g.add_argument(
+        "--strict",
+        action="store_true",
+        help="also reject ground penetration, a pulling touch-down, friction above --mu, strain above --max-strain",
+    )
+    mu = field_default(FeasibilityRules, "mu")
+    g.add_argument("--mu", type=float, default=mu, help="friction coefficient of the strict rules")
+    g.add_argument(
+        "--max-strain",
+        type=float,
+        default=field_default(FeasibilityRules, "max_strain"),
+        help="largest tendon strain of the strict rules",
+    )
+    g.add_argument(
+        "--physical",
+        action="store_true",
+        help=f"preset: --anchor {PHYSICAL['anchor']} --clearance {PHYSICAL['clearance']:g} --strict "
+        "(a given --clearance is kept)",
+    )
+
+
+def _physical_inputs(args):
+    """(anchor, clearance, FeasibilityRules) from the options, with the --physical preset applied."""
+    from ..params import PHYSICAL, FeasibilityRules, GaitParams, check_range
+
+    anchor, clearance, strict = args.anchor or field_default(GaitParams, "anchor"), args.clearance, args.strict
+    if args.physical and args.anchor == "hip":
+        raise BipedHillError("--physical plans with the COM anchor: it cannot be combined with --anchor hip")
+    if args.physical:
+        anchor, strict = PHYSICAL["anchor"], PHYSICAL["strict"]
+        clearance = PHYSICAL["clearance"] if clearance is None else clearance
+    if clearance is not None:
+        clearance = check_range("clearance", clearance, 0.0, 1.0, lo_open=False, unit="m")
+    return anchor, clearance, FeasibilityRules(strict=strict, mu=args.mu, max_strain=args.max_strain)
+
+
+def _gait_inputs(args):
+    """Validated parameter objects from the gait options."""
+    from ..params import GaitParams, Geometry, HillParams, Sampling
+
+    anchor, clearance, rules = _physical_inputs(args)
+    return dict(
+        gait=GaitParams.from_degrees(args.theta_knee, anchor=anchor, clearance=clearance),
+        geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
+        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0, convention=args.hill_convention),
+        sampling=Sampling(samples=args.samples, pmb_samples=args.pmb_samples),
+        rules=rules,
+    )
+
+
+# ---------------------------------------------------------------------------- the grid of sweep and reproduce
+MAX_AXIS_VALUES = 1_000_000  # values of one grid axis from START:STOP:NUM
+
+# the grid options: flag, args destination, SweepGrid field, metavar, help
+GRID_OPTIONS = (
+    ("--theta-knee", "theta_knee", "theta_knee", "DEG", "swing-knee flexion values"),
+    ("--l-ex", "l_ex", "l_ex", "M", "bone extension lengths"),
+    ("--theta-ex-knee", "theta_ex_knee", "theta_ex_knee", "DEG", "knee extension angles"),
+    ("--theta-ex-hip", "theta_ex_hip", "theta_ex_hip", "DEG", "hip extension angles"),
+    ("--k1", "k1", "k1", "N/M", "parallel stiffnesses"),
+    ("--k2", "k2", "k2", "N/M", "series (tendon) stiffnesses"),
+    ("--c1", "c1", "c1", "NS/M", "parallel dampings"),
+    ("--xa0", "xa0", "x_a0", "M", "parallel-spring free lengths"),
+)
+
+
+def _grid_values(text: str) -> list[float]:
+    """A grid option item: a number, or START:STOP:NUM for NUM evenly spaced values."""
+    import numpy as np
+
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:NUM")
+        try:
+            start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:NUM") from None
+        if num < 1:
+            raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at least 1")
+        if num > MAX_AXIS_VALUES:
+            raise argparse.ArgumentTypeError(f"{text!r}: NUM must be at most {MAX_AXIS_VALUES}")
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise argparse.ArgumentTypeError(f"{text!r}: START and STOP must be finite")
+        return [float(x) for x in np.linspace(start, stop, num)]
+    try:
+        return [float(text)]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: not a number") from None
+
+
+def _add_grid_options(p: argparse.ArgumentParser) -> None:
+    """The grid, numerics and output options of sweep and reproduce."""
+    from ..sweep import SweepGrid
+
+    g = p.add_argument_group("grid (values or START:STOP:NUM; defaults: the paper's 108 gaits, Table 1 muscle)")
+    for flag, _, field_name, unit, what in GRID_OPTIONS:
+        shown = " ".join(f"{v:g}" for v in field_default(SweepGrid, field_name))
+        g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"{what} (default: {shown})")
+    _add_convention_option(g)
+    _add_anchor_option(g)
+    _add_physical_options(p)
+    s = p.add_argument_group("numerics")
+    _add_samples_options(s)
+    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on Dask: 'local' starts a LocalCluster of --jobs workers, or a scheduler address",
+    )
+    p.add_argument("--out", metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--json", action="store_true", help="print one JSON object: the optimum and the counts")
+
+
+def _grid_from(args):
+    """(SweepGrid, Sampling) from the grid options (the grid's defaults where none is given)."""
+    from ..params import Sampling
+    from ..sweep import SweepGrid
+
+    values = {}
+    for _, attr, field_name, _, _ in GRID_OPTIONS:
+        given = getattr(args, attr)
+        if given is not None:
+            values[field_name] = [v for chunk in given for v in chunk]
+    muscles = dict(arrangement=getattr(args, "arrangement", field_default(SweepGrid, "arrangement")))
+    muscles["sharing"] = getattr(args, "sharing", None) or field_default(SweepGrid, "sharing")
+    return SweepGrid(**values, hill_convention=args.hill_convention, **muscles), Sampling(
+        samples=args.samples, pmb_samples=args.pmb_samples
+    )

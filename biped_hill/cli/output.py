@@ -1,0 +1,53 @@
+"""What the commands share to show their work: messages, progress bars and figure files."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import BipedHillError
+
+
+def _configure_logging(quiet: bool) -> None:
+    """Messages of the library (the ``biped_hill`` loggers) to stdout, plain, unless --quiet."""
+    import logging
+
+    log = logging.getLogger("biped_hill")
+    for h in [h for h in log.handlers if getattr(h, "_biped_hill_cli", False)]:
+        log.removeHandler(h)
+    handler = logging.StreamHandler(sys.stdout)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    handler._biped_hill_cli = True
+    log.addHandler(handler)
+    log.setLevel(logging.WARNING if quiet else logging.INFO)
+    log.propagate = False
+
+
+def _progress(args):
+    """Progress bars: never with --quiet, else only when stderr is a terminal."""
+    return False if args.quiet else None
+
+
+# the file endings matplotlib's Agg, PDF, SVG and PS backends write
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+
+
+def _check_plot(path, option: str):
+    """Check a figure path and that matplotlib is installed, before any work; None if no plot."""
+    if not path:
+        return None
+    from ..files import check_output_file
+
+    target = check_output_file(path, option, FIGURE_SUFFIXES)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise BipedHillError(f"{option} needs matplotlib: pip install 'biped_hill[plot]'") from None
+    return target
+
+
+def _save_figure(fig, path, dpi) -> None:
+    from ..files import atomic_write
+
+    fmt = Path(path).suffix.lower().lstrip(".")
+    atomic_write(path, lambda p: fig.savefig(p, dpi=dpi, format=fmt))

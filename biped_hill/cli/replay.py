@@ -1,0 +1,78 @@
+"""``biped-hill replay``: the gait in a browser through Meshcat, or as an HTML, GIF or MP4 file."""
+
+from __future__ import annotations
+
+from .gait import _scored_gait
+from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
+
+MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo
+
+
+def _check_outputs(args):
+    """Check the requested file (or the Meshcat extra) before any work; the movie path or None."""
+    from ..params import check_range
+    from ..replay import _meshcat
+
+    check_range("wait", args.wait, 0.0, MAX_WAIT, lo_open=False, hi_open=False, unit="s")
+    movie = args.gif or args.mp4
+    if movie:
+        from ..replay import check_movie_path
+
+        check_movie_path(movie)  # before the work: suffix and ffmpeg
+        from ..files import check_output_file
+
+        check_output_file(movie, "--gif" if args.gif else "--mp4")
+    else:
+        _meshcat()  # the optional extra, before any work
+    if args.html:
+        from ..files import check_output_file
+
+        check_output_file(args.html, "--html")
+    return movie
+
+
+def _cmd_replay(args) -> int:
+    from ..model import load_robot
+    from ..replay import export_html, replay
+
+    movie = _check_outputs(args)
+    robot = load_robot(args.urdf)
+    result = _scored_gait(robot, args, _gait_inputs(args))
+    if movie:
+        from ..replay import export_movie
+
+        path = export_movie(result, movie, robot, speed=args.speed, steps=args.steps)
+        print(f"stick-figure animation written to {path}")
+        return 0
+    if args.html:
+        path = export_html(result, args.html, robot, speed=args.speed, steps=args.steps, loop=True)
+        print(f"self-contained animation written to {path}")
+        return 0
+    replay(result, robot, speed=args.speed, loop=args.loop, steps=args.steps, wait_for_viewer=args.wait)
+    return 0
+
+
+def add_replay_command(add) -> None:
+    """The ``replay`` subcommand."""
+    p = add(
+        "replay",
+        help="play the gait in a browser through Meshcat, or export a self-contained HTML animation",
+        description="Play the gait in a browser (Meshcat server on 127.0.0.1), or write it as HTML with --html.",
+    )
+    _add_gait_options(p)
+    _add_arrangement_options(p)
+    p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
+    p.add_argument("--loop", action="store_true", help="play until Ctrl-C")
+    p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating")
+    p.add_argument(
+        "--wait",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="seconds to wait for a browser to open the URL before playing (0: do not wait)",
+    )
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--html", metavar="FILE", help="write a self-contained HTML animation instead of serving")
+    out.add_argument("--gif", metavar="FILE", help="write the stick figure as an animated GIF instead of serving")
+    out.add_argument("--mp4", metavar="FILE", help="write the stick figure as an MP4 video (needs ffmpeg)")
+    p.set_defaults(func=_cmd_replay)

@@ -1,0 +1,238 @@
+"""``biped-hill sweep``: the grid of gaits to sweep.nc / sweep.csv, and its checks on ``--resume``.
+
+A resumed sweep (or reproduction) keeps the parameters it recorded: an option given with
+``--resume`` that would define a different sweep is refused (:func:`_check_resume_options`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import BipedHillError
+from ..jsonio import dumps
+from ..paper import PAPER
+from .options import (
+    GRID_OPTIONS,
+    _add_arrangement_options,
+    _add_grid_options,
+    _add_urdf_option,
+    _grid_from,
+    _physical_inputs,
+)
+from .output import _progress
+
+_UNSET = object()
+# the options that define a sweep: a resumed sweep keeps the recorded ones
+SWEEP_DEFINING = (
+    *(attr for _, attr, _, _, _ in GRID_OPTIONS),
+    "samples",
+    "anchor",
+    "hill_convention",
+    "arrangement",
+    "sharing",
+    "pmb_samples",
+    "clearance",
+    "strict",
+    "mu",
+    "max_strain",
+    "physical",
+)
+
+
+def _given_options(args) -> set:
+    """The destinations of the options given on the command line (not left at their default)."""
+    from .parser import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[args.command]
+    for action in sub._actions:
+        if action.dest != "help":
+            action.default = _UNSET
+    again = parser.parse_args(args.argv)
+    return {k for k, v in vars(again).items() if v is not _UNSET and k in {a.dest for a in sub._actions}}
+
+
+def _defining_values(grid, sampling, anchor, clearance, rules, urdf) -> dict:
+    """Each sweep-defining option's value (and the model's), to compare a resumed sweep's with."""
+    return {
+        **{attr: getattr(grid, field_name) for _, attr, field_name, _, _ in GRID_OPTIONS},
+        "samples": sampling.samples,
+        "anchor": anchor,
+        "hill_convention": grid.hill_convention,
+        "arrangement": grid.arrangement,
+        "sharing": grid.sharing,
+        "pmb_samples": sampling.pmb_samples,
+        "clearance": clearance,
+        "strict": rules,
+        "mu": rules,
+        "max_strain": rules,
+        "physical": (anchor, clearance, rules),
+        "urdf": urdf,
+    }
+
+
+def _check_resume_options(args, recorded: dict) -> None:
+    """Refuse sweep-defining options that differ from the recorded sweep's (they would be ignored)."""
+    given = _given_options(args) & (set(SWEEP_DEFINING) | {"urdf"})
+    if not given:
+        return
+    from ..params import FeasibilityRules
+
+    grid, sampling = _grid_from(args)
+    anchor, clearance, rules = _physical_inputs(args)  # the anchor is the given one whenever it was given
+    urdf = None if getattr(args, "urdf", None) is None else str(Path(args.urdf).absolute())
+    asked = _defining_values(grid, sampling, anchor, clearance, rules, urdf)
+    had = _defining_values(
+        recorded["grid"],
+        recorded["sampling"],
+        recorded["anchor"],
+        recorded.get("clearance"),
+        recorded.get("rules") or FeasibilityRules(),
+        recorded["urdf"],
+    )
+    for dest in sorted(given):
+        if asked[dest] != had[dest]:
+            flag = "--" + dest.replace("_", "-")
+            shown = lambda v: " ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else str(v)  # noqa: E731
+            raise BipedHillError(
+                f"{flag} {shown(asked[dest])} differs from the resumed sweep's {shown(had[dest])}: "
+                "--resume keeps the recorded parameters (omit the option, or start a new sweep with --out)"
+            )
+
+
+def _final_files(out: Path, names) -> None:
+    """Check, before computing, that each final file of a run can replace what is there."""
+    from ..files import resolve_target
+
+    for name in names:
+        resolve_target(out / name, "--out")
+
+
+def _resumable(out: Path, folders) -> str | None:
+    """Why ``out`` cannot be resumed: None if a checkpoint is there, else a message."""
+    if any((out / f / "manifest.json").exists() for f in folders):
+        return None
+    return "complete" if (out / "sweep.nc").is_file() else "missing"
+
+
+def _print_sweep(result, out_dir, extra_files=()) -> None:
+    o = result.optimum
+    print(
+        f"biped-hill: {result.n_gaits} gaits, {result.n_feasible} feasible, {result.n_failed} failed, "
+        f"computed in {result.elapsed:.2f} s"
+    )
+    if o is None:
+        print("no feasible gait: no optimum")
+    else:
+        print(
+            f"optimum (smallest COT_Fh among feasible gaits): theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, "
+            f"theta_ex_knee {o.theta_ex_knee:g} deg, theta_ex_hip {o.theta_ex_hip:g} deg; "
+            f"COT_F {o.cot_f:.4f} (paper {PAPER['cot_f']:g}), COT_Fh {o.cot_fh:.4f} (paper {PAPER['cot_fh']:g}), "
+            f"F_max {o.f_max:.0f} N ({o.hill_convention} Hill convention)"
+        )
+        print("paper's optimum: theta_knee 84 deg, L_ex 0.15 m, theta_ex_knee 175 deg, theta_ex_hip 155 deg")
+    print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
+
+
+def _resume(args):
+    """(folder, SweepResult) of the resumed sweep in --resume, or (folder, None) if it is complete."""
+    from ..files import check_output_dir, remove_stale_temporaries
+    from ..sweep import PARTIAL, resume_sweep, sweep_from_manifest
+
+    out = Path(args.resume)
+    state = _resumable(out, (PARTIAL,))
+    if state == "complete":
+        return out, None
+    if state == "missing":
+        raise BipedHillError(f"{out}: no sweep to resume (no {PARTIAL}/manifest.json)")
+    _check_resume_options(args, sweep_from_manifest(out / PARTIAL))
+    check_output_dir(out, "--resume")
+    _final_files(out, ("sweep.nc", "sweep.csv"))
+    remove_stale_temporaries(out)
+    return out, resume_sweep(out / PARTIAL, jobs=args.jobs, progress=_progress(args), scheduler=args.scheduler)
+
+
+def _start(args):
+    """(folder, SweepResult) of a new sweep in --out."""
+    from ..files import check_output_dir
+    from ..sweep import PARTIAL, run_sweep
+
+    if not args.out:
+        raise BipedHillError("sweep needs --out DIR (or --resume DIR)")
+    grid, sampling = _grid_from(args)
+    anchor, clearance, rules = _physical_inputs(args)
+    out = check_output_dir(args.out, "--out")
+    _final_files(out, ("sweep.nc", "sweep.csv", "sweep.json"))
+    result = run_sweep(
+        grid,
+        sampling,
+        urdf=args.urdf,
+        jobs=args.jobs,
+        progress=_progress(args),
+        checkpoint=out / PARTIAL,
+        scheduler=args.scheduler,
+        anchor=anchor,
+        clearance=clearance,
+        rules=rules,
+    )
+    return out, result
+
+
+def _write_sweep_files(result, out: Path) -> list[Path]:
+    """sweep.nc, sweep.csv and its sidecar sweep.json; the checkpoint is kept if this fails."""
+    from ..sweep import PARTIAL, SweepIncomplete, sidecar_path, write_csv, write_netcdf
+
+    try:
+        files = [write_netcdf(result.dataset, out / "sweep.nc"), write_csv(result.dataset, out / "sweep.csv")]
+        files.append(sidecar_path(files[1]))
+    except KeyboardInterrupt:
+        raise SweepIncomplete(
+            f"sweep interrupted while writing its files; every gait is kept in {out / PARTIAL}",
+            0,
+            result.n_gaits,
+            out / PARTIAL,
+        ) from None
+    except BipedHillError as exc:
+        raise BipedHillError(
+            f"{exc}; every gait is kept in {out / PARTIAL}: resume with biped-hill sweep --resume {out}"
+        ) from None
+    return files
+
+
+def _cmd_sweep(args) -> int:
+    from ..sweep import PARTIAL, optimum_dict, remove_checkpoint
+
+    out, result = _resume(args) if args.resume else _start(args)
+    if result is None:
+        print(f"biped-hill: the sweep in {out} is complete (sweep.nc and sweep.csv); nothing to resume")
+        return 0
+    files = _write_sweep_files(result, out)
+    if result.n_retry:
+        print(
+            f"biped-hill: {result.n_retry} gaits failed for a reason outside the model (see the error column); "
+            f"they are not checkpointed: fix it and run biped-hill sweep --resume {out}",
+            file=sys.stderr,
+        )
+    else:
+        remove_checkpoint(out / PARTIAL)  # the final files hold everything now
+    if args.json:
+        print(dumps(optimum_dict(result)))
+    else:
+        _print_sweep(result, out, files)
+    return 1 if result.n_retry else 0
+
+
+def add_sweep_command(add) -> None:
+    """The ``sweep`` subcommand."""
+    p = add(
+        "sweep",
+        help="the grid of gaits: F_max, COT_F, COT_Fh, feasibility, residuals",
+        description="Sweep gait, geometry and muscle parameters; write sweep.nc, sweep.csv and sweep.json.",
+    )
+    _add_grid_options(p)
+    _add_arrangement_options(p)
+    _add_urdf_option(p)
+    p.add_argument("--resume", metavar="DIR", help="finish the interrupted sweep in DIR (its parameters are kept)")
+    p.set_defaults(func=_cmd_sweep)

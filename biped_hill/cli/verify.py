@@ -1,0 +1,116 @@
+"""``biped-hill verify``: one step simulated open loop with the planned muscle inputs, against the plan."""
+
+from __future__ import annotations
+
+from .. import __version__
+from ..jsonio import dumps
+from .gait import _scored_gait, arrangement_heading
+from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
+from .output import _check_plot, _save_figure
+
+
+def _num(x, fmt, unit) -> str:
+    return "never" if x is None else f"{format(x, fmt)} {unit}"
+
+
+def _level_lines(name, lv, planned_touchdown_time) -> list[str]:
+    """The text of one level of a :class:`~biped_hill.verify.Verification`."""
+    lines = [
+        "",
+        f"level {name}: {'PASS' if lv.passed else 'FAIL'}",
+        f"  max joint-angle error, stance / flight  {lv.max_angle_error_stance:.3e} / "
+        f"{lv.max_angle_error_flight:.3e} rad",
+        f"  max hip-position error                  {lv.max_hip_error:.3e} m",
+        f"  touch-down time, sim / plan             {_num(lv.touchdown_time, '.5f', 's')} / "
+        f"{_num(planned_touchdown_time, '.5f', 's')}",
+        f"  touch-down time error (sim - plan)      {_num(lv.touchdown_time_error, '.5f', 's')}",
+        "  touch-down foothold error (dx, dz)      "
+        + ("none" if lv.touchdown_toe_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_toe_error)),
+        "  touch-down hip error (dx, dz)           "
+        + ("none" if lv.touchdown_hip_error is None else "({:.5f}, {:.5f}) m".format(*lv.touchdown_hip_error)),
+        f"  first zero of stance GRF_z              {_num(lv.first_grf_zero_time, '.5f', 's')}"
+        f"  (min {lv.min_grf_z:.2f} N)",
+        f"  kinetic energy lost at touch-down       {_num(lv.impact_energy_loss, '.3f', 'J')}",
+        f"  integrator evaluations                  {lv.evaluations}",
+    ]
+    if lv.early_touchdown_reason is not None:
+        lines.append(f"  early touch-down: {lv.early_touchdown_reason}")
+    if name == "contractile":
+        lines.append("  contractile impulse at take-off [N s]   " + " ".join(f"{x:.4g}" for x in lv.takeoff_fh_impulse))
+    return lines
+
+
+def format_verification(verification, result=None) -> str:
+    """A readable report of a :class:`~biped_hill.verify.Verification`; ``result`` (the gait verified)
+    names its muscle arrangement when it is an ArrangementResult."""
+    target = verification.settings.target
+    heading = f"biped-hill verify: open-loop forward dynamics against the plan (target {target:g} rad)"
+    if hasattr(result, "arrangement"):
+        heading += f"; {arrangement_heading(result)}"
+    lines = [heading]
+    for name, lv in verification.levels.items():
+        lines += _level_lines(name, lv, verification.planned_touchdown_time)
+    return "\n".join(lines)
+
+
+def verify_json(verification, result=None) -> dict:
+    """The JSON object of ``biped-hill verify --json``: the verification's, with the arrangement,
+    sharing rule and muscle names of an ArrangementResult, and the package version."""
+    out = verification.to_dict()
+    if hasattr(result, "arrangement"):
+        out["arrangement"] = result.arrangement.name
+        out["sharing"] = result.sharing
+        out["muscles"] = list(result.arrangement.names)
+    out["version"] = __version__
+    return out
+
+
+def _cmd_verify(args) -> int:
+    from ..model import load_robot
+    from ..verify import LEVELS, VerifySettings, verify_gait
+
+    settings = VerifySettings(rtol=args.rtol, atol=args.atol, method=args.method)
+    _check_plot(args.plot, "--plot")
+    robot = load_robot(args.urdf)
+    result = _scored_gait(robot, args, _gait_inputs(args))
+    levels = LEVELS if args.level == "both" else (args.level,)
+    verification = verify_gait(robot, result, levels, settings)
+    if args.plot:
+        from ..figures import plot_verification
+
+        _save_figure(plot_verification(result, verification), args.plot, 110)
+    if args.json:
+        print(dumps(verify_json(verification, result)))
+    else:
+        print(format_verification(verification, result))
+        if args.plot:
+            print(f"\nplot written to {args.plot}")
+    return 0
+
+
+# VerifySettings' defaults, typed here because biped_hill.verify imports scipy.integrate (0.7 s) that
+# every other command would pay for at parser build; tests/test_cli.py checks they are the same
+SETTINGS_DEFAULTS = {"rtol": 1e-10, "atol": 1e-11, "method": "DOP853"}
+
+
+def add_verify_command(add) -> None:
+    """The ``verify`` subcommand."""
+    p = add(
+        "verify",
+        help="check the plan by forward dynamics driven by the planned muscle inputs",
+        description="Simulate one step open loop with the planned muscle inputs and compare it with the plan.",
+    )
+    _add_gait_options(p)
+    _add_arrangement_options(p)
+    p.add_argument(
+        "--level",
+        choices=["muscle-end", "contractile", "both"],
+        default="both",
+        help="drive the simulation by the planned muscle-end tensions, the contractile forces, or both",
+    )
+    p.add_argument("--rtol", type=float, default=SETTINGS_DEFAULTS["rtol"], help="integrator relative tolerance")
+    p.add_argument("--atol", type=float, default=SETTINGS_DEFAULTS["atol"], help="integrator absolute tolerance")
+    p.add_argument("--method", default=SETTINGS_DEFAULTS["method"], help="scipy solve_ivp method")
+    p.add_argument("--plot", metavar="FILE", help="write planned against simulated joint angles (PNG)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_verify)
