@@ -181,3 +181,63 @@ def test_optimize_text_says_it_stopped_at_maxiter_and_rounds(capsys):
     (line,) = [ln for ln in out.splitlines() if "optimum: k1 = " in ln]
     for number in re.findall(r"= ([-0-9.e+]+)", line):
         assert len(number.replace("-", "").replace(".", "").split("e")[0]) <= 4, line
+
+
+# ---------------------------------------------------------------------------- defaults from the library
+def test_parser_defaults_are_the_parameter_dataclasses_defaults():
+    """No default is retyped: parsing no option gives the library's own parameter objects."""
+    import dataclasses
+
+    from biped_hill.cli.options import _gait_inputs, _grid_from
+    from biped_hill.params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
+    from biped_hill.sweep import SweepGrid
+    from biped_hill.verify import VerifySettings
+
+    parser, commands = _subparsers()
+    for command in ("gait", "verify", "replay", "optimize"):
+        inputs = _gait_inputs(parser.parse_args([command]))
+        assert inputs == dict(
+            gait=GaitParams(), geometry=Geometry(), hill=HillParams(), sampling=Sampling(), rules=FeasibilityRules()
+        ), command
+    for command in ("sweep", "reproduce"):
+        assert _grid_from(parser.parse_args([command])) == (SweepGrid(), Sampling()), command
+    args = parser.parse_args(["verify"])
+    settings = VerifySettings()
+    assert (args.rtol, args.atol, args.method) == (settings.rtol, settings.atol, settings.method)
+    grid_defaults = {f.name: f.default for f in dataclasses.fields(SweepGrid)}
+    for command in ("gait", "verify", "replay", "sweep"):
+        assert commands[command].get_default("arrangement") == grid_defaults["arrangement"], command
+        assert f"when not given: {grid_defaults['sharing']}" in " ".join(commands[command].format_help().split())
+
+
+# ---------------------------------------------------------------------------- verify --arrangement
+FAST_VERIFY = ["--samples", "16", "--level", "muscle-end", "--rtol", "1e-5", "--atol", "1e-7", "--method", "RK45"]
+
+
+def test_verify_checks_the_arrangements_gait_and_names_it(capsys, robot):
+    from biped_hill.cli.verify import format_verification
+    from biped_hill.gait import arrangement_layer, plan_gait
+    from biped_hill.params import GaitParams, Sampling
+    from biped_hill.verify import VerifySettings, verify_gait
+
+    assert main(["verify", "--arrangement", "biarticular", "--sharing", "min-tension2", *FAST_VERIFY, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["arrangement"] == "biarticular" and out["sharing"] == "min-tension2" and len(out["muscles"]) == 12
+    # the library's verification of that arrangement's gait, number for number
+    result = arrangement_layer(robot, plan_gait(robot, GaitParams(), Sampling(samples=16)), "biarticular")
+    settings = VerifySettings(rtol=1e-5, atol=1e-7, method="RK45")
+    verification = verify_gait(robot, result, ("muscle-end",), settings)
+    assert {k: v for k, v in out.items() if k not in ("arrangement", "sharing", "muscles", "version")} == (
+        verification.to_dict()
+    )
+    heading = format_verification(verification, result).splitlines()[0]
+    assert "arrangement biarticular (12 muscles), sharing min-tension2" in heading
+
+
+@pytest.mark.parametrize("argv", [["--arrangement", "triarticular"], ["--sharing", "min-effort"]])
+def test_verify_refuses_an_unknown_arrangement_or_rule_in_one_line(capsys, argv):
+    with pytest.raises(SystemExit) as exc:
+        main(["verify", *argv])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and argv[1] in err and argv[0] in err
