@@ -7,6 +7,11 @@ from ..jsonio import dumps
 from ..paper import PAPER
 from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
 
+# the subcommand as ``biped-hill --help`` lists it
+NAME = "gait"
+HELP = "plan, solve and score one gait"
+DESCRIPTION = "Plan, solve and score one gait."
+
 
 def _physical_note(result) -> str:
     """The clearance and strict rules in the summary's first line (nothing at the defaults)."""
@@ -142,9 +147,8 @@ def _cmd_gait(args) -> int:
     return 0
 
 
-def add_gait_command(add) -> None:
-    """The ``gait`` subcommand (``add(name, **kwargs)`` makes a subparser)."""
-    p = add("gait", help="plan, solve and score one gait", description="Plan, solve and score one gait.")
+def add_options(p) -> None:
+    """The options of ``biped-hill gait``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
     p.add_argument("--out", metavar="DIR", help="also write the time series as DIR/gait.nc")

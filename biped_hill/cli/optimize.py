@@ -12,6 +12,11 @@ from ..jsonio import dumps, to_jsonable
 from .options import _add_gait_options, _gait_inputs
 from .output import _check_plot, _save_figure
 
+# the subcommand as ``biped-hill --help`` lists it
+NAME = "optimize"
+HELP = "the muscle parameters that minimize COT_Fh of a gait, and their sensitivity"
+DESCRIPTION = "Optimize the Hill parameters of a gait (differential evolution, then L-BFGS-B)."
+
 
 def optimum_json(opt) -> dict:
     """The JSON object of ``biped-hill optimize --json``.
@@ -144,13 +149,8 @@ def _strict_verdict(robot, inputs, opt):
     return result.summary
 
 
-def add_optimize_command(add) -> None:
-    """The ``optimize`` subcommand."""
-    p = add(
-        "optimize",
-        help="the muscle parameters that minimize COT_Fh of a gait, and their sensitivity",
-        description="Optimize the Hill parameters of a gait (differential evolution, then L-BFGS-B).",
-    )
+def add_options(p) -> None:
+    """The options of ``biped-hill optimize``."""
     _add_gait_options(p)
     o = p.add_argument_group("search")
     o.add_argument("--k1-max", type=float, default=1.0e4, help="upper bound of k1, N/m (lower: 0)")

@@ -67,14 +67,20 @@ def degrees_default(cls, name: str) -> float:
     return math.degrees(field_default(cls, name))
 
 
+def _add_choice(group, flag: str, choices, default, help_text: str) -> None:
+    """An option naming one of ``choices`` (the names of a registry such as HILL_CONVENTIONS)."""
+    group.add_argument(flag, choices=list(choices), default=default, help=help_text)
+
+
 def _add_convention_option(group) -> None:
     from ..params import HILL_CONVENTIONS, HillParams
 
-    group.add_argument(
+    _add_choice(
+        group,
         "--hill-convention",
-        choices=list(HILL_CONVENTIONS),
-        default=field_default(HillParams, "convention"),
-        help="the force fed to the Hill equations: the tension T (physical) or the paper's F = -T, its eqs. "
+        HILL_CONVENTIONS,
+        field_default(HillParams, "convention"),
+        "the force fed to the Hill equations: the tension T (physical) or the paper's F = -T, its eqs. "
         "(7)-(9) as printed (paper)",
     )
 
@@ -84,18 +90,20 @@ def _add_arrangement_options(p) -> None:
     from ..sweep import SweepGrid
 
     a = p.add_argument_group("muscle arrangement")
-    a.add_argument(
+    _add_choice(
+        a,
         "--arrangement",
-        choices=list(ARRANGEMENTS),
-        default=field_default(SweepGrid, "arrangement"),
-        help="the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
+        ARRANGEMENTS,
+        field_default(SweepGrid, "arrangement"),
+        "the paper's four push-pull muscles (single), a tension-only extensor and flexor per joint "
         "(antagonist), or those plus two bi-articular muscles per leg (biarticular)",
     )
-    a.add_argument(
+    _add_choice(
+        a,
         "--sharing",
-        choices=list(SHARING_RULES),
-        default=None,
-        help="how torques are shared among the muscles: min sum T^2 (min-tension2) or min muscle-end work "
+        SHARING_RULES,
+        None,
+        "how torques are shared among the muscles: min sum T^2 (min-tension2) or min muscle-end work "
         f"(min-work); when not given: {field_default(SweepGrid, 'sharing')}; the single arrangement has one solution",
     )
 
@@ -103,12 +111,13 @@ def _add_arrangement_options(p) -> None:
 def _add_anchor_option(group) -> None:
     from ..params import ANCHORS, GaitParams
 
-    group.add_argument(
+    _add_choice(
+        group,
         "--anchor",
-        choices=list(ANCHORS),
-        default=None,  # None tells --physical that no anchor was asked for
-        help="what follows the template in stance: the hip (the paper; default: "
-        f"{field_default(GaitParams, 'anchor')}) or the multibody COM",
+        ANCHORS,
+        None,  # None tells --physical that no anchor was asked for
+        f"what follows the template in stance: the hip (the paper; default: {field_default(GaitParams, 'anchor')}) "
+        "or the multibody COM",
     )
 
 

@@ -1,27 +1,19 @@
-"""The ``biped-hill`` parser: one subcommand per module of this package."""
+"""The ``biped-hill`` parser: one subcommand per module of this package.
+
+Each command module names its subcommand (``NAME``, ``HELP``, ``DESCRIPTION``) and adds its
+options with ``add_options(p)``, which also sets ``func``: the function that runs it and
+returns the exit status.
+"""
 
 from __future__ import annotations
 
 import argparse
 
 from .. import __version__
-from .gait import add_gait_command
-from .optimize import add_optimize_command
+from . import gait, optimize, replay, reproduce, sweep, verify
 from .options import _common_options, _Parser
-from .replay import add_replay_command
-from .reproduce import add_reproduce_command
-from .sweep import add_sweep_command
-from .verify import add_verify_command
 
-# the subcommands in the order of ``biped-hill --help``
-COMMANDS = (
-    add_gait_command,
-    add_verify_command,
-    add_sweep_command,
-    add_reproduce_command,
-    add_replay_command,
-    add_optimize_command,
-)
+COMMANDS = (gait, verify, sweep, reproduce, replay, optimize)  # in the order of ``biped-hill --help``
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,10 +22,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"biped-hill {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
     common = _common_options()
-
-    def add(name, **kwargs):
-        return sub.add_parser(name, parents=[common], **kwargs)
-
-    for add_command in COMMANDS:
-        add_command(add)
+    for command in COMMANDS:
+        p = sub.add_parser(command.NAME, parents=[common], help=command.HELP, description=command.DESCRIPTION)
+        command.add_options(p)
     return parser

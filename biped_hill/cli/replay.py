@@ -5,6 +5,12 @@ from __future__ import annotations
 from .gait import _scored_gait
 from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
 
+# the subcommand as ``biped-hill --help`` lists it
+NAME = "replay"
+HELP = "play the gait in a browser through Meshcat, or export a self-contained HTML animation"
+DESCRIPTION = "Play the gait in a browser (Meshcat server on 127.0.0.1), or write it as HTML with --html."
+
+
 MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo
 
 
@@ -52,13 +58,8 @@ def _cmd_replay(args) -> int:
     return 0
 
 
-def add_replay_command(add) -> None:
-    """The ``replay`` subcommand."""
-    p = add(
-        "replay",
-        help="play the gait in a browser through Meshcat, or export a self-contained HTML animation",
-        description="Play the gait in a browser (Meshcat server on 127.0.0.1), or write it as HTML with --html.",
-    )
+def add_options(p) -> None:
+    """The options of ``biped-hill replay``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
     p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")

@@ -14,6 +14,12 @@ from .options import _add_grid_options, _add_urdf_option, _grid_from, _physical_
 from .output import _progress
 from .sweep import _check_resume_options, _final_files, _print_sweep
 
+# the subcommand as ``biped-hill --help`` lists it
+NAME = "reproduce"
+HELP = "the paper's study: sweep, optimum, verification, figures 6-12, report"
+DESCRIPTION = "Reproduce the study: sweep, optimum, its verification, figures and the report."
+
+
 REPRODUCE_FILES = ("sweep.nc", "sweep.csv", "report.md", "report.html", "optimum.json")
 
 
@@ -172,13 +178,8 @@ def _cmd_reproduce(args) -> int:
     return status
 
 
-def add_reproduce_command(add) -> None:
-    """The ``reproduce`` subcommand."""
-    p = add(
-        "reproduce",
-        help="the paper's study: sweep, optimum, verification, figures 6-12, report",
-        description="Reproduce the study: sweep, optimum, its verification, figures and the report.",
-    )
+def add_options(p) -> None:
+    """The options of ``biped-hill reproduce``."""
     _add_grid_options(p)
     _add_urdf_option(p)
     p.add_argument(

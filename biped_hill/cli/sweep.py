@@ -23,6 +23,12 @@ from .options import (
 )
 from .output import _progress
 
+# the subcommand as ``biped-hill --help`` lists it
+NAME = "sweep"
+HELP = "the grid of gaits: F_max, COT_F, COT_Fh, feasibility, residuals"
+DESCRIPTION = "Sweep gait, geometry and muscle parameters; write sweep.nc, sweep.csv and sweep.json."
+
+
 _UNSET = object()
 # the options that define a sweep: a resumed sweep keeps the recorded ones
 SWEEP_DEFINING = (
@@ -224,13 +230,8 @@ def _cmd_sweep(args) -> int:
     return 1 if result.n_retry else 0
 
 
-def add_sweep_command(add) -> None:
-    """The ``sweep`` subcommand."""
-    p = add(
-        "sweep",
-        help="the grid of gaits: F_max, COT_F, COT_Fh, feasibility, residuals",
-        description="Sweep gait, geometry and muscle parameters; write sweep.nc, sweep.csv and sweep.json.",
-    )
+def add_options(p) -> None:
+    """The options of ``biped-hill sweep``."""
     _add_grid_options(p)
     _add_arrangement_options(p)
     _add_urdf_option(p)

@@ -8,6 +8,11 @@ from .gait import _scored_gait, arrangement_heading
 from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
 from .output import _check_plot, _save_figure
 
+# the subcommand as ``biped-hill --help`` lists it
+NAME = "verify"
+HELP = "check the plan by forward dynamics driven by the planned muscle inputs"
+DESCRIPTION = "Simulate one step open loop with the planned muscle inputs and compare it with the plan."
+
 
 def _num(x, fmt, unit) -> str:
     return "never" if x is None else f"{format(x, fmt)} {unit}"
@@ -93,13 +98,8 @@ def _cmd_verify(args) -> int:
 SETTINGS_DEFAULTS = {"rtol": 1e-10, "atol": 1e-11, "method": "DOP853"}
 
 
-def add_verify_command(add) -> None:
-    """The ``verify`` subcommand."""
-    p = add(
-        "verify",
-        help="check the plan by forward dynamics driven by the planned muscle inputs",
-        description="Simulate one step open loop with the planned muscle inputs and compare it with the plan.",
-    )
+def add_options(p) -> None:
+    """The options of ``biped-hill verify``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
     p.add_argument(
