@@ -13,12 +13,12 @@ from biped_hill.cli import main
 from biped_hill.contact import impact_map
 from biped_hill.energetics import strict_plan_reasons
 from biped_hill.errors import ParameterError
+from biped_hill.flight import FLIGHT_RISE
 from biped_hill.gait import plan_gait, run_gait, score_geometries
+from biped_hill.jets import bernstein_jet
 from biped_hill.model import KNEE2
 from biped_hill.muscle import GeometryBatch
 from biped_hill.params import PHYSICAL, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
-from biped_hill.flight import FLIGHT_RISE
-from biped_hill.jets import bernstein_jet
 from biped_hill.plan import plan_step, swap_legs
 from biped_hill.verify import verify_gait
 

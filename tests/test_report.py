@@ -431,7 +431,8 @@ def test_the_default_reproduction_names_no_arrangement(study):
 
 
 def test_reproduce_takes_the_arrangement_and_resume_refuses_another(tmp_path, capsys):
-    from biped_hill.cli import _grid_from, build_parser
+    from biped_hill.cli import build_parser
+    from biped_hill.cli.options import _grid_from
     from biped_hill.sweep import PARTIAL
 
     argv = ["reproduce", "--out", "x", "--arrangement", "antagonist", "--sharing", "min-work"]
