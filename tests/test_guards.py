@@ -74,6 +74,26 @@ def test_flight_toe_heights_are_those_of_the_right_pinocchio_frames(robot, resul
     assert s.min_swing_toe_height_time == np.concatenate([plan.stance.t, plan.flight.t])[k]
 
 
+# ---------------------------------------------------------------------------- phase boundaries
+def test_flight_starts_at_take_off_and_its_com_is_ballistic_in_the_time_since(robot, result):
+    """Times run from the start of the step (MODEL.md section 5); the state is continuous at
+    take-off; Pinocchio's COM follows c0 + v0 (t - t_s) - g (t - t_s)^2 / 2 through the flight."""
+    st, fl, tpl = result.plan.stance, result.plan.flight, result.template
+    assert st.t[0] == 0.0 and st.t[-1] == pytest.approx(tpl.t_stance, rel=1e-14)
+    assert fl.t[0] == pytest.approx(tpl.t_stance, rel=1e-14)
+    assert fl.t[-1] == pytest.approx(tpl.t_stance + tpl.t_flight, rel=1e-14)
+    assert_close(fl.q[0], st.q[-1], 1e-12, "configuration at take-off (flight vs stance)")
+    assert_close(fl.v[0], st.v[-1], 1e-10, "velocity at take-off (flight vs stance)")
+    m, d = robot.model, robot.data
+    pin.centerOfMass(m, d, fl.q[0], fl.v[0])
+    c0, v0 = d.com[0][[0, 2]].copy(), d.vcom[0][[0, 2]].copy()
+    for i in range(0, len(fl.t), 40):
+        s = fl.t[i] - tpl.t_stance
+        pin.centerOfMass(m, d, fl.q[i], fl.v[i])
+        expected = c0 + v0 * s + np.array([0.0, -0.5 * 9.81 * s * s])
+        assert_close(d.com[0][[0, 2]], expected, 1e-10, f"ballistic COM at flight sample {i} (t = {fl.t[i]:.4f} s)")
+
+
 # ---------------------------------------------------------------------------- zero moment arm
 @pytest.fixture(scope="module")
 def aligned(robot):
