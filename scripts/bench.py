@@ -6,20 +6,25 @@
 ``biped-hill sweep`` command, (c) a fine geometry sweep of about 10^5 gaits with its peak
 memory, (d) the forward verification of one gait (both levels), (e) the whole paper
 reproduction (``reproduce``) phase by phase, figures drawn in worker processes against the
-same run drawing them one after another in this process.
+same run drawing them one after another in this process, (f) issue 15's targets: the whole
+default ``biped-hill sweep`` command against an independent vectorized NumPy implementation's
+compute of the same 108 gaits (scripts/numpy_sweep.py, checked against run_sweep in the same
+run), and 10^5 gaits through run_sweep on 2 cores (``--targets-only`` runs this section alone).
 
 The naive baseline is what the code looked like before it was made fast: every gait from
 scratch (its own template), the inverse dynamics as a plain Python loop over time
 samples with one Pinocchio call and one small least-squares solve at a time, and one
 muscle layer per geometry. For (c) the naive time is extrapolated from a few gaits.
 Targets (2 cores, warm process): (a) <= 5 ms, (b) <= 0.1 s and the command <= 1 s,
-(c) <= 10 s with peak memory <= 1 GB, (d) <= 2 s.
+(c) <= 10 s with peak memory <= 1 GB, (d) <= 2 s, (f) the command < 0.7x the NumPy compute and
+10^5 gaits < 5 s.
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+import os
 import resource
 import subprocess
 import sys
@@ -114,9 +119,16 @@ def main(argv=None) -> int:
     p.add_argument("--jobs", type=int, default=None)
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    p.add_argument("--targets-fine", type=int, default=30, help="values per geometry axis in (f): 4 x N^3 gaits (30)")
+    p.add_argument("--targets-only", action="store_true", help="run section (f), issue 15's targets, alone")
     args = p.parse_args(argv)
     if args.quick:
         args.fine, args.repeat, args.samples = 4, 1, 40
+    if args.quick:
+        args.targets_fine = 4
+    if args.targets_only:
+        bench_targets(args.samples, args.targets_fine, args.jobs, args.repeat)
+        return 0
     robot = load_robot()
     sampling = Sampling(samples=args.samples)
     gait, geometry = GaitParams(), Geometry()
@@ -230,6 +242,9 @@ def main(argv=None) -> int:
 
     # (e) the paper's reproduction, phase by phase
     bench_reproduce(args.samples if args.quick else 400, args.jobs, max(1, args.repeat // 2))
+
+    # (f) issue 15's targets
+    bench_targets(args.samples, args.targets_fine, args.jobs, args.repeat)
     return 0
 
 
@@ -258,6 +273,94 @@ def bench_reproduce(samples: int, jobs, repeat: int) -> None:
         f"  {'reproduce, figures drawn one after another here':<58s} {t_serial:10.3f} s   "
         f"ratio {t_serial / t_workers:7.2f}x (serial / workers, same run)"
     )
+
+
+def _sweep_command(out: str, samples: int) -> list[str]:
+    """The `biped-hill sweep --out OUT` command line (the installed script beside this Python)."""
+    script = os.path.join(os.path.dirname(sys.executable), "biped-hill")
+    cmd = [script] if os.access(script, os.X_OK) else [sys.executable, "-m", "biped_hill.cli"]
+    cmd += ["sweep", "--out", out]
+    return cmd + (["--samples", str(samples)] if samples != Sampling().samples else [])
+
+
+def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
+    """Issue 15's targets, each a ratio measured in this run (best of ``repeat``).
+
+    The baseline is scripts/numpy_sweep.py, an independent vectorized NumPy implementation of the
+    sweep's compute (template, plans, dynamics, muscles, Hill, COT, feasibility), first checked
+    against run_sweep on the 108 gaits. The 10^5-gait target runs the fine geometry grid of (c)
+    with ``fine_n`` values per axis on 2 worker processes (``jobs`` when given); the baseline at
+    that size is measured on a tenth of the geometries and extrapolated (its plans counted once).
+    """
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import numpy_sweep as nps
+
+    start_load = os.getloadavg()
+    print(
+        f"(f) issue 15's targets, {samples} samples per phase, best of {repeat} "
+        f"(load average {start_load[0]:.2f} / {start_load[1]:.2f} on {os.cpu_count()} cores at the start)"
+    )
+    grid = nps.Grid()
+    agree = nps.agreement(nps.compute(grid, samples), nps.package_sweep(grid, samples, jobs=1))
+    print(
+        f"  NumPy baseline against run_sweep, {grid.size} gaits: feasible verdicts differ for "
+        f"{agree['feasible_mismatches']}; max relative difference COT_F {agree['COT_F']:.1e}, "
+        f"COT_Fh {agree['COT_Fh']:.1e}, F_max {agree['F_max']:.1e}"
+    )
+    assert agree["feasible_mismatches"] == 0 and max(agree[k] for k in ("COT_F", "COT_Fh", "F_max")) < 1e-6, (
+        "the NumPy baseline and run_sweep disagree"
+    )
+    t_np = best(lambda: nps.compute(grid, samples), repeat)
+    script = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "numpy_sweep.py")]
+    t_np_proc = best(
+        lambda: subprocess.run(script + ["--samples", str(samples), "--repeat", "1"], check=True, capture_output=True),
+        max(1, repeat // 2),
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = iter(range(10**6))
+        shown = " ".join(os.path.basename(a) for a in _sweep_command("TMP", samples))
+        t_cmd = best(
+            lambda: subprocess.run(
+                _sweep_command(os.path.join(tmp, f"run{next(runs)}"), samples), check=True, capture_output=True
+            ),
+            repeat,
+        )
+    ratio = t_cmd / t_np
+    print(f"  {'NumPy baseline: compute of the 108 gaits alone':<62s} {t_np:9.3f} s")
+    print(f"  {'NumPy baseline as a process (python, numpy, scipy start-up)':<62s} {t_np_proc:9.3f} s")
+    print(
+        f"  {'whole `' + shown + '` command':<62s} {t_cmd:9.3f} s   "
+        f"ratio {ratio:6.2f}x the NumPy compute (target < 0.7x: {'met' if ratio < 0.7 else 'NOT met'}); "
+        f"{t_cmd / t_np_proc:.2f}x the NumPy process"
+    )
+
+    # 10^5 gaits: the fine geometry grid of (c) through run_sweep on 2 cores
+    axes = dict(
+        l_ex=tuple(np.linspace(0.05, 0.25, fine_n)),
+        theta_ex_knee=tuple(np.linspace(150.0, 180.0, fine_n)),
+        theta_ex_hip=tuple(np.linspace(150.0, 180.0, fine_n)),
+    )
+    fine, workers = SweepGrid(**axes), jobs or 2
+
+    def sweep():
+        clear_caches()
+        return run_sweep(fine, Sampling(samples=samples), jobs=workers)
+
+    t_sweep = best(sweep, max(1, repeat // 2))
+    # the baseline on a tenth of the geometries (the first L_ex values), its plans timed apart
+    part = nps.Grid(**{**axes, "l_ex": axes["l_ex"][: max(1, round(fine_n / 10))]})
+    t_part = best(lambda: nps.compute(part, samples), 1)
+    tpl = nps.solve_template()
+    t_plans = best(lambda: nps.plan_all(tpl, part.theta_knee, samples), 1)
+    t_np_fine = t_plans + (t_part - t_plans) * fine.size / part.size
+    verdict = ("met" if t_sweep < 5.0 else "NOT met") if fine.size >= 10**5 else f"not judged at {fine.size} gaits"
+    print(f"  {f'run_sweep, {fine.size} gaits, {workers} processes':<62s} {t_sweep:9.3f} s   target < 5 s: {verdict}")
+    print(
+        f"  {f'NumPy baseline, {fine.size} gaits, 1 process (from {part.size})':<62s} {t_np_fine:9.3f} s   "
+        f"ratio run_sweep / NumPy {t_sweep / t_np_fine:5.2f}x"
+    )
+    end_load = os.getloadavg()
+    print(f"  load average {end_load[0]:.2f} / {end_load[1]:.2f} at the end (this machine is shared)")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,10 @@ def test_bench_quick_runs_and_prints_every_figure():
         "serial / workers",
         "ratio",
         "peak memory",
+        "(f) issue 15's targets",
+        "NumPy baseline against run_sweep",
+        "the NumPy compute (target < 0.7x",
+        "target < 5 s",
     ):
         assert label in proc.stdout, label
 
