@@ -127,7 +127,7 @@ def main(argv=None) -> int:
     if args.quick:
         args.targets_fine = 4
     if args.targets_only:
-        bench_targets(args.samples, args.targets_fine, args.jobs, args.repeat)
+        bench_targets(args.samples if args.quick else Sampling().samples, args.targets_fine, args.jobs, args.repeat)
         return 0
     robot = load_robot()
     sampling = Sampling(samples=args.samples)
@@ -243,8 +243,8 @@ def main(argv=None) -> int:
     # (e) the paper's reproduction, phase by phase
     bench_reproduce(args.samples if args.quick else 400, args.jobs, max(1, args.repeat // 2))
 
-    # (f) issue 15's targets
-    bench_targets(args.samples, args.targets_fine, args.jobs, args.repeat)
+    # (f) issue 15's targets, at the command's default samples
+    bench_targets(args.samples if args.quick else Sampling().samples, args.targets_fine, args.jobs, args.repeat)
     return 0
 
 
