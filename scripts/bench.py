@@ -359,6 +359,13 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
         f"  {f'NumPy baseline, {fine.size} gaits, 1 process (from {part.size})':<62s} {t_np_fine:9.3f} s   "
         f"ratio run_sweep / NumPy {t_sweep / t_np_fine:5.2f}x"
     )
+    # for information: each muscle depends on its own (L_ex, angle) pair only, so the same NumPy code
+    # can score each muscle once per distinct pair (what the structure allows, not the baseline)
+    t_sep = best(lambda: nps.compute(nps.Grid(**axes), samples, separable=True), 1)
+    print(
+        f"  {f'NumPy, {fine.size} gaits, each muscle once per distinct pair':<62s} {t_sep:9.3f} s   "
+        f"ratio run_sweep / it {t_sweep / t_sep:5.2f}x (for information: the muscles are separable)"
+    )
     end_load = os.getloadavg()
     print(f"  load average {end_load[0]:.2f} / {end_load[1]:.2f} at the end (this machine is shared)")
 

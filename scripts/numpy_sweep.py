@@ -14,7 +14,9 @@ Outputs per gait: F_max, COT_F, COT_Fh and the feasibility verdict of MODEL.md s
 arm that changes sign or vanishes, or a negative stance vertical ground reaction; a non-finite
 result or a tendon slack length beyond 10 m also makes a gait infeasible, as in the package).
 ``--compare`` runs ``biped_hill.sweep.run_sweep`` on the same grid (the only place this file
-imports the package) and prints the largest relative differences.
+imports the package) and prints the largest relative differences. ``--separable`` scores each
+muscle once per distinct (L_ex, extension angle) pair (each muscle spans one joint, so its terms
+depend on its own pair only): not the baseline, a measure of what the model's structure allows.
 """
 
 from __future__ import annotations
@@ -387,13 +389,10 @@ def phase_muscles(q: np.ndarray, tau: np.ndarray, le, dk, dh):
     return x_m, arm * rate, arm, tension, dtension
 
 
-def score(plans: Plans, l_ex, theta_ex_knee_deg, theta_ex_hip_deg, chunk: int = 256) -> dict:
-    """F_max, COT_F, COT_Fh and feasible of every plan and geometry, each (P, G)."""
-    le = np.asarray(l_ex, dtype=float)
-    dk = math.pi - np.radians(np.asarray(theta_ex_knee_deg, dtype=float))
-    dh = math.pi - np.radians(np.asarray(theta_ex_hip_deg, dtype=float))
-    scale = M_TOTAL * G * plans.step_length
-    lifts = np.any(plans.grf_z < -GRF_TOL, axis=-1)[:, None]  # (P, 1)
+def muscle_terms(plans: Plans, le, dk, dh, chunk: int = 256) -> dict:
+    """Per muscle over the step: absolute works W_F and W_Fh (J), peak |T| (N), whether the moment arm
+    changes sign or vanishes, the slack length x_b0 (m); each (P, G, 4), for geometries le (G,) m,
+    dk, dh (G,) rad."""
     parts = []
     for g0 in range(0, len(le), chunk):
         sl = slice(g0, g0 + chunk)
@@ -403,33 +402,56 @@ def score(plans: Plans, l_ex, theta_ex_knee_deg, theta_ex_hip_deg, chunk: int = 
         ]
         x_m0, tension0 = phases[0][0][..., 0, :], phases[0][3][..., 0, :]
         x_b0 = x_m0 - X_A0 - tension0 / K2  # the parallel spring at its free length at the start
-        work_f = work_fh = 0.0
-        f_max = 0.0
+        work_f = work_fh = peak = 0.0
         positive = negative = zero = False
         for t, (x_m, dx_m, arm, tension, dtension) in zip((plans.t_stance, plans.t_flight), phases, strict=True):
             x_a = x_m - x_b0[..., None, :] - tension / K2
             dx_a = dx_m - dtension / K2
             f_h = tension - K1 * (x_a - X_A0) - C1 * dx_a
-            work_f = work_f + absolute_work(t, tension * dx_m).sum(-1)
-            work_fh = work_fh + absolute_work(t, f_h * dx_a).sum(-1)
-            f_max = np.maximum(f_max, np.max(np.abs(tension), axis=(-2, -1)))
+            work_f = work_f + absolute_work(t, tension * dx_m)
+            work_fh = work_fh + absolute_work(t, f_h * dx_a)
+            peak = np.maximum(peak, np.max(np.abs(tension), axis=-2))
             positive = positive | np.any(arm > 0.0, axis=-2)
             negative = negative | np.any(arm < 0.0, axis=-2)
             zero = zero | np.any(arm == 0.0, axis=-2)
-        arm_fails = np.any(zero | (positive & negative), axis=-1)
-        bad = ~np.all(np.abs(x_b0) <= SLACK_MAX, axis=-1) | ~np.isfinite(f_max + work_f + work_fh)
-        parts.append((f_max, work_f / scale, work_fh / scale, ~arm_fails & ~bad & ~lifts))
-    f_max, cot_f, cot_fh, feasible = (np.concatenate(p, axis=1) for p in zip(*parts, strict=True))
-    return {"F_max": f_max, "COT_F": cot_f, "COT_Fh": cot_fh, "feasible": feasible}
+        parts.append((work_f, work_fh, peak, zero | (positive & negative), x_b0))
+    keys = ("work_f", "work_fh", "peak", "arm_fails", "x_b0")
+    return {k: np.concatenate(p, axis=1) for k, p in zip(keys, zip(*parts, strict=True), strict=True)}
 
 
-def compute(grid: Grid | None = None, samples: int = 400, template: Template | None = None) -> dict:
+def score(plans: Plans, l_ex, theta_ex_knee_deg, theta_ex_hip_deg, chunk: int = 256, separable: bool = False) -> dict:
+    """F_max, COT_F, COT_Fh and feasible of every plan and geometry, each (P, G).
+
+    ``separable`` (not the baseline the benchmark measures; a measure of what the model's structure
+    allows): a knee muscle depends on (L_ex, theta_ex_knee) alone and a hip muscle on (L_ex,
+    theta_ex_hip) alone, so each muscle's terms are computed once per distinct pair and gathered.
+    """
+    le = np.asarray(l_ex, dtype=float)
+    dk = math.pi - np.radians(np.asarray(theta_ex_knee_deg, dtype=float))
+    dh = math.pi - np.radians(np.asarray(theta_ex_hip_deg, dtype=float))
+    if separable:
+        knee_pairs, knee_of = np.unique(np.stack([le, dk], -1), axis=0, return_inverse=True)
+        hip_pairs, hip_of = np.unique(np.stack([le, dh], -1), axis=0, return_inverse=True)
+        knee = muscle_terms(plans, knee_pairs[:, 0], knee_pairs[:, 1], knee_pairs[:, 1], chunk)
+        hip = muscle_terms(plans, hip_pairs[:, 0], hip_pairs[:, 1], hip_pairs[:, 1], chunk)
+        terms = {k: np.where(KNEE_MUSCLE, knee[k][:, knee_of.ravel()], hip[k][:, hip_of.ravel()]) for k in knee}
+    else:
+        terms = muscle_terms(plans, le, dk, dh, chunk)
+    scale = M_TOTAL * G * plans.step_length
+    lifts = np.any(plans.grf_z < -GRF_TOL, axis=-1)[:, None]  # (P, 1)
+    f_max, work_f, work_fh = terms["peak"].max(-1), terms["work_f"].sum(-1), terms["work_fh"].sum(-1)
+    bad = ~np.all(np.abs(terms["x_b0"]) <= SLACK_MAX, axis=-1) | ~np.isfinite(f_max + work_f + work_fh)
+    feasible = ~np.any(terms["arm_fails"], axis=-1) & ~bad & ~lifts
+    return {"F_max": f_max, "COT_F": work_f / scale, "COT_Fh": work_fh / scale, "feasible": feasible}
+
+
+def compute(grid: Grid | None = None, samples: int = 400, template: Template | None = None, separable=False) -> dict:
     """The whole compute of a sweep: template, plans, dynamics, muscle layer. Arrays of grid.shape."""
     grid = grid or Grid()
     tpl = template or solve_template()
     plans = plan_all(tpl, grid.theta_knee, samples)
     L, K, H = np.meshgrid(grid.l_ex, grid.theta_ex_knee, grid.theta_ex_hip, indexing="ij")
-    out = score(plans, L.ravel(), K.ravel(), H.ravel())
+    out = score(plans, L.ravel(), K.ravel(), H.ravel(), separable=separable)
     return {k: v.reshape(grid.shape) for k, v in out.items()}
 
 
@@ -463,12 +485,13 @@ def main(argv=None) -> int:
     p.add_argument("--samples", type=int, default=400, help="samples per phase (400, as `biped-hill sweep`)")
     p.add_argument("--repeat", type=int, default=5, help="time the compute best of R (5)")
     p.add_argument("--compare", action="store_true", help="compare with biped_hill's run_sweep on the same grid")
+    p.add_argument("--separable", action="store_true", help="score each muscle once per distinct geometry pair")
     args = p.parse_args(argv)
     grid = Grid()
     times = []
     for _ in range(max(1, args.repeat)):
         start = time.perf_counter()
-        mine = compute(grid, args.samples)
+        mine = compute(grid, args.samples, separable=args.separable)
         times.append(time.perf_counter() - start)
     print(
         f"NumPy implementation: {grid.size} gaits, {args.samples} samples per phase, "

@@ -56,3 +56,13 @@ def test_baseline_agrees_with_run_sweep_on_the_108_gaits(numpy_sweep):
     # COT_F depends on theta_knee alone (MODEL.md section 7), in the baseline too
     spread = mine["COT_F"].reshape(4, -1)
     np.testing.assert_allclose(spread, spread[:, :1] * np.ones_like(spread), rtol=1e-12)
+
+
+def test_separable_scoring_gives_the_same_gaits(numpy_sweep):
+    """Each muscle scored once per distinct (L_ex, angle) pair gives every gait's numbers."""
+    grid = numpy_sweep.Grid(l_ex=(0.1, 0.2), theta_ex_knee=(150.0, 165.0, 180.0), theta_ex_hip=(155.0, 175.0))
+    plain = numpy_sweep.compute(grid, samples=60)
+    separable = numpy_sweep.compute(grid, samples=60, separable=True)
+    np.testing.assert_array_equal(plain["feasible"], separable["feasible"])
+    for key in ("F_max", "COT_F", "COT_Fh"):
+        np.testing.assert_allclose(separable[key], plain[key], rtol=1e-13)
