@@ -283,6 +283,20 @@ def _sweep_command(out: str, samples: int) -> list[str]:
     return cmd + (["--samples", str(samples)] if samples != Sampling().samples else [])
 
 
+def _best_wall_cpu(fn, repeat: int) -> tuple[float, float]:
+    """Best wall time and best CPU time (this process and its waited-for children, user + system) of
+    ``repeat`` calls, s: on a loaded machine the CPU time is the steadier of the two."""
+    walls, cpus = [], []
+    for _ in range(repeat):
+        before = [resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
+        start = time.perf_counter()
+        fn()
+        walls.append(time.perf_counter() - start)
+        after = [resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
+        cpus.append(sum(a.ru_utime + a.ru_stime - b.ru_utime - b.ru_stime for a, b in zip(after, before, strict=True)))
+    return min(walls), min(cpus)
+
+
 def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
     """Issue 15's targets, each a ratio measured in this run (best of ``repeat``).
 
@@ -310,26 +324,29 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
     assert agree["feasible_mismatches"] == 0 and max(agree[k] for k in ("COT_F", "COT_Fh", "F_max")) < 1e-6, (
         "the NumPy baseline and run_sweep disagree"
     )
-    t_np = best(lambda: nps.compute(grid, samples), repeat)
+    t_np, c_np = _best_wall_cpu(lambda: nps.compute(grid, samples), repeat)
     script = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "numpy_sweep.py")]
-    t_np_proc = best(
+    t_np_proc, c_np_proc = _best_wall_cpu(
         lambda: subprocess.run(script + ["--samples", str(samples), "--repeat", "1"], check=True, capture_output=True),
         max(1, repeat // 2),
     )
     with tempfile.TemporaryDirectory() as tmp:
         runs = iter(range(10**6))
         shown = " ".join(os.path.basename(a) for a in _sweep_command("TMP", samples))
-        t_cmd = best(
+        t_cmd, c_cmd = _best_wall_cpu(
             lambda: subprocess.run(
                 _sweep_command(os.path.join(tmp, f"run{next(runs)}"), samples), check=True, capture_output=True
             ),
             repeat,
         )
     ratio = t_cmd / t_np
-    print(f"  {'NumPy baseline: compute of the 108 gaits alone':<62s} {t_np:9.3f} s")
-    print(f"  {'NumPy baseline as a process (python, numpy, scipy start-up)':<62s} {t_np_proc:9.3f} s")
+    print(f"  {'NumPy baseline: compute of the 108 gaits alone':<62s} {t_np:9.3f} s   (CPU {c_np:.3f} s)")
     print(
-        f"  {'whole `' + shown + '` command':<62s} {t_cmd:9.3f} s   "
+        f"  {'NumPy baseline as a process (python, numpy, scipy start-up)':<62s} {t_np_proc:9.3f} s   "
+        f"(CPU {c_np_proc:.3f} s)"
+    )
+    print(
+        f"  {'whole `' + shown + '` command':<62s} {t_cmd:9.3f} s   (CPU {c_cmd:.3f} s, all its processes)   "
         f"ratio {ratio:6.2f}x the NumPy compute (target < 0.7x: {'met' if ratio < 0.7 else 'NOT met'}); "
         f"{t_cmd / t_np_proc:.2f}x the NumPy process"
     )
@@ -346,7 +363,7 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
         clear_caches()
         return run_sweep(fine, Sampling(samples=samples), jobs=workers)
 
-    t_sweep = best(sweep, max(1, repeat // 2))
+    t_sweep, c_sweep = _best_wall_cpu(sweep, max(1, repeat // 2))
     # the baseline on a tenth of the geometries (the first L_ex values), its plans timed apart
     part = nps.Grid(**{**axes, "l_ex": axes["l_ex"][: max(1, round(fine_n / 10))]})
     t_part = best(lambda: nps.compute(part, samples), 1)
@@ -354,7 +371,10 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
     t_plans = best(lambda: nps.plan_all(tpl, part.theta_knee, samples), 1)
     t_np_fine = t_plans + (t_part - t_plans) * fine.size / part.size
     verdict = ("met" if t_sweep < 5.0 else "NOT met") if fine.size >= 10**5 else f"not judged at {fine.size} gaits"
-    print(f"  {f'run_sweep, {fine.size} gaits, {workers} processes':<62s} {t_sweep:9.3f} s   target < 5 s: {verdict}")
+    print(
+        f"  {f'run_sweep, {fine.size} gaits, {workers} processes':<62s} {t_sweep:9.3f} s   "
+        f"(CPU {c_sweep:.3f} s, all its processes)   target < 5 s: {verdict}"
+    )
     print(
         f"  {f'NumPy baseline, {fine.size} gaits, 1 process (from {part.size})':<62s} {t_np_fine:9.3f} s   "
         f"ratio run_sweep / NumPy {t_sweep / t_np_fine:5.2f}x"
