@@ -124,7 +124,6 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.quick:
         args.fine, args.repeat, args.samples = 4, 1, 40
-    if args.quick:
         args.targets_fine = 4
     if args.targets_only:
         bench_targets(args.samples if args.quick else Sampling().samples, args.targets_fine, args.jobs, args.repeat)
