@@ -1,0 +1,314 @@
+"""Many Hill parameter sets of one gait scored at once: :class:`MuscleEvaluator`, its
+:class:`Evaluation`, and the :func:`sensitivity` of the cost to k1 and k2.
+
+The plan, the joint torques and the muscle tensions of a gait do not depend on the Hill
+parameters (for any arrangement: the sharing rule gives the muscle-end tensions from the
+torques and the moment arms alone), so the evaluator computes them once per gait (a plan cache
+keyed by theta_knee) and then scores a whole population in one vectorized pass (a
+:class:`~biped_hill.muscle.HillBatch`). Angles are radians (SI).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .errors import ParameterError
+from .gait import (
+    arrangement_forces,
+    arrangement_layer,
+    arrangement_scores,
+    hill_phases,
+    muscle_works,
+    phase_forces,
+    plan_gait,
+)
+from .model import Robot
+from .muscle import HillBatch
+from .params import (
+    N_MUSCLES,
+    FeasibilityRules,
+    GaitParams,
+    Geometry,
+    HillParams,
+    Sampling,
+)
+from .search import HILL_FIELDS, Candidates
+from .template import solve_template
+
+PLAN_CACHE = 64  # plans kept for a search over theta_knee
+PAPER_MUSCLES = ("knee_1", "hip_1", "hip_2", "knee_2")  # the paper's muscles 1..4 (the single arrangement's order)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The scores of P candidates (one gait), arrays of shape (P,).
+
+    Attributes
+    ----------
+    cot_fh : COT_Fh of each candidate
+    f_max_fh : largest |F_h| over muscles and time, N
+    cot_f : COT_F, the bare actuator at the muscle ends (independent of the Hill parameters;
+        differs between candidates only when their plans or geometries do)
+    f_max : largest |T| over muscles and time, N (as cot_f)
+    x_b0 : (P, m) tendon slack lengths used, m
+    feasible : (P,) bool, or None
+        The gait layer's verdict (:func:`~biped_hill.gait.arrangement_scores`: moment arms,
+        sharing, toe lift-off, slack lengths, strict rules and strain, unphysical numbers) for an
+        arrangement; None for the paper's closed-form muscles, which the optimizer scores by cost
+        alone (as it always has: their verdict is :func:`~biped_hill.gait.muscle_layer`'s).
+    fh_push_fraction : (P, m), or None
+        For an arrangement, per muscle, the fraction of the step in which a tension-only muscle's
+        contractile element would push (:func:`~biped_hill.gait.push_fraction`); None as ``feasible``.
+    """
+
+    cot_fh: np.ndarray
+    f_max_fh: np.ndarray
+    cot_f: np.ndarray
+    f_max: np.ndarray
+    x_b0: np.ndarray
+    feasible: np.ndarray | None = None
+    fh_push_fraction: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.cot_fh)
+
+    @classmethod
+    def concatenate(cls, parts) -> Evaluation:
+        """One Evaluation of the candidates of ``parts`` in order."""
+        parts = list(parts)
+        join = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
+        judged = parts[0].feasible is not None
+        return cls(
+            *(join(n) for n in ("cot_fh", "f_max_fh", "cot_f", "f_max", "x_b0")),
+            *((join("feasible"), join("fh_push_fraction")) if judged else ()),
+        )
+
+
+@dataclass(frozen=True)
+class _Layer:
+    """The Hill-independent half of one gait: plan, muscle-end forces, and the sharing (None for
+    the paper's closed-form muscles)."""
+
+    planned: object
+    forces: list
+    shares: tuple | None
+
+
+class MuscleEvaluator:
+    """COT_Fh and the peak contractile force of one gait for many Hill parameter sets.
+
+    Parameters
+    ----------
+    robot, gait, geometry, sampling
+    arrangement : str or None
+        None (or "single" without ``sharing``): the paper's four closed-form muscles, the numbers
+        of :func:`~biped_hill.gait.muscle_layer`; else a name of
+        :data:`~biped_hill.actuation.ARRANGEMENTS`, scored as
+        :func:`~biped_hill.gait.arrangement_layer` does (with its feasibility verdict).
+    sharing : str or None
+        The arrangement's sharing rule (default min-tension2).
+    rules : FeasibilityRules, optional
+        The feasibility rules of an arrangement's verdict.
+    sites : SiteParams, optional
+        The arrangement's sites.
+
+    The plan and the muscle-end forces of the evaluator's own gait and geometry are computed once;
+    other theta_knee values (a search over it) reuse a bounded cache of plans.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        gait: GaitParams,
+        geometry: Geometry,
+        sampling: Sampling | None = None,
+        arrangement: str | None = None,
+        sharing: str | None = None,
+        rules: FeasibilityRules | None = None,
+        sites=None,
+    ):
+        from .actuation import SHARING_RULES
+        from .actuation import arrangement as build
+
+        self.robot, self.gait, self.geometry = robot, gait, geometry
+        self.sampling = sampling or Sampling()
+        self.rules = rules or FeasibilityRules()
+        if sharing is not None and sharing not in SHARING_RULES:
+            raise ParameterError("sharing", sharing, f"must be one of {', '.join(SHARING_RULES)}")
+        if arrangement == "single" and sharing is None:
+            arrangement = None
+        self.arrangement, self.sites = arrangement, sites
+        self.sharing = None if arrangement is None else (sharing or "min-tension2")
+        if arrangement is None:
+            self.names, self.tension_only = PAPER_MUSCLES, np.zeros(N_MUSCLES, dtype=bool)
+        else:
+            arr = build(arrangement, robot, geometry, sites)
+            self.names, self.tension_only = arr.names, arr.tension_only
+        self._solved = None
+        self._plans: dict = {}
+        self._own = None
+        self.evaluations = 0
+
+    @property
+    def muscles(self) -> int:
+        """m, the number of muscles."""
+        return len(self.names)
+
+    def _plan(self, theta_knee: float):
+        if theta_knee not in self._plans:
+            if self._solved is None:  # the template does not depend on theta_knee: solved once
+                self._solved = solve_template(self.gait.template, self.robot.mass, self.sampling.ode_rtol)
+            if len(self._plans) >= PLAN_CACHE:
+                self._plans.clear()
+            gait = replace(self.gait, theta_knee=theta_knee)  # anchor, clearance kept
+            self._plans[theta_knee] = plan_gait(self.robot, gait, self.sampling, self._solved)
+        return self._plans[theta_knee]
+
+    def _layer(self, theta_knee: float, geometry: Geometry) -> _Layer:
+        from .actuation import arrangement
+
+        own = theta_knee == self.gait.theta_knee and geometry == self.geometry
+        if own and self._own is not None:
+            return self._own
+        planned = self._plan(theta_knee)
+        if self.arrangement is None:
+            layer = _Layer(planned, phase_forces(self.robot, planned, geometry), None)
+        else:
+            arr = arrangement(self.arrangement, self.robot, geometry, self.sites)
+            layer = _Layer(planned, *arrangement_forces(self.robot, planned, arr, self.sharing))
+        if own:
+            self._own = layer
+        return layer
+
+    def evaluate(self, hill: HillBatch, slack_offset=None, theta_knee=None, geometry=None) -> Evaluation:
+        """Score P parameter sets.
+
+        Parameters
+        ----------
+        hill : HillBatch of P sets (m muscles, or shared sets)
+        slack_offset : (P, m) array or None
+            Added to each set's default tendon slack lengths, m.
+        theta_knee : float, rad, optional; geometry : Geometry, optional
+            Instead of the evaluator's own.
+        """
+        layer = self._layer(self.gait.theta_knee if theta_knee is None else theta_knee, geometry or self.geometry)
+        planned, forces, shares = layer.planned, layer.forces, layer.shares
+        P = len(hill)
+        phases, x_b0 = hill_phases(forces, hill, slack_offset)
+        self.evaluations += P
+        full = lambda v: np.full(P, float(v))  # noqa: E731
+        if shares is None:
+            peak_t = max(float(np.abs(f.tension).max()) for f in forces)
+            work_f, work_fh = muscle_works(planned, phases)
+            peak_fh = np.max([np.abs(pm.contractile.f_h).max(axis=(-2, -1)) for pm in phases], axis=0)
+            scale = planned.weight * planned.plan.template.step_length
+            return Evaluation(work_fh / scale, peak_fh, full(work_f / scale), full(peak_t), x_b0)
+        s = arrangement_scores(planned, phases, shares, x_b0, hill, self.tension_only, self.rules)
+        peak_fh = np.nanmax(np.abs(s.peak_fh), axis=-1)
+        feasible = np.broadcast_to(s.feasible, (P,))
+        return Evaluation(s.cot_fh, peak_fh, full(s.cot_f), full(s.f_max), x_b0, feasible, s.fh_push_fraction)
+
+    def evaluate_candidates(self, candidates: Candidates) -> Evaluation:
+        """Score decoded candidates: in one pass, or one at a time when their plans or geometries differ."""
+        if not candidates.per_candidate_layer:
+            return self.evaluate(candidates.hill, candidates.slack_offset)
+        parts = []
+        for s in range(len(candidates)):
+            one = candidates.select(s)
+            parts.append(
+                self.evaluate(
+                    one.hill,
+                    one.slack_offset,
+                    None if one.theta_knee is None else float(one.theta_knee[0]),
+                    None if one.geometry is None else one.geometry[0],
+                )
+            )
+        return Evaluation.concatenate(parts)
+
+    def gait_result(self, hill: HillParams, theta_knee: float | None = None, geometry: Geometry | None = None):
+        """The full gait layer at one parameter set: :func:`~biped_hill.gait.muscle_layer`'s
+        GaitResult for the paper's muscles, :func:`~biped_hill.gait.arrangement_layer`'s
+        ArrangementResult for an arrangement."""
+        from .gait import muscle_layer
+
+        planned = self._plan(self.gait.theta_knee if theta_knee is None else theta_knee)
+        geometry = geometry or self.geometry
+        if self.arrangement is None:
+            return muscle_layer(self.robot, planned, geometry, hill, self.sampling, self.rules)
+        return arrangement_layer(
+            self.robot, planned, self.arrangement, geometry, hill, self.sharing, self.sites, self.rules
+        )
+
+
+def table1_batch(hill: HillParams, muscles: int = N_MUSCLES) -> HillBatch:
+    """``hill`` as a HillBatch of one set for ``muscles`` muscles."""
+    return HillBatch(*(hill.arrays(muscles)[k][None] for k in HILL_FIELDS), convention=hill.convention)
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    """COT_Fh and peak |F_h| over one-parameter sweeps of the Hill parameters.
+
+    Attributes
+    ----------
+    k2 : (n,) N/m;  k1_values : (m,) N/m
+    cot_fh_k2, peak_fh_k2 : (m, n): against k2 for each k1
+    k1 : (n1,);  cot_fh_k1, peak_fh_k1 : (n1,): against k1 (k2, c1 of the base)
+    c1 : (n2,);  cot_fh_c1, peak_fh_c1 : (n2,): against c1
+    cot_f, f_max : the bare actuator
+    base : HillParams held fixed where not varied
+    """
+
+    k2: np.ndarray
+    k1_values: np.ndarray
+    cot_fh_k2: np.ndarray
+    peak_fh_k2: np.ndarray
+    k1: np.ndarray
+    cot_fh_k1: np.ndarray
+    peak_fh_k1: np.ndarray
+    c1: np.ndarray
+    cot_fh_c1: np.ndarray
+    peak_fh_c1: np.ndarray
+    cot_f: float
+    f_max: float
+    base: HillParams
+
+
+def sensitivity(
+    evaluator: MuscleEvaluator, base: HillParams | None = None, n: int = 61, k1_values=(0.0, 1e2, 1e3, 1e4)
+) -> Sensitivity:
+    """One-parameter sweeps around ``base`` (Table 1 by default), all vectorized; the swept
+    parameter is shared by all the evaluator's muscles, the others are ``base``'s (its first
+    muscle's value)."""
+    base = base or HillParams()
+    b = base.arrays(evaluator.muscles)
+
+    def batch(k1, k2, c1):
+        k1, k2, c1 = np.broadcast_arrays(np.asarray(k1, float), np.asarray(k2, float), np.asarray(c1, float))
+        col = lambda v: v.reshape(-1, 1)  # noqa: E731  one value shared by the muscles of each set
+        x_a0 = np.broadcast_to(b["x_a0"], (k1.size, evaluator.muscles))
+        return HillBatch(col(k1), col(k2), col(c1), x_a0, convention=base.convention)
+
+    k2 = np.logspace(3, 9, n)
+    rows = [evaluator.evaluate(batch(k1, k2, b["c1"][0])) for k1 in k1_values]
+    k1 = np.linspace(0.0, 1e4, n)
+    c1 = np.linspace(0.0, 100.0, n)
+    by_k1 = evaluator.evaluate(batch(k1, b["k2"][0], b["c1"][0]))
+    by_c1 = evaluator.evaluate(batch(b["k1"][0], b["k2"][0], c1))
+    return Sensitivity(
+        k2=k2,
+        k1_values=np.asarray(k1_values, float),
+        cot_fh_k2=np.stack([r.cot_fh for r in rows]),
+        peak_fh_k2=np.stack([r.f_max_fh for r in rows]),
+        k1=k1,
+        cot_fh_k1=by_k1.cot_fh,
+        peak_fh_k1=by_k1.f_max_fh,
+        c1=c1,
+        cot_fh_c1=by_c1.cot_fh,
+        peak_fh_c1=by_c1.f_max_fh,
+        cot_f=float(by_k1.cot_f[0]),
+        f_max=float(by_k1.f_max[0]),
+        base=base,
+    )
