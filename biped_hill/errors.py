@@ -33,3 +33,36 @@ class OutputError(BipedHillError):
 
 class CheckpointError(BipedHillError):
     """A sweep's checkpoint folder is damaged or belongs to another sweep."""
+
+
+class SweepIncomplete(BipedHillError):
+    """A sweep stopped before every gait was computed (interrupt or a dead worker).
+
+    Every finished gait is kept in the checkpoint folder; ``resume_sweep`` finishes it.
+
+    Attributes
+    ----------
+    done, total : int
+        Gaits kept in ``folder`` and gaits of the sweep.
+    folder : path or None
+        The checkpoint folder (None: the sweep had none, nothing is kept).
+    interrupted : bool
+        True when the user stopped it (Ctrl-C, SIGTERM), False when it failed (a worker died
+        or was stopped); the CLI exits with 130 or 1.
+    """
+
+    done: int
+    total: int
+    folder: object
+    interrupted: bool
+
+    def __init__(self, message: str, done: int, total: int, folder, interrupted: bool = False):
+        super().__init__(message)
+        self.done, self.total, self.folder = done, total, folder
+        self.interrupted = bool(interrupted)
+
+
+def error_line(exc: BaseException) -> str:
+    """The first line of an error's message; prefixed with its type unless it is the package's own."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return text if isinstance(exc, BipedHillError) else f"{type(exc).__name__}: {text}"

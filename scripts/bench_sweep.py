@@ -43,7 +43,7 @@ def main(argv=None) -> int:
     gaits = [(GaitParams.from_degrees(k), Geometry.from_degrees(l_ex, ek, eh)) for k, l_ex, ek, eh in combos]
     t_naive = best(lambda: [naive_gait(robot, g, geo, sampling) for g, geo in gaits], 1)
     print(f"108-gait sweep, {args.samples} samples per phase")
-    line("sweep, all cores (4 dynamics solves, vectorized muscles)", t_sweep, t_naive, 0.1)
+    line("sweep, default processes (4 dynamics solves, vectorized muscles)", t_sweep, t_naive, 0.1)
     line("sweep, 1 process", t_serial, t_naive)
     if not args.no_command:
         with tempfile.TemporaryDirectory() as out:

@@ -88,7 +88,7 @@ def test_fuzz_corner_that_aligns_an_extension_with_its_link_is_a_parameter_error
 
 # ---------------------------------------------------------------------------- failures inside a sweep
 def test_a_failing_gait_is_recorded_and_the_sweep_goes_on(monkeypatch):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     real = sw.score_geometries
 
@@ -164,12 +164,13 @@ def test_interrupted_sweep_keeps_finished_gaits_and_resumes_to_the_same_files(
     assert 1 <= len(kept) < 10
     assert not (tmp_path / "sweep.nc").exists()
     # finishing it computes only the tasks that were not kept
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
+    from biped_hill.sweep import resume_sweep
 
     computed = []
     real = sw._run_task
     monkeypatch.setattr(sw, "_run_task", lambda task: computed.append(task.name) or real(task))
-    sw.resume_sweep(tmp_path / PARTIAL, jobs=1)
+    resume_sweep(tmp_path / PARTIAL, jobs=1)
     assert sorted(computed) == sorted(set(f"task-{k:04d}-000000000" for k in range(10)) - {p.stem for p in kept})
     # and the command writes the same files as an uninterrupted run
     resumed = _cli("sweep", "--resume", str(tmp_path))
@@ -197,6 +198,46 @@ def test_killed_worker_keeps_finished_gaits_and_resumes(tmp_path, uninterrupted)
     assert resumed.wait(timeout=300) == 0
     assert (tmp_path / "sweep.csv").read_bytes() == (uninterrupted / "sweep.csv").read_bytes()
     assert len(read_csv(tmp_path / "sweep.csv")) == 270
+
+
+def test_the_exit_status_of_an_incomplete_sweep_comes_from_its_interrupted_field(tmp_path, monkeypatch, capsys):
+    """130 for the user's interrupt, 1 for a failure, whatever the message says."""
+    import biped_hill.sweep
+    import biped_hill.sweep.tasks as tasks
+    from biped_hill.cli import main
+    from biped_hill.errors import SweepIncomplete
+
+    def ctrl_c(task):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(tasks, "_run_task", ctrl_c)
+    with pytest.raises(SweepIncomplete) as caught:
+        run_sweep(SweepGrid(theta_knee=(84.0,)), Sampling(samples=40), jobs=1, checkpoint=tmp_path / PARTIAL)
+    assert caught.value.interrupted and (caught.value.done, caught.value.total) == (0, 27)
+    for interrupted, message, status in ((True, "sweep stopped", 130), (False, "sweep not interrupted: failed", 1)):
+
+        def stop(*args, interrupted=interrupted, message=message, **kw):
+            raise SweepIncomplete(message, 0, 27, tmp_path / PARTIAL, interrupted=interrupted)
+
+        monkeypatch.setattr(biped_hill.sweep, "run_sweep", stop)
+        assert main(["sweep", "--out", str(tmp_path / "out")]) == status
+        assert message in capsys.readouterr().err
+
+
+def test_sigterm_as_interrupt_raises_keyboardinterrupt_and_restores_the_handler():
+    from biped_hill.signals import sigterm_as_interrupt
+
+    def mine(signum, frame):
+        pass
+
+    previous = signal.signal(signal.SIGTERM, mine)
+    try:
+        with pytest.raises(KeyboardInterrupt), sigterm_as_interrupt():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)  # the handler raises before this ends
+        assert signal.getsignal(signal.SIGTERM) is mine
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def test_resume_refuses_a_folder_of_another_sweep(tmp_path):
@@ -227,7 +268,6 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
 
 def test_every_output_goes_through_a_temporary_name(tmp_path, monkeypatch):
     """Readers never see a half-written file: every file of reproduce is renamed into place."""
-    import biped_hill.sweep as sw
     from biped_hill.report import reproduce
 
     renamed = []
@@ -238,7 +278,7 @@ def test_every_output_goes_through_a_temporary_name(tmp_path, monkeypatch):
         assert Path(src).name.startswith(".") and ".tmp-" in Path(src).name
         return real(src, dst)
 
-    monkeypatch.setattr(sw.os, "replace", spy)
+    monkeypatch.setattr(os, "replace", spy)
     reproduce(tmp_path, SweepGrid(theta_knee=(84.0,), l_ex=(0.15,)), Sampling(samples=60), jobs=1)
     written = {p.name for p in tmp_path.rglob("*") if p.is_file()}
     assert written <= set(renamed), written - set(renamed)

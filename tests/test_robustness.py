@@ -72,7 +72,7 @@ def test_replay_html_to_a_fifo_is_exit_2_before_any_work(tmp_path, capsys, monke
 
 
 def test_sweep_refuses_a_special_file_among_its_outputs_before_computing(tmp_path, capsys, monkeypatch):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     os.mkfifo(tmp_path / "sweep.csv")
     monkeypatch.setattr(sw, "_run_task", lambda task: pytest.fail("computed before checking --out"))
@@ -132,8 +132,8 @@ def test_sigkill_of_a_parallel_sweep_leaves_no_worker_behind(tmp_path):
 
 STOPPED_SWEEP = """
 import sys
-import biped_hill.sweep as sw
-sw.STOPPED_WORKER_GRACE = 1.0
+import biped_hill.sweep.engine as engine
+engine.STOPPED_WORKER_GRACE = 1.0
 from biped_hill.cli import main
 sys.exit(main(sys.argv[1:]))
 """
@@ -213,7 +213,7 @@ def test_sweep_with_a_missing_urdf_is_exit_2(tmp_path, capsys):
 
 
 def test_failures_from_the_environment_keep_their_tasks_for_the_resume(tmp_path, capsys, monkeypatch):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     real = sw._planned
 
@@ -347,7 +347,7 @@ def test_a_damaged_manifest_is_exit_2_naming_the_file(tmp_path, clean_sweep, cap
 
 # ---------------------------------------------------------------------------- 6. unusable output paths
 def test_unusable_output_folders_are_refused_before_computing(tmp_path, capsys, monkeypatch):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     monkeypatch.setattr(sw, "_run_task", lambda task: pytest.fail("computed before checking --out"))
     (tmp_path / "a_file").write_text("x")
@@ -484,7 +484,7 @@ def _files(folder: Path) -> list[str]:
 
 @pytest.mark.parametrize("stop_in", ["hip", "com"])
 def test_an_interrupted_reproduce_resumes_to_the_same_files(tmp_path, reproduced, capsys, monkeypatch, stop_in):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     real = sw._run_task
 
@@ -507,7 +507,7 @@ def test_an_interrupted_reproduce_resumes_to_the_same_files(tmp_path, reproduced
 
 
 def test_sweep_resume_refuses_other_grid_options_and_says_when_complete(tmp_path, capsys, monkeypatch):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     real = sw._run_task
 
@@ -738,7 +738,7 @@ def test_run_gait_checks_its_arguments_before_planning(robot, monkeypatch):
 
 
 def test_reproduce_keeps_the_checkpoint_of_gaits_that_failed_for_the_machine(tmp_path, reproduced, capsys, monkeypatch):
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     real = sw._planned
 

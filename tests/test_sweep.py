@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from biped_hill.errors import ParameterError
+from biped_hill.errors import BipedHillError, ParameterError
 from biped_hill.gait import run_gait
 from biped_hill.params import GaitParams, Geometry, HillParams, Sampling
 from biped_hill.sweep import (
@@ -129,6 +129,36 @@ def test_netcdf_and_csv_round_trip(tmp_path, small):
     assert not list(tmp_path.glob(".*tmp*")), "temporary files left behind"
 
 
+def test_the_files_hold_what_readers_without_xarray_or_pandas_see(tmp_path, small):
+    """The NetCDF through scipy's reader and the CSV through the csv module: the grid in degrees,
+    one row per grid point in C order, each value the Dataset's at that point, exactly."""
+    import csv
+    import itertools
+
+    from scipy.io import netcdf_file
+
+    ds = small.dataset
+    nc, table = write_netcdf(ds, tmp_path / "s.nc"), write_csv(ds, tmp_path / "s.csv")
+    with netcdf_file(nc, mmap=False) as f:
+        coords = {d: f.variables[d][:].tolist() for d in DIMS}
+        values = {v: f.variables[v][:].copy() for v in ("COT_Fh", "F_max", "peak_tension", "min_grf_z")}
+        assert f.variables["theta_knee"].units == b"deg"
+    assert coords == {d: list(v) for d, v in SMALL.coords().items()}  # the user's degrees, unrounded
+    for name, array in values.items():
+        np.testing.assert_array_equal(array, ds[name].values, err_msg=name)
+    with open(table, newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    points = list(itertools.product(*(range(len(v)) for v in coords.values())))
+    assert len(rows) == len(points) == SMALL.size
+    for row, idx in zip(rows, points, strict=True):
+        assert [float(row[d]) for d in DIMS] == [coords[d][i] for d, i in zip(DIMS, idx, strict=True)]
+        for name in ("COT_Fh", "F_max"):
+            np.testing.assert_equal(float(row[name]), values[name][idx])
+        np.testing.assert_equal([float(row[f"peak_tension_{m}"]) for m in (1, 2, 3, 4)], values["peak_tension"][idx])
+        assert float(row["min_grf_z"]) == values["min_grf_z"][idx[0]]
+        assert row["feasible"] == str(bool(ds.feasible.values[idx]))
+
+
 def test_plain_pandas_read_csv_reads_the_table(tmp_path, small):
     """pandas.read_csv with default arguments: one header, every row, exact floats, real booleans."""
     import pandas as pd
@@ -174,17 +204,17 @@ def test_bad_grids_are_parameter_errors():
 
 def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
     """A unit whose planning raises is recorded with its message; the other units go on."""
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.tasks as sw
 
     real = sw.plan_gait
 
     def failing(robot, gait, *args):
         if math.isclose(math.degrees(gait.theta_knee), 48.0):
-            raise sw.BipedHillError("planted failure for theta_knee 48")
+            raise BipedHillError("planted failure for theta_knee 48")
         return real(robot, gait, *args)
 
     monkeypatch.setattr(sw, "plan_gait", failing)
-    monkeypatch.setattr(sw, "_PLANS", {})  # no plan cached from an earlier sweep
+    monkeypatch.setattr(sw, "CACHE", sw.WorkerCache())  # no plan cached from an earlier sweep
     r = run_sweep(SMALL, SAMPLING, jobs=1)
     assert r.n_failed == SMALL.size // 2
     assert (r.dataset.error.sel(theta_knee=48.0) == "planted failure for theta_knee 48").all()
@@ -202,23 +232,23 @@ def test_dask_local_cluster_gives_the_same_results(small):
 
 def test_unreachable_dask_scheduler_is_a_clear_error(monkeypatch):
     pytest.importorskip("distributed")
-    import biped_hill.sweep as sw
-    from biped_hill.errors import BipedHillError
+    import biped_hill.sweep.engine as engine
 
-    monkeypatch.setattr(sw, "DASK_CONNECT_TIMEOUT", "2s")
+    monkeypatch.setattr(engine, "DASK_CONNECT_TIMEOUT", "2s")
     with pytest.raises(BipedHillError, match="scheduler = 'tcp://127.0.0.1:1'"):
         run_sweep(SMALL, SAMPLING, scheduler="tcp://127.0.0.1:1")
 
 
 def test_the_sweep_solves_its_template_once(monkeypatch):
     import biped_hill.plan as plan_module
-    import biped_hill.sweep as sw
+    import biped_hill.sweep.run as run
+    import biped_hill.sweep.tasks as tasks
 
     calls = []
-    real = sw.solve_template
-    monkeypatch.setattr(sw, "solve_template", lambda *a, **k: calls.append("sweep") or real(*a, **k))
+    real = run.solve_template
+    monkeypatch.setattr(run, "solve_template", lambda *a, **k: calls.append("sweep") or real(*a, **k))
     monkeypatch.setattr(plan_module, "solve_template", lambda *a, **k: calls.append("plan") or real(*a, **k))
-    monkeypatch.setattr(sw, "_PLANS", {})
+    monkeypatch.setattr(tasks, "CACHE", tasks.WorkerCache())
     run_sweep(SweepGrid(theta_knee=(30.0, 48.0, 66.0)), SAMPLING, jobs=1)
     assert calls == ["sweep"]
 

@@ -13,7 +13,6 @@ One module per command (:mod:`~biped_hill.cli.gait`, :mod:`~biped_hill.cli.verif
 from __future__ import annotations
 
 import os
-import signal
 import sys
 
 from ..errors import BipedHillError
@@ -22,10 +21,6 @@ from .parser import build_parser
 from .reproduce import _recorded_reproduction  # noqa: F401 - the tests read an interrupted study with it
 
 __all__ = ["build_parser", "main"]
-
-
-def _on_sigterm(signum, frame):
-    raise KeyboardInterrupt
 
 
 def _resume_hint(args) -> str:
@@ -38,7 +33,8 @@ def _resume_hint(args) -> str:
 
 def main(argv=None) -> int:
     """Run the ``biped-hill`` command with ``argv`` (default: the process arguments); the exit status."""
-    from ..sweep import SweepIncomplete
+    from ..errors import SweepIncomplete
+    from ..signals import ignore_interrupts, sigterm_as_interrupt
 
     as_program = argv is None  # the `biped-hill` command itself, not a call from Python
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -51,16 +47,16 @@ def main(argv=None) -> int:
     _configure_logging(args.quiet)
     # SIGTERM stops the command like Ctrl-C, also while the final files are written: temporary
     # files are removed and the checkpoints kept (the default action would leave both behind)
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        return args.func(args)
+        with sigterm_as_interrupt():
+            return args.func(args)
     except BrokenPipeError:  # `biped-hill ... | head`: the reader has gone, so stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
     except SweepIncomplete as exc:
         hint = _resume_hint(args) if exc.folder is not None else ""
         print(f"biped-hill: {exc}{hint}", file=sys.stderr)
-        return 130 if "interrupted" in str(exc) else 1
+        return 130 if exc.interrupted else 1
     except KeyboardInterrupt:
         print(f"biped-hill: interrupted{_resume_hint(args)}", file=sys.stderr)
         return 130
@@ -68,7 +64,5 @@ def main(argv=None) -> int:
         print(f"biped-hill: error: {exc}", file=sys.stderr)
         return 2
     finally:
-        signal.signal(signal.SIGTERM, previous)
         if as_program:  # the outcome is decided: a late Ctrl-C must not turn it into a death by signal
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+            ignore_interrupts()

@@ -304,7 +304,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     _add_physical_options(p)
     s = p.add_argument_group("numerics")
     _add_samples_options(s)
-    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: by work size, up to all cores)")
     s.add_argument(
         "--scheduler",
         metavar="ADDRESS",

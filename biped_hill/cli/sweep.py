@@ -200,6 +200,7 @@ def _write_sweep_files(result, out: Path) -> list[Path]:
             0,
             result.n_gaits,
             out / PARTIAL,
+            interrupted=True,
         ) from None
     except BipedHillError as exc:
         raise BipedHillError(

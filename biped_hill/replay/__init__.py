@@ -18,6 +18,7 @@ import signal
 import time
 
 from ..model import Robot, load_robot
+from ..signals import sigterm_as_interrupt
 from .export import MOVIE_FPS, check_movie_path, export_html, export_movie
 from .frames import (
     FPS,
@@ -76,42 +77,32 @@ def replay(
     robot = robot or load_robot()
     own = server is None
     server = server or MeshcatServer()
-    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
-    received = []
-
-    def _terminate(signum, frame):
-        received.append(signum)  # remembered: code inside the scene may swallow the exception
-        raise KeyboardInterrupt
-
     try:
         if own:
             server.start()
-        for sig in previous:
-            signal.signal(sig, _terminate)
-        log.info("Meshcat viewer: %s", server.web_url)
-        if wait_for_viewer > 0:
-            log.info("waiting up to %g s for a browser to open it ...", wait_for_viewer)
-            if not _wait_for_viewer(server, wait_for_viewer):
-                log.info(
-                    "no browser connected within %g s; playing anyway "
-                    "(a browser that opens the URL now still gets the scene)",
-                    wait_for_viewer,
-                )
-        frames = build_scene(server.visualizer, result, robot, steps, speed, loop)
-        if received:  # interrupted while the scene was sent, and the interrupt was lost there
-            raise KeyboardInterrupt
-        if loop:
-            log.info("playing in a loop; Ctrl-C stops")
-            while True:
-                time.sleep(1.0)
-        time.sleep(frames.duration + 0.5)
-        return frames
+        with sigterm_as_interrupt(signal.SIGINT) as received:
+            log.info("Meshcat viewer: %s", server.web_url)
+            if wait_for_viewer > 0:
+                log.info("waiting up to %g s for a browser to open it ...", wait_for_viewer)
+                if not _wait_for_viewer(server, wait_for_viewer):
+                    log.info(
+                        "no browser connected within %g s; playing anyway "
+                        "(a browser that opens the URL now still gets the scene)",
+                        wait_for_viewer,
+                    )
+            frames = build_scene(server.visualizer, result, robot, steps, speed, loop)
+            if received:  # interrupted while the scene was sent, and the interrupt was lost there
+                raise KeyboardInterrupt
+            if loop:
+                log.info("playing in a loop; Ctrl-C stops")
+                while True:
+                    time.sleep(1.0)
+            time.sleep(frames.duration + 0.5)
+            return frames
     except KeyboardInterrupt:
         log.info("stopped")
         return None
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
         if own:
             server.stop()
 

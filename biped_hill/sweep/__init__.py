@@ -1,0 +1,109 @@
+"""The parameter sweep of the study: many gaits, each plan's dynamics solved once.
+
+The plan and the joint torques depend only on theta_knee (and the template); the extension
+geometry and the muscle parameters change only the cheap muscle layer. A sweep therefore
+has one *unit* of work per theta_knee: plan and solve the dynamics once, then score every
+geometry with :func:`~biped_hill.gait.score_geometries` (vectorized) for each muscle
+parameter set. Units run in this process or in worker processes, chosen by the work's size.
+
+Results are an ``xarray.Dataset`` with one dimension per swept parameter, in the paper's
+units (theta in degrees, L_ex in metres)::
+
+    dims: theta_knee, L_ex, theta_ex_knee, theta_ex_hip, k1, k2, c1, x_a0 [, muscle]
+
+Gait-level variables (F_max, COT_F, COT_Fh, feasible, peaks, infeasible_reasons, error)
+span all of them; the plan's residuals depend on theta_knee alone and carry only that
+dimension. Attributes record the package version and every parameter value used.
+
+The modules, in the order a sweep uses them:
+
+- :mod:`~biped_hill.sweep.grid`: the grid (:class:`SweepGrid`), the dimension and unit tables,
+  :class:`Optimum`, :class:`SweepResult` and :func:`find_optimum`;
+- :mod:`~biped_hill.sweep.tasks`: one task (a theta_knee and a chunk of geometries), the worker
+  cache of robots and plans, the scoring of a task;
+- :mod:`~biped_hill.sweep.engine`: how many processes, the process pool and Dask;
+- :mod:`~biped_hill.sweep.checkpoint`: the manifest and task files, resume, clean-up;
+- :mod:`~biped_hill.sweep.output`: the Dataset, NetCDF, the tidy CSV and its JSON sidecar;
+- :mod:`~biped_hill.sweep.run`: :func:`run_sweep` and :func:`resume_sweep`, the steps in order.
+"""
+
+from ..errors import SweepIncomplete
+from ..files import atomic_write
+from .checkpoint import (
+    MANIFEST,
+    PARTIAL,
+    TASK_FILE,
+    read_manifest,
+    remove_checkpoint,
+    sweep_from_manifest,
+    urdf_sha256,
+)
+from .engine import worker_count
+from .grid import (
+    BYTES_PER_GAIT,
+    DIMS,
+    GAIT_DIMS,
+    HILL_DIMS,
+    PLAN_VARS,
+    RESIDUALS,
+    UNITS,
+    Optimum,
+    SweepGrid,
+    SweepResult,
+    find_optimum,
+)
+from .output import (
+    CSV_FIRST,
+    csv_metadata,
+    metadata,
+    optimum_dict,
+    read_csv,
+    read_netcdf,
+    sidecar_path,
+    tidy_table,
+    write_csv,
+    write_netcdf,
+)
+from .run import resume_sweep, run_sweep
+from .tasks import DEFAULT_CHUNK, ENVIRONMENT_ERRORS, WorkerCache, clear_caches, muscle_names
+
+__all__ = [
+    "BYTES_PER_GAIT",
+    "CSV_FIRST",
+    "DEFAULT_CHUNK",
+    "DIMS",
+    "ENVIRONMENT_ERRORS",
+    "GAIT_DIMS",
+    "HILL_DIMS",
+    "MANIFEST",
+    "PARTIAL",
+    "PLAN_VARS",
+    "RESIDUALS",
+    "TASK_FILE",
+    "UNITS",
+    "Optimum",
+    "SweepGrid",
+    "SweepIncomplete",
+    "SweepResult",
+    "WorkerCache",
+    "atomic_write",
+    "clear_caches",
+    "csv_metadata",
+    "find_optimum",
+    "metadata",
+    "muscle_names",
+    "optimum_dict",
+    "read_csv",
+    "read_manifest",
+    "read_netcdf",
+    "remove_checkpoint",
+    "resume_sweep",
+    "run_sweep",
+    "sidecar_path",
+    "sweep_from_manifest",
+    "tidy_table",
+    "urdf_sha256",
+    "worker_count",
+    "write_csv",
+    "write_netcdf",
+]

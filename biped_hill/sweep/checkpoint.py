@@ -1,0 +1,228 @@
+"""Checkpoints of a sweep: the manifest, one file per finished task, resume, clean-up.
+
+A checkpoint folder holds ``manifest.json`` (every parameter of the sweep, so that a resume
+recomputes nothing else) and one ``task-KKKK-GGGGGGGGG.npz`` per finished task, each written
+atomically as the task finishes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import re
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import CheckpointError, OutputError, error_line
+from ..files import atomic_write, remove_stale_temporaries
+from ..params import FeasibilityRules, Sampling, TemplateParams
+from .grid import PLAN_VARS, RESIDUALS, SweepGrid
+from .tasks import _Task, muscle_names
+
+LOG = logging.getLogger("biped_hill")
+PARTIAL = "partial"  # the checkpoint folder's name inside the CLI's --out folder
+TASK_FILE = re.compile(r"^task-\d{4}-\d{9}\.npz$")
+MANIFEST = "manifest.json"
+
+
+def urdf_sha256(urdf) -> str | None:
+    """SHA-256 of a URDF file (None for the shipped model)."""
+    if urdf is None:
+        return None
+    return hashlib.sha256(Path(urdf).read_bytes()).hexdigest()
+
+
+def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None) -> dict:
+    out = {
+        "biped_hill_version": __version__,
+        "anchor": anchor,
+        "grid": asdict(grid),
+        "sampling": asdict(sampling),
+        "template": asdict(template),
+        "urdf": None if urdf is None else str(urdf),
+        "urdf_sha256": urdf_sha256(urdf),
+        "chunk": chunk,
+    }
+    # only when set, so that a checkpoint of the paper's rules keeps its manifest
+    if clearance is not None:
+        out["clearance"] = clearance
+    if rules is not None and rules != FeasibilityRules():
+        out["rules"] = asdict(rules)
+    return out
+
+
+def _recorded(manifest: dict) -> dict:
+    """A manifest as this version writes it: one written before the Hill convention was an
+    option recorded the physical convention implicitly."""
+    if isinstance(manifest.get("grid"), dict):
+        manifest["grid"].setdefault("hill_convention", "physical")
+        manifest["grid"].setdefault("arrangement", "single")
+        manifest["grid"].setdefault("sharing", "min-tension2")
+    if isinstance(manifest.get("sampling"), dict):  # written before the PMB sampling was an option
+        from ..params import PMB_SAMPLES
+
+        manifest["sampling"].setdefault("pmb_samples", PMB_SAMPLES)
+    manifest.setdefault("urdf_sha256", None)  # (a recorded URDF without its hash cannot be checked: refused)
+    return manifest
+
+
+def open_checkpoint(folder: Path, manifest: dict, tasks: list[_Task]) -> list[tuple[_Task, dict]]:
+    """Create the checkpoint folder (or check that it holds this sweep); the tasks found finished there.
+
+    Raises OutputError when the folder cannot be made, CheckpointError when it holds another
+    sweep; damaged task files are logged and computed again.
+    """
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{folder}: cannot create the checkpoint folder ({exc.strerror or exc})") from None
+    remove_stale_temporaries(folder)
+    mpath = folder / MANIFEST
+    if mpath.exists() or mpath.is_symlink():
+        if _recorded(read_manifest(folder)) != json.loads(json.dumps(manifest)):
+            raise CheckpointError(f"{folder}: holds a sweep with other parameters; use another folder")
+    else:
+        atomic_write(mpath, lambda p: p.write_text(json.dumps(manifest, indent=1)))
+    return _finished_tasks(folder, tasks)
+
+
+def _finished_tasks(folder: Path, tasks: list[_Task]) -> list[tuple[_Task, dict]]:
+    done, damaged = [], []
+    for task in tasks:
+        path = folder / f"{task.name}.npz"
+        if path.exists() and not path.is_file():
+            raise CheckpointError(f"{path}: not a file where a checkpoint belongs; remove it to resume")
+        if path.exists():
+            try:
+                done.append((task, _load_task(path, task)))
+            except ValueError as exc:
+                damaged.append(f"{path.name} ({exc})")
+    if damaged:
+        LOG.warning(
+            "biped-hill: recomputing %d damaged checkpoint(s) in %s: %s", len(damaged), folder, "; ".join(damaged)
+        )
+    return done
+
+
+def kept_gaits(folder: Path | None, tasks: list[_Task]) -> int:
+    """Gaits whose task file is in the checkpoint folder (0 without one)."""
+    return sum(t.size for t in tasks if folder is not None and (folder / f"{t.name}.npz").exists())
+
+
+def _damaged(mpath: Path, why: str) -> CheckpointError:
+    return CheckpointError(f"{mpath}: damaged manifest ({why}); delete {mpath.parent} to start over")
+
+
+def read_manifest(folder) -> dict:
+    """The manifest of a checkpoint folder, checked; CheckpointError naming the file if damaged."""
+    mpath = Path(folder) / MANIFEST
+    try:
+        m = json.loads(mpath.read_text())
+    except OSError as exc:
+        raise CheckpointError(f"{mpath}: cannot read ({exc.strerror or exc})") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise _damaged(mpath, error_line(exc)) from None
+    need = {"grid": dict, "sampling": dict, "template": dict, "chunk": int}
+    bad = [k for k, kind in need.items() if not isinstance(m, dict) or not isinstance(m.get(k), kind)]
+    if bad:
+        raise _damaged(mpath, f"missing or wrong {', '.join(bad)}")
+    return m
+
+
+def sweep_from_manifest(folder) -> dict:
+    """The run_sweep arguments recorded in a checkpoint folder (CheckpointError if unusable)."""
+    folder = Path(folder)
+    m = _recorded(read_manifest(folder))
+    mpath = folder / MANIFEST
+    try:
+        kwargs = dict(
+            grid=SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in m["grid"].items()}),
+            sampling=Sampling(**m["sampling"]),
+            template=TemplateParams(**m["template"]),
+            urdf=m.get("urdf"),
+            chunk=m["chunk"],
+            anchor=m.get("anchor", "hip"),
+            clearance=m.get("clearance"),
+            rules=FeasibilityRules(**m["rules"]) if "rules" in m else None,
+        )
+    except (TypeError, ValueError) as exc:
+        raise _damaged(mpath, error_line(exc)) from None
+    urdf = kwargs["urdf"]
+    if urdf is not None:
+        if not isinstance(urdf, str):
+            raise _damaged(mpath, f"urdf = {urdf!r}")
+        if not Path(urdf).is_file():
+            raise CheckpointError(f"{mpath}: the sweep's robot model {urdf} no longer exists")
+        if urdf_sha256(urdf) != m.get("urdf_sha256"):
+            raise CheckpointError(f"{mpath}: the sweep's robot model {urdf} changed since the sweep started")
+    return kwargs
+
+
+def remove_checkpoint(folder) -> bool:
+    """Delete the files a sweep wrote in its checkpoint folder, and the folder if then empty.
+
+    Other files (a user's) are never deleted; returns True when the folder is gone.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return True
+    remove_stale_temporaries(folder)
+    for p in folder.iterdir():
+        if (p.name == MANIFEST or TASK_FILE.match(p.name)) and p.is_file() and not p.is_symlink():
+            p.unlink()
+    try:
+        folder.rmdir()
+    except OSError:
+        LOG.warning("biped-hill: kept %s: it holds files the sweep did not write", folder)
+        return False
+    return True
+
+
+def _save_task(folder: Path, task: _Task, out: dict) -> None:
+    arrays = {k: v for k, v in out.items() if k not in ("plan", "environment")}
+    arrays["infeasible_reasons"] = np.asarray(arrays["infeasible_reasons"], dtype=str)
+    arrays["error"] = np.asarray(arrays["error"], dtype=str)
+    arrays["plan_names"] = np.array(list(out["plan"]), dtype=str)
+    arrays["plan_values"] = np.array(list(out["plan"].values()), dtype=float)
+
+    def write(p):
+        with open(p, "wb") as fh:
+            np.savez(fh, **arrays)
+
+    atomic_write(folder / f"{task.name}.npz", write)
+
+
+def _load_task(path: Path, task: _Task | None = None) -> dict:
+    """A saved task; ValueError when the file is damaged or does not fit ``task``."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
+            out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
+    except Exception as exc:  # truncated, garbage, empty, not an npz, missing arrays
+        raise ValueError(error_line(exc)) from None
+    if task is not None:
+        n = (task.g1 - task.g0, len(task.grid.hill_sets()))
+        shapes = {
+            "f_max": n,
+            "cot_f": n,
+            "cot_fh": n,
+            "feasible": n,
+            "infeasible_reasons": n,
+            "error": n,
+            "peak_tension": n + (len(muscle_names(task.grid, task.urdf)),),
+            "peak_fh": n + (len(muscle_names(task.grid, task.urdf)),),
+        }
+        for k, shape in shapes.items():
+            if k not in out or out[k].shape != shape:
+                raise ValueError(f"array {k} missing or of shape {getattr(out.get(k), 'shape', None)}, not {shape}")
+        if not set(out["plan"]) <= set(RESIDUALS) | set(PLAN_VARS):
+            raise ValueError("unknown plan variables")
+        if out["feasible"].dtype != bool or out["error"].dtype.kind != "U":
+            raise ValueError("arrays of the wrong type")
+    for k in ("infeasible_reasons", "error"):
+        out[k] = out[k].astype(object)
+    return out

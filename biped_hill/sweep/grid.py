@@ -1,0 +1,277 @@
+"""What a sweep covers and what it finds: the grid, the optimum, the result.
+
+The tables here name the Dataset's dimensions (:data:`DIMS`), their units in the files users
+read (:data:`UNITS`) and the plan variables recorded per theta_knee (:data:`RESIDUALS`,
+:data:`PLAN_VARS`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..display import html_table, short_repr
+from ..errors import ParameterError
+from ..limits import check_memory
+from ..muscle import GeometryBatch
+from ..params import GaitParams, Geometry, HillParams, TemplateParams, check_convention
+
+GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
+HILL_DIMS = ("k1", "k2", "c1", "x_a0")
+DIMS = GAIT_DIMS + HILL_DIMS
+# peak memory of one gait through the sweep: task arrays, the Dataset and the CSV table
+BYTES_PER_GAIT = 2048
+UNITS = {
+    "theta_knee": "deg",
+    "L_ex": "m",
+    "theta_ex_knee": "deg",
+    "theta_ex_hip": "deg",
+    "k1": "N/m",
+    "k2": "N/m",
+    "c1": "N s/m",
+    "x_a0": "m",
+}
+# the plan's residuals (MODEL section 5), per theta_knee: name -> (description, unit)
+RESIDUALS = {
+    "touchdown_hip_error_x": ("flight hip at t_f minus the next step's planned hip, x", "m"),
+    "touchdown_hip_error_z": ("flight hip at t_f minus the next step's planned hip, z", "m"),
+    "touchdown_toe_error_x": ("swing toe at t_f minus (L, 0), x", "m"),
+    "touchdown_toe_error_z": ("swing toe at t_f minus (L, 0), z", "m"),
+    "min_swing_toe_height": ("lowest height of leg 2's toe over the step", "m"),
+    "min_flight_toe1_height": ("lowest height of leg 1's toe in flight", "m"),
+    "min_grf_z": ("lowest vertical ground reaction in stance", "N"),
+    "max_friction_ratio": ("max |GRF_x| / GRF_z over stance", "1"),
+    "takeoff_grf_z": ("vertical ground reaction at the planned take-off", "N"),
+    "touchdown_impulse_x": ("ground impulse of the planned touch-down, x", "N s"),
+    "touchdown_impulse_z": ("ground impulse of the planned touch-down, z (negative: pulls)", "N s"),
+    "impact_energy_loss": ("kinetic energy lost at the planned touch-down", "J"),
+    "max_flight_base_residual": ("largest unbalanced base force in flight", "N"),
+}
+PLAN_VARS = {
+    "COT_joint": ("joint-level absolute-work cost of transport", "1"),
+    "COT_PMB": ("template cost of transport", "1"),
+}
+
+
+# the swept fields of SweepGrid, in the order of DIMS
+_SWEPT = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0")
+
+
+def _values(name: str, values) -> tuple[float, ...]:
+    from ..params import check_real
+
+    if values is None or isinstance(values, str | bytes):
+        raise ParameterError(name, values, "must be a number or a sequence of numbers")
+    if np.ndim(values) == 0:
+        values = (values,)
+    out = tuple(check_real(name, v) for v in values)
+    if not out:
+        raise ParameterError(name, values, "needs at least one value")
+    if len(set(out)) != len(out):
+        raise ParameterError(name, values, "values must be distinct")
+    return out
+
+
+@dataclass(frozen=True)
+class SweepGrid:
+    """The values of each swept parameter, in the paper's units (deg, m) and SI.
+
+    Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles.
+    ``hill_convention`` (not swept) is the Hill sign convention of every gait
+    (:class:`~biped_hill.params.HillConvention`; default "physical"); ``arrangement`` and
+    ``sharing`` (not swept) the muscle arrangement and force-sharing rule of every gait
+    (:mod:`biped_hill.actuation`; default the paper's four muscles, whose sharing is exact).
+    """
+
+    theta_knee: tuple = (30.0, 48.0, 66.0, 84.0)
+    l_ex: tuple = (0.10, 0.15, 0.20)
+    theta_ex_knee: tuple = (155.0, 165.0, 175.0)
+    theta_ex_hip: tuple = (155.0, 165.0, 175.0)
+    k1: tuple = (1.0e3,)
+    k2: tuple = (3.0e4,)
+    c1: tuple = (10.0,)
+    x_a0: tuple = (0.25,)
+    hill_convention: str = "physical"
+    arrangement: str = "single"
+    sharing: str = "min-tension2"
+
+    def __post_init__(self):
+        self._check_size()  # the size first: a grid too big for memory is refused before any work
+        for name in _SWEPT:
+            object.__setattr__(self, name, _values(name, getattr(self, name)))
+        check_convention(self.hill_convention, "hill_convention")
+        from ..actuation import ARRANGEMENTS, SHARING_RULES
+
+        for name, choices in (("arrangement", ARRANGEMENTS), ("sharing", SHARING_RULES)):
+            value = getattr(self, name)
+            if not isinstance(value, str) or value not in choices:
+                raise ParameterError(name, value, f"must be one of {', '.join(choices)}")
+        self._check_values()
+
+    def _check_size(self) -> None:
+        sizes = []
+        for name in _SWEPT:
+            value = getattr(self, name)
+            if value is None or isinstance(value, str | bytes):
+                raise ParameterError(name, value, "must be a number or a sequence of numbers")
+            try:
+                sizes.append(1 if np.ndim(value) == 0 else len(value))
+            except TypeError:
+                raise ParameterError(name, value, "must be a number or a sequence of numbers") from None
+        n = float(np.prod(np.array(sizes, dtype=float)))
+        check_memory("grid", "x".join(str(k) for k in sizes), n * BYTES_PER_GAIT, f"a grid of {n:.6g} gaits")
+
+    def _check_values(self) -> None:
+        """Every value through the parameter classes' own checks."""
+        for v in self.theta_knee:
+            GaitParams.from_degrees(v)
+        for v in self.l_ex:
+            Geometry(l_ex=v)
+        for v in self.theta_ex_knee:
+            Geometry.from_degrees(theta_ex_knee_deg=v)
+        for v in self.theta_ex_hip:
+            Geometry.from_degrees(theta_ex_hip_deg=v)
+        for k1, k2, c1, xa0 in self.hill_sets():
+            HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
+
+    def coords(self) -> dict[str, tuple]:
+        """Coordinate values per dimension name of the Dataset."""
+        return dict(zip(DIMS, (getattr(self, name) for name in _SWEPT), strict=True))
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(v) for v in self.coords().values())
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    def hill_sets(self):
+        return list(itertools.product(self.k1, self.k2, self.c1, self.x_a0))
+
+    def geometry_batch(self) -> GeometryBatch:
+        """All (L_ex, theta_ex_knee, theta_ex_hip) combinations, C order."""
+        l, k, h = (np.array(v) for v in (self.l_ex, self.theta_ex_knee, self.theta_ex_hip))
+        L, K, H = np.meshgrid(l, np.radians(k), np.radians(h), indexing="ij")
+        return GeometryBatch(L.ravel(), K.ravel(), H.ravel())
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The feasible grid point with the smallest COT_Fh (paper units).
+
+    ``anchor``, ``template``, ``clearance`` and ``hill_convention`` are the sweep's, so that
+    ``run_gait(*optimum.params())`` plans the same gait as the sweep did (its feasibility
+    rules are the sweep's ``rules`` attribute). ``arrangement`` and ``sharing`` are the sweep's
+    muscles: for another arrangement than "single" score the gait with
+    :func:`~biped_hill.gait.arrangement_layer` (``run_gait`` scores the paper's four muscles).
+    """
+
+    theta_knee: float
+    l_ex: float
+    theta_ex_knee: float
+    theta_ex_hip: float
+    k1: float
+    k2: float
+    c1: float
+    x_a0: float
+    f_max: float
+    cot_f: float
+    cot_fh: float
+    hill_convention: str = "physical"
+    anchor: str = "hip"
+    template: TemplateParams = field(default_factory=TemplateParams)
+    clearance: float | None = None
+    arrangement: str = "single"
+    sharing: str = "min-tension2"
+
+    def params(self) -> tuple[GaitParams, Geometry, HillParams]:
+        """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
+        return (
+            GaitParams.from_degrees(
+                self.theta_knee, template=self.template, anchor=self.anchor, clearance=self.clearance
+            ),
+            Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
+            HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0, convention=self.hill_convention),
+        )
+
+
+@dataclass(frozen=True, repr=False)
+class SweepResult:
+    """A finished sweep.
+
+    Attributes
+    ----------
+    dataset : xarray.Dataset
+    optimum : Optimum or None (None when no gait is feasible)
+    n_gaits, n_feasible, n_failed : int
+    elapsed : float
+        Wall time of the computation, s.
+    n_retry : int
+        Gaits that failed for a reason outside the model (a file, memory): their tasks are
+        not checkpointed, so ``resume_sweep`` computes them again.
+    """
+
+    dataset: object
+    optimum: Optimum | None
+    n_gaits: int
+    n_feasible: int
+    n_failed: int
+    elapsed: float = field(default=0.0, compare=False)
+    n_retry: int = 0
+
+    def _rows(self) -> list[tuple[str, str]]:
+        o = self.optimum
+        best = (
+            "none feasible"
+            if o is None
+            else f"theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, theta_ex_knee {o.theta_ex_knee:g} deg, "
+            f"theta_ex_hip {o.theta_ex_hip:g} deg, COT_Fh {o.cot_fh:.4f}"
+        )
+        return [
+            ("gaits", str(self.n_gaits)),
+            ("feasible", str(self.n_feasible)),
+            ("failed", str(self.n_failed)),
+            ("anchor", str(self.dataset.attrs.get("anchor", "hip"))),
+            ("optimum", best),
+        ]
+
+    def __repr__(self) -> str:
+        """Counts and the optimum (the table is ``dataset``)."""
+        return short_repr("SweepResult", self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table("SweepResult", self._rows())
+
+
+def find_optimum(ds) -> Optimum | None:
+    """The feasible, error-free gait with the smallest COT_Fh."""
+    ds = ds.transpose(*DIMS, ...)
+    ok = ds["feasible"].values & (ds["error"].values == "") & np.isfinite(ds["COT_Fh"].values)
+    if not ok.any():
+        return None
+    cot = np.where(ok, ds["COT_Fh"].values, np.inf)
+    idx = np.unravel_index(int(np.argmin(cot)), cot.shape)
+    point = {d: float(ds[d].values[i]) for d, i in zip(DIMS, idx, strict=True)}
+    return Optimum(
+        theta_knee=point["theta_knee"],
+        l_ex=point["L_ex"],
+        theta_ex_knee=point["theta_ex_knee"],
+        theta_ex_hip=point["theta_ex_hip"],
+        k1=point["k1"],
+        k2=point["k2"],
+        c1=point["c1"],
+        x_a0=point["x_a0"],
+        f_max=float(ds["F_max"].values[idx]),
+        cot_f=float(ds["COT_F"].values[idx]),
+        cot_fh=float(ds["COT_Fh"].values[idx]),
+        hill_convention=ds.attrs.get("hill_convention", "physical"),
+        anchor=ds.attrs.get("anchor", "hip"),
+        template=TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams(),
+        clearance=json.loads(ds.attrs["clearance"]) if "clearance" in ds.attrs else None,
+        arrangement=ds.attrs.get("arrangement", "single"),
+        sharing=ds.attrs.get("sharing", "min-tension2"),
+    )

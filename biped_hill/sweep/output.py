@@ -1,0 +1,199 @@
+"""A sweep's results as users read them: the xarray Dataset, NetCDF, the tidy CSV and its sidecar.
+
+The Dataset has one dimension per swept parameter, in the paper's units (theta in degrees,
+L_ex in metres); the plan's residuals carry only theta_knee. The CSV is the same table, one
+row per gait, with the metadata (:func:`metadata`) in a JSON file beside it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import BipedHillError
+from ..files import atomic_write
+from ..jsonio import dumps
+from ..params import Sampling, TemplateParams
+from .grid import DIMS, GAIT_DIMS, PLAN_VARS, RESIDUALS, UNITS, SweepGrid, SweepResult
+from .tasks import _Task, muscle_names
+
+# the gait-level variables: Dataset name -> (key in a task's results, description, unit)
+GAIT_VARS = {
+    "F_max": ("f_max", "max over muscles and time of |T|", "N"),
+    "COT_F": ("cot_f", "muscle-end cost of transport", "1"),
+    "COT_Fh": ("cot_fh", "contractile-element cost of transport", "1"),
+    "feasible": ("feasible", "moment arms keep their sign and the stance GRF_z >= 0", "1"),
+    "peak_tension": ("peak_tension", "each muscle's signed tension of largest magnitude", "N"),
+    "peak_Fh": ("peak_fh", "each muscle's signed contractile force of largest magnitude", "N"),
+    "infeasible_reasons": ("infeasible_reasons", "why a gait is infeasible (empty: feasible)", ""),
+    "error": ("error", "error that stopped a gait (empty: none)", ""),
+}
+
+
+def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, anchor, clearance, rules) -> dict:
+    return {
+        "title": "biped_hill parameter sweep",
+        "biped_hill_version": __version__,
+        "anchor": anchor,
+        "hill_convention": grid.hill_convention,
+        "arrangement": grid.arrangement,
+        "sharing": grid.sharing,
+        "clearance": dumps(clearance),
+        "rules": dumps(rules),
+        "grid": dumps(grid),
+        "sampling": dumps(sampling),
+        "template": dumps(template),
+        "urdf": "biped5 (package data)" if urdf is None else str(urdf),
+        "optimum_rule": "feasible grid point with the smallest COT_Fh",
+    }
+
+
+def _gait_arrays(grid: SweepGrid, results: list[tuple[_Task, dict]], n_m: int) -> dict:
+    """Each gait variable as (theta_knee, geometry, muscle set[, muscle]); gaits of no task: "not computed"."""
+    n_k, n_geo, n_hill = grid.shape[0], int(np.prod(grid.shape[1:4])), len(grid.hill_sets())
+    flat = {
+        "F_max": np.full((n_k, n_geo, n_hill), np.nan),
+        "COT_F": np.full((n_k, n_geo, n_hill), np.nan),
+        "COT_Fh": np.full((n_k, n_geo, n_hill), np.nan),
+        "feasible": np.zeros((n_k, n_geo, n_hill), dtype=bool),
+        "peak_tension": np.full((n_k, n_geo, n_hill, n_m), np.nan),
+        "peak_Fh": np.full((n_k, n_geo, n_hill, n_m), np.nan),
+        "infeasible_reasons": np.full((n_k, n_geo, n_hill), "", dtype=object),
+        "error": np.full((n_k, n_geo, n_hill), "not computed", dtype=object),
+    }
+    for task, out in results:
+        for name, (key, _, _) in GAIT_VARS.items():
+            flat[name][task.k, task.g0 : task.g1] = out[key]
+    return flat
+
+
+def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict, urdf=None):
+    """The sweep's Dataset from its tasks' results (in any order)."""
+    import xarray as xr
+
+    names = muscle_names(grid, urdf)
+    shape = grid.shape
+    plan_vars = {name: np.full(shape[0], np.nan) for name in list(RESIDUALS) + list(PLAN_VARS)}
+    for task, out in results:
+        for name, value in out["plan"].items():
+            plan_vars[name][task.k] = value
+    data_vars = {}
+    for name, array in _gait_arrays(grid, results, len(names)).items():
+        extra = array.shape[3:]
+        dims = DIMS + (("muscle",) if extra else ())
+        _, d, u = GAIT_VARS[name]
+        data_vars[name] = (dims, array.reshape(shape + extra), {"long_name": d, "units": u})
+    for name, array in plan_vars.items():
+        d, u = RESIDUALS.get(name) or PLAN_VARS[name]
+        data_vars[name] = (("theta_knee",), array, {"long_name": d, "units": u})
+    return xr.Dataset(
+        data_vars,
+        coords={**{k: (k, list(v), {"units": UNITS[k]}) for k, v in grid.coords().items()}, "muscle": names},
+        attrs=attrs,
+    )
+
+
+def write_netcdf(ds, path) -> Path:
+    """Write the Dataset as NetCDF (scipy's writer, no extra dependency), atomically.
+
+    Through the data store directly, without a lock: ``Dataset.to_netcdf`` looks for a
+    Dask scheduler to pick its lock, which imports dask (when installed) for nothing here.
+    """
+    from xarray.backends import ScipyDataStore
+
+    def write(p):
+        store = ScipyDataStore(str(p), mode="w", lock=False)
+        try:
+            ds.dump_to_store(store)
+        finally:
+            store.close()
+
+    return atomic_write(path, write)
+
+
+def read_netcdf(path):
+    import xarray as xr
+
+    return xr.load_dataset(path, engine="scipy")
+
+
+CSV_FIRST = list(GAIT_DIMS) + ["F_max", "COT_F", "COT_Fh", "feasible"]
+
+
+def tidy_table(ds):
+    """One row per gait, columns named as in the paper, then the residuals and the rest."""
+    df = ds[["F_max", "COT_F", "COT_Fh", "feasible", "infeasible_reasons", "error"]].to_dataframe().reset_index()
+    peaks = ds[["peak_tension", "peak_Fh"]].to_dataframe().unstack("muscle")
+    peaks.columns = [f"{name}_{m}" for name, m in peaks.columns]
+    df = df.merge(peaks.reset_index(), on=list(DIMS))
+    plan = ds[list(RESIDUALS) + list(PLAN_VARS)].to_dataframe().reset_index()
+    df = df.merge(plan, on="theta_knee")
+    rest = [c for c in df.columns if c not in CSV_FIRST + list(RESIDUALS) + ["infeasible_reasons", "error"]]
+    return df[CSV_FIRST + list(RESIDUALS) + rest + ["infeasible_reasons", "error"]]
+
+
+def metadata(ds) -> dict:
+    """What a sweep table was computed with: version, anchor, convention, clearance, rules, grid, ...
+
+    The same record is in the NetCDF attributes (grid, sampling and template as JSON text)
+    and in the JSON sidecar of the CSV (as JSON objects).
+    """
+    keys = ("biped_hill_version", "anchor", "hill_convention", "clearance", "rules", "grid", "sampling", "template")
+    meta = {k: ds.attrs[k] for k in (*keys, "urdf") if k in ds.attrs}
+    for k in ("clearance", "rules", "grid", "sampling", "template"):
+        if k in meta:
+            meta[k] = json.loads(meta[k])
+    return meta
+
+
+def sidecar_path(path) -> Path:
+    """The JSON file beside a sweep CSV that holds its metadata: ``sweep.csv`` -> ``sweep.json``."""
+    return Path(path).with_suffix(".json")
+
+
+def write_csv(ds, path) -> Path:
+    """The tidy table as a plain CSV that ``pandas.read_csv(path)`` reads as it is.
+
+    One header line, one row per gait, floats in their shortest round-trip form (``repr``),
+    NaN as ``NaN``. The metadata (:func:`metadata`) goes to the sidecar :func:`sidecar_path`
+    (``sweep.csv`` -> ``sweep.json``), written first, both atomically.
+    """
+    text = dumps(metadata(ds), indent=1) + "\n"
+    atomic_write(sidecar_path(path), lambda p: p.write_text(text, encoding="utf-8"))
+
+    def write(p):
+        with open(p, "w", newline="", encoding="utf-8") as fh:
+            tidy_table(ds).to_csv(fh, index=False, na_rep="NaN")
+
+    return atomic_write(path, write)
+
+
+def read_csv(path):
+    """The tidy table back (pandas DataFrame); empty strings stay empty strings."""
+    import pandas as pd
+
+    return pd.read_csv(path, keep_default_na=False, na_values=["NaN"])
+
+
+def csv_metadata(path) -> dict:
+    """The metadata of a sweep CSV, from its JSON sidecar."""
+    side = sidecar_path(path)
+    if not side.is_file():
+        raise BipedHillError(f"{path}: not a biped_hill sweep table (no metadata file {side.name} beside it)")
+    return json.loads(side.read_text(encoding="utf-8"))
+
+
+def optimum_dict(result: SweepResult) -> dict:
+    opt = None if result.optimum is None else asdict(result.optimum)
+    return {
+        "optimum": opt,
+        "n_gaits": result.n_gaits,
+        "n_feasible": result.n_feasible,
+        "n_failed": result.n_failed,
+        "elapsed_s": result.elapsed,
+        "version": __version__,
+    }

@@ -1,0 +1,153 @@
+"""Running a sweep: check the arguments, plan the tasks, load the checkpoint, execute, assemble."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..errors import BipedHillError, CheckpointError, ParameterError, SweepIncomplete
+from ..params import FeasibilityRules, GaitParams, Sampling, TemplateParams, check_type
+from ..template import solve_template
+from .checkpoint import MANIFEST, _manifest, kept_gaits, open_checkpoint, sweep_from_manifest
+from .engine import _Stopped, execute, worker_count
+from .grid import SweepGrid, SweepResult, find_optimum
+from .output import _assemble, _attrs
+from .tasks import DEFAULT_CHUNK, _robot, _tasks
+
+
+def _check_counts(jobs, chunk) -> None:
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ParameterError("jobs", jobs, "must be a positive integer")
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise ParameterError("chunk", chunk, "must be a positive integer")
+
+
+def run_sweep(
+    grid: SweepGrid | None = None,
+    sampling: Sampling | None = None,
+    template: TemplateParams | None = None,
+    urdf=None,
+    jobs: int | None = None,
+    progress: bool | None = False,
+    checkpoint=None,
+    chunk: int = DEFAULT_CHUNK,
+    scheduler: str | None = None,
+    anchor: str = "hip",
+    clearance: float | None = None,
+    rules: FeasibilityRules | None = None,
+) -> SweepResult:
+    """Run a sweep.
+
+    Parameters
+    ----------
+    grid : SweepGrid, optional
+        Default: the paper's 108 gaits.
+    sampling, template : optional
+        Shared by every gait.
+    urdf : path, optional
+        Robot model (default: the shipped biped5).
+    jobs : int, optional
+        Worker processes (1 runs in this process). Default: chosen by the size of the work,
+        one process below ``MIN_WORK_PER_PROCESS`` gaits' work (:func:`~biped_hill.sweep.engine.worker_count`),
+        at most all cores. Results are identical for any number.
+    progress : bool or None
+        Show a tqdm progress bar on stderr (None: only when stderr is a terminal).
+    checkpoint : path, optional
+        Folder for finished tasks. Each task is saved there (atomically) as it finishes;
+        tasks already there (from an interrupted run with the same parameters) are loaded,
+        not recomputed. Raises SweepIncomplete on an interrupt or a dead worker.
+    chunk : int
+        Geometry combinations per task.
+    scheduler : str, optional
+        Run the tasks on Dask instead of the local process pool: "local" starts a
+        LocalCluster of ``jobs`` worker processes on this machine, anything else is the
+        address of a running Dask scheduler ("tcp://host:8786"). Results are identical.
+    anchor : {"hip", "com"}
+        What follows the template in stance (see GaitParams).
+    clearance : float, optional
+        Swing-toe clearance of every plan, m (see GaitParams; None: the mirrored swing leg).
+    rules : FeasibilityRules, optional
+        Which rules make a gait infeasible (default: the paper's two).
+
+    A gait that raises is recorded in the ``error`` variable with its message, and the
+    sweep goes on; ``n_failed`` counts them.
+    """
+    check_type("grid", grid, SweepGrid)
+    check_type("sampling", sampling, Sampling)
+    check_type("template", template, TemplateParams)
+    grid = grid or SweepGrid()
+    sampling = sampling or Sampling()
+    template = template or TemplateParams()
+    _check_counts(jobs, chunk)
+    GaitParams(anchor=anchor, clearance=clearance)  # validates them
+    rules = rules or FeasibilityRules()
+    start = time.perf_counter()
+    if urdf is not None:  # recorded absolute: a resume from another folder finds the same file
+        urdf = str(Path(urdf).absolute())
+    solved = _shared_template(template, sampling, urdf)
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules)
+    folder = None if checkpoint is None else Path(checkpoint)
+    done = []
+    if folder is not None:
+        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor, clearance, rules)
+        done = open_checkpoint(folder, manifest, tasks)
+    remaining = [t for t in tasks if not any(t is d for d, _ in done)]
+    workers = worker_count(jobs, remaining, scheduler)
+    results = done + _execute_tasks(grid, tasks, done, remaining, workers, folder, scheduler, progress, anchor)
+    results.sort(key=lambda r: (r[0].k, r[0].g0))
+    ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor, clearance, rules), urdf)
+    return SweepResult(
+        dataset=ds,
+        optimum=find_optimum(ds),
+        n_gaits=grid.size,
+        n_feasible=int((ds["feasible"].values & (ds["error"].values == "")).sum()),
+        n_failed=int((ds["error"].values != "").sum()),
+        elapsed=time.perf_counter() - start,
+        n_retry=sum(t.size for t, out in results if out.get("environment")),
+    )
+
+
+def _shared_template(template: TemplateParams, sampling: Sampling, urdf):
+    """The one template of every plan of the sweep (workers get it with their task); None when
+    it cannot be solved (each task then records the error for its gaits)."""
+    robot = _robot(urdf)  # a missing or malformed model is bad input (ModelError), not 108 failures
+    try:
+        return solve_template(template, robot.mass, sampling.ode_rtol)
+    except BipedHillError:
+        return None
+
+
+def _execute_tasks(grid, tasks, done, remaining, jobs, folder, scheduler, progress, anchor) -> list:
+    """Run the remaining tasks behind a progress bar; SweepIncomplete when they stop early."""
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=grid.size,
+        initial=sum(t.size for t, _ in done),
+        unit="gait",
+        desc=f"sweep, {anchor} anchor",
+        disable=(None if progress is None else not progress),
+        file=sys.stderr,
+    )
+    try:
+        return execute(remaining, jobs, folder, bar, scheduler)
+    except _Stopped as why:
+        kept = kept_gaits(folder, tasks)
+        where = f"; {kept} of {grid.size} gaits are kept in {folder}" if folder is not None else ""
+        raise SweepIncomplete(f"sweep {why}{where}", kept, grid.size, folder, why.interrupted) from None
+    finally:
+        bar.close()
+
+
+def resume_sweep(
+    checkpoint, jobs: int | None = None, progress: bool | None = False, scheduler: str | None = None
+) -> SweepResult:
+    """Finish an interrupted sweep from its checkpoint folder (parameters from its manifest)."""
+    folder = Path(checkpoint)
+    mpath = folder / MANIFEST
+    if not (mpath.exists() or mpath.is_symlink()):
+        raise CheckpointError(f"{folder}: no sweep to resume (no {MANIFEST})")
+    return run_sweep(
+        jobs=jobs, progress=progress, checkpoint=folder, scheduler=scheduler, **sweep_from_manifest(folder)
+    )

@@ -1,0 +1,265 @@
+"""One unit of a sweep's work: a task, what a worker caches, how a task is scored.
+
+A task is one theta_knee and one chunk of the geometry combinations (all muscle sets).
+Workers cache their robot and their last plans (:class:`WorkerCache`), so a theta_knee is
+planned once per worker; with the default chunk size the paper's grid is 4 tasks and 4
+dynamics solves. :func:`_run_task` never raises for a failing gait: it records the error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..energetics import UNPHYSICAL_REASON
+from ..errors import error_line
+from ..gait import plan_gait, score_arrangement, score_geometries
+from ..model import load_robot
+from ..params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .grid import SweepGrid
+
+DEFAULT_CHUNK = 4096  # geometry combinations per task
+# failures that come from the machine (memory, files), not from the gait: a resume retries them
+ENVIRONMENT_ERRORS = (OSError, MemoryError, ImportError)
+
+
+class WorkerCache:
+    """The robots and the newest plans of one process (each worker has its own).
+
+    Parameters
+    ----------
+    keep : int
+        Plans kept; the oldest is forgotten first. A worker plans the tasks of one
+        theta_knee after another, so a few are enough.
+    """
+
+    def __init__(self, keep: int = 4):
+        self.keep = keep
+        self.robots: dict = {}
+        self.plans: dict = {}
+
+    def clear(self) -> None:
+        self.robots.clear()
+        self.plans.clear()
+
+    def robot(self, urdf):
+        """The robot of ``urdf`` (None: the shipped biped5), loaded once."""
+        key = None if urdf is None else str(urdf)
+        if key not in self.robots:
+            self.robots[key] = load_robot(urdf)
+        return self.robots[key]
+
+    def plan(self, key, make):
+        """The plan remembered under ``key``, else ``make()`` (remembered)."""
+        if key not in self.plans:
+            if len(self.plans) >= self.keep:
+                self.plans.pop(next(iter(self.plans)))
+            self.plans[key] = make()
+        return self.plans[key]
+
+
+CACHE = WorkerCache()
+
+
+def clear_caches() -> None:
+    """Forget the robots and plans this process has cached for sweeps (benchmarks use it)."""
+    CACHE.clear()
+
+
+def _robot(urdf):
+    return CACHE.robot(urdf)
+
+
+def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None):
+    """The plan of one theta_knee (remembered); ``solved`` is the sweep's shared template."""
+    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor, clearance)
+
+    def make():
+        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor, clearance=clearance)
+        return plan_gait(_robot(urdf), gait, sampling, solved)
+
+    return CACHE.plan(key, make)
+
+
+def _reasons(
+    fails: np.ndarray,
+    lifts_off: bool,
+    strict=(),
+    strained=None,
+    unphysical: bool = False,
+    unshared: bool | None = None,
+    names=(1, 2, 3, 4),
+    slack=None,
+) -> str:
+    parts = [f"muscle {names[i]}: moment arm changes sign or vanishes" for i in np.nonzero(fails)[0]]
+    if slack is not None:
+        parts += [f"muscle {names[i]}: tendon slack length not positive" for i in np.nonzero(slack)[0]]
+    if lifts_off:
+        parts.append("stance vertical ground reaction negative")
+    parts += list(strict)  # the strict rules of the plan (toes, impulse, friction)
+    if strained is not None:
+        parts += [f"muscle {names[i]}: tendon strain above the limit" for i in np.nonzero(strained)[0]]
+    if unphysical:
+        parts.append(UNPHYSICAL_REASON)
+    if unshared:
+        parts.append("no tensions within the muscles' limits produce the torques at some sample")
+    return "; ".join(parts)
+
+
+@dataclass(frozen=True)
+class _Task:
+    k: int  # index of theta_knee
+    g0: int  # geometry slice [g0, g1) of the C-ordered (L_ex, theta_ex_knee, theta_ex_hip) combinations
+    g1: int
+    grid: SweepGrid
+    sampling: Sampling
+    template: TemplateParams
+    urdf: object
+    anchor: str = "hip"
+    solved: object = field(default=None, compare=False, repr=False)  # the shared Template
+    clearance: float | None = None
+    rules: FeasibilityRules = field(default_factory=FeasibilityRules)
+
+    @property
+    def name(self) -> str:
+        return f"task-{self.k:04d}-{self.g0:09d}"
+
+    @property
+    def size(self) -> int:
+        return (self.g1 - self.g0) * len(self.grid.hill_sets())
+
+
+def _plan_values(planned) -> dict:
+    plan = planned.plan
+    res = plan.residuals
+    return {
+        "touchdown_hip_error_x": res.touchdown_hip_error[0],
+        "touchdown_hip_error_z": res.touchdown_hip_error[1],
+        "touchdown_toe_error_x": res.touchdown_toe_error[0],
+        "touchdown_toe_error_z": res.touchdown_toe_error[1],
+        "min_swing_toe_height": res.min_swing_toe_height,
+        "min_flight_toe1_height": res.min_flight_toe1_height,
+        "min_grf_z": planned.min_grf_z,
+        "max_friction_ratio": planned.max_friction_ratio,
+        "takeoff_grf_z": float(planned.dynamics.grf[-1, 1]),
+        "touchdown_impulse_x": plan.touchdown_impulse[0],
+        "touchdown_impulse_z": plan.touchdown_impulse[1],
+        "impact_energy_loss": plan.impact_energy_loss,
+        "max_flight_base_residual": planned.max_flight_base_residual,
+        "COT_joint": planned.cot_joint,
+        "COT_PMB": planned.cot_pmb,
+    }
+
+
+def muscle_names(grid: SweepGrid, urdf=None) -> list:
+    """The sweep's ``muscle`` coordinate: 1..4 for the paper's arrangement, else the names."""
+    if grid.arrangement == "single":
+        return [1, 2, 3, 4]
+    from ..actuation import arrangement
+
+    return list(arrangement(grid.arrangement, _robot(urdf), Geometry()).names)
+
+
+def _score(robot, planned, geos, hill, grid: SweepGrid, rules):
+    """The vectorized muscle layer of the grid's arrangement (the paper's: score_geometries)."""
+    if grid.arrangement == "single":
+        return score_geometries(robot, planned, geos, hill, rules=rules)
+    return score_arrangement(robot, planned, geos, hill, grid.arrangement, grid.sharing, rules)
+
+
+def _empty_out(n_geo: int, n_hill: int, n_m: int) -> dict:
+    """A task's results before scoring: NaN, infeasible, no reason, no error."""
+    return {
+        "f_max": np.full((n_geo, n_hill), np.nan),
+        "cot_f": np.full((n_geo, n_hill), np.nan),
+        "cot_fh": np.full((n_geo, n_hill), np.nan),
+        "feasible": np.zeros((n_geo, n_hill), dtype=bool),
+        "peak_tension": np.full((n_geo, n_hill, n_m), np.nan),
+        "peak_fh": np.full((n_geo, n_hill, n_m), np.nan),
+        "infeasible_reasons": np.full((n_geo, n_hill), "", dtype=object),
+        "error": np.full((n_geo, n_hill), "", dtype=object),
+        "plan": {},
+        "environment": False,  # a failure caused by the machine, not the gait: never checkpointed
+    }
+
+
+def _score_parts(robot, planned, geos, hill, task, out: dict, h: int) -> list:
+    """(geometry indices, scores) of one muscle set; a failing batch is scored gait by gait,
+    each failing gait's error recorded in ``out``."""
+    try:
+        return [(np.arange(len(geos)), _score(robot, planned, geos, hill, task.grid, task.rules))]
+    except Exception:  # isolate the failing gaits: score them one by one
+        parts = []
+        for g in range(len(geos)):
+            try:
+                parts.append((np.array([g]), _score(robot, planned, geos[g : g + 1], hill, task.grid, task.rules)))
+            except Exception as exc:
+                out["error"][g, h] = error_line(exc)
+                out["environment"] = out["environment"] or isinstance(exc, ENVIRONMENT_ERRORS)
+        return parts
+
+
+def _record(out: dict, h: int, idx, sc, lifts_off: bool, strict, names) -> None:
+    """Store the scores ``sc`` of the geometries ``idx`` for muscle set ``h``."""
+    out["f_max"][idx, h] = sc.f_max
+    out["cot_f"][idx, h] = sc.cot_f
+    out["cot_fh"][idx, h] = sc.cot_fh
+    out["feasible"][idx, h] = sc.feasible
+    out["peak_tension"][idx, h] = sc.peak_tension
+    out["peak_fh"][idx, h] = sc.peak_fh
+    for j, g in enumerate(idx):
+        out["infeasible_reasons"][g, h] = _reasons(
+            sc.moment_arm_fails[j],
+            lifts_off,
+            strict,
+            sc.strain_fails[j],
+            sc.unphysical[j],
+            None if sc.sharing_fails is None else sc.sharing_fails[j],
+            names,
+            None if sc.slack_fails is None else sc.slack_fails[j],
+        )
+
+
+def _run_task(task: _Task) -> dict:
+    """Score one task. Never raises for a failing gait: errors are recorded per gait."""
+    grid = task.grid
+    hills = grid.hill_sets()
+    names = [1, 2, 3, 4]
+    try:
+        names = muscle_names(grid, task.urdf)
+    except Exception:  # the model is loaded (and its error recorded) below
+        pass
+    out = _empty_out(task.g1 - task.g0, len(hills), len(names))
+    try:
+        robot = _robot(task.urdf)
+    except Exception as exc:  # the model file went away or changed: not a property of the gaits
+        out["error"][:] = error_line(exc)
+        out["environment"] = True
+        return out
+    try:
+        planned = _planned(
+            grid.theta_knee[task.k], task.sampling, task.template, task.urdf, task.anchor, task.solved, task.clearance
+        )
+    except Exception as exc:  # recorded for every gait of the task; the sweep goes on
+        out["error"][:] = error_line(exc)
+        out["environment"] = isinstance(exc, ENVIRONMENT_ERRORS)
+        return out
+    out["plan"] = _plan_values(planned)
+    strict = planned.strict_reasons(task.rules)
+    geos = grid.geometry_batch()[task.g0 : task.g1]
+    for h, (k1, k2, c1, xa0) in enumerate(hills):
+        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0, convention=grid.hill_convention)
+        for idx, sc in _score_parts(robot, planned, geos, hill, task, out, h):
+            _record(out, h, idx, sc, planned.lifts_off, strict, names)
+    return out
+
+
+def _tasks(grid, sampling, template, urdf, chunk, anchor, solved=None, clearance=None, rules=None) -> list[_Task]:
+    n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
+    rules = rules or FeasibilityRules()
+    return [
+        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved, clearance, rules)
+        for k in range(len(grid.theta_knee))
+        for g0 in range(0, n_geo, chunk)
+    ]
