@@ -96,18 +96,26 @@ __all__ = [
 ]
 
 
-def __getattr__(name):
-    if name in _API:
-        import importlib
+def _lazy_names(package: str, names: dict, namespace: dict):
+    """``__getattr__`` and ``__dir__`` for a package whose ``names`` (name -> submodule) are
+    imported from their submodule on first use, then kept in ``namespace``."""
 
-        value = getattr(importlib.import_module(f".{_API[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    def __getattr__(name):
+        if name in names:
+            import importlib
+
+            value = getattr(importlib.import_module(f".{names[name]}", package), name)
+            namespace[name] = value
+            return value
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+
+    def __dir__():
+        return sorted(set(namespace) | set(names))
+
+    return __getattr__, __dir__
 
 
-def __dir__():
-    return sorted(set(globals()) | set(_API))
+__getattr__, __dir__ = _lazy_names(__name__, _API, globals())
 
 
 class _Package(_types.ModuleType):

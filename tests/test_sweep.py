@@ -267,3 +267,18 @@ def test_optimum_params_keep_the_sweeps_anchor_and_template():
     assert gait.anchor == "com" and gait.template == template and gait.clearance == 0.02
     again = run_gait(gait, geometry, hill, SAMPLING)
     assert again.summary.cot_fh == pytest.approx(sweep.optimum.cot_fh, rel=1e-12)
+
+
+def test_importing_the_sweep_package_loads_neither_pinocchio_nor_scipy_nor_xarray():
+    """The grid, the tables and the readers are importable without the gait pipeline; running
+    a sweep imports what it needs when it needs it."""
+    import subprocess
+    import sys
+
+    heavy = "('pinocchio', 'scipy', 'xarray', 'pandas', 'biped_hill.gait', 'concurrent.futures')"
+    code = (
+        "import sys; from biped_hill.sweep import SweepGrid, read_netcdf, find_optimum, DIMS; "
+        f"print(sorted(m for m in {heavy} if m in sys.modules))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == "[]", proc.stdout + proc.stderr

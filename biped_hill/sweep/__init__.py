@@ -27,6 +27,7 @@ The modules, in the order a sweep uses them:
 - :mod:`~biped_hill.sweep.run`: :func:`run_sweep` and :func:`resume_sweep`, the steps in order.
 """
 
+from .. import _lazy_names
 from ..errors import SweepIncomplete
 from ..files import atomic_write
 from .checkpoint import (
@@ -38,7 +39,6 @@ from .checkpoint import (
     sweep_from_manifest,
     urdf_sha256,
 )
-from .engine import worker_count
 from .grid import (
     BYTES_PER_GAIT,
     DIMS,
@@ -64,8 +64,22 @@ from .output import (
     write_csv,
     write_netcdf,
 )
-from .run import resume_sweep, run_sweep
-from .tasks import DEFAULT_CHUNK, ENVIRONMENT_ERRORS, WorkerCache, clear_caches, muscle_names
+
+# run, tasks and engine need Pinocchio and the gait pipeline: imported on first use, so that
+# the tables, the grid and the readers of results (read_netcdf, find_optimum) stay light
+_LAZY = {
+    "run_sweep": "run",
+    "resume_sweep": "run",
+    "DEFAULT_CHUNK": "tasks",
+    "ENVIRONMENT_ERRORS": "tasks",
+    "WorkerCache": "tasks",
+    "clear_caches": "tasks",
+    "muscle_names": "tasks",
+    "worker_count": "engine",
+}
+
+
+__getattr__, __dir__ = _lazy_names(__name__, _LAZY, globals())
 
 __all__ = [
     "BYTES_PER_GAIT",

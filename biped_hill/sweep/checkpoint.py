@@ -13,6 +13,7 @@ import logging
 import re
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,7 +22,9 @@ from ..errors import CheckpointError, OutputError, error_line
 from ..files import atomic_write, remove_stale_temporaries
 from ..params import FeasibilityRules, Sampling, TemplateParams
 from .grid import PLAN_VARS, RESIDUALS, SweepGrid
-from .tasks import _Task, muscle_names
+
+if TYPE_CHECKING:
+    from .tasks import _Task
 
 LOG = logging.getLogger("biped_hill")
 PARTIAL = "partial"  # the checkpoint folder's name inside the CLI's --out folder
@@ -205,6 +208,8 @@ def _load_task(path: Path, task: _Task | None = None) -> dict:
     except Exception as exc:  # truncated, garbage, empty, not an npz, missing arrays
         raise ValueError(error_line(exc)) from None
     if task is not None:
+        from .tasks import muscle_names
+
         n = (task.g1 - task.g0, len(task.grid.hill_sets()))
         shapes = {
             "f_max": n,

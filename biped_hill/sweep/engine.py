@@ -8,11 +8,9 @@ folder as it finishes, and stops cleanly on Ctrl-C, SIGTERM, a dead or a stopped
 from __future__ import annotations
 
 import importlib
-import multiprocessing as mp
 import os
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ..errors import BipedHillError, error_line
@@ -93,7 +91,8 @@ def execute(tasks, jobs: int, folder: Path | None, bar, scheduler: str | None = 
 
 
 def _execute_pool(tasks, jobs: int, finished) -> None:
-    from concurrent.futures import FIRST_COMPLETED, wait
+    import multiprocessing as mp  # here: a sweep in one process needs neither
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
     context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None

@@ -16,7 +16,6 @@ import numpy as np
 from ..display import html_table, short_repr
 from ..errors import ParameterError
 from ..limits import check_memory
-from ..muscle import GeometryBatch
 from ..params import GaitParams, Geometry, HillParams, TemplateParams, check_convention
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
@@ -152,8 +151,11 @@ class SweepGrid:
     def hill_sets(self):
         return list(itertools.product(self.k1, self.k2, self.c1, self.x_a0))
 
-    def geometry_batch(self) -> GeometryBatch:
-        """All (L_ex, theta_ex_knee, theta_ex_hip) combinations, C order."""
+    def geometry_batch(self):
+        """All (L_ex, theta_ex_knee, theta_ex_hip) combinations, C order (a
+        :class:`~biped_hill.muscle.GeometryBatch`)."""
+        from ..muscle import GeometryBatch  # here: the muscle layer needs Pinocchio, the grid does not
+
         l, k, h = (np.array(v) for v in (self.l_ex, self.theta_ex_knee, self.theta_ex_hip))
         L, K, H = np.meshgrid(l, np.radians(k), np.radians(h), indexing="ij")
         return GeometryBatch(L.ravel(), K.ravel(), H.ravel())

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,7 +20,9 @@ from ..files import atomic_write
 from ..jsonio import dumps
 from ..params import Sampling, TemplateParams
 from .grid import DIMS, GAIT_DIMS, PLAN_VARS, RESIDUALS, UNITS, SweepGrid, SweepResult
-from .tasks import _Task, muscle_names
+
+if TYPE_CHECKING:
+    from .tasks import _Task
 
 # the gait-level variables: Dataset name -> (key in a task's results, description, unit)
 GAIT_VARS = {
@@ -74,6 +77,8 @@ def _gait_arrays(grid: SweepGrid, results: list[tuple[_Task, dict]], n_m: int) -
 def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict, urdf=None):
     """The sweep's Dataset from its tasks' results (in any order)."""
     import xarray as xr
+
+    from .tasks import muscle_names
 
     names = muscle_names(grid, urdf)
     shape = grid.shape
