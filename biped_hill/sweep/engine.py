@@ -81,6 +81,7 @@ def execute(tasks, jobs: int, folder: Path | None, bar, scheduler: str | None = 
             if scheduler is not None:
                 _execute_dask(tasks, scheduler, jobs, finished)
             elif jobs == 1:
+                _import_xarray_meanwhile()
                 for task in tasks:
                     finished(task, _tasks_module._run_task(task))
             else:
@@ -105,8 +106,7 @@ def _execute_pool(tasks, jobs: int, finished) -> None:
     stopped = True
     try:
         futures = {pool.submit(_tasks_module._run_task, t): t for t in tasks}
-        # the workers are forked now: import xarray (for the results) while they compute
-        threading.Thread(target=importlib.import_module, args=("xarray",), daemon=True).start()
+        _import_xarray_meanwhile()  # the workers are forked now
         try:
             pending, stopped_since = set(futures), {}
             while pending:
@@ -123,6 +123,11 @@ def _execute_pool(tasks, jobs: int, finished) -> None:
                 if proc.is_alive():  # a stopped worker ignores SIGTERM until continued
                     proc.kill() if _process_state(proc.pid) == "T" else proc.terminate()
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _import_xarray_meanwhile() -> None:
+    """Import xarray (for the results) in a thread while the tasks are computed."""
+    threading.Thread(target=importlib.import_module, args=("xarray",), daemon=True).start()
 
 
 def _process_state(pid: int) -> str:
