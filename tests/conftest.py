@@ -38,3 +38,13 @@ def assert_close(actual, expected, tol, what, times=None):
         raise AssertionError(
             f"{what}: |error| {err[idx]:.3e} > {tol:.1e}{where}: got {actual[idx]!r}, expected {expected[idx]!r}"
         )
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """The figure functions return open Figures (never shown); close them after each test."""
+    yield
+    import sys
+
+    if "matplotlib.pyplot" in sys.modules:
+        sys.modules["matplotlib.pyplot"].close("all")
