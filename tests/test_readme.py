@@ -37,3 +37,19 @@ def test_readme_reads_top_down_for_a_newcomer():
     assert text.index("## Command line") < text.index("## Library")
     links = re.findall(r"\]\((docs/api/[^)]+)\)", text)
     assert links and all((README.parent / link).is_file() for link in links)
+
+
+def test_readme_layout_names_every_module():
+    # the Layout section is how a newcomer finds a module: it must name each one that exists
+    text = README.read_text()
+    layout = text[text.index("## Layout") :]
+    pkg = README.parent / "biped_hill"
+    missing = []
+    for path in sorted(pkg.rglob("*.py")):
+        rel = path.relative_to(pkg)
+        if rel.name in ("__init__.py", "__main__.py"):
+            continue
+        name = rel.stem
+        if f"`{name}`" not in layout and f"`{rel.parent.name}/{name}.py`" not in layout:
+            missing.append(str(rel))
+    assert not missing, f"README Layout does not name: {missing}"
