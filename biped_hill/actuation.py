@@ -101,6 +101,15 @@ class Arrangement:
     def __len__(self) -> int:
         return len(self.muscles)
 
+    def take(self, index) -> Arrangement:
+        """The arrangement of the geometries ``index`` of one built for a geometry batch (site
+        coordinates that are arrays indexed, floats kept)."""
+        pick = lambda c: np.asarray(c)[index] if np.ndim(c) else c  # noqa: E731
+        site = lambda st: Site(st.body, pick(st.x), pick(st.z))  # noqa: E731
+        return Arrangement(
+            self.name, tuple(Muscle(m.name, site(m.origin), site(m.insertion), m.tension_only) for m in self.muscles)
+        )
+
 
 @dataclass(frozen=True)
 class SiteParams:
@@ -246,6 +255,23 @@ def arrangement(name: str, robot: Robot, geometry: Geometry | None = None, sites
     return ARRANGEMENTS[name](robot, geometry, sites)
 
 
+def distinct_sites(arr: Arrangement) -> tuple[Arrangement, np.ndarray | None]:
+    """The distinct site sets of an arrangement built for a geometry batch, and per geometry the
+    index of its set (None for an arrangement of one geometry). Sites that do not depend on some
+    geometry parameter (the antagonist and bi-articular sites do not depend on the extension
+    angles) make many geometries share one set, whose kinematics and sharing are then computed
+    once."""
+    coords = [
+        np.asarray(c, dtype=float) for mu in arr.muscles for st in (mu.origin, mu.insertion) for c in (st.x, st.z)
+    ]
+    shape = np.broadcast_shapes(*(c.shape for c in coords))
+    if not shape:
+        return arr, None
+    table = np.stack([np.broadcast_to(c, shape) for c in coords], axis=-1)  # (G, coordinates)
+    _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
+    return arr.take(first), inverse.ravel()
+
+
 # ---------------------------------------------------------------------------- kinematics
 @dataclass(frozen=True)
 class PathKinematics:
@@ -268,24 +294,150 @@ class PathKinematics:
     dmoment_arm: np.ndarray
 
 
-def _site_jet(robot: Robot, pos, phi, trig, site: Site):
-    """World position (x, z) of a site as jets over (..., n) (a geometry batch leads)."""
-    j = robot.model.getJointId(BODIES[site.body])
-    s, c = trig[j]
-    order = pos[j][0].order
-    # constants as jets, so that a geometry axis (G, 1) broadcasts against the samples, not the orders
-    bx = jets.Jet.constant(np.asarray(site.x, dtype=float)[..., None], order)
-    bz = jets.Jet.constant(np.asarray(site.z, dtype=float)[..., None], order)
-    return pos[j][0] + (bx * c - bz * s), pos[j][1] + (bx * s + bz * c)
-
-
-def _joint_chain(robot: Robot, body: str) -> list[int]:
+def _ancestors(robot: Robot, body: str) -> frozenset:
     """Joint indices from the body's parent joint up to the root."""
-    out, j = [], robot.model.getJointId(BODIES[body])
+    out, j = set(), robot.model.getJointId(BODIES[body])
     while j > 0:
-        out.append(j)
+        out.add(j)
         j = robot.model.parents[j]
-    return out
+    return frozenset(out)
+
+
+class PathModel:
+    """An arrangement compiled for fast evaluation: index arrays of its sites and of the joints
+    each muscle spans, built once; :meth:`kinematics` and :meth:`geometry` then cost a handful of
+    array operations over muscles, samples and geometries together.
+
+    The bodies' motion (origin and angle of each body's joint frame with their time derivatives)
+    depends on the plan only and comes from :func:`biped_hill.model.joint_kinematics` once per call,
+    not once per site or geometry. A muscle's end moves with ``d(end)/dq_j = sign_j perp(end -
+    joint_j)`` for each revolute joint above it; a joint above both ends moves the muscle rigidly
+    and has no moment arm (exactly zero, not a rounding residue).
+
+    Parameters
+    ----------
+    robot : Robot
+    arr : Arrangement
+        Site coordinates may be floats or arrays (G,) (a geometry batch).
+    """
+
+    def __init__(self, robot: Robot, arr: Arrangement):
+        self.robot, self.arrangement = robot, arr
+        model, chain = robot.model, robot.chain
+        self._body_joint = [model.getJointId(BODIES[b]) for b in BODIES]
+        index = {b: i for i, b in enumerate(BODIES)}
+        ends = [m.origin for m in arr.muscles] + [m.insertion for m in arr.muscles]  # (2 m,)
+        coords = [np.asarray(c, dtype=float) for s in ends for c in (s.x, s.z)]
+        shape = np.broadcast_shapes(*(c.shape for c in coords))
+        self.batch = shape  # () or (G,)
+        both = np.stack([np.broadcast_to(c, shape) for c in coords], axis=-1).reshape(shape + (len(ends), 2))
+        # a site several muscles share is computed once: the distinct (body, coordinates) and each end's
+        keys = [(s.body, both[..., e, :].tobytes()) for e, s in enumerate(ends)]
+        distinct = list(dict.fromkeys(keys))
+        first = [keys.index(k) for k in distinct]
+        self._end_site = np.array([distinct.index(k) for k in keys], dtype=int)  # (2 m,) -> site
+        self._site_body = np.array([index[ends[e].body] for e in first], dtype=int)
+        self._x, self._z = both[..., first, 0], both[..., first, 1]  # (..., sites)
+        m = len(arr)
+        joints = [model.getJointId(n) for n in JOINT_NAMES]
+        up = [_ancestors(robot, s.body) for s in ends]
+        pairs, coef, end = [], [], []
+        for i in range(m):
+            for c, j in enumerate(joints):
+                for e, other, sgn in ((i, i + m, -1.0), (i + m, i, 1.0)):
+                    if j in up[e] and j not in up[other]:
+                        pairs.append((i, c))
+                        coef.append(sgn * chain.sign[j])
+                        end.append(e)
+        self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)  # (P, 2): (muscle, joint column) spanned
+        self._coef = np.array(coef)
+        self._pair_end = np.array(end, dtype=int)
+        body_of_joint = {jid: i for i, jid in enumerate(self._body_joint)}
+        self._pair_joint_body = np.array([body_of_joint[joints[c]] for _, c in pairs], dtype=int)
+        self.spans = np.zeros((m, len(joints)), dtype=bool)
+        self.spans[self._pairs[:, 0], self._pairs[:, 1]] = True
+
+    def _bodies(self, q, v=None, a=None) -> tuple:
+        """Origin (x, z) and (sin, cos) of each body's frame: four arrays (bodies, order + 1, n)."""
+        derivs = [q] + [x for x in (v, a) if x is not None]
+        pos, _, trig = joint_kinematics(self.robot.chain, jets.Jet(np.stack(derivs)))
+        n_out = (len(derivs), q.shape[0])
+
+        def arr(x):
+            if isinstance(x, jets.Jet):
+                return np.broadcast_to(x.d, n_out)
+            out = np.zeros(n_out)
+            out[0] = x
+            return out
+
+        return tuple(
+            np.stack([arr(src[j][k]) for j in self._body_joint])
+            for src, k in ((pos, 0), (pos, 1), (trig, 0), (trig, 1))
+        )
+
+    def _ends(self, bodies) -> tuple:
+        """World (x, z) of every muscle end (origins, then insertions) with derivatives,
+        (order + 1, ..., n, 2 m)."""
+        px, pz, s, c = (np.moveaxis(b[self._site_body], 0, -1) for b in bodies)  # (order + 1, n, sites)
+        x, z = self._x[..., None, :], self._z[..., None, :]  # (..., 1, sites)
+        if self.batch:
+            px, pz, s, c = (b[:, None] for b in (px, pz, s, c))
+        wx, wz = px + x * c - z * s, pz + x * s + z * c
+        return wx[..., self._end_site], wz[..., self._end_site]
+
+    def _arms(self, bodies, wx, wz, ux, uz, order: int) -> tuple:
+        """R = dx_m/dq (and dR/dt for order 1) over the spanned (muscle, joint) pairs, scattered
+        into (..., n, m, 4)."""
+        i, e = self._pairs[:, 0], self._pair_end
+        jx, jz = (np.moveaxis(b[self._pair_joint_body, : order + 1], 0, -1) for b in bodies[:2])  # (o + 1, n, P)
+        if self.batch:
+            jx, jz = jx[:, None], jz[:, None]
+        rx, rz = wx[: order + 1, ..., e] - jx, wz[: order + 1, ..., e] - jz
+        ax, az = ux[..., i], uz[..., i]  # (o + 1, ..., n, P)
+        out = []
+        val = self._coef * (az[0] * rx[0] - ax[0] * rz[0])
+        out.append(val)
+        if order:
+            out.append(self._coef * (az[1] * rx[0] + az[0] * rx[1] - ax[1] * rz[0] - ax[0] * rz[1]))
+        m = len(self.arrangement)
+        full = []
+        for part in out:
+            r = np.zeros(part.shape[:-1] + (m, len(JOINT_NAMES)))
+            r[..., i, self._pairs[:, 1]] = part
+            full.append(r)
+        return full
+
+    def kinematics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
+        """Lengths, rates and the moment-arm matrix with its rate; see :func:`path_kinematics`."""
+        bodies = self._bodies(np.asarray(q, float), np.asarray(v, float), np.asarray(a, float))
+        wx, wz = self._ends(bodies)
+        m = len(self.arrangement)
+        ex, ez = wx[..., m:] - wx[..., :m], wz[..., m:] - wz[..., :m]  # insertion - origin
+        length = np.sqrt(ex[0] * ex[0] + ez[0] * ez[0])
+        rate = (ex[0] * ex[1] + ez[0] * ez[1]) / length
+        accel = (ex[1] * ex[1] + ez[1] * ez[1] + ex[0] * ex[2] + ez[0] * ez[2] - rate * rate) / length
+        ux, uz = ex[0] / length, ez[0] / length
+        dux, duz = (ex[1] - ux * rate) / length, (ez[1] - uz * rate) / length
+        arm, darm = self._arms(bodies, wx, wz, np.stack([ux, dux]), np.stack([uz, duz]), 1)
+        return PathKinematics(length, rate, accel, arm, darm)
+
+    def geometry(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lengths (..., n, m) and moment arms (..., n, m, 4) at configurations q (n, 6), positions
+        only (no time derivatives): what a forward simulation's right-hand side needs."""
+        bodies = self._bodies(np.atleast_2d(np.asarray(q, float)))
+        wx, wz = self._ends(bodies)
+        m = len(self.arrangement)
+        ex, ez = wx[0, ..., m:] - wx[0, ..., :m], wz[0, ..., m:] - wz[0, ..., :m]
+        length = np.sqrt(ex * ex + ez * ez)
+        (arm,) = self._arms(bodies, wx, wz, (ex / length)[None], (ez / length)[None], 0)
+        return length, arm
+
+    def sites(self, q: np.ndarray) -> np.ndarray:
+        """World (x, z) of both sites of every muscle, (..., n, m, 2 ends, 2), m."""
+        wx, wz = self._ends(self._bodies(np.atleast_2d(np.asarray(q, float))))
+        m = len(self.arrangement)
+        ends = np.stack([wx[0], wz[0]], axis=-1)  # (..., n, 2 m, 2)
+        return np.stack([ends[..., :m, :], ends[..., m:, :]], axis=-2)
 
 
 def path_kinematics(robot: Robot, arr: Arrangement, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
@@ -301,42 +453,7 @@ def path_kinematics(robot: Robot, arr: Arrangement, q: np.ndarray, v: np.ndarray
     PathKinematics; a GeometryBatch arrangement (site coordinates of shape (G,)) adds a
     leading axis G.
     """
-    chain = robot.chain
-    pos, phi, trig = joint_kinematics(chain, jets.Jet(np.stack([q, v, a])))
-    joint_ids = [robot.model.getJointId(n) for n in JOINT_NAMES]
-    x_m, dx_m, ddx_m, arm, darm = [], [], [], [], []
-    sites: dict = {}  # a site several muscles share is computed once
-
-    def site(s: Site):
-        key = (s.body, np.asarray(s.x, dtype=float).tobytes(), np.asarray(s.z, dtype=float).tobytes())
-        if key not in sites:
-            sites[key] = _site_jet(robot, pos, phi, trig, s)
-        return sites[key]
-
-    first = {j: (pos[j][0].truncate(1), pos[j][1].truncate(1)) for j in joint_ids}  # R needs one rate only
-    for muscle in arr.muscles:
-        ends = [site(s) for s in (muscle.origin, muscle.insertion)]
-        ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]
-        length = jets.sqrt(ex * ex + ez * ez)
-        ux, uz = (ex / length).truncate(1), (ez / length).truncate(1)
-        x_m.append(length.d[0])
-        dx_m.append(length.d[1])
-        ddx_m.append(length.d[2])
-        cols = []
-        chains = [_joint_chain(robot, s.body) for s in (muscle.origin, muscle.insertion)]
-        for j in joint_ids:
-            # d(end)/dq_j = sign_j perp(end - joint_j) for a revolute ancestor joint: (x, z) -> (-z, x).
-            # A joint above both ends moves the muscle rigidly: it has no moment arm (not a rounding residue).
-            col = 0.0
-            for sgn, (px, pz), chain_j in ((-1.0, ends[0], chains[0]), (1.0, ends[1], chains[1])):
-                if j in chain_j and j not in (chains[1] if sgn < 0 else chains[0]):
-                    rx, rz = px.truncate(1) - first[j][0], pz.truncate(1) - first[j][1]
-                    col = col + (ux * (-rz) + uz * rx) * (sgn * chain.sign[j])
-            cols.append(col if isinstance(col, jets.Jet) else jets.Jet.constant(np.zeros_like(length.d[0]), 1))
-        arm.append(np.stack([c.d[0] for c in cols], axis=-1))
-        darm.append(np.stack([c.d[1] for c in cols], axis=-1))
-    stack = lambda xs: np.stack(xs, axis=-1)  # noqa: E731
-    return PathKinematics(stack(x_m), stack(dx_m), stack(ddx_m), np.stack(arm, axis=-2), np.stack(darm, axis=-2))
+    return PathModel(robot, arr).kinematics(q, v, a)
 
 
 # ---------------------------------------------------------------------------- force sharing
@@ -398,9 +515,28 @@ def _gram_solve(gram, rhs):
     k = gram.shape[-1]
     g, b = gram.reshape(-1, k, k), rhs.reshape(-1, k)
     size = (np.trace(g, axis1=-2, axis2=-1) / k) ** k
-    full = np.linalg.det(g) > 1e-10 * size
+    if k == 1:
+        det = g[:, 0, 0]
+    elif k == 2:
+        det = g[:, 0, 0] * g[:, 1, 1] - g[:, 0, 1] * g[:, 1, 0]
+    else:
+        det = np.linalg.det(g)
+    full = det > 1e-10 * size
     x = np.zeros_like(b)
-    if full.any():
+    if k <= 2:  # Cramer's rule: elementwise over the batch, no per-matrix LAPACK call
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if k == 1:
+                x = b / g[:, 0]
+            else:
+                x = (
+                    np.stack(
+                        [g[:, 1, 1] * b[:, 0] - g[:, 0, 1] * b[:, 1], g[:, 0, 0] * b[:, 1] - g[:, 1, 0] * b[:, 0]],
+                        axis=-1,
+                    )
+                    / det[:, None]
+                )
+        x = np.where(full[:, None], x, 0.0)
+    elif full.any():
         x[full] = np.linalg.solve(g[full], b[full][..., None])[..., 0]
     if (~full).any():
         x[~full] = _mv(np.linalg.pinv(g[~full]), b[~full])
@@ -422,8 +558,9 @@ def _project(force, free):
     return np.where(free, force, np.maximum(force, 0.0))
 
 
-def _min_tension2(R, tau, tension_only, iterations: int = 60, tol: float = 1e-11):
-    """min sum T^2 subject to R^T T = -tau and T_i >= 0 for tension-only muscles.
+def _min_tension2_newton(R, tau, tension_only, iterations: int = 60, tol: float = 1e-11):
+    """min sum T^2 subject to R^T T = -tau and T_i >= 0 for tension-only muscles, by damped Newton
+    (the fallback of :func:`_min_tension2` where its active-set iteration does not settle).
 
     The dual: T = D(R lambda) with D the projection onto the allowed signs; lambda minimizes the
     convex, piecewise-quadratic f(lambda) = |D(R lambda)|^2 / 2 + tau . lambda, whose gradient is
@@ -481,6 +618,175 @@ def _min_tension2(R, tau, tension_only, iterations: int = 60, tol: float = 1e-11
     return tuple(a.reshape(shape + a.shape[1:]) for a in out)
 
 
+def _min_tension2(R, tau, tension_only, iterations: int = 30, tol: float = 1e-11, stride: int = 8):
+    """min sum T^2 subject to R^T T = -tau and T_i >= 0 for tension-only muscles, R (..., n, m, k).
+
+    The optimum is T = D(R lambda) with D the projection onto the allowed signs and lambda the
+    multipliers of the torques (KKT). On the right active set A (free muscles and those with
+    R_i lambda > 0), lambda solves the k x k system R_A^T R_A lambda = -tau: the primal-dual
+    active-set iteration (semismooth Newton without damping) solves it, takes the new active set
+    from lambda, and stops where the set repeats and the torque residual is at rounding level.
+    The active set changes rarely from one sample to the next, so it is first settled on every
+    ``stride``-th sample of the time axis (the second-last leading axis), from all muscles
+    active, and each sample then starts from its nearest settled neighbour's set: most samples
+    settle in one solve. Samples that do not settle in ``iterations`` (a cycle, a singular set,
+    an infeasible torque) go to the damped Newton iteration :func:`_min_tension2_newton`.
+
+    Returns T, the active set, lambda and a converged mask, as :func:`_min_tension2_newton`.
+    """
+    free = ~np.asarray(tension_only)
+    shape, (m, k) = R.shape[:-2], R.shape[-2:]
+    n = shape[-1] if shape else 1
+    Rf, tf = R.reshape(-1, m, k), tau.reshape(-1, k)
+    scale = np.maximum(1.0, np.max(np.abs(tf), axis=-1))
+    lam, active = np.zeros((len(Rf), k)), np.ones((len(Rf), m), dtype=bool)
+    converged = np.zeros(len(Rf), dtype=bool)
+
+    def settle(todo):
+        for _ in range(iterations):
+            Rs = Rf[todo]
+            ls = -_gram_solve(_gram(Rs * active[todo][..., None]), tf[todo])
+            force = _mv(Rs, ls)
+            new = free | (force > 0.0)
+            lam[todo], repeat = ls, np.all(new == active[todo], axis=-1)
+            active[todo] = new
+            if repeat.any():
+                t = todo[repeat]
+                resid = _mv(np.swapaxes(Rf[t], -1, -2), _project(force[repeat], free)) + tf[t]
+                converged[t] = np.max(np.abs(resid), axis=-1) <= tol * scale[t]
+            todo = todo[~repeat]
+            if len(todo) == 0:
+                break
+
+    index = np.arange(len(Rf)).reshape(-1, n)
+    coarse = np.unique(np.r_[np.arange(0, n, stride), n - 1])
+    settle(index[:, coarse].ravel())
+    near = coarse[np.clip(np.searchsorted(coarse, np.arange(n) - stride / 2), 0, len(coarse) - 1)]
+    rest = np.setdiff1d(np.arange(n), coarse)
+    active.reshape(-1, n, m)[:, rest] = active.reshape(-1, n, m)[:, near[rest]]
+    settle(index[:, rest].ravel())
+    # what the active-set iteration left: the damped Newton iteration from scratch
+    left = np.nonzero(~converged)[0]
+    if len(left):
+        t, a, lam_l, conv = _min_tension2_newton(Rf[left], tf[left], tension_only, tol=tol)
+        lam[left], active[left], converged[left] = lam_l, a, conv
+    tension = _project(_mv(Rf, lam), free)
+    if len(left):
+        tension[left] = t
+    out = (tension, active, lam, converged)
+    return tuple(a.reshape(shape + a.shape[1:]) for a in out)
+
+
+MAX_BASES = 64  # min-work by enumerating the bases of each sample's LP up to this many, else HiGHS
+
+
+def _min_work_bases(R, tau, tension_only, speed):
+    """min-work (see :func:`_min_work_highs`) by enumeration: an LP in standard form with k
+    equality rows of full rank attains its minimum, when feasible, at a basic solution with at
+    most k nonzero variables, so every choice of k columns (pulling parts of all muscles, pushing
+    parts of the push-pull ones) is solved as a k x k system at every sample at once, the
+    non-negative ones kept and the cheapest taken (the same cost, plus the same 1e-9 per unit
+    tension that picks one optimum among equal ones, as the HiGHS route). Returns T, a solved mask,
+    and a mask of the samples with no basis of full rank (the caller hands those to HiGHS)."""
+    from itertools import combinations
+
+    m, k = R.shape[-2:]
+    Rf, tf, sf = R.reshape(-1, m, k), tau.reshape(-1, k), np.abs(speed).reshape(-1, m)
+    free = ~np.asarray(tension_only)
+    cols = np.concatenate([np.arange(m), np.nonzero(free)[0]])  # variable -> muscle
+    sign = np.concatenate([np.ones(m), -np.ones(int(free.sum()))])
+    a = np.swapaxes(Rf[:, cols], -1, -2) * sign[:, None].T  # (N, k, variables)
+    cost = sf[:, cols] + 1e-9
+    bases = np.array(list(combinations(range(len(cols)), k)), dtype=int)  # (B, k)
+    ab = np.moveaxis(a[:, :, bases], 2, 1)  # (N, B, k rows, k basic columns)
+    rhs = np.broadcast_to(-tf[:, None, :], ab.shape[:-1])
+    size = np.max(np.abs(ab), axis=(-2, -1)) ** k
+    if k == 1:
+        det = ab[..., 0, 0]
+    elif k == 2:
+        det = ab[..., 0, 0] * ab[..., 1, 1] - ab[..., 0, 1] * ab[..., 1, 0]
+    else:
+        det = np.linalg.det(ab)
+    regular = np.abs(det) > 1e-12 * size
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if k == 1:
+            x = rhs / ab[..., 0]
+        elif k == 2:
+            x = (
+                np.stack(
+                    [
+                        ab[..., 1, 1] * rhs[..., 0] - ab[..., 0, 1] * rhs[..., 1],
+                        ab[..., 0, 0] * rhs[..., 1] - ab[..., 1, 0] * rhs[..., 0],
+                    ],
+                    axis=-1,
+                )
+                / det[..., None]
+            )
+        else:
+            x = np.zeros(rhs.shape)
+            x[regular] = np.linalg.solve(ab[regular], rhs[regular][..., None])[..., 0]
+    ok = regular & np.all(
+        x >= -1e-12 * np.maximum(1.0, np.max(np.abs(np.where(regular[..., None], x, 0.0)), axis=-1, keepdims=True)),
+        axis=-1,
+    )
+    value = np.where(ok, np.sum(cost[:, bases] * x, axis=-1), np.inf)
+    best = np.argmin(value, axis=-1)
+    solved = np.isfinite(value[np.arange(len(value)), best])
+    xb = x[np.arange(len(x)), best]  # (N, k)
+    var = np.zeros((len(Rf), len(cols)))
+    np.put_along_axis(var, bases[best], np.where(solved[:, None], xb, 0.0), axis=-1)
+    t = var[:, :m].copy()
+    t[:, free] -= var[:, m:]
+    return t, solved, ~np.any(regular, axis=-1)
+
+
+def _min_work(R, tau, tension_only, speed):
+    """min sum |T_i| |dx_m,i/dt| subject to R^T T = -tau and the sign limits, at every sample:
+    by basis enumeration (:func:`_min_work_bases`) where the LP is small, else (and for samples
+    with no basis of full rank) by HiGHS (:func:`_min_work_highs`). Returns T and a solved mask."""
+    from math import comb
+
+    m, k = R.shape[-2:]
+    shape = R.shape[:-2]
+    n_var = m + int((~np.asarray(tension_only)).sum())
+    if comb(n_var, k) > MAX_BASES:
+        return _min_work_highs(R, tau, tension_only, speed)
+    t, ok, rankless = _min_work_bases(R, tau, tension_only, speed)
+    if rankless.any():
+        idx = np.nonzero(rankless)[0]
+        t[idx], ok[idx] = _min_work_highs(
+            R.reshape(-1, m, k)[idx], tau.reshape(-1, k)[idx], tension_only, speed.reshape(-1, m)[idx]
+        )
+    return t.reshape(shape + (m,)), ok.reshape(shape)
+
+
+def _blocks(spans: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Independent sharing problems: the connected groups of muscles and joints linked by a moment
+    arm (``spans`` (m, k) bool). Returns (muscle indices, joint indices) per group; a joint no
+    muscle spans forms a group of its own with no muscle."""
+    m, k = spans.shape
+    group = list(range(m + k))
+
+    def root(i):
+        while group[i] != i:
+            group[i] = group[group[i]]
+            i = group[i]
+        return i
+
+    for i, j in np.argwhere(spans):
+        group[root(int(i))] = root(m + int(j))
+    roots = [root(i) for i in range(m + k)]
+    out = []
+    for r in dict.fromkeys(roots[m:]):
+        out.append(
+            (
+                np.array([i for i in range(m) if roots[i] == r], dtype=int),
+                np.array([j for j in range(k) if roots[m + j] == r], dtype=int),
+            )
+        )
+    return out
+
+
 def _qp_fallback(R, tau, tension_only):
     """min sum T^2 s.t. R^T T = -tau, T >= 0 (tension-only) for one sample by SLSQP: the check of a
     sample on which the Newton iteration did not converge. Returns T or None (no solution)."""
@@ -503,7 +809,7 @@ def _qp_fallback(R, tau, tension_only):
     return None
 
 
-def _min_work(R, tau, tension_only, speed, block: int = 512):
+def _min_work_highs(R, tau, tension_only, speed, block: int = 512):
     """min sum |T_i| |dx_m,i/dt| subject to R^T T = -tau and the sign limits, at every sample.
 
     The samples' LPs are independent, so ``block`` of them are solved as one block-diagonal LP
@@ -543,6 +849,34 @@ def _min_work(R, tau, tension_only, speed, block: int = 512):
     return out.reshape(shape + (m,)), ok.reshape(shape)
 
 
+def _share_block(R, dR, tau, dtau, tension_only, rule, speed):
+    """Tensions and their rates for one independent group of muscles and joints (share_forces)."""
+    m, k = R.shape[-2:]
+    if m == k and not tension_only.any():  # one solution: both rules give it
+        if k == 1:
+            tension = -tau / R[..., 0]
+            return tension, (-dtau - dR[..., 0] * tension) / R[..., 0]
+        tension = _solve(np.swapaxes(R, -1, -2), -tau)
+        return tension, _solve(np.swapaxes(R, -1, -2), -dtau - np.einsum("...mk,...m->...k", dR, tension))
+    if rule == "min-tension2":
+        tension, active, lam, converged = _min_tension2(R, tau, tension_only)
+        dtension = _min_tension2_rates(R, dR, dtau, lam, active)
+        for idx in np.argwhere(~converged):  # rare: settle each such sample by a direct QP
+            i = tuple(idx)
+            t = _qp_fallback(R[i], tau[i], tension_only)
+            if t is not None:
+                act = (t > 1e-9 * max(1.0, float(np.max(t)))) | ~tension_only
+                lam_i = np.linalg.lstsq(R[i][act], t[act], rcond=None)[0]  # T_A = R_A lambda
+                tension[i] = t
+                dtension[i] = _min_tension2_rates(R[i], dR[i], dtau[i], lam_i, act)
+        return tension, dtension
+    tension, ok = _min_work(R, tau, tension_only, speed)
+    size = np.max(np.abs(tension), axis=-1, keepdims=True)  # finite: unsolved samples hold zeros here
+    active = np.abs(tension) > 1e-9 * size
+    tension = np.where(ok[..., None], tension, np.nan)
+    return tension, _basic_rates(R, dR, dtau, np.nan_to_num(tension), active)
+
+
 def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-tension2") -> Sharing:
     """Tensions T with tau = -R^T T for every sample (and geometry), and their rates.
 
@@ -576,27 +910,15 @@ def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-
             )
     tau = np.broadcast_to(tau, R.shape[:-2] + tau.shape[-1:])
     dtau = np.broadcast_to(dtau, R.shape[:-2] + dtau.shape[-1:])
-    m, k = R.shape[-2:]
-    if m == k and not tension_only.any():  # one solution: both rules give it
-        tension = _solve(np.swapaxes(R, -1, -2), -tau)
-        dtension = _solve(np.swapaxes(R, -1, -2), -dtau - np.einsum("...mk,...m->...k", dR, tension))
-    elif rule == "min-tension2":
-        tension, active, lam, converged = _min_tension2(R, tau, tension_only)
-        dtension = _min_tension2_rates(R, dR, dtau, lam, active)
-        for idx in np.argwhere(~converged):  # rare: settle each such sample by a direct QP
-            i = tuple(idx)
-            t = _qp_fallback(R[i], tau[i], tension_only)
-            if t is not None:
-                act = (t > 1e-9 * max(1.0, float(np.max(t)))) | ~tension_only
-                lam_i = np.linalg.lstsq(R[i][act], t[act], rcond=None)[0]  # T_A = R_A lambda
-                tension[i] = t
-                dtension[i] = _min_tension2_rates(R[i], dR[i], dtau[i], lam_i, act)
-    else:
-        tension, ok = _min_work(R, tau, tension_only, kin.dx_m)
-        size = np.max(np.abs(tension), axis=-1, keepdims=True)  # finite: unsolved samples hold zeros here
-        active = np.abs(tension) > 1e-9 * size
-        tension = np.where(ok[..., None], tension, np.nan)
-        dtension = _basic_rates(R, dR, dtau, np.nan_to_num(tension), active)
+    tension, dtension = np.zeros(R.shape[:-1]), np.zeros(R.shape[:-1])
+    # muscles and joints fall into independent groups (the legs, the joints of the antagonist
+    # pairs): each is its own smaller problem; a muscle with no moment arm carries nothing
+    for mus, jts in _blocks(np.any(R != 0.0, axis=tuple(range(R.ndim - 2)))):
+        if len(mus) == 0:  # a joint no muscle spans: its torque is the residual
+            continue
+        Rb, dRb = R[..., mus, :][..., jts], dR[..., mus, :][..., jts]
+        tb, dtb, only = tau[..., jts], dtau[..., jts], tension_only[mus]
+        tension[..., mus], dtension[..., mus] = _share_block(Rb, dRb, tb, dtb, only, rule, kin.dx_m[..., mus])
     residual = np.max(np.abs(tau + np.einsum("...mk,...m->...k", R, tension)), axis=-1)
     scale = np.maximum(1.0, np.max(np.abs(tau), axis=-1))
     feasible = np.isfinite(residual) & (residual <= RESIDUAL_TOL * scale)
@@ -606,19 +928,10 @@ def share_forces(kin: PathKinematics, tau, dtau, tension_only, rule: str = "min-
 def site_positions(robot: Robot, arr: Arrangement | None, q: np.ndarray):
     """World (x, z) of every muscle's two sites at one configuration, shape (m, 2, 2), m; with
     ``arr`` None, the joints and toes instead: dict hip, knee_1, toe_1, knee_2, toe_2 -> (2,)."""
-    zero = np.zeros((1, robot.model.nv))
-    pos, phi, trig = joint_kinematics(robot.chain, jets.Jet(np.stack([np.asarray(q, float)[None], zero, zero])))
     if arr is None:
         l = robot.link_length
-        out = {"hip": np.array([pos[2][0].d[0, 0], pos[2][1].d[0, 0]])}
-        for leg in (1, 2):
-            for name, body in ((f"knee_{leg}", f"shin_{leg}"), (f"toe_{leg}", f"shin_{leg}")):
-                z = 0.0 if name.startswith("knee") else -l
-                x, zz = _site_jet(robot, pos, phi, trig, Site(body, 0.0, z))
-                out[name] = np.array([x.d[0, 0], zz.d[0, 0]])
-        return out
-    ends = []
-    for muscle in arr.muscles:
-        pair = [_site_jet(robot, pos, phi, trig, s) for s in (muscle.origin, muscle.insertion)]
-        ends.append([[x.d[0].ravel()[0], z.d[0].ravel()[0]] for x, z in pair])
-    return np.array(ends)
+        points = [Site("torso", 0.0, 0.0)] + [Site(f"shin_{leg}", 0.0, z) for leg in (1, 2) for z in (0.0, -l)]
+        joints = Arrangement("joints", tuple(Muscle(f"p{i}", p, p, False) for i, p in enumerate(points)))
+        ends = PathModel(robot, joints).sites(q)[0, :, 0]
+        return dict(zip(("hip", "knee_1", "toe_1", "knee_2", "toe_2"), ends, strict=True))
+    return PathModel(robot, arr).sites(q)[..., 0, :, :, :]

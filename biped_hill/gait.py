@@ -638,6 +638,15 @@ def arrangement_layer(
     return ArrangementResult(arr, sharing, hill, planned, st, fl, shares, x_b0, summary)
 
 
+def _spread(parts, where) -> list[np.ndarray]:
+    """Per-set score arrays of the chunks ``parts`` ((set indices, arrays) each) spread to the
+    geometries: geometry g gets the scores of set ``where[g]``."""
+    sets = np.concatenate([b for b, _ in parts])
+    order = np.empty(sets.max() + 1, dtype=int)
+    order[sets] = np.arange(len(sets))
+    return [np.concatenate(x)[order[where]] for x in zip(*(p for _, p in parts), strict=True)]
+
+
 def score_arrangement(
     robot: Robot,
     planned: PlannedGait,
@@ -654,16 +663,19 @@ def score_arrangement(
     ``moment_arm_fails`` and ``strain_fails`` are (G, m); ``sharing_fails`` (G,) marks geometries
     where the sharing rule found no admissible tensions at some sample.
     """
-    from .actuation import arrangement
+    from .actuation import arrangement, distinct_sites
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
     scale = planned.weight * planned.plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
+    # geometries whose sites coincide (the antagonist and bi-articular sites depend on L_ex only)
+    # share one computation: the scores of the distinct site sets, then spread to every geometry
+    arr, where = distinct_sites(arrangement(name, robot, geometries))
     parts = []
-    for start in range(0, len(geometries), chunk):
-        batch = geometries[start : start + chunk]
-        (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arrangement(name, robot, batch), hill, sharing)
+    for start in range(0, int(where.max()) + 1, chunk):
+        batch = np.arange(start, min(start + chunk, int(where.max()) + 1))
+        (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arr.take(batch), hill, sharing)
         work_f, work_fh = muscle_works(planned, (st, fl))
         peak = signed_peak(st.forces.tension, fl.forces.tension)
         arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
@@ -684,9 +696,8 @@ def score_arrangement(
                 x_b0 <= 0.0,
             )
         )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad, unshared, slack = (
-        np.concatenate(x) for x in zip(*parts, strict=True)
-    )
+        parts[-1] = (batch, parts[-1])
+    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad, unshared, slack = _spread(parts, where)
     feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
     return GeometryScores(
         geometries,
