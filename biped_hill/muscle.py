@@ -1,19 +1,22 @@
 """Muscles: geometry (lengths, moment arms, attachment points) and the Hill-type model.
 
-One massless muscle spans each joint; muscle i acts on joint coordinate ``MUSCLE_JOINT[i]``
-of the configuration layout of :mod:`biped_hill.model`:
+One massless muscle spans each joint (the ``single`` arrangement of
+:mod:`biped_hill.actuation`); muscle i acts on joint coordinate ``MUSCLE_JOINT[i]`` of the
+configuration layout of :mod:`biped_hill.model`:
 
-====== ============ ============================ ==========================
-muscle spans        ends                         joint angle it depends on
-====== ============ ============================ ==========================
-1      stance knee  toe A - thigh-1 tip B        beta_1  (alpha = beta - delta_k)
-2      stance hip   knee C - torso tip D         phi_th1 (alpha = phi + delta_h)
-3      swing hip    torso tip D - knee F         phi_th2 (alpha = phi + delta_h)
-4      swing knee   thigh-2 tip P - toe S        beta_2  (alpha = beta - delta_k)
-====== ============ ============================ ==========================
+====== ============ ============================
+muscle spans        ends
+====== ============ ============================
+1      stance knee  toe A - thigh-1 tip B
+2      stance hip   knee C - torso tip D
+3      swing hip    torso tip D - knee F
+4      swing knee   thigh-2 tip P - toe S
+====== ============ ============================
 
-Length ``x_m = sqrt(L_ex^2 + l^2 - 2 L_ex l cos(alpha))``. Tension T > 0 pulls the ends
-together; the joint torque is ``tau_j = -T dx_m/dq_j``.
+Their geometry (lengths, rates, moment arms, attachment points) is that of any arrangement:
+:class:`biped_hill.actuation.PathModel`, from the model's kinematic chain; this module keeps
+the paper's per-muscle view of it (one moment arm per muscle, on the joint it spans). Tension
+T > 0 pulls the ends together; the joint torque is ``tau_j = -T dx_m/dq_j``.
 
 Hill model on the force ``F = s T`` of the chosen convention (:class:`~biped_hill.params.HillConvention`:
 s = +1 "physical", tension positive, the default; s = -1 "paper", the paper's F = -T fed to its
@@ -27,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import N_BASE
+from .actuation import PathModel, share_forces, single
 from .errors import ParameterError
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
 from .params import HILL_CONVENTIONS, L_EX_MAX, Geometry, HillParams, check_convention, check_range
@@ -107,16 +110,16 @@ class GeometryBatch:
         return np.pi - self.theta_ex_hip
 
 
-def _per_geometry(x) -> np.ndarray | float:
-    """A geometry value shaped to broadcast against (n, 4) sample arrays: (G, 1, 1) for a batch."""
-    x = np.asarray(x, dtype=float)
-    return x.reshape(x.shape + (1, 1)) if x.ndim else float(x)
+def _single(robot: Robot, geometry) -> tuple[PathModel, np.ndarray]:
+    """The paper's arrangement compiled, and each muscle's spanned joint column (of hip_1, knee_1,
+    hip_2, knee_2)."""
+    model = PathModel(robot, single(robot, geometry))
+    return model, np.argmax(model.spans, axis=-1)
 
 
-def muscle_angles(geometry: Geometry | GeometryBatch, q: np.ndarray) -> np.ndarray:
-    """The angle alpha of each muscle's triangle, shape (n, 4) (or (G, n, 4)), rad."""
-    offset = np.where(IS_KNEE, -_per_geometry(geometry.delta_k), _per_geometry(geometry.delta_h))
-    return np.asarray(q)[..., MUSCLE_JOINT] + offset
+def _diagonal(matrix: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Each muscle's entry on its own joint: (..., m, k) -> (..., m)."""
+    return matrix[..., np.arange(len(cols)), cols]
 
 
 def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -124,39 +127,34 @@ def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np
 
     Parameters
     ----------
-    q : ndarray, shape (..., 6)
+    q : ndarray, shape (n, 6)
 
     Returns
     -------
-    x_m : (..., 4) m;  moment_arm dx_m/dq : (..., 4) m/rad;  d2x_m/dq2 : (..., 4) m/rad^2.
+    x_m : (n, 4) m;  moment_arm dx_m/dq : (n, 4) m/rad;  d2x_m/dq2 : (n, 4) m/rad^2 (a batch of
+    G geometries adds a leading axis).
     """
-    le, l = _per_geometry(geometry.l_ex), robot.link_length
-    # alpha = joint angle + geometry offset; its sine and cosine by the addition theorem, so
-    # that a batch of G geometries costs products, not G new transcendental evaluations
-    qj = np.asarray(q)[..., MUSCLE_JOINT]
-    offset = np.where(IS_KNEE, -_per_geometry(geometry.delta_k), _per_geometry(geometry.delta_h))
-    cq, sq, co, so = np.cos(qj), np.sin(qj), np.cos(offset), np.sin(offset)
-    cos_a = cq * co - sq * so
-    sin_a = sq * co + cq * so
-    lel = le * l
-    x = np.sqrt(le * le + l * l - 2.0 * lel * cos_a)
-    arm = lel * sin_a / x  # dx/dalpha
-    curvature = (lel * cos_a - arm * arm) / x  # d2x/dalpha2
-    return x, arm, curvature
+    model, cols = _single(robot, geometry)
+    q = np.atleast_2d(q)
+    ones = np.zeros_like(q)
+    ones[:, MUSCLE_JOINT] = 1.0  # each muscle spans one joint: d2x_m/dt2 at unit joint rates is d2x_m/dq2
+    kin = model.kinematics(q, ones, np.zeros_like(q))
+    return kin.x_m, _diagonal(kin.moment_arm, cols), kin.ddx_m
+
+
+def _kinematics(robot: Robot, geometry, traj: Trajectory):
+    """The arrangement's path kinematics along a phase (moment-arm matrices) and the per-muscle view."""
+    model, cols = _single(robot, geometry)
+    kin = model.kinematics(traj.q, traj.v, traj.a)
+    own = MuscleKinematics(
+        kin.x_m, kin.dx_m, kin.ddx_m, _diagonal(kin.moment_arm, cols), _diagonal(kin.dmoment_arm, cols)
+    )
+    return kin, own
 
 
 def muscle_kinematics(robot: Robot, geometry: Geometry, traj: Trajectory) -> MuscleKinematics:
     """Lengths, rates and moment arms of the four muscles along a phase."""
-    x, arm, curvature = muscle_geometry(robot, geometry, traj.q)
-    qd = traj.v[:, MUSCLE_JOINT]
-    qdd = traj.a[:, MUSCLE_JOINT]
-    return MuscleKinematics(
-        x_m=x,
-        dx_m=arm * qd,
-        ddx_m=curvature * qd * qd + arm * qdd,
-        moment_arm=arm,
-        dmoment_arm=curvature * qd,
-    )
+    return _kinematics(robot, geometry, traj)[1]
 
 
 def attachment_points(robot: Robot, geometry: Geometry, q: np.ndarray) -> np.ndarray:
@@ -165,22 +163,7 @@ def attachment_points(robot: Robot, geometry: Geometry, q: np.ndarray) -> np.nda
     ``[:, i, 0]`` and ``[:, i, 1]`` are the ends of muscle i+1 in the order of the module
     table (A-B, C-D, D-F, P-S).
     """
-    q = np.atleast_2d(q)
-    l, le, dk, dh = robot.link_length, geometry.l_ex, geometry.delta_k, geometry.delta_h
-
-    def along(angle, length):
-        return length * np.stack([np.sin(angle), -np.cos(angle)], axis=-1)
-
-    hip = q[:, :2]
-    th1, th2 = q[:, HIP1], q[:, HIP2]
-    sh1, sh2 = th1 - q[:, KNEE1], th2 - q[:, KNEE2]
-    knee1, knee2 = hip + along(th1, l), hip + along(th2, l)
-    toe1, toe2 = knee1 + along(sh1, l), knee2 + along(sh2, l)
-    tip_b, tip_p = knee1 + along(th1 - dk, le), knee2 + along(th2 - dk, le)
-    tip_d = hip + along(np.full_like(th1, -dh), le)
-    return np.stack(
-        [np.stack(pair, axis=1) for pair in ((toe1, tip_b), (knee1, tip_d), (tip_d, knee2), (tip_p, toe2))], axis=1
-    )
+    return _single(robot, geometry)[0].sites(np.atleast_2d(q))
 
 
 @dataclass(frozen=True)
@@ -199,30 +182,6 @@ class MuscleForces:
     dtension: np.ndarray
 
 
-def tensions_from_torques(kin: MuscleKinematics, tau: np.ndarray, dtau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """T = -tau_j / (dx_m/dq_j) and its rate dT/dt, each shape (n, 4).
-
-    ``tau`` and ``dtau`` are joint torques and their rates, shape (n, 4), in the model's
-    joint order hip_1, knee_1, hip_2, knee_2 (N m, N m/s). A zero moment arm gives an
-    infinite tension, which the feasibility check reports.
-    """
-    cols = MUSCLE_JOINT - N_BASE
-    t, dt = tau[:, cols], dtau[:, cols]
-    m, dm = kin.moment_arm, kin.dmoment_arm
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tension = -t / m
-        dtension = -(dt * m - t * dm) / (m * m)
-    return tension, dtension
-
-
-def torques_from_tensions(moment_arm: np.ndarray, tension: np.ndarray) -> np.ndarray:
-    """Joint torques tau_j = -T dx_m/dq_j, shape (..., 4), in the model's joint order
-    hip_1, knee_1, hip_2, knee_2, N m; ``moment_arm`` and ``tension`` (..., 4) per muscle."""
-    tau = np.zeros(np.broadcast_shapes(np.shape(tension), np.shape(moment_arm)))
-    tau[..., MUSCLE_JOINT - N_BASE] = -np.asarray(tension) * moment_arm
-    return tau
-
-
 def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau) -> MuscleForces:
     """Muscle kinematics and tensions along a phase.
 
@@ -233,7 +192,7 @@ def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau)
         the tension needed there is unbounded. A moment arm that changes sign *between*
         samples is not an error; the gait is then reported infeasible.
     """
-    kin = muscle_kinematics(robot, geometry, traj)
+    full, kin = _kinematics(robot, geometry, traj)
     singular = ~np.isfinite(kin.moment_arm) | (kin.moment_arm == 0.0)
     if np.any(singular):
         idx = np.argwhere(singular)[0]
@@ -247,8 +206,8 @@ def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau)
             f"(zero moment arm: the tension would be unbounded)",
             f"{np.degrees(getattr(g, which)):.6g} deg",
         )
-    tension, dtension = tensions_from_torques(kin, tau, dtau)
-    return MuscleForces(kin, tension, dtension)
+    share = share_forces(full, tau, dtau, np.zeros(kin.x_m.shape[-1], dtype=bool))  # square: the exact solve
+    return MuscleForces(kin, share.tension, share.dtension)
 
 
 @dataclass(frozen=True)

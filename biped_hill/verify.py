@@ -37,7 +37,7 @@ from .energetics import GRF_TOL
 from .errors import BipedHillError, ParameterError
 from .gait import ArrangementResult, GaitResult
 from .model import BASE, JOINTS, Robot, frame_jet
-from .muscle import hill_rate, muscle_geometry, torques_from_tensions
+from .muscle import hill_rate
 from .params import check_range, check_type
 
 LEVELS = ("muscle-end", "contractile")
@@ -334,27 +334,24 @@ def _n_muscles(result) -> int:
 
 
 def _geometry_at(robot, result):
-    """``q -> (x_m (m,), moment arms)`` of the result's muscles at one configuration: the paper's
-    closed form for a GaitResult, the arrangement's path kinematics for an ArrangementResult."""
-    arrangement = getattr(result, "arrangement", None)
-    if arrangement is None:
-        geo = result.geometry
-        return lambda q: muscle_geometry(robot, geo, q)[:2]
-    from .actuation import path_kinematics
+    """``q -> (x_m (m,), R (m, 4))`` of the result's muscles at one configuration, positions only
+    (the cheap half of the path kinematics a right-hand side needs): the paper's four muscles for
+    a GaitResult, the result's arrangement for an ArrangementResult."""
+    from .actuation import PathModel, single
 
-    zeros = np.zeros((1, robot.model.nv))
+    arrangement = getattr(result, "arrangement", None)
+    model = PathModel(robot, arrangement if arrangement is not None else single(robot, result.geometry))
 
     def at(q):
-        kin = path_kinematics(robot, arrangement, np.asarray(q)[None], zeros, zeros)
-        return kin.x_m[0], kin.moment_arm[0]
+        x_m, arm = model.geometry(np.asarray(q)[None])
+        return x_m[0], arm[0]
 
     return at
 
 
 def _torques(arm, tension):
-    """Joint torques tau = -R^T T (4,), for per-joint moment arms (4,) or a matrix R (m, 4)."""
-    arm = np.asarray(arm)
-    return -arm.T @ tension if arm.ndim == 2 else torques_from_tensions(arm, tension)
+    """Joint torques tau = -R^T T (4,) of the moment-arm matrix R (m, 4) and the tensions T (m,)."""
+    return -arm.T @ tension
 
 
 def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float):

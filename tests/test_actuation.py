@@ -15,7 +15,7 @@ from biped_hill.actuation import (
 )
 from biped_hill.errors import ParameterError
 from biped_hill.gait import plan_gait
-from biped_hill.muscle import MUSCLE_JOINT, GeometryBatch, muscle_kinematics
+from biped_hill.muscle import GeometryBatch
 from biped_hill.params import GaitParams, Geometry, Sampling
 
 from conftest import assert_close
@@ -32,19 +32,44 @@ def _phases(planned):
     return ((planned.plan.stance, planned.dynamics.stance), (planned.plan.flight, planned.dynamics.flight))
 
 
+# ---------------------------------------------------------------------------- the closed-form oracle
+# MODEL.md section 3, written out here (and only here): muscle i spans the joint coordinate
+# MUSCLE_JOINT[i] of q, its triangle has sides L_ex and l about that joint and the angle
+# alpha = beta - delta_k (knees) or phi_th + delta_h (hips), so x_m = sqrt(L_ex^2 + l^2 - 2 L_ex l cos alpha).
+MUSCLE_JOINT = np.array([3, 2, 4, 5])  # knee_1, hip_1, hip_2, knee_2 in q
+IS_KNEE = np.array([True, False, False, True])
+
+
+def closed_form(robot, geo, tr):
+    """Law-of-cosines lengths, rates and moment arms of the paper's four muscles, each (n, 4)."""
+    le, l = geo.l_ex, robot.link_length
+    alpha = tr.q[:, MUSCLE_JOINT] + np.where(IS_KNEE, -geo.delta_k, geo.delta_h)
+    x = np.sqrt(le * le + l * l - 2.0 * le * l * np.cos(alpha))
+    arm = le * l * np.sin(alpha) / x  # dx/dalpha
+    curvature = (le * l * np.cos(alpha) - arm * arm) / x
+    qd, qdd = tr.v[:, MUSCLE_JOINT], tr.a[:, MUSCLE_JOINT]
+    return {
+        "x_m": x,
+        "dx_m": arm * qd,
+        "ddx_m": curvature * qd * qd + arm * qdd,
+        "moment_arm": arm,
+        "dmoment_arm": curvature * qd,
+    }
+
+
 def test_single_arrangement_is_the_closed_form(robot, planned):
-    """Jacobian-based lengths, rates and moment arms equal the law of cosines of MODEL.md section 3."""
+    """Path kinematics of the sites equal the law of cosines of MODEL.md section 3."""
     geo = Geometry.from_degrees(0.12, 165.0, 160.0)
     arr = arrangement("single", robot, geo)
     for tr, _ in _phases(planned):
         kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
-        ref = muscle_kinematics(robot, geo, tr)
-        assert_close(kin.x_m, ref.x_m, 1e-12, "x_m", tr.t)
-        assert_close(kin.dx_m, ref.dx_m, 1e-11, "dx_m/dt", tr.t)
-        assert_close(kin.ddx_m, ref.ddx_m, 1e-9, "d2x_m/dt2", tr.t)
+        ref = closed_form(robot, geo, tr)
+        assert_close(kin.x_m, ref["x_m"], 1e-12, "x_m", tr.t)
+        assert_close(kin.dx_m, ref["dx_m"], 1e-11, "dx_m/dt", tr.t)
+        assert_close(kin.ddx_m, ref["ddx_m"], 1e-9, "d2x_m/dt2", tr.t)
         cols = MUSCLE_JOINT - 2
-        assert_close(kin.moment_arm[:, np.arange(4), cols], ref.moment_arm, 1e-12, "moment arm", tr.t)
-        assert_close(kin.dmoment_arm[:, np.arange(4), cols], ref.dmoment_arm, 1e-11, "moment-arm rate", tr.t)
+        assert_close(kin.moment_arm[:, np.arange(4), cols], ref["moment_arm"], 1e-12, "moment arm", tr.t)
+        assert_close(kin.dmoment_arm[:, np.arange(4), cols], ref["dmoment_arm"], 1e-11, "moment-arm rate", tr.t)
         off = kin.moment_arm.copy()
         off[:, np.arange(4), cols] = 0.0
         assert np.all(off == 0.0), "a single-joint muscle has a moment arm on another joint"
@@ -55,8 +80,7 @@ def test_single_sharing_is_the_exact_solve(robot, planned):
     arr = arrangement("single", robot, geo)
     for tr, inv in _phases(planned):
         kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
-        ref = muscle_kinematics(robot, geo, tr)
-        t_ref = -inv.tau[:, MUSCLE_JOINT - 2] / ref.moment_arm
+        t_ref = -inv.tau[:, MUSCLE_JOINT - 2] / closed_form(robot, geo, tr)["moment_arm"]
         for rule in ("min-tension2", "min-work"):
             sh = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, rule)
             scale = np.max(np.abs(t_ref))
@@ -64,20 +88,26 @@ def test_single_sharing_is_the_exact_solve(robot, planned):
             assert sh.feasible.all()
 
 
-def _pinocchio_moment_arms(robot, arr, q):
-    """R = u . (J_insertion - J_origin) from Pinocchio frame Jacobians of frames added at the sites."""
+def pinocchio_sites(robot, arr):
+    """A copy of the robot's Pinocchio model with a frame at each muscle site: (model, data,
+    [(origin frame id, insertion frame id)] per muscle)."""
+    from biped_hill.actuation import BODIES
+
     model = robot.model.copy()
     ids = []
     for muscle in arr.muscles:
         pair = []
         for site in (muscle.origin, muscle.insertion):
-            from biped_hill.actuation import BODIES
-
             joint = model.getJointId(BODIES[site.body])
             placement = pin.SE3(np.eye(3), np.array([float(site.x), 0.0, float(site.z)]))
             pair.append(model.addFrame(pin.Frame(f"site{len(ids)}_{len(pair)}", joint, placement, pin.OP_FRAME)))
         ids.append(pair)
-    data = model.createData()
+    return model, model.createData(), ids
+
+
+def pinocchio_moment_arms(robot, arr, q):
+    """R = u . (J_insertion - J_origin) from Pinocchio frame Jacobians of frames added at the sites."""
+    model, data, ids = pinocchio_sites(robot, arr)
     cols = [model.joints[model.getJointId(n)].idx_v for n in JOINT_NAMES]
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
@@ -97,7 +127,7 @@ def test_moment_arms_equal_pinocchio_frame_jacobians(robot, planned, name):
     tr = planned.plan.stance
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     for k in (0, 40, 90, len(tr.t) - 1):
-        assert_close(kin.moment_arm[k], _pinocchio_moment_arms(robot, arr, tr.q[k]), 1e-12, f"R ({name}) at sample {k}")
+        assert_close(kin.moment_arm[k], pinocchio_moment_arms(robot, arr, tr.q[k]), 1e-12, f"R ({name}) at sample {k}")
 
 
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])

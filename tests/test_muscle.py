@@ -1,18 +1,21 @@
-"""Muscle geometry and the Hill model."""
-
-import math
+"""Muscle geometry and the Hill model, each against an independent route: finite differences,
+Pinocchio frame placements and Jacobians, and the forward Hill law integrated in time."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
+from test_actuation import pinocchio_moment_arms, pinocchio_sites
 
+from biped_hill.actuation import arrangement
 from biped_hill.gait import muscle_layer, plan_gait
 from biped_hill.muscle import (
     attachment_points,
     hill_contractile,
-    muscle_angles,
+    hill_rate,
+    muscle_forces,
     muscle_kinematics,
-    tensions_from_torques,
-    torques_from_tensions,
 )
 from biped_hill.params import Geometry, HillParams, Sampling
 
@@ -68,25 +71,33 @@ def test_attachment_points_span_the_muscle_length(robot, result, geometry):
         assert_close(np.arctan2(d[:, 0], -d[:, 1]), -geometry.delta_h, 1e-12, "direction of E->D")
 
 
-def test_muscle_length_formula_matches_the_law_of_cosines(robot, result):
-    g = Geometry()
-    q = result.plan.stance.q
-    kin = muscle_kinematics(robot, g, result.plan.stance)
-    beta1 = q[:, 3]
-    expected = np.sqrt(g.l_ex**2 + 0.25 - 2 * g.l_ex * 0.5 * np.cos(beta1 - g.delta_k))
-    assert_close(kin.x_m[:, 0], expected, 1e-14, "muscle 1 length")
-    expected = np.sqrt(g.l_ex**2 + 0.25 - 2 * g.l_ex * 0.5 * np.cos(q[:, 2] + g.delta_h))
-    assert_close(kin.x_m[:, 1], expected, 1e-14, "muscle 2 length")
-    assert_close(muscle_angles(g, q)[:, 3], q[:, 5] - (math.pi - g.theta_ex_knee), 1e-14, "muscle 4 angle")
+@pytest.mark.parametrize("geometry", GEOMETRIES)
+def test_lengths_and_ends_are_pinocchio_frame_placements(robot, result, geometry):
+    """x_m is the distance of the sites' Pinocchio frames (pin.updateFramePlacements on the model
+    with a frame at each site) and the attachment points are those frames' positions."""
+    model, data, ids = pinocchio_sites(robot, arrangement("single", robot, geometry))
+    for traj in (result.plan.stance, result.plan.flight):
+        kin = muscle_kinematics(robot, geometry, traj)
+        pts = attachment_points(robot, geometry, traj.q)
+        for k in range(0, len(traj.t), 25):
+            pin.forwardKinematics(model, data, traj.q[k])
+            pin.updateFramePlacements(model, data)
+            ends = np.array([[data.oMf[f].translation[[0, 2]] for f in pair] for pair in ids])  # (4, 2, 2)
+            assert_close(pts[k], ends, 1e-14, f"attachment points at sample {k}")
+            assert_close(kin.x_m[k], np.linalg.norm(ends[:, 1] - ends[:, 0], axis=-1), 1e-14, f"x_m at sample {k}")
 
 
-def test_torques_to_tensions_and_back(robot, result):
+def test_tensions_make_the_torques_throughpinocchio_moment_arms(robot, result):
+    """tau = -R^T T with R from Pinocchio frame Jacobians at the sites (each muscle on its joint)."""
     traj, inv = result.plan.stance, result.dynamics.stance
-    kin = muscle_kinematics(robot, Geometry(), traj)
-    t, _ = tensions_from_torques(kin, inv.tau, inv.dtau)
-    assert_close(torques_from_tensions(kin.moment_arm, t), inv.tau, 1e-9, "tau -> T -> tau", traj.t)
+    geometry = Geometry()
+    forces = muscle_forces(robot, geometry, traj, inv.tau, inv.dtau)
+    arr = arrangement("single", robot, geometry)
+    for k in range(0, len(traj.t), 20):
+        tau = -pinocchio_moment_arms(robot, arr, traj.q[k]).T @ forces.tension[k]
+        assert_close(tau, inv.tau[k], 1e-9 * np.max(np.abs(inv.tau)), f"tau from T at sample {k}")
     # the knee muscle of the stance leg pulls (tension) to carry the body
-    assert np.max(t[:, 0]) > 1000.0
+    assert np.max(forces.tension[:, 0]) > 1000.0
 
 
 def test_tension_rate_agrees_with_finite_differences(fine_result):
@@ -99,14 +110,29 @@ def test_tension_rate_agrees_with_finite_differences(fine_result):
         assert_close(forces.dtension[1:-1] / scale, fd / scale, 1e-5, f"{name} dT/dt vs FD", t[1:-1])
 
 
-def test_hill_equations_hold(result):
-    p = HillParams().arrays()
-    for name in ("stance", "flight"):
-        ph = getattr(result, name)
-        f, c = ph.forces, ph.contractile
-        assert_close(f.tension, p["k2"] * (f.kinematics.x_m - c.x_a - result.x_b0), 1e-8, f"{name}: series spring")
-        assert_close(f.dtension, p["k2"] * (f.kinematics.dx_m - c.dx_a), 1e-6, f"{name}: tendon rate")
-        assert_close(c.f_h, f.tension - p["k1"] * (c.x_a - p["x_a0"]) - p["c1"] * c.dx_a, 1e-9, f"{name}: balance")
+@pytest.mark.parametrize("convention", ["physical", "paper"])
+def test_forward_hill_law_integrated_reproduces_the_inverse_form(fine_result, convention):
+    """Drive the forward Hill law (muscle.hill_rate: tension and dx_a/dt of a state) with the planned
+    muscle length and the inverse form's contractile force F_h, integrate x_a with solve_ivp from the
+    inverse form's x_a(0): x_a(t), dx_a/dt and the tension follow the inverse form along the stance."""
+    hill = HillParams(convention=convention)
+    traj = fine_result.plan.stance
+    forces = fine_result.stance.forces
+    inverse = hill_contractile(forces, hill, fine_result.x_b0)
+    x_m = CubicHermiteSpline(traj.t, forces.kinematics.x_m, forces.kinematics.dx_m, axis=0)
+    f_h = CubicSpline(traj.t, inverse.f_h, axis=0)
+
+    def rhs(t, x_a):
+        return hill_rate(hill, x_m(t), x_a, fine_result.x_b0, f_h(t))[1]
+
+    sol = solve_ivp(rhs, traj.t[[0, -1]], inverse.x_a[0], method="Radau", t_eval=traj.t, rtol=1e-10, atol=1e-13)
+    assert sol.success
+    x_a = sol.y.T
+    assert_close(x_a, inverse.x_a, 1e-7, f"x_a ({convention})", traj.t)
+    tension, dx_a = hill_rate(hill, forces.kinematics.x_m, x_a, fine_result.x_b0, inverse.f_h)
+    scale = np.max(np.abs(forces.tension))
+    assert_close(tension / scale, forces.tension / scale, 1e-4, f"tension ({convention})", traj.t)
+    assert_close(dx_a, inverse.dx_a, 1e-3 * np.max(np.abs(inverse.dx_a)), f"dx_a/dt ({convention})", traj.t)
 
 
 def test_default_slack_length_puts_parallel_spring_at_free_length(result):
