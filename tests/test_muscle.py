@@ -87,7 +87,7 @@ def test_lengths_and_ends_are_pinocchio_frame_placements(robot, result, geometry
             assert_close(kin.x_m[k], np.linalg.norm(ends[:, 1] - ends[:, 0], axis=-1), 1e-14, f"x_m at sample {k}")
 
 
-def test_tensions_make_the_torques_throughpinocchio_moment_arms(robot, result):
+def test_tensions_make_the_torques_through_pinocchio_moment_arms(robot, result):
     """tau = -R^T T with R from Pinocchio frame Jacobians at the sites (each muscle on its joint)."""
     traj, inv = result.plan.stance, result.dynamics.stance
     geometry = Geometry()
