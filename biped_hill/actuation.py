@@ -304,15 +304,18 @@ def _ancestors(robot: Robot, body: str) -> frozenset:
 
 
 class PathModel:
-    """An arrangement compiled for fast evaluation: index arrays of its sites and of the joints
-    each muscle spans, built once; :meth:`kinematics` and :meth:`geometry` then cost a handful of
-    array operations over muscles, samples and geometries together.
+    """An arrangement compiled for fast evaluation, built once; :meth:`kinematics` and
+    :meth:`geometry` then cost a handful of array operations over all muscles, samples and
+    geometries together.
 
     The bodies' motion (origin and angle of each body's joint frame with their time derivatives)
     depends on the plan only and comes from :func:`biped_hill.model.joint_kinematics` once per call,
-    not once per site or geometry. A muscle's end moves with ``d(end)/dq_j = sign_j perp(end -
-    joint_j)`` for each revolute joint above it; a joint above both ends moves the muscle rigidly
-    and has no moment arm (exactly zero, not a rounding residue).
+    not once per site or geometry. Each muscle is evaluated once per distinct pair of its own sites
+    over a geometry batch (a knee muscle of the paper depends on L_ex and theta_ex_knee only), as
+    one row of a (samples, rows) array; the rows are then spread to (geometries, samples,
+    muscles). A muscle's end moves with ``d(end)/dq_j = sign_j perp(end - joint_j)`` for each
+    revolute joint above it; a joint above both ends moves the muscle rigidly and has no moment
+    arm (exactly zero, not a rounding residue).
 
     Parameters
     ----------
@@ -326,39 +329,76 @@ class PathModel:
         model, chain = robot.model, robot.chain
         self._body_joint = [model.getJointId(BODIES[b]) for b in BODIES]
         index = {b: i for i, b in enumerate(BODIES)}
-        ends = [m.origin for m in arr.muscles] + [m.insertion for m in arr.muscles]  # (2 m,)
-        coords = [np.asarray(c, dtype=float) for s in ends for c in (s.x, s.z)]
-        shape = np.broadcast_shapes(*(c.shape for c in coords))
-        self.batch = shape  # () or (G,)
-        both = np.stack([np.broadcast_to(c, shape) for c in coords], axis=-1).reshape(shape + (len(ends), 2))
-        # a site several muscles share is computed once: the distinct (body, coordinates) and each end's
-        keys = [(s.body, both[..., e, :].tobytes()) for e, s in enumerate(ends)]
-        distinct = list(dict.fromkeys(keys))
-        first = [keys.index(k) for k in distinct]
-        self._end_site = np.array([distinct.index(k) for k in keys], dtype=int)  # (2 m,) -> site
-        self._site_body = np.array([index[ends[e].body] for e in first], dtype=int)
-        self._x, self._z = both[..., first, 0], both[..., first, 1]  # (..., sites)
-        m = len(arr)
+        coords = [
+            np.asarray(c, dtype=float) for mu in arr.muscles for st in (mu.origin, mu.insertion) for c in (st.x, st.z)
+        ]
+        self.batch = np.broadcast_shapes(*(c.shape for c in coords))  # () or (G,)
+        n_geo = self.batch[0] if self.batch else 1
         joints = [model.getJointId(n) for n in JOINT_NAMES]
-        up = [_ancestors(robot, s.body) for s in ends]
-        pairs, coef, end = [], [], []
-        for i in range(m):
-            for c, j in enumerate(joints):
-                for e, other, sgn in ((i, i + m, -1.0), (i + m, i, 1.0)):
-                    if j in up[e] and j not in up[other]:
-                        pairs.append((i, c))
-                        coef.append(sgn * chain.sign[j])
-                        end.append(e)
-        self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)  # (P, 2): (muscle, joint column) spanned
-        self._coef = np.array(coef)
-        self._pair_end = np.array(end, dtype=int)
         body_of_joint = {jid: i for i, jid in enumerate(self._body_joint)}
-        self._pair_joint_body = np.array([body_of_joint[joints[c]] for _, c in pairs], dtype=int)
-        self.spans = np.zeros((m, len(joints)), dtype=bool)
+        rows, row_of = [], np.zeros((n_geo, len(arr)), dtype=int)  # rows: (muscle, coordinates (4,))
+        pairs, pair_rows = [], []  # muscle-level (muscle, joint column); per row: (row, coef, end, joint body)
+        for i, mu in enumerate(arr.muscles):
+            table = np.stack(
+                [
+                    np.broadcast_to(np.asarray(c, dtype=float), (n_geo,))
+                    for c in (mu.origin.x, mu.origin.z, mu.insertion.x, mu.insertion.z)
+                ],
+                axis=-1,
+            )
+            distinct, inverse = np.unique(table, axis=0, return_inverse=True)
+            row_of[:, i] = len(rows) + inverse.ravel()
+            rows += [(i, d) for d in distinct]
+            up = [_ancestors(robot, st.body) for st in (mu.origin, mu.insertion)]
+            for c, j in enumerate(joints):
+                for e, sgn in ((0, -1.0), (1, 1.0)):
+                    if j in up[e] and j not in up[1 - e]:
+                        pairs.append((i, c))
+                        pair_rows.append((sgn * chain.sign[j], e, body_of_joint[j]))
+        self._row_body = np.array(
+            [[index[arr.muscles[i].origin.body], index[arr.muscles[i].insertion.body]] for i, _ in rows], dtype=int
+        ).reshape(-1, 2)
+        self._row_xz = np.array([d for _, d in rows]).reshape(-1, 4)  # (rows, 4): origin x, z, insertion x, z
+        self._row_of = row_of if self.batch else row_of[0]  # (G, m) or (m,)
+        self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)  # (P, 2): (muscle, joint column) spanned
+        # the pairs of every row: each muscle's pairs repeated over its rows
+        row_muscle = np.array([i for i, _ in rows], dtype=int)
+        pr = [(r, p) for r in range(len(rows)) for p in range(len(pairs)) if pairs[p][0] == row_muscle[r]]
+        self._pr_row = np.array([r for r, _ in pr], dtype=int)
+        self._pr_coef = np.array([pair_rows[p][0] for _, p in pr])
+        self._pr_end = np.array([pair_rows[p][1] for _, p in pr], dtype=int)
+        self._pr_joint = np.array([pair_rows[p][2] for _, p in pr], dtype=int)
+        lookup = {(r, p): k for k, (r, p) in enumerate(pr)}
+        pair_of = np.array(
+            [[lookup[(row_of[g, i], p)] for p, (i, _) in enumerate(pairs)] for g in range(n_geo)], dtype=int
+        )
+        self._pair_of = (pair_of if self.batch else pair_of[0]).reshape(
+            row_of.shape[: 1 if self.batch else 0] + (len(pairs),)
+        )
+        self.spans = np.zeros((len(arr), len(joints)), dtype=bool)
         self.spans[self._pairs[:, 0], self._pairs[:, 1]] = True
 
+    @property
+    def pairs(self) -> np.ndarray:
+        """(P, 2) int: the (muscle, joint column) pairs with a moment arm, muscle by muscle."""
+        return self._pairs
+
     def _bodies(self, q, v=None, a=None) -> tuple:
-        """Origin (x, z) and (sin, cos) of each body's frame: four arrays (bodies, order + 1, n)."""
+        """Origin (x, z) and (sin, cos) of each body's frame: four arrays (order + 1, n, bodies).
+        Positions only (``v`` None): Pinocchio's forward kinematics, sample by sample (what a
+        right-hand side needs, one configuration at a time); with rates: the planar chain's jets."""
+        if v is None:
+            import pinocchio as pin
+
+            model, data = self.robot.model, self.robot.data
+            out = np.empty((4, 1, len(q), len(self._body_joint)))
+            for k, qk in enumerate(q):
+                pin.forwardKinematics(model, data, qk)
+                for b, j in enumerate(self._body_joint):
+                    m = data.oMi[j]
+                    (out[0, 0, k, b], _, out[1, 0, k, b]), r = m.translation, m.rotation
+                    out[2, 0, k, b], out[3, 0, k, b] = r[2, 0], r[0, 0]
+            return tuple(out)
         derivs = [q] + [x for x in (v, a) if x is not None]
         pos, _, trig = joint_kinematics(self.robot.chain, jets.Jet(np.stack(derivs)))
         n_out = (len(derivs), q.shape[0])
@@ -371,73 +411,82 @@ class PathModel:
             return out
 
         return tuple(
-            np.stack([arr(src[j][k]) for j in self._body_joint])
+            np.stack([arr(src[j][k]) for j in self._body_joint], axis=-1)
             for src, k in ((pos, 0), (pos, 1), (trig, 0), (trig, 1))
         )
 
     def _ends(self, bodies) -> tuple:
-        """World (x, z) of every muscle end (origins, then insertions) with derivatives,
-        (order + 1, ..., n, 2 m)."""
-        px, pz, s, c = (np.moveaxis(b[self._site_body], 0, -1) for b in bodies)  # (order + 1, n, sites)
-        x, z = self._x[..., None, :], self._z[..., None, :]  # (..., 1, sites)
-        if self.batch:
-            px, pz, s, c = (b[:, None] for b in (px, pz, s, c))
-        wx, wz = px + x * c - z * s, pz + x * s + z * c
-        return wx[..., self._end_site], wz[..., self._end_site]
-
-    def _arms(self, bodies, wx, wz, ux, uz, order: int) -> tuple:
-        """R = dx_m/dq (and dR/dt for order 1) over the spanned (muscle, joint) pairs, scattered
-        into (..., n, m, 4)."""
-        i, e = self._pairs[:, 0], self._pair_end
-        jx, jz = (np.moveaxis(b[self._pair_joint_body, : order + 1], 0, -1) for b in bodies[:2])  # (o + 1, n, P)
-        if self.batch:
-            jx, jz = jx[:, None], jz[:, None]
-        rx, rz = wx[: order + 1, ..., e] - jx, wz[: order + 1, ..., e] - jz
-        ax, az = ux[..., i], uz[..., i]  # (o + 1, ..., n, P)
+        """World (x, z) of both ends of every row with derivatives: (origin, insertion) pairs of
+        arrays (order + 1, n, rows)."""
         out = []
-        val = self._coef * (az[0] * rx[0] - ax[0] * rz[0])
-        out.append(val)
-        if order:
-            out.append(self._coef * (az[1] * rx[0] + az[0] * rx[1] - ax[1] * rz[0] - ax[0] * rz[1]))
-        m = len(self.arrangement)
-        full = []
-        for part in out:
-            r = np.zeros(part.shape[:-1] + (m, len(JOINT_NAMES)))
-            r[..., i, self._pairs[:, 1]] = part
-            full.append(r)
-        return full
+        for e in (0, 1):
+            px, pz, s, c = (np.take(b, self._row_body[:, e], axis=-1) for b in bodies)
+            x, z = self._row_xz[:, 2 * e], self._row_xz[:, 2 * e + 1]
+            out.append((px + x * c - z * s, pz + x * s + z * c))
+        return out
 
-    def kinematics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
-        """Lengths, rates and the moment-arm matrix with its rate; see :func:`path_kinematics`."""
+    def _spread(self, rows: np.ndarray, index: np.ndarray) -> np.ndarray:
+        """Row values (n, rows) spread to (..., n, m or P) by ``index`` ((G, m or P) or (m or P,))."""
+        if not self.batch:
+            return np.take(rows, index, axis=-1)
+        return np.ascontiguousarray(np.moveaxis(np.take(rows, index, axis=-1), 0, -2))  # (G, n, .)
+
+    def _pair_arms(self, bodies, ends, ux, uz, order: int) -> list:
+        """R = dx_m/dq (and dR/dt for order 1) on the rows' spanned pairs, (n, row pairs)."""
+        r, e = self._pr_row, self._pr_end
+        take = lambda a, i: np.take(a[: order + 1], i, axis=-1)  # noqa: E731
+        jx, jz = (take(b, self._pr_joint) for b in bodies[:2])  # (o + 1, n, row pairs)
+        wx = np.where(e == 0, take(ends[0][0], r), take(ends[1][0], r))
+        wz = np.where(e == 0, take(ends[0][1], r), take(ends[1][1], r))
+        rx, rz = wx - jx, wz - jz
+        ax, az = take(ux, r), take(uz, r)
+        out = [self._pr_coef * (az[0] * rx[0] - ax[0] * rz[0])]
+        if order:
+            out.append(self._pr_coef * (az[1] * rx[0] + az[0] * rx[1] - ax[1] * rz[0] - ax[0] * rz[1]))
+        return [self._spread(x, self._pair_of) for x in out]
+
+    def _matrix(self, pairs: np.ndarray) -> np.ndarray:
+        """Pair values (..., P) scattered into the moment-arm layout (..., m, 4), zeros elsewhere."""
+        r = np.zeros(pairs.shape[:-1] + (len(self.arrangement), len(JOINT_NAMES)))
+        r[..., self._pairs[:, 0], self._pairs[:, 1]] = pairs
+        return r
+
+    def pair_kinematics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
+        """:meth:`kinematics` with the moment arms and their rates on the spanned (muscle, joint)
+        pairs only, (..., n, P) in the order of :attr:`pairs`: for the paper's arrangement, one
+        moment arm per muscle."""
         bodies = self._bodies(np.asarray(q, float), np.asarray(v, float), np.asarray(a, float))
-        wx, wz = self._ends(bodies)
-        m = len(self.arrangement)
-        ex, ez = wx[..., m:] - wx[..., :m], wz[..., m:] - wz[..., :m]  # insertion - origin
+        ends = self._ends(bodies)
+        ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]  # insertion - origin, (3, n, rows)
         length = np.sqrt(ex[0] * ex[0] + ez[0] * ez[0])
         rate = (ex[0] * ex[1] + ez[0] * ez[1]) / length
         accel = (ex[1] * ex[1] + ez[1] * ez[1] + ex[0] * ex[2] + ez[0] * ez[2] - rate * rate) / length
         ux, uz = ex[0] / length, ez[0] / length
         dux, duz = (ex[1] - ux * rate) / length, (ez[1] - uz * rate) / length
-        arm, darm = self._arms(bodies, wx, wz, np.stack([ux, dux]), np.stack([uz, duz]), 1)
-        return PathKinematics(length, rate, accel, arm, darm)
+        arm, darm = self._pair_arms(bodies, ends, np.stack([ux, dux]), np.stack([uz, duz]), 1)
+        x_m, dx_m, ddx_m = (self._spread(x, self._row_of) for x in (length, rate, accel))
+        return PathKinematics(x_m, dx_m, ddx_m, arm, darm)
+
+    def kinematics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
+        """Lengths, rates and the moment-arm matrix with its rate; see :func:`path_kinematics`."""
+        kin = self.pair_kinematics(q, v, a)
+        return PathKinematics(kin.x_m, kin.dx_m, kin.ddx_m, self._matrix(kin.moment_arm), self._matrix(kin.dmoment_arm))
 
     def geometry(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lengths (..., n, m) and moment arms (..., n, m, 4) at configurations q (n, 6), positions
         only (no time derivatives): what a forward simulation's right-hand side needs."""
         bodies = self._bodies(np.atleast_2d(np.asarray(q, float)))
-        wx, wz = self._ends(bodies)
-        m = len(self.arrangement)
-        ex, ez = wx[0, ..., m:] - wx[0, ..., :m], wz[0, ..., m:] - wz[0, ..., :m]
+        ends = self._ends(bodies)
+        ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]
         length = np.sqrt(ex * ex + ez * ez)
-        (arm,) = self._arms(bodies, wx, wz, (ex / length)[None], (ez / length)[None], 0)
-        return length, arm
+        (arm,) = self._pair_arms(bodies, ends, ex / length, ez / length, 0)
+        return self._spread(length[0], self._row_of), self._matrix(arm)
 
     def sites(self, q: np.ndarray) -> np.ndarray:
         """World (x, z) of both sites of every muscle, (..., n, m, 2 ends, 2), m."""
-        wx, wz = self._ends(self._bodies(np.atleast_2d(np.asarray(q, float))))
-        m = len(self.arrangement)
-        ends = np.stack([wx[0], wz[0]], axis=-1)  # (..., n, 2 m, 2)
-        return np.stack([ends[..., :m, :], ends[..., m:, :]], axis=-2)
+        ends = self._ends(self._bodies(np.atleast_2d(np.asarray(q, float))))
+        xz = [np.stack([self._spread(w[0], self._row_of) for w in end], axis=-1) for end in ends]  # (..., n, m, 2)
+        return np.stack(xz, axis=-2)
 
 
 def path_kinematics(robot: Robot, arr: Arrangement, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> PathKinematics:
@@ -849,13 +898,21 @@ def _min_work_highs(R, tau, tension_only, speed, block: int = 512):
     return out.reshape(shape + (m,)), ok.reshape(shape)
 
 
+def single_joint_tensions(arm, darm, tau, dtau) -> tuple[np.ndarray, np.ndarray]:
+    """The exact solve of muscles that each span one joint alone (a square, diagonal R):
+    T = -tau / R and dT/dt = (-dtau/dt - dR/dt T) / R, elementwise (N, N/s). A zero moment arm
+    gives an unbounded tension (inf), which the caller reports."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tension = -tau / arm
+        return tension, (-dtau - darm * tension) / arm
+
+
 def _share_block(R, dR, tau, dtau, tension_only, rule, speed):
     """Tensions and their rates for one independent group of muscles and joints (share_forces)."""
     m, k = R.shape[-2:]
     if m == k and not tension_only.any():  # one solution: both rules give it
         if k == 1:
-            tension = -tau / R[..., 0]
-            return tension, (-dtau - dR[..., 0] * tension) / R[..., 0]
+            return single_joint_tensions(R[..., 0], dR[..., 0], tau, dtau)
         tension = _solve(np.swapaxes(R, -1, -2), -tau)
         return tension, _solve(np.swapaxes(R, -1, -2), -dtau - np.einsum("...mk,...m->...k", dR, tension))
     if rule == "min-tension2":

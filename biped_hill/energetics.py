@@ -35,9 +35,10 @@ def joint_work(t: np.ndarray, tau: np.ndarray, v: np.ndarray) -> np.ndarray:
     return absolute_work(t, tau * v[:, N_BASE:])
 
 
-def cost_of_transport(work: float, mass: float, g: float, step_length: float) -> float:
-    """W / (M g L), dimensionless."""
-    return float(work) / (mass * g * step_length)
+def cost_of_transport(work, mass: float, g: float, step_length: float):
+    """W / (M g L), dimensionless: a float for a scalar work, an array for an array of works (J)."""
+    cot = np.asarray(work, dtype=float) / (mass * g * step_length)
+    return float(cot) if cot.ndim == 0 else cot
 
 
 def signed_peak(*arrays: np.ndarray) -> np.ndarray:

@@ -81,9 +81,14 @@ class PlannedGait:
         """M g, N."""
         return float(self.plan.template.mass * self.plan.params.template.g)
 
+    def cot(self, work):
+        """Cost of transport W / (M g L) of a work (J; float or array) over this gait's step."""
+        tpl = self.plan.template
+        return cost_of_transport(work, tpl.mass, self.plan.params.template.g, tpl.step_length)
+
     @property
     def cot_joint(self) -> float:
-        return self.work_joint / (self.weight * self.plan.template.step_length)
+        return self.cot(self.work_joint)
 
     @property
     def min_grf_z(self) -> float:
@@ -302,8 +307,6 @@ def score_geometries(
     """
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    plan = planned.plan
-    scale = robot.mass * plan.params.template.g * plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     parts = []
     for start in range(0, len(geometries), chunk):
@@ -318,8 +321,8 @@ def score_geometries(
         parts.append(
             (
                 np.max(np.abs(peak), axis=-1),
-                work_f / scale,
-                work_fh / scale,
+                planned.cot(work_f),
+                planned.cot(work_fh),
                 peak,
                 signed_peak(st.contractile.f_h, fl.contractile.f_h),
                 fails,
@@ -364,7 +367,6 @@ def muscle_layer(
     sampling = sampling or Sampling()
     plan, dyn = planned.plan, planned.dynamics
     tpl = plan.template
-    g = plan.params.template.g
     (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, geometry), hill)
     work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
     work_joint = planned.work_joint
@@ -376,14 +378,13 @@ def muscle_layer(
     reasons += planned.strict_reasons(rules)
     reasons += strain_reasons(rules, _step_strain(st, fl, x_b0), t_all) if rules.strict else []
     res = plan.residuals
-    cot = lambda w: cost_of_transport(w, robot.mass, g, tpl.step_length)  # noqa: E731
     tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
     if unphysical(x_b0, np.max(np.abs(tension_peak)), work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
     summary = Summary(
         cot_pmb=planned.cot_pmb,
-        cot_f=cot(work_f),
-        cot_fh=cot(work_fh),
+        cot_f=planned.cot(work_f),
+        cot_fh=planned.cot(work_fh),
         cot_joint=planned.cot_joint,
         work_f=work_f,
         work_fh=work_fh,
@@ -580,7 +581,6 @@ def arrangement_layer(
     plan = planned.plan
     (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
     work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
-    scale = planned.weight * plan.template.step_length
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
     arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])  # (n, m, 4)
     reasons = []
@@ -621,8 +621,8 @@ def arrangement_layer(
     weights = np.concatenate([trapezoid_weights(plan.stance.t), trapezoid_weights(plan.flight.t)])
     push = np.where(arr.tension_only, weights @ (pulling < 0.0) / weights.sum(), 0.0)
     summary = ArrangementSummary(
-        cot_f=work_f / scale,
-        cot_fh=work_fh / scale,
+        cot_f=planned.cot(work_f),
+        cot_fh=planned.cot(work_fh),
         cot_joint=planned.cot_joint,
         work_f=work_f,
         work_fh=work_fh,
@@ -667,7 +667,6 @@ def score_arrangement(
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    scale = planned.weight * planned.plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     # geometries whose sites coincide (the antagonist and bi-articular sites depend on L_ex only)
     # share one computation: the scores of the distinct site sets, then spread to every geometry
@@ -685,8 +684,8 @@ def score_arrangement(
         parts.append(
             (
                 f_max,
-                work_f / scale,
-                work_fh / scale,
+                planned.cot(work_f),
+                planned.cot(work_fh),
                 peak,
                 signed_peak(st.contractile.f_h, fl.contractile.f_h),
                 fails,

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actuation import PathModel, share_forces, single
+from .actuation import PathModel, single, single_joint_tensions
 from .errors import ParameterError
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
 from .params import HILL_CONVENTIONS, L_EX_MAX, Geometry, HillParams, check_convention, check_range
@@ -110,16 +110,21 @@ class GeometryBatch:
         return np.pi - self.theta_ex_hip
 
 
+_COMPILED: dict = {}  # the last few compiled geometries (a sweep scores the same batch for every plan)
+
+
 def _single(robot: Robot, geometry) -> tuple[PathModel, np.ndarray]:
     """The paper's arrangement compiled, and each muscle's spanned joint column (of hip_1, knee_1,
-    hip_2, knee_2)."""
-    model = PathModel(robot, single(robot, geometry))
-    return model, np.argmax(model.spans, axis=-1)
-
-
-def _diagonal(matrix: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """Each muscle's entry on its own joint: (..., m, k) -> (..., m)."""
-    return matrix[..., np.arange(len(cols)), cols]
+    hip_2, knee_2): one (muscle, joint) pair per muscle, in muscle order."""
+    key = (id(robot),) + tuple(
+        np.asarray(getattr(geometry, n), float).tobytes() for n in ("l_ex", "theta_ex_knee", "theta_ex_hip")
+    )
+    model = _COMPILED.get(key)
+    if model is None or model.robot is not robot:
+        if len(_COMPILED) >= 8:
+            _COMPILED.pop(next(iter(_COMPILED)))
+        model = _COMPILED[key] = PathModel(robot, single(robot, geometry))
+    return model, model.pairs[:, 1]
 
 
 def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -134,27 +139,25 @@ def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np
     x_m : (n, 4) m;  moment_arm dx_m/dq : (n, 4) m/rad;  d2x_m/dq2 : (n, 4) m/rad^2 (a batch of
     G geometries adds a leading axis).
     """
-    model, cols = _single(robot, geometry)
+    model, _ = _single(robot, geometry)
     q = np.atleast_2d(q)
     ones = np.zeros_like(q)
     ones[:, MUSCLE_JOINT] = 1.0  # each muscle spans one joint: d2x_m/dt2 at unit joint rates is d2x_m/dq2
-    kin = model.kinematics(q, ones, np.zeros_like(q))
-    return kin.x_m, _diagonal(kin.moment_arm, cols), kin.ddx_m
+    kin = model.pair_kinematics(q, ones, np.zeros_like(q))
+    return kin.x_m, kin.moment_arm, kin.ddx_m
 
 
-def _kinematics(robot: Robot, geometry, traj: Trajectory):
-    """The arrangement's path kinematics along a phase (moment-arm matrices) and the per-muscle view."""
+def _kinematics(robot: Robot, geometry, traj: Trajectory) -> tuple[MuscleKinematics, np.ndarray]:
+    """The per-muscle path kinematics along a phase (each muscle's moment arm on its own joint), and
+    the joint column of each muscle."""
     model, cols = _single(robot, geometry)
-    kin = model.kinematics(traj.q, traj.v, traj.a)
-    own = MuscleKinematics(
-        kin.x_m, kin.dx_m, kin.ddx_m, _diagonal(kin.moment_arm, cols), _diagonal(kin.dmoment_arm, cols)
-    )
-    return kin, own
+    kin = model.pair_kinematics(traj.q, traj.v, traj.a)
+    return MuscleKinematics(kin.x_m, kin.dx_m, kin.ddx_m, kin.moment_arm, kin.dmoment_arm), cols
 
 
 def muscle_kinematics(robot: Robot, geometry: Geometry, traj: Trajectory) -> MuscleKinematics:
     """Lengths, rates and moment arms of the four muscles along a phase."""
-    return _kinematics(robot, geometry, traj)[1]
+    return _kinematics(robot, geometry, traj)[0]
 
 
 def attachment_points(robot: Robot, geometry: Geometry, q: np.ndarray) -> np.ndarray:
@@ -192,7 +195,7 @@ def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau)
         the tension needed there is unbounded. A moment arm that changes sign *between*
         samples is not an error; the gait is then reported infeasible.
     """
-    full, kin = _kinematics(robot, geometry, traj)
+    kin, cols = _kinematics(robot, geometry, traj)
     singular = ~np.isfinite(kin.moment_arm) | (kin.moment_arm == 0.0)
     if np.any(singular):
         idx = np.argwhere(singular)[0]
@@ -206,8 +209,8 @@ def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau)
             f"(zero moment arm: the tension would be unbounded)",
             f"{np.degrees(getattr(g, which)):.6g} deg",
         )
-    share = share_forces(full, tau, dtau, np.zeros(kin.x_m.shape[-1], dtype=bool))  # square: the exact solve
-    return MuscleForces(kin, share.tension, share.dtension)
+    tension, dtension = single_joint_tensions(kin.moment_arm, kin.dmoment_arm, tau[:, cols], dtau[:, cols])
+    return MuscleForces(kin, tension, dtension)
 
 
 @dataclass(frozen=True)

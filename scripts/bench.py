@@ -179,12 +179,18 @@ def main(argv=None) -> int:
     # the same grid with other muscle arrangements (issue 16's target: biarticular <= 5x single)
     from dataclasses import replace
 
-    for name, sharing in (("antagonist", "min-tension2"), ("biarticular", "min-tension2"), ("biarticular", "min-work")):
-        other = replace(grid, arrangement=name, sharing=sharing, x_a0=(0.1,))
-        t_arr = best(lambda other=other: sweep(1, other), args.repeat)
-        ratio = t_arr / t_b1
-        target = "  (target <= 5x: " + ("met)" if ratio <= 5 else "NOT met)") if sharing == "min-tension2" else ""
-        print(f"  run_sweep, 1 process, {name} {sharing:<13s}{t_arr:27.3f} s   {ratio:5.1f}x the single sweep{target}")
+    for name in ("antagonist", "biarticular"):
+        t_rule = {}
+        for sharing in ("min-tension2", "min-work"):
+            other = replace(grid, arrangement=name, sharing=sharing, x_a0=(0.1,))
+            t_arr = t_rule[sharing] = best(lambda other=other: sweep(1, other), args.repeat)
+            ratio = t_arr / t_b1
+            target = ""
+            if (name, sharing) == ("biarticular", "min-tension2"):
+                target = "  (target <= 5x: " + ("met)" if ratio <= 5 else "NOT met)")
+            label = f"run_sweep, 1 process, {name} {sharing}"
+            print(f"  {label:<58s} {t_arr:10.3f} s   {ratio:5.1f}x the single sweep{target}")
+        print(f"    {name}: min-work takes {t_rule['min-work'] / t_rule['min-tension2']:.2f}x the min-tension2 sweep")
 
     # (c) a fine geometry sweep
     n = args.fine
