@@ -312,19 +312,17 @@ def score_geometries(
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
         (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
-        work_f, work_fh = muscle_works(planned, (st, fl))
-        peak = signed_peak(st.forces.tension, fl.forces.tension)
-        fails = moment_arm_fails(
-            np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
-        )
-        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) if rules.strict else np.zeros_like(fails)
+        sc = _StepScores(planned, (st, fl), x_b0)
+        work_f, work_fh, peak = sc.work_f, sc.work_fh, sc.peak_tension
+        fails = moment_arm_fails(sc.moment_arms)
+        strained = strain_exceeds(rules, sc.strain()) if rules.strict else np.zeros_like(fails)
         parts.append(
             (
                 np.max(np.abs(peak), axis=-1),
                 planned.cot(work_f),
                 planned.cot(work_fh),
                 peak,
-                signed_peak(st.contractile.f_h, fl.contractile.f_h),
+                sc.peak_fh,
                 fails,
                 strained,
                 unphysical(x_b0, np.max(np.abs(peak), axis=-1), work_f, work_fh),
@@ -342,6 +340,25 @@ def _step_strain(stance: PhaseMuscles, flight: PhaseMuscles, x_b0: np.ndarray) -
     return np.concatenate(
         [tendon_strain(pm.forces.kinematics.x_m, pm.contractile.x_a, x_b0) for pm in (stance, flight)], axis=-2
     )
+
+
+class _StepScores:
+    """What every score of a muscle layer takes from its two phases (the paper's four muscles or an
+    arrangement, one geometry or a leading geometry axis): the work integrals, each muscle's signed
+    peak tension and F_h, the moment arms over the step and (computed when asked) the tendon strain."""
+
+    def __init__(self, planned: PlannedGait, phases, x_b0: np.ndarray):
+        st, fl = self.phases = phases
+        self.x_b0 = x_b0
+        self.work_f, self.work_fh = muscle_works(planned, phases)
+        self.peak_tension = signed_peak(st.forces.tension, fl.forces.tension)
+        self.peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
+        arm = st.forces.kinematics.moment_arm  # (..., n, m) per muscle, or (..., n, m, 4) matrices
+        axis = -2 - (arm.ndim - st.forces.tension.ndim)
+        self.moment_arms = np.concatenate([arm, fl.forces.kinematics.moment_arm], axis=axis)
+
+    def strain(self) -> np.ndarray:
+        return _step_strain(*self.phases, self.x_b0)
 
 
 def muscle_layer(
@@ -368,17 +385,17 @@ def muscle_layer(
     plan, dyn = planned.plan, planned.dynamics
     tpl = plan.template
     (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, geometry), hill)
-    work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
+    sc = _StepScores(planned, (st, fl), x_b0)
+    work_f, work_fh = float(sc.work_f), float(sc.work_fh)
     work_joint = planned.work_joint
 
     grf = dyn.grf
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
-    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])
-    reasons = infeasibility(t_all, arms, plan.stance.t, grf[:, 1])
+    reasons = infeasibility(t_all, sc.moment_arms, plan.stance.t, grf[:, 1])
     reasons += planned.strict_reasons(rules)
-    reasons += strain_reasons(rules, _step_strain(st, fl, x_b0), t_all) if rules.strict else []
+    reasons += strain_reasons(rules, sc.strain(), t_all) if rules.strict else []
     res = plan.residuals
-    tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
+    tension_peak = sc.peak_tension
     if unphysical(x_b0, np.max(np.abs(tension_peak)), work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
     summary = Summary(
@@ -391,7 +408,7 @@ def muscle_layer(
         work_joint=work_joint,
         f_max=float(np.max(np.abs(tension_peak))),
         peak_tension=tuple(float(x) for x in tension_peak),
-        peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
+        peak_fh=tuple(float(x) for x in sc.peak_fh),
         t_stance=tpl.t_stance,
         t_flight=tpl.t_flight,
         step_length=tpl.step_length,
@@ -580,9 +597,10 @@ def arrangement_layer(
     arr = arrangement(name, robot, geometry, sites)
     plan = planned.plan
     (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
-    work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
+    sc = _StepScores(planned, (st, fl), x_b0)
+    work_f, work_fh = float(sc.work_f), float(sc.work_fh)
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
-    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])  # (n, m, 4)
+    arms = sc.moment_arms  # (n, m, 4)
     reasons = []
     for i, j in np.argwhere(moment_arm_matrix_fails(arms)):
         k = int(np.argmin(np.abs(arms[:, i, j])))
@@ -607,13 +625,13 @@ def arrangement_layer(
             "muscle a shorter x_a0 or its own x_b0"
         )
     reasons += planned.strict_reasons(rules)
-    strain = _step_strain(st, fl, x_b0)
+    strain = sc.strain()
     for i in np.nonzero(strain_exceeds(rules, strain) & (x_b0 > 0.0))[0]:
         k = int(np.argmax(strain[:, i]))
         reasons.append(
             f"muscle {arr.names[i]}: tendon strain {strain[k, i]:.4g} > {rules.max_strain:g} (at t = {t_all[k]:.4f} s)"
         )
-    peak = signed_peak(st.forces.tension, fl.forces.tension)
+    peak = sc.peak_tension
     f_max = float(np.nanmax(np.abs(peak)))
     if unphysical(x_b0, f_max, work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
@@ -628,7 +646,7 @@ def arrangement_layer(
         work_fh=work_fh,
         f_max=f_max,
         peak_tension=tuple(float(x) for x in peak),
-        peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
+        peak_fh=tuple(float(x) for x in sc.peak_fh),
         peak_strain=tuple(float(x) for x in signed_peak(strain)),
         fh_push_fraction=tuple(float(x) for x in push),
         sharing_feasible=bool(ok.all()),
@@ -675,11 +693,10 @@ def score_arrangement(
     for start in range(0, int(where.max()) + 1, chunk):
         batch = np.arange(start, min(start + chunk, int(where.max()) + 1))
         (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arr.take(batch), hill, sharing)
-        work_f, work_fh = muscle_works(planned, (st, fl))
-        peak = signed_peak(st.forces.tension, fl.forces.tension)
-        arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
-        fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
-        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
+        sc = _StepScores(planned, (st, fl), x_b0)
+        work_f, work_fh, peak = sc.work_f, sc.work_fh, sc.peak_tension
+        fails = np.any(moment_arm_matrix_fails(sc.moment_arms), axis=-1)
+        strained = strain_exceeds(rules, sc.strain()) & (x_b0 > 0.0)
         f_max = np.nanmax(np.abs(peak), axis=-1)
         parts.append(
             (
@@ -687,7 +704,7 @@ def score_arrangement(
                 planned.cot(work_f),
                 planned.cot(work_fh),
                 peak,
-                signed_peak(st.contractile.f_h, fl.contractile.f_h),
+                sc.peak_fh,
                 fails,
                 strained,
                 unphysical(x_b0, f_max, work_f, work_fh),

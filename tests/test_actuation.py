@@ -301,3 +301,40 @@ def test_min_work_rates_agree_with_finite_differences_on_a_fixed_basis(robot):
     fd = (sh.tension[2:] - sh.tension[:-2]) / (2 * h)
     scale = np.max(np.abs(sh.dtension))
     assert_close(sh.dtension[1:-1][same] / scale, fd[same] / scale, 1e-4, "dT/dt (min-work)")
+
+
+def test_min_work_by_basis_enumeration_is_the_lp_optimum(robot, planned):
+    """Per sample, the enumerated basis solution equals HiGHS's optimum in muscle-end power (exact to
+    rounding where HiGHS is held to its 1e-7 tolerance), never costs more with the 1e-9 tie-breaker,
+    and the random 12 x 4 problems (495 bases: the HiGHS route) agree with one LP per sample."""
+    from scipy.optimize import linprog
+
+    from biped_hill.actuation import _min_work_bases, _min_work_highs
+
+    arr = arrangement("biarticular", robot, Geometry())
+    tr, inv = planned.plan.stance, planned.dynamics.stance
+    kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
+    legs = [np.arange(6), np.arange(6, 12)]  # the two independent groups: each leg's muscles and joints
+    for mus, jts in zip(legs, ([0, 1], [2, 3]), strict=True):
+        R, speed = kin.moment_arm[:, mus][:, :, jts], kin.dx_m[:, mus]
+        t_enum, ok, rankless = _min_work_bases(R, inv.tau[:, jts], arr.tension_only[mus], speed)
+        t_lp, ok_lp = _min_work_highs(R, inv.tau[:, jts], arr.tension_only[mus], speed)
+        assert ok.all() and ok_lp.all() and not rankless.any()
+        power = lambda t, s=speed: np.sum(t * np.abs(s), axis=-1)  # noqa: E731
+        assert_close(power(t_enum), power(t_lp), 1e-9 * np.max(power(t_lp)), "min-work power", tr.t)
+        cost = lambda t, s=speed: np.sum(t * (np.abs(s) + 1e-9), axis=-1)  # noqa: E731
+        assert np.all(cost(t_enum) <= cost(t_lp) * (1 + 1e-12)), "enumeration above HiGHS"
+        assert_close(np.einsum("nmk,nm->nk", R, t_enum), -inv.tau[:, jts], 1e-9 * np.max(np.abs(inv.tau)), "R^T T")
+        assert np.all(t_enum >= -1e-9 * np.max(t_enum))
+    rng = np.random.default_rng(1)
+    n = 60
+    R, tau, speed = rng.normal(size=(n, 12, 4)), rng.normal(size=(n, 4)), rng.normal(size=(n, 12))
+    from biped_hill.actuation import PathKinematics
+
+    kin = PathKinematics(np.ones((n, 12)), speed, np.zeros((n, 12)), R, np.zeros_like(R))
+    sh = share_forces(kin, tau, np.zeros_like(tau), np.ones(12, dtype=bool), "min-work")
+    for i in range(n):
+        ref = linprog(np.abs(speed[i]) + 1e-9, A_eq=R[i].T, b_eq=-tau[i], bounds=(0, None), method="highs")
+        assert sh.feasible[i] == (ref.status == 0), f"sample {i}: feasibility"
+        if ref.status == 0:
+            assert np.abs(speed[i]) @ sh.tension[i] == pytest.approx(np.abs(speed[i]) @ ref.x, rel=1e-7, abs=1e-9)
