@@ -132,19 +132,21 @@ def muscle_geometry(robot: Robot, geometry: Geometry, q: np.ndarray) -> tuple[np
 
     Parameters
     ----------
-    q : ndarray, shape (n, 6)
+    q : ndarray, shape (n, 6) or (6,)
 
     Returns
     -------
-    x_m : (n, 4) m;  moment_arm dx_m/dq : (n, 4) m/rad;  d2x_m/dq2 : (n, 4) m/rad^2 (a batch of
-    G geometries adds a leading axis).
+    x_m : (n, 4) m;  moment_arm dx_m/dq : (n, 4) m/rad;  d2x_m/dq2 : (n, 4) m/rad^2 ((4,) each for
+    one configuration; a batch of G geometries adds a leading axis).
     """
     model, _ = _single(robot, geometry)
+    one = np.ndim(q) == 1
     q = np.atleast_2d(q)
     ones = np.zeros_like(q)
     ones[:, MUSCLE_JOINT] = 1.0  # each muscle spans one joint: d2x_m/dt2 at unit joint rates is d2x_m/dq2
     kin = model.pair_kinematics(q, ones, np.zeros_like(q))
-    return kin.x_m, kin.moment_arm, kin.ddx_m
+    out = (kin.x_m, kin.moment_arm, kin.ddx_m)
+    return tuple(x[..., 0, :] for x in out) if one else out
 
 
 def _kinematics(robot: Robot, geometry, traj: Trajectory) -> tuple[MuscleKinematics, np.ndarray]:
@@ -191,13 +193,15 @@ def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau)
     Raises
     ------
     ParameterError
-        When a moment arm is exactly zero at a sample (the extension lies along the link):
-        the tension needed there is unbounded. A moment arm that changes sign *between*
-        samples is not an error; the gait is then reported infeasible.
+        For one Geometry, when a moment arm is exactly zero at a sample (the extension lies
+        along the link): the tension needed there is unbounded. A moment arm that changes sign
+        *between* samples is not an error; the gait is then reported infeasible. In a
+        GeometryBatch (a sweep) such a geometry is reported infeasible instead (its moment arm
+        vanishes; its tension is infinite there), so that one corner does not fail the others.
     """
     kin, cols = _kinematics(robot, geometry, traj)
     singular = ~np.isfinite(kin.moment_arm) | (kin.moment_arm == 0.0)
-    if np.any(singular):
+    if isinstance(geometry, Geometry) and np.any(singular):
         idx = np.argwhere(singular)[0]
         muscle, sample = int(idx[-1]), int(idx[-2])
         which = "theta_ex_knee" if IS_KNEE[muscle] else "theta_ex_hip"

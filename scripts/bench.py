@@ -207,6 +207,7 @@ def main(argv=None) -> int:
         (k, fine.l_ex[i % n], fine.theta_ex_knee[(3 * i) % n], fine.theta_ex_hip[(7 * i) % n])
         for i, k in zip(range(few), itertools.cycle(fine.theta_knee), strict=False)
     ]
+    picks = [p for p in picks if 180.0 - p[2] != p[0]]  # theta_knee = 180 - theta_ex_knee: no moment arm (an error)
     t_few = best(
         lambda: [
             naive_gait(robot, GaitParams.from_degrees(k), Geometry.from_degrees(l, ek, eh), sampling)
@@ -216,9 +217,9 @@ def main(argv=None) -> int:
     )
     own, kids = peak_rss_mb()
     print(f"(c) fine geometry sweep: {fine.size} gaits ({res.n_feasible} feasible, {res.n_failed} failed)")
-    line("run_sweep", t_c, t_few / few * fine.size, 10.0)
+    line("run_sweep", t_c, t_few / len(picks) * fine.size, 10.0)
     print(
-        f"  naive time extrapolated from {few} gaits; peak memory: this process {own:.0f} MB, "
+        f"  naive time extrapolated from {len(picks)} gaits; peak memory: this process {own:.0f} MB, "
         f"largest worker {kids:.0f} MB (target <= 1024 MB: {'met' if max(own, kids) <= 1024 else 'NOT met'})"
     )
 
