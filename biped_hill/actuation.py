@@ -358,7 +358,8 @@ class PathModel:
         self._row_body = np.array(
             [[index[arr.muscles[i].origin.body], index[arr.muscles[i].insertion.body]] for i, _ in rows], dtype=int
         ).reshape(-1, 2)
-        self._row_xz = np.array([d for _, d in rows]).reshape(-1, 4)  # (rows, 4): origin x, z, insertion x, z
+        xz = np.array([d for _, d in rows]).reshape(-1, 4)  # (rows, 4): origin x, z, insertion x, z
+        self._row_site = xz[:, [0, 2]] + 1j * xz[:, [1, 3]]  # (rows, 2 ends): x + i z in the body's frame
         self._row_of = row_of if self.batch else row_of[0]  # (G, m) or (m,)
         self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)  # (P, 2): (muscle, joint column) spanned
         # the pairs of every row: each muscle's pairs repeated over its rows
@@ -384,21 +385,22 @@ class PathModel:
         return self._pairs
 
     def _bodies(self, q, v=None, a=None) -> tuple:
-        """Origin (x, z) and (sin, cos) of each body's frame: four arrays (order + 1, n, bodies).
+        """Origin ``x + i z`` and orientation ``cos + i sin`` of each body's frame: two complex arrays
+        (order + 1, n, bodies) (a point b = bx + i bz fixed in a body is at origin + b orientation).
         Positions only (``v`` None): Pinocchio's forward kinematics, sample by sample (what a
         right-hand side needs, one configuration at a time); with rates: the planar chain's jets."""
         if v is None:
             import pinocchio as pin
 
             model, data = self.robot.model, self.robot.data
-            out = np.empty((4, 1, len(q), len(self._body_joint)))
-            for k, qk in enumerate(q):
+            t, r = [], []
+            for qk in q:
                 pin.forwardKinematics(model, data, qk)
-                for b, j in enumerate(self._body_joint):
-                    m = data.oMi[j]
-                    (out[0, 0, k, b], _, out[1, 0, k, b]), r = m.translation, m.rotation
-                    out[2, 0, k, b], out[3, 0, k, b] = r[2, 0], r[0, 0]
-            return tuple(out)
+                frames = [data.oMi[j] for j in self._body_joint]
+                t.append(np.array([f.translation for f in frames]))  # copies: data changes with the next sample
+                r.append(np.array([f.rotation[:, 0] for f in frames]))
+            t, r = np.array(t), np.array(r)  # (n, bodies, 3)
+            return (t[..., 0] + 1j * t[..., 2])[None], (r[..., 0] + 1j * r[..., 2])[None]
         derivs = [q] + [x for x in (v, a) if x is not None]
         pos, _, trig = joint_kinematics(self.robot.chain, jets.Jet(np.stack(derivs)))
         n_out = (len(derivs), q.shape[0])
@@ -410,39 +412,39 @@ class PathModel:
             out[0] = x
             return out
 
-        return tuple(
-            np.stack([arr(src[j][k]) for j in self._body_joint], axis=-1)
-            for src, k in ((pos, 0), (pos, 1), (trig, 0), (trig, 1))
+        def plane(pair):
+            return arr(pair[0]) + 1j * arr(pair[1])
+
+        return (
+            np.stack([plane(pos[j]) for j in self._body_joint], axis=-1),
+            np.stack([plane(trig[j][::-1]) for j in self._body_joint], axis=-1),
         )
 
-    def _ends(self, bodies) -> tuple:
-        """World (x, z) of both ends of every row with derivatives: (origin, insertion) pairs of
-        arrays (order + 1, n, rows)."""
-        out = []
-        for e in (0, 1):
-            px, pz, s, c = (np.take(b, self._row_body[:, e], axis=-1) for b in bodies)
-            x, z = self._row_xz[:, 2 * e], self._row_xz[:, 2 * e + 1]
-            out.append((px + x * c - z * s, pz + x * s + z * c))
-        return out
+    def _ends(self, bodies) -> np.ndarray:
+        """World ``x + i z`` of the origin and the insertion of every row with derivatives, complex
+        (order + 1, n, 2 rows): origins, then insertions (each derivative is linear in the site)."""
+        pos, rot = bodies
+        index = np.concatenate([self._row_body[:, 0], self._row_body[:, 1]])
+        site = np.concatenate([self._row_site[:, 0], self._row_site[:, 1]])
+        return pos.take(index, axis=-1) + site * rot.take(index, axis=-1)
 
     def _spread(self, rows: np.ndarray, index: np.ndarray) -> np.ndarray:
         """Row values (n, rows) spread to (..., n, m or P) by ``index`` ((G, m or P) or (m or P,))."""
         if not self.batch:
-            return np.take(rows, index, axis=-1)
-        return np.ascontiguousarray(np.moveaxis(np.take(rows, index, axis=-1), 0, -2))  # (G, n, .)
+            return rows.take(index, axis=-1)
+        return np.ascontiguousarray(np.moveaxis(rows.take(index, axis=-1), 0, -2))  # (G, n, .)
 
-    def _pair_arms(self, bodies, ends, ux, uz, order: int) -> list:
-        """R = dx_m/dq (and dR/dt for order 1) on the rows' spanned pairs, (n, row pairs)."""
-        r, e = self._pr_row, self._pr_end
-        take = lambda a, i: np.take(a[: order + 1], i, axis=-1)  # noqa: E731
-        jx, jz = (take(b, self._pr_joint) for b in bodies[:2])  # (o + 1, n, row pairs)
-        wx = np.where(e == 0, take(ends[0][0], r), take(ends[1][0], r))
-        wz = np.where(e == 0, take(ends[0][1], r), take(ends[1][1], r))
-        rx, rz = wx - jx, wz - jz
-        ax, az = take(ux, r), take(uz, r)
-        out = [self._pr_coef * (az[0] * rx[0] - ax[0] * rz[0])]
+    def _pair_arms(self, bodies, ends, u, order: int) -> list:
+        """R = dx_m/dq (and dR/dt for order 1) on the rows' spanned pairs, spread to (..., n, P):
+        R = coef u . perp(end - joint) = coef Im(u conj(end - joint)) with u the unit vector
+        origin -> insertion (complex, (order + 1, n, rows))."""
+        rows = len(self._row_site)
+        end = ends[: order + 1].take(self._pr_row + rows * self._pr_end, axis=-1)
+        r = end - bodies[0][: order + 1].take(self._pr_joint, axis=-1)  # (o + 1, n, row pairs)
+        a = u.take(self._pr_row, axis=-1)
+        out = [self._pr_coef * (a[0] * r[0].conj()).imag]
         if order:
-            out.append(self._pr_coef * (az[1] * rx[0] + az[0] * rx[1] - ax[1] * rz[0] - ax[0] * rz[1]))
+            out.append(self._pr_coef * (a[1] * r[0].conj() + a[0] * r[1].conj()).imag)
         return [self._spread(x, self._pair_of) for x in out]
 
     def _matrix(self, pairs: np.ndarray) -> np.ndarray:
@@ -457,13 +459,13 @@ class PathModel:
         moment arm per muscle."""
         bodies = self._bodies(np.asarray(q, float), np.asarray(v, float), np.asarray(a, float))
         ends = self._ends(bodies)
-        ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]  # insertion - origin, (3, n, rows)
-        length = np.sqrt(ex[0] * ex[0] + ez[0] * ez[0])
-        rate = (ex[0] * ex[1] + ez[0] * ez[1]) / length
-        accel = (ex[1] * ex[1] + ez[1] * ez[1] + ex[0] * ex[2] + ez[0] * ez[2] - rate * rate) / length
-        ux, uz = ex[0] / length, ez[0] / length
-        dux, duz = (ex[1] - ux * rate) / length, (ez[1] - uz * rate) / length
-        arm, darm = self._pair_arms(bodies, ends, np.stack([ux, dux]), np.stack([uz, duz]), 1)
+        rows = len(self._row_site)
+        e = ends[..., rows:] - ends[..., :rows]  # insertion - origin, (3, n, rows)
+        length = np.abs(e[0])
+        rate = (e[0].conj() * e[1]).real / length
+        accel = (e[1].real ** 2 + e[1].imag ** 2 + (e[0].conj() * e[2]).real - rate * rate) / length
+        u = e[0] / length
+        arm, darm = self._pair_arms(bodies, ends, np.stack([u, (e[1] - u * rate) / length]), 1)
         x_m, dx_m, ddx_m = (self._spread(x, self._row_of) for x in (length, rate, accel))
         return PathKinematics(x_m, dx_m, ddx_m, arm, darm)
 
@@ -477,15 +479,20 @@ class PathModel:
         only (no time derivatives): what a forward simulation's right-hand side needs."""
         bodies = self._bodies(np.atleast_2d(np.asarray(q, float)))
         ends = self._ends(bodies)
-        ex, ez = ends[1][0] - ends[0][0], ends[1][1] - ends[0][1]
-        length = np.sqrt(ex * ex + ez * ez)
-        (arm,) = self._pair_arms(bodies, ends, ex / length, ez / length, 0)
-        return self._spread(length[0], self._row_of), self._matrix(arm)
+        rows = len(self._row_site)
+        e = ends[0, :, rows:] - ends[0, :, :rows]
+        length = np.abs(e)
+        (arm,) = self._pair_arms(bodies, ends, (e / length)[None], 0)
+        return self._spread(length, self._row_of), self._matrix(arm)
 
     def sites(self, q: np.ndarray) -> np.ndarray:
         """World (x, z) of both sites of every muscle, (..., n, m, 2 ends, 2), m."""
-        ends = self._ends(self._bodies(np.atleast_2d(np.asarray(q, float))))
-        xz = [np.stack([self._spread(w[0], self._row_of) for w in end], axis=-1) for end in ends]  # (..., n, m, 2)
+        w = self._ends(self._bodies(np.atleast_2d(np.asarray(q, float))))[0]  # (n, 2 rows)
+        rows = len(self._row_site)
+        xz = [
+            np.stack([self._spread(p.real, self._row_of), self._spread(p.imag, self._row_of)], axis=-1)
+            for p in (w[:, :rows], w[:, rows:])
+        ]
         return np.stack(xz, axis=-2)
 
 

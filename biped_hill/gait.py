@@ -311,8 +311,9 @@ def score_geometries(
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
-        sc = _StepScores(planned, (st, fl), x_b0)
+        with np.errstate(invalid="ignore"):  # a vanishing moment arm: infinite tension, reported as unphysical
+            (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
+            sc = _StepScores(planned, (st, fl), x_b0)
         work_f, work_fh, peak = sc.work_f, sc.work_fh, sc.peak_tension
         fails = moment_arm_fails(sc.moment_arms)
         strained = strain_exceeds(rules, sc.strain()) if rules.strict else np.zeros_like(fails)

@@ -354,6 +354,17 @@ def _torques(arm, tension):
     return -arm.T @ tension
 
 
+class _FixedHill:
+    """A Hill parameter set with its per-muscle arrays built once (a right-hand side asks for them
+    at every call)."""
+
+    def __init__(self, hill, n: int):
+        self.force_sign, self._arrays = hill.force_sign, hill.arrays(n)
+
+    def arrays(self, n: int) -> dict:
+        return self._arrays
+
+
 def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float):
     """The muscle tensions a simulated state produces: ``(t, y) -> (T (4,), moment arms (4,), y_rate)``.
 
@@ -370,7 +381,7 @@ def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float
             return planned(t), geometry_at(y[:6])[1], None
 
         return law
-    hill, xb0 = result.hill, result.x_b0
+    hill, xb0 = _FixedHill(result.hill, _n_muscles(result)), result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
     def law(t, y):
