@@ -36,6 +36,7 @@ from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
 from .params import HILL_CONVENTIONS, L_EX_MAX, Geometry, HillParams, check_convention, check_range
 from .plan import Trajectory
 
+ZERO_ARM = 1e-12  # a moment arm below this fraction of L_ex (m/rad) is zero: the extension lies along its link
 MUSCLE_JOINT = np.array([KNEE1, HIP1, HIP2, KNEE2])  # configuration index per muscle
 IS_KNEE = np.array([True, False, False, True])
 
@@ -193,14 +194,16 @@ def muscle_forces(robot: Robot, geometry: Geometry, traj: Trajectory, tau, dtau)
     Raises
     ------
     ParameterError
-        For one Geometry, when a moment arm is exactly zero at a sample (the extension lies
-        along the link): the tension needed there is unbounded. A moment arm that changes sign
+        For one Geometry, when a moment arm is zero at a sample to rounding (below ZERO_ARM
+        L_ex: the extension lies along the link): the tension needed there is unbounded. A moment arm that changes sign
         *between* samples is not an error; the gait is then reported infeasible. In a
         GeometryBatch (a sweep) such a geometry is reported infeasible instead (its moment arm
         vanishes; its tension is infinite there), so that one corner does not fail the others.
     """
     kin, cols = _kinematics(robot, geometry, traj)
-    singular = ~np.isfinite(kin.moment_arm) | (kin.moment_arm == 0.0)
+    # zero to rounding: the ends' positions carry errors of ~1e-16 m, so an extension exactly along
+    # its link leaves a moment arm of that size (or exactly 0), never a usable one
+    singular = ~np.isfinite(kin.moment_arm) | (np.abs(kin.moment_arm) <= ZERO_ARM * np.max(geometry.l_ex))
     if isinstance(geometry, Geometry) and np.any(singular):
         idx = np.argwhere(singular)[0]
         muscle, sample = int(idx[-1]), int(idx[-2])
