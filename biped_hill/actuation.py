@@ -6,7 +6,10 @@ push-pull (its tension T may have either sign) or tension-only (T >= 0); an *arr
 named tuple of muscles. Lengths, rates and the moment-arm matrix ``R = dx_m/dq`` (muscles x
 joints) and its time derivative come from the model's planar kinematic chain
 (:func:`biped_hill.model.joint_kinematics`, built from the Pinocchio model) with exact time
-derivatives (jets), not from per-joint closed forms.
+derivatives (jets), and positions alone (a forward simulation's right-hand side) from
+Pinocchio's forward kinematics, not from per-joint closed forms: :class:`PathModel` is the one
+implementation, for the paper's four muscles too (:mod:`biped_hill.muscle` keeps their
+per-muscle view).
 
 Three arrangements ship (see :data:`ARRANGEMENTS`):
 
