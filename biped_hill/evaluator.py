@@ -203,8 +203,7 @@ class MuscleEvaluator:
             peak_t = max(float(np.abs(f.tension).max()) for f in forces)
             work_f, work_fh = muscle_works(planned, phases)
             peak_fh = np.max([np.abs(pm.contractile.f_h).max(axis=(-2, -1)) for pm in phases], axis=0)
-            scale = planned.weight * planned.plan.template.step_length
-            return Evaluation(work_fh / scale, peak_fh, full(work_f / scale), full(peak_t), x_b0)
+            return Evaluation(planned.cot(work_fh), peak_fh, full(planned.cot(work_f)), full(peak_t), x_b0)
         s = arrangement_scores(planned, phases, shares, x_b0, hill, self.tension_only, self.rules)
         peak_fh = np.nanmax(np.abs(s.peak_fh), axis=-1)
         feasible = np.broadcast_to(s.feasible, (P,))

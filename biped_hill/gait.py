@@ -82,9 +82,14 @@ class PlannedGait:
         """M g, N."""
         return float(self.plan.template.mass * self.plan.params.template.g)
 
+    def cot(self, work):
+        """Cost of transport W / (M g L) of a work (J; float or array) over this gait's step."""
+        tpl = self.plan.template
+        return cost_of_transport(work, tpl.mass, self.plan.params.template.g, tpl.step_length)
+
     @property
     def cot_joint(self) -> float:
-        return self.work_joint / (self.weight * self.plan.template.step_length)
+        return self.cot(self.work_joint)
 
     @property
     def min_grf_z(self) -> float:
@@ -330,26 +335,23 @@ def score_geometries(
     """
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    plan = planned.plan
-    scale = robot.mass * plan.params.template.g * plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
     parts = []
     for start in range(0, len(geometries), chunk):
         batch = geometries[start : start + chunk]
-        (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
-        work_f, work_fh = muscle_works(planned, (st, fl))
-        peak = signed_peak(st.forces.tension, fl.forces.tension)
-        fails = moment_arm_fails(
-            np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
-        )
-        strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) if rules.strict else np.zeros_like(fails)
+        with np.errstate(invalid="ignore"):  # a vanishing moment arm: infinite tension, reported as unphysical
+            (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
+            sc = _StepScores(planned, (st, fl), x_b0)
+        work_f, work_fh, peak = sc.work_f, sc.work_fh, sc.peak_tension
+        fails = moment_arm_fails(sc.moment_arms)
+        strained = strain_exceeds(rules, sc.strain()) if rules.strict else np.zeros_like(fails)
         parts.append(
             (
                 np.max(np.abs(peak), axis=-1),
-                work_f / scale,
-                work_fh / scale,
+                planned.cot(work_f),
+                planned.cot(work_fh),
                 peak,
-                signed_peak(st.contractile.f_h, fl.contractile.f_h),
+                sc.peak_fh,
                 fails,
                 strained,
                 unphysical(x_b0, np.max(np.abs(peak), axis=-1), work_f, work_fh),
@@ -367,6 +369,25 @@ def _step_strain(stance: PhaseMuscles, flight: PhaseMuscles, x_b0: np.ndarray) -
     return np.concatenate(
         [tendon_strain(pm.forces.kinematics.x_m, pm.contractile.x_a, x_b0) for pm in (stance, flight)], axis=-2
     )
+
+
+class _StepScores:
+    """What every score of a muscle layer takes from its two phases (the paper's four muscles or an
+    arrangement, one geometry or a leading geometry axis): the work integrals, each muscle's signed
+    peak tension and F_h, the moment arms over the step and (computed when asked) the tendon strain."""
+
+    def __init__(self, planned: PlannedGait, phases, x_b0: np.ndarray):
+        st, fl = self.phases = phases
+        self.x_b0 = x_b0
+        self.work_f, self.work_fh = muscle_works(planned, phases)
+        self.peak_tension = signed_peak(st.forces.tension, fl.forces.tension)
+        self.peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
+        arm = st.forces.kinematics.moment_arm  # (..., n, m) per muscle, or (..., n, m, 4) matrices
+        axis = -2 - (arm.ndim - st.forces.tension.ndim)
+        self.moment_arms = np.concatenate([arm, fl.forces.kinematics.moment_arm], axis=axis)
+
+    def strain(self) -> np.ndarray:
+        return _step_strain(*self.phases, self.x_b0)
 
 
 def muscle_layer(
@@ -392,33 +413,31 @@ def muscle_layer(
     sampling = sampling or Sampling()
     plan, dyn = planned.plan, planned.dynamics
     tpl = plan.template
-    g = plan.params.template.g
     (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, geometry), hill)
-    work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
+    sc = _StepScores(planned, (st, fl), x_b0)
+    work_f, work_fh = float(sc.work_f), float(sc.work_fh)
     work_joint = planned.work_joint
 
     grf = dyn.grf
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
-    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])
-    reasons = infeasibility(t_all, arms, plan.stance.t, grf[:, 1])
+    reasons = infeasibility(t_all, sc.moment_arms, plan.stance.t, grf[:, 1])
     reasons += planned.strict_reasons(rules)
-    reasons += strain_reasons(rules, _step_strain(st, fl, x_b0), t_all) if rules.strict else []
+    reasons += strain_reasons(rules, sc.strain(), t_all) if rules.strict else []
     res = plan.residuals
-    cot = lambda w: cost_of_transport(w, robot.mass, g, tpl.step_length)  # noqa: E731
-    tension_peak = signed_peak(st.forces.tension, fl.forces.tension)
+    tension_peak = sc.peak_tension
     if unphysical(x_b0, np.max(np.abs(tension_peak)), work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
     summary = Summary(
         cot_pmb=planned.cot_pmb,
-        cot_f=cot(work_f),
-        cot_fh=cot(work_fh),
+        cot_f=planned.cot(work_f),
+        cot_fh=planned.cot(work_fh),
         cot_joint=planned.cot_joint,
         work_f=work_f,
         work_fh=work_fh,
         work_joint=work_joint,
         f_max=float(np.max(np.abs(tension_peak))),
         peak_tension=tuple(float(x) for x in tension_peak),
-        peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
+        peak_fh=tuple(float(x) for x in sc.peak_fh),
         t_stance=tpl.t_stance,
         t_flight=tpl.t_flight,
         step_length=tpl.step_length,
@@ -644,10 +663,10 @@ def arrangement_layer(
     arr = arrangement(name, robot, geometry, sites)
     plan = planned.plan
     (st, fl), shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
-    work_f, work_fh = (float(w) for w in muscle_works(planned, (st, fl)))
-    scale = planned.weight * plan.template.step_length
+    sc = _StepScores(planned, (st, fl), x_b0)
+    work_f, work_fh = float(sc.work_f), float(sc.work_fh)
     t_all = np.concatenate([plan.stance.t, plan.flight.t])
-    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm])  # (n, m, 4)
+    arms = sc.moment_arms  # (n, m, 4)
     reasons = []
     for i, j in np.argwhere(moment_arm_matrix_fails(arms)):
         k = int(np.argmin(np.abs(arms[:, i, j])))
@@ -672,26 +691,26 @@ def arrangement_layer(
             "muscle a shorter x_a0 or its own x_b0"
         )
     reasons += planned.strict_reasons(rules)
-    strain = _step_strain(st, fl, x_b0)
+    strain = sc.strain()
     for i in np.nonzero(strain_exceeds(rules, strain) & (x_b0 > 0.0))[0]:
         k = int(np.argmax(strain[:, i]))
         reasons.append(
             f"muscle {arr.names[i]}: tendon strain {strain[k, i]:.4g} > {rules.max_strain:g} (at t = {t_all[k]:.4f} s)"
         )
-    peak = signed_peak(st.forces.tension, fl.forces.tension)
+    peak = sc.peak_tension
     f_max = float(np.nanmax(np.abs(peak)))
     if unphysical(x_b0, f_max, work_f, work_fh):
         reasons.append(UNPHYSICAL_REASON)
     push = push_fraction(planned, (st, fl), hill, arr.tension_only)
     summary = ArrangementSummary(
-        cot_f=work_f / scale,
-        cot_fh=work_fh / scale,
+        cot_f=planned.cot(work_f),
+        cot_fh=planned.cot(work_fh),
         cot_joint=planned.cot_joint,
         work_f=work_f,
         work_fh=work_fh,
         f_max=f_max,
         peak_tension=tuple(float(x) for x in peak),
-        peak_fh=tuple(float(x) for x in signed_peak(st.contractile.f_h, fl.contractile.f_h)),
+        peak_fh=tuple(float(x) for x in sc.peak_fh),
         peak_strain=tuple(float(x) for x in signed_peak(strain)),
         fh_push_fraction=tuple(float(x) for x in push),
         sharing_feasible=bool(ok.all()),
@@ -707,29 +726,25 @@ def arrangement_scores(
     """Costs and the feasibility verdict of :func:`arrangement_layer`, vectorized over the phases'
     leading axes (``phases``, ``shares``, ``x_b0`` as :func:`_arrangement_phases` returns them,
     for ``hill`` and the arrangement's ``tension_only`` (m,) bool)."""
-    st, fl = phases
-    scale = planned.weight * planned.plan.template.step_length
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
-    work_f, work_fh = muscle_works(planned, (st, fl))
-    peak = signed_peak(st.forces.tension, fl.forces.tension)
-    arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-3)
-    fails = np.any(moment_arm_matrix_fails(arms), axis=-1)
-    strained = strain_exceeds(rules, _step_strain(st, fl, x_b0)) & (x_b0 > 0.0)
+    sc = _StepScores(planned, phases, x_b0)
+    work_f, work_fh, peak = sc.work_f, sc.work_fh, sc.peak_tension
+    fails = np.any(moment_arm_matrix_fails(sc.moment_arms), axis=-1)
+    strained = strain_exceeds(rules, sc.strain()) & (x_b0 > 0.0)
     f_max = np.nanmax(np.abs(peak), axis=-1)
     bad = unphysical(x_b0, f_max, work_f, work_fh)
     unshared = ~(np.all(shares[0].feasible, axis=-1) & np.all(shares[1].feasible, axis=-1))
     slack = x_b0 <= 0.0
     feasible = ~np.any(fails | strained | slack, axis=-1) & plan_ok & ~bad & ~unshared
-    peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
     push = push_fraction(planned, phases, hill, tension_only)
     return GeometryScores(
         None,
         hill,
         f_max,
-        work_f / scale,
-        work_fh / scale,
+        planned.cot(work_f),
+        planned.cot(work_fh),
         peak,
-        peak_fh,
+        sc.peak_fh,
         fails,
         feasible,
         strained,
@@ -756,15 +771,20 @@ def score_arrangement(
     ``moment_arm_fails`` and ``strain_fails`` are (G, m); ``sharing_fails`` (G,) marks geometries
     where the sharing rule found no admissible tensions at some sample.
     """
-    from .actuation import arrangement
+    from .actuation import arrangement, distinct_sites
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
+    # geometries whose sites coincide (the antagonist and bi-articular sites depend on L_ex only)
+    # share one computation: the scores of the distinct site sets, then spread to every geometry
+    arr, where = distinct_sites(arrangement(name, robot, geometries))
+    n_sets = int(where.max()) + 1
     parts = []
-    for start in range(0, len(geometries), chunk):
-        batch = geometries[start : start + chunk]
-        arr = arrangement(name, robot, batch)
-        phases, shares, x_b0 = _arrangement_phases(robot, planned, arr, hill, sharing)
-        parts.append(arrangement_scores(planned, phases, shares, x_b0, hill, arr.tension_only, rules))
+    for start in range(0, n_sets, chunk):
+        sub = arr.take(np.arange(start, min(start + chunk, n_sets)))
+        phases, shares, x_b0 = _arrangement_phases(robot, planned, sub, hill, sharing)
+        parts.append(arrangement_scores(planned, phases, shares, x_b0, hill, sub.tension_only, rules))
     fields = [f for f in GeometryScores.__dataclass_fields__ if f not in ("geometries", "hill")]
-    return GeometryScores(geometries, hill, **{f: np.concatenate([getattr(p, f) for p in parts]) for f in fields})
+    return GeometryScores(
+        geometries, hill, **{f: np.concatenate([getattr(p, f) for p in parts])[where] for f in fields}
+    )

@@ -38,7 +38,7 @@ from .errors import BipedHillError, ParameterError
 from .gait import ArrangementResult, GaitResult
 from .jsonio import to_jsonable
 from .model import BASE, JOINTS, Robot, frame_jet
-from .muscle import hill_rate, muscle_geometry, torques_from_tensions
+from .muscle import hill_rate
 from .params import check_range, check_type
 
 LEVELS = ("muscle-end", "contractile")
@@ -374,27 +374,35 @@ def _n_muscles(result) -> int:
 
 
 def _geometry_at(robot, result):
-    """``q -> (x_m (m,), moment arms)`` of the result's muscles at one configuration: the paper's
-    closed form for a GaitResult, the arrangement's path kinematics for an ArrangementResult."""
-    arrangement = getattr(result, "arrangement", None)
-    if arrangement is None:
-        geo = result.geometry
-        return lambda q: muscle_geometry(robot, geo, q)[:2]
-    from .actuation import path_kinematics
+    """``q -> (x_m (m,), R (m, 4))`` of the result's muscles at one configuration, positions only
+    (the cheap half of the path kinematics a right-hand side needs): the paper's four muscles for
+    a GaitResult, the result's arrangement for an ArrangementResult."""
+    from .actuation import PathModel, single
 
-    zeros = np.zeros((1, robot.model.nv))
+    arrangement = getattr(result, "arrangement", None)
+    model = PathModel(robot, arrangement if arrangement is not None else single(robot, result.geometry))
 
     def at(q):
-        kin = path_kinematics(robot, arrangement, np.asarray(q)[None], zeros, zeros)
-        return kin.x_m[0], kin.moment_arm[0]
+        x_m, arm = model.geometry(np.asarray(q)[None])
+        return x_m[0], arm[0]
 
     return at
 
 
 def _torques(arm, tension):
-    """Joint torques tau = -R^T T (4,), for per-joint moment arms (4,) or a matrix R (m, 4)."""
-    arm = np.asarray(arm)
-    return -arm.T @ tension if arm.ndim == 2 else torques_from_tensions(arm, tension)
+    """Joint torques tau = -R^T T (4,) of the moment-arm matrix R (m, 4) and the tensions T (m,)."""
+    return -arm.T @ tension
+
+
+class _FixedHill:
+    """A Hill parameter set with its per-muscle arrays built once (a right-hand side asks for them
+    at every call)."""
+
+    def __init__(self, hill, n: int):
+        self.force_sign, self._arrays = hill.force_sign, hill.arrays(n)
+
+    def arrays(self, n: int) -> dict:
+        return self._arrays
 
 
 def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float):
@@ -413,7 +421,7 @@ def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float
             return planned(t), geometry_at(y[:6])[1], None
 
         return law
-    hill, xb0 = result.hill, result.x_b0
+    hill, xb0 = _FixedHill(result.hill, _n_muscles(result)), result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
     def law(t, y):

@@ -190,12 +190,18 @@ def main(argv=None) -> int:
     # the same grid with other muscle arrangements (issue 16's target: biarticular <= 5x single)
     from dataclasses import replace
 
-    for name, sharing in (("antagonist", "min-tension2"), ("biarticular", "min-tension2"), ("biarticular", "min-work")):
-        other = replace(grid, arrangement=name, sharing=sharing, x_a0=(0.1,))
-        t_arr = best(lambda other=other: sweep(1, other), args.repeat)
-        ratio = t_arr / t_b1
-        target = "  (target <= 5x: " + ("met)" if ratio <= 5 else "NOT met)") if sharing == "min-tension2" else ""
-        print(f"  run_sweep, 1 process, {name} {sharing:<13s}{t_arr:27.3f} s   {ratio:5.1f}x the single sweep{target}")
+    for name in ("antagonist", "biarticular"):
+        t_rule = {}
+        for sharing in ("min-tension2", "min-work"):
+            other = replace(grid, arrangement=name, sharing=sharing, x_a0=(0.1,))
+            t_arr = t_rule[sharing] = best(lambda other=other: sweep(1, other), args.repeat)
+            ratio = t_arr / t_b1
+            target = ""
+            if (name, sharing) == ("biarticular", "min-tension2"):
+                target = "  (target <= 5x: " + ("met)" if ratio <= 5 else "NOT met)")
+            label = f"run_sweep, 1 process, {name} {sharing}"
+            print(f"  {label:<58s} {t_arr:10.3f} s   {ratio:5.1f}x the single sweep{target}")
+        print(f"    {name}: min-work takes {t_rule['min-work'] / t_rule['min-tension2']:.2f}x the min-tension2 sweep")
 
     # (c) a fine geometry sweep
     n = args.fine
@@ -212,6 +218,7 @@ def main(argv=None) -> int:
         (k, fine.l_ex[i % n], fine.theta_ex_knee[(3 * i) % n], fine.theta_ex_hip[(7 * i) % n])
         for i, k in zip(range(few), itertools.cycle(fine.theta_knee), strict=False)
     ]
+    picks = [p for p in picks if 180.0 - p[2] != p[0]]  # theta_knee = 180 - theta_ex_knee: no moment arm (an error)
     t_few = best(
         lambda: [
             naive_gait(robot, GaitParams.from_degrees(k), Geometry.from_degrees(l, ek, eh), sampling)
@@ -221,9 +228,9 @@ def main(argv=None) -> int:
     )
     own, kids = peak_rss_mb()
     print(f"(c) fine geometry sweep: {fine.size} gaits ({res.n_feasible} feasible, {res.n_failed} failed)")
-    line("run_sweep", t_c, t_few / few * fine.size, 10.0)
+    line("run_sweep", t_c, t_few / len(picks) * fine.size, 10.0)
     print(
-        f"  naive time extrapolated from {few} gaits; peak memory: this process {own:.0f} MB, "
+        f"  naive time extrapolated from {len(picks)} gaits; peak memory: this process {own:.0f} MB, "
         f"largest worker {kids:.0f} MB (target <= 1024 MB: {'met' if max(own, kids) <= 1024 else 'NOT met'})"
     )
 

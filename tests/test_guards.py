@@ -119,7 +119,8 @@ def test_extension_along_the_swing_shin_has_zero_moment_arm_by_pinocchio_geometr
         u, w = tip - k, s - k
         assert abs(u[0] * w[1] - u[1] * w[0]) < 1e-12
     _, arm, _ = muscle_geometry(robot, geometry, stance.q)
-    assert np.all(arm[:, 3] == 0.0), "muscle 4 has no moment arm through stance"
+    # zero to rounding through stance (the path route's last bits: ~1e-16 m/rad, either sign)
+    assert np.max(np.abs(arm[:, 3])) < 1e-12 * geometry.l_ex, "muscle 4 has no moment arm through stance"
 
 
 def test_a_vanishing_moment_arm_that_never_changes_sign_makes_the_gait_infeasible(robot, aligned):
@@ -129,6 +130,8 @@ def test_a_vanishing_moment_arm_that_never_changes_sign_makes_the_gait_infeasibl
     q = np.concatenate([plan.stance.q, plan.flight.q])
     t = np.concatenate([plan.stance.t, plan.flight.t])
     _, arms, _ = muscle_geometry(robot, geometry, q)
+    # the stance arms are zero to rounding; rounded to exact zeros, only the zero clause rejects them
+    arms = np.where(np.abs(arms) < 1e-12 * geometry.l_ex, 0.0, arms)
     assert np.all(arms[:, 3] <= 0.0) and np.any(arms[:, 3] < 0.0), "no sign change: only the zero clause rejects"
     assert moment_arm_fails(arms)[3]
     assert moment_arm_matrix_fails(arms[:, :, None])[3, 0]
