@@ -133,8 +133,8 @@ class SweepGrid:
             Geometry.from_degrees(theta_ex_knee_deg=v)
         for v in self.theta_ex_hip:
             Geometry.from_degrees(theta_ex_hip_deg=v)
-        for k1, k2, c1, xa0 in self.hill_sets():
-            HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0)
+        for k1, k2, c1, x_a0 in self.hill_sets():
+            HillParams(k1=k1, k2=k2, c1=c1, x_a0=x_a0)
 
     def coords(self) -> dict[str, tuple]:
         """Coordinate values per dimension name of the Dataset."""

@@ -248,8 +248,8 @@ def _run_task(task: _Task) -> dict:
     out["plan"] = _plan_values(planned)
     strict = planned.strict_reasons(task.rules)
     geos = grid.geometry_batch()[task.g0 : task.g1]
-    for h, (k1, k2, c1, xa0) in enumerate(hills):
-        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=xa0, convention=grid.hill_convention)
+    for h, (k1, k2, c1, x_a0) in enumerate(hills):
+        hill = HillParams(k1=k1, k2=k2, c1=c1, x_a0=x_a0, convention=grid.hill_convention)
         for idx, sc in _score_parts(robot, planned, geos, hill, task, out, h):
             _record(out, h, idx, sc, planned.lifts_off, strict, names)
     return out
