@@ -628,9 +628,10 @@ def test_a_tendon_of_kilometres_is_refused_or_infeasible(robot, capsys):
 
 def test_a_non_finite_result_is_never_feasible(robot, monkeypatch):
     import biped_hill.gait as G
+    import biped_hill.gait.scores as scores
 
-    real = G.muscle_works
-    monkeypatch.setattr(G, "muscle_works", lambda *a: tuple(w * np.nan for w in real(*a)))
+    real = scores.muscle_works
+    monkeypatch.setattr(scores, "muscle_works", lambda *a: tuple(w * np.nan for w in real(*a)))
     r = G.run_gait(sampling=Sampling(samples=60), robot=robot)
     assert not r.summary.feasible and any("not finite" in x for x in r.summary.infeasible_reasons)
     planned = G.plan_gait(robot, sampling=Sampling(samples=60))
@@ -730,9 +731,10 @@ def test_a_closed_stdout_ends_quietly():
 
 def test_run_gait_checks_its_arguments_before_planning(robot, monkeypatch):
     import biped_hill.gait as G
+    import biped_hill.gait.paper_muscles as pm
     from biped_hill.errors import ParameterError
 
-    monkeypatch.setattr(G, "plan_gait", lambda *a, **k: pytest.fail("planned before checking the arguments"))
+    monkeypatch.setattr(pm, "plan_gait", lambda *a, **k: pytest.fail("planned before checking the arguments"))
     with pytest.raises(ParameterError, match="geometry = 0.15: must be a Geometry"):
         G.run_gait(geometry=0.15, robot=robot)
 

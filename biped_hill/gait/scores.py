@@ -1,0 +1,119 @@
+"""What every muscle layer shares: the Hill model per phase (:func:`hill_phases`), the work
+integrals (:func:`muscle_works`), the step's peaks, moment arms and strain (``_StepScores``) and
+the vectorized scores' container (:class:`GeometryScores`), for the paper's four muscles and for
+any arrangement alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..energetics import muscle_work, signed_peak
+from ..muscle import Contractile, GeometryBatch, MuscleForces, hill_contractile, slack_lengths, tendon_strain
+from ..params import HillParams
+from .planned import PlannedGait
+
+
+@dataclass(frozen=True)
+class PhaseMuscles:
+    """Muscle quantities along one phase (arrays of shape (n, 4), muscles 1..4)."""
+
+    forces: MuscleForces
+    contractile: Contractile
+
+
+def hill_phases(forces: list[MuscleForces], hill, slack_offset=None) -> tuple[tuple, np.ndarray]:
+    """Hill quantities per phase and the slack lengths (a HillBatch adds a leading axis).
+
+    One phase at a time: the Hill quantities and the work integrals are per phase, so a jump
+    of T at take-off carries no work; x_b0 belongs to the first instant of the step
+    (``slack_offset`` is added to it).
+    """
+    x_b0 = slack_lengths(forces[0], hill)
+    if slack_offset is not None:
+        x_b0 = x_b0 + slack_offset
+    return tuple(PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for f in forces), x_b0
+
+
+def muscle_works(planned: PlannedGait, phases) -> tuple[np.ndarray, np.ndarray]:
+    """Muscle-end and contractile absolute work over the step, summed over muscles, J."""
+    work_f = work_fh = 0.0
+    for tr, pm in zip((planned.plan.stance, planned.plan.flight), phases, strict=True):
+        work_f = work_f + muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum(axis=-1)
+        work_fh = work_fh + muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum(axis=-1)
+    return work_f, work_fh
+
+
+@dataclass(frozen=True)
+class GeometryScores:
+    """Scores of one planned gait for many geometries (one muscle parameter set).
+
+    Attributes
+    ----------
+    geometries : GeometryBatch, size G
+    hill : HillParams
+    f_max, cot_f, cot_fh : ndarray, shape (G,)
+    peak_tension, peak_fh : ndarray, shape (G, 4)
+        Signed values of largest magnitude, N.
+    moment_arm_fails : ndarray of bool, shape (G, 4)
+        Muscles whose moment arm changes sign or vanishes.
+    feasible : ndarray of bool, shape (G,)
+    strain_fails : ndarray of bool, shape (G, 4)
+        Muscles whose tendon strain exceeds the strict limit (all False without strict rules).
+    unphysical : ndarray of bool, shape (G,)
+        A result is not finite or a tendon slack length exceeds SLACK_MAX (see energetics).
+    sharing_fails : ndarray of bool, shape (G,), or None
+        For an arrangement (:func:`~biped_hill.gait.score_arrangement`, where the muscle axes have m entries): no
+        admissible tensions produce the torques at some sample.
+    slack_fails : ndarray of bool, shape (G, m), or None
+        For an arrangement: muscles whose tendon slack length is not positive.
+    fh_push_fraction : ndarray, shape (G, m), or None
+        For an arrangement: :func:`~biped_hill.gait.push_fraction` (reported, not a rule of the verdict).
+
+    :func:`~biped_hill.gait.arrangement_scores` gives the same scores for the leading axes of its phases (a
+    HillBatch's P sets instead of G geometries: ``geometries`` None there, fields without the
+    batch's axis broadcast).
+    """
+
+    geometries: GeometryBatch
+    hill: HillParams
+    f_max: np.ndarray
+    cot_f: np.ndarray
+    cot_fh: np.ndarray
+    peak_tension: np.ndarray
+    peak_fh: np.ndarray
+    moment_arm_fails: np.ndarray
+    feasible: np.ndarray
+    strain_fails: np.ndarray | None = None
+    unphysical: np.ndarray | None = None
+    sharing_fails: np.ndarray | None = None
+    slack_fails: np.ndarray | None = None
+    fh_push_fraction: np.ndarray | None = None
+
+
+def _step_strain(stance: PhaseMuscles, flight: PhaseMuscles, x_b0: np.ndarray) -> np.ndarray:
+    """Tendon strain over the step (stance then flight samples), shape (..., 2 n, 4)."""
+    return np.concatenate(
+        [tendon_strain(pm.forces.kinematics.x_m, pm.contractile.x_a, x_b0) for pm in (stance, flight)], axis=-2
+    )
+
+
+class _StepScores:
+    """What every score of a muscle layer takes from its two phases (the paper's four muscles or an
+    arrangement, one geometry or a leading geometry axis): the work integrals, each muscle's signed
+    peak tension and F_h, the moment arms over the step and (computed when asked) the tendon strain."""
+
+    def __init__(self, planned: PlannedGait, phases, x_b0: np.ndarray):
+        st, fl = self.phases = phases
+        self.x_b0 = x_b0
+        self.work_f, self.work_fh = muscle_works(planned, phases)
+        self.peak_tension = signed_peak(st.forces.tension, fl.forces.tension)
+        self.peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
+        arm = st.forces.kinematics.moment_arm  # (..., n, m) per muscle, or (..., n, m, 4) matrices
+        axis = -2 - (arm.ndim - st.forces.tension.ndim)
+        self.moment_arms = np.concatenate([arm, fl.forces.kinematics.moment_arm], axis=axis)
+
+    def strain(self) -> np.ndarray:
+        return _step_strain(*self.phases, self.x_b0)
