@@ -350,7 +350,10 @@ class Probe:
             clean = proc.returncode in (0, 130) and "Traceback" not in err
             clean = clean and not [p for p in out.rglob("*") if ".tmp-" in p.name]
             self.record(name, clean, f"exit {proc.returncode}: {err.strip()[-200:]!r}")
-            if proc.returncode == 130:
+            if proc.returncode == 130 and "resume with" not in err:  # interrupted before the first checkpoint
+                none = not (out / "partial" / "manifest.json").exists()
+                self.record(f"{name}: no resume offered, none possible", none)
+            elif proc.returncode == 130:
                 r = subprocess.run(
                     [sys.executable, "-m", "biped_hill.cli", "sweep", "--resume", str(out)],
                     capture_output=True,

@@ -241,3 +241,26 @@ def test_verify_refuses_an_unknown_arrangement_or_rule_in_one_line(capsys, argv)
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and argv[1] in err and argv[0] in err
+
+
+def test_an_interrupt_before_the_command_starts_is_one_line_and_130(monkeypatch, capsys):
+    import biped_hill.cli.parser as parser_module
+
+    def interrupted():
+        raise KeyboardInterrupt  # a Ctrl-C while the parser's modules are imported
+
+    monkeypatch.setattr(parser_module, "build_parser", interrupted)
+    assert main(["gait"]) == 130
+    assert capsys.readouterr().err == "biped-hill: interrupted\n"
+
+
+def test_resume_is_offered_only_where_a_checkpoint_was_written(tmp_path):
+    import argparse
+
+    from biped_hill.cli import _resume_hint
+
+    args = argparse.Namespace(command="sweep", resume=None, out=str(tmp_path))
+    assert _resume_hint(args) == "", "interrupted before its first checkpoint: nothing to resume"
+    (tmp_path / "partial").mkdir()
+    (tmp_path / "partial" / "manifest.json").write_text("{}")
+    assert _resume_hint(args) == f"; resume with: biped-hill sweep --resume {tmp_path}"

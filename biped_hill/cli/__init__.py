@@ -14,30 +14,59 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 from ..errors import BipedHillError
-from .output import _configure_logging
-from .parser import build_parser
-from .reproduce import _recorded_reproduction  # noqa: F401 - the tests read an interrupted study with it
 
 __all__ = ["build_parser", "main"]
 
 
+def __getattr__(name):
+    # the parser and the commands import numpy and more: loaded when used, so that the command's
+    # first import is light and a Ctrl-C during start-up is caught by main() (no traceback)
+    if name == "build_parser":
+        from .parser import build_parser
+
+        return build_parser
+    if name == "_recorded_reproduction":  # the tests read an interrupted study with it
+        from .reproduce import _recorded_reproduction
+
+        return _recorded_reproduction
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def _resume_hint(args) -> str:
-    """How to finish an interrupted run of this command (empty when there is nothing to resume)."""
-    if args.command not in ("sweep", "reproduce"):
+    """How to finish an interrupted run of this command (empty when there is nothing to resume:
+    interrupted before its first checkpoint was written)."""
+    if args is None or args.command not in ("sweep", "reproduce"):
         return ""
     out = args.resume or args.out
-    return f"; resume with: biped-hill {args.command} --resume {out}" if out else ""
+    if not out or not any(Path(out).glob("*/manifest.json")):
+        return ""
+    return f"; resume with: biped-hill {args.command} --resume {out}"
 
 
 def main(argv=None) -> int:
     """Run the ``biped-hill`` command with ``argv`` (default: the process arguments); the exit status."""
-    from ..errors import SweepIncomplete
-    from ..signals import ignore_interrupts, sigterm_as_interrupt
+    from ..signals import ignore_interrupts
 
     as_program = argv is None  # the `biped-hill` command itself, not a call from Python
-    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        return _main(sys.argv[1:] if argv is None else list(argv))
+    except KeyboardInterrupt:  # before the command started: while importing or parsing
+        print("biped-hill: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        if as_program:  # the outcome is decided: a late Ctrl-C must not turn it into a death by signal
+            ignore_interrupts()
+
+
+def _main(argv: list) -> int:
+    from ..errors import SweepIncomplete
+    from ..signals import sigterm_as_interrupt
+    from .output import _configure_logging
+    from .parser import build_parser
+
     parser = build_parser()
     if not argv:  # a usage and the commands, not one error line
         parser.print_help(sys.stderr)
@@ -63,6 +92,3 @@ def main(argv=None) -> int:
     except BipedHillError as exc:
         print(f"biped-hill: error: {exc}", file=sys.stderr)
         return 2
-    finally:
-        if as_program:  # the outcome is decided: a late Ctrl-C must not turn it into a death by signal
-            ignore_interrupts()
