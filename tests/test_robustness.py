@@ -589,16 +589,17 @@ def test_the_verification_solver_is_bounded_and_its_failures_are_one_line(robot)
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
 def test_a_failed_integration_is_a_solver_error(robot, monkeypatch):
     import biped_hill.verify as V
+    import biped_hill.verify.phases as phases
     from biped_hill.gait import run_gait
 
     r = run_gait(sampling=Sampling(samples=60), robot=robot)
-    real = V._rhs_factory
+    real = phases._rhs_factory
 
     def blows_up(*a, **k):
         rhs = real(*a, **k)
         return lambda t, y: rhs(t, y) * (np.inf if t > 0.05 else 1.0)
 
-    monkeypatch.setattr(V, "_rhs_factory", blows_up)
+    monkeypatch.setattr(phases, "_rhs_factory", blows_up)
     with pytest.raises(V.SolverError, match="level muscle-end: solve_ivp failed"):
         V.verify_level(robot, r, "muscle-end")
 
