@@ -1,7 +1,8 @@
 """Right-hand sides of the forward verification: the skeleton's accelerations (stance with toe 1
 pinned by constrained forward dynamics, flight with ABA), the planned inputs as smooth functions
 of time, and the muscle tensions a simulated state produces at each level, with the Hill law in
-its forward form at the contractile level. State layout ``y = [q (6), v (6)]`` and, at the
+its forward form at the contractile level; and the simulated stance ground reaction with the
+first time it comes down to zero. State layout ``y = [q (6), v (6)]`` and, at the
 contractile level, ``y = [q (6), v (6), x_a (4)]``."""
 
 from __future__ import annotations
