@@ -39,9 +39,7 @@ def simulate_flight(
 
     y0 = np.concatenate([np.asarray(q0, float), np.asarray(v0, float)])
     t_eval = np.linspace(0.0, duration, n_eval)
-    return solve_ivp(
-        rhs, (0.0, duration), y0, t_eval=t_eval, method=settings.method, rtol=settings.rtol, atol=settings.atol
-    )
+    return solve_ivp(rhs, (0.0, duration), y0, t_eval=t_eval, **_options(settings))
 
 
 def _options(settings: VerifySettings) -> dict:
