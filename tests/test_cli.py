@@ -244,12 +244,12 @@ def test_verify_refuses_an_unknown_arrangement_or_rule_in_one_line(capsys, argv)
 
 
 def test_an_interrupt_before_the_command_starts_is_one_line_and_130(monkeypatch, capsys):
-    import biped_hill.cli.parser as parser_module
+    import biped_hill.cli as cli_package
 
     def interrupted():
         raise KeyboardInterrupt  # a Ctrl-C while the parser's modules are imported
 
-    monkeypatch.setattr(parser_module, "build_parser", interrupted)
+    monkeypatch.setattr(cli_package, "build_parser", interrupted)
     assert main(["gait"]) == 130
     assert capsys.readouterr().err == "biped-hill: interrupted\n"
 

@@ -21,13 +21,16 @@ from ..errors import BipedHillError
 __all__ = ["build_parser", "main"]
 
 
-def __getattr__(name):
-    # the parser and the commands import numpy and more: loaded when used, so that the command's
+def build_parser():
+    """The ``biped-hill`` argument parser: every command and its options (an ``argparse.ArgumentParser``)."""
+    # the parser and the commands import numpy and more: loaded on use, so that the command's
     # first import is light and a Ctrl-C during start-up is caught by main() (no traceback)
-    if name == "build_parser":
-        from .parser import build_parser
+    from .parser import build_parser as build
 
-        return build_parser
+    return build()
+
+
+def __getattr__(name):
     if name == "_recorded_reproduction":  # the tests read an interrupted study with it
         from .reproduce import _recorded_reproduction
 
@@ -65,7 +68,6 @@ def _main(argv: list) -> int:
     from ..errors import SweepIncomplete
     from ..signals import sigterm_as_interrupt
     from .output import _configure_logging
-    from .parser import build_parser
 
     parser = build_parser()
     if not argv:  # a usage and the commands, not one error line
