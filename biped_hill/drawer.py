@@ -49,7 +49,13 @@ class FigureDrawer:
             from .figures import _pyplot
 
             _pyplot()  # imported once here, inherited by the forked workers
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+            from .signals import worker_signals
+
+            # the workers must not inherit the command's SIGTERM -> KeyboardInterrupt handler: the
+            # pool stops idle workers with SIGTERM, which would print their tracebacks
+            self._pool = ProcessPoolExecutor(
+                self.workers, mp_context=mp.get_context("fork"), initializer=worker_signals
+            )
         for name, func, args, path in jobs:
             self._futures[name] = self._pool.submit(_draw_one, func, args, path)
 

@@ -254,6 +254,10 @@ def optimize_muscles(
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
             raise ParameterError(name, value, f"must be an integer >= {lo}")
     ev = MuscleEvaluator(robot, gait, geometry, sampling, arrangement, sharing, rules)
+    if space.pull_only and not np.any(ev.tension_only):
+        raise ParameterError(
+            "pull_only", True, f"needs tension-only muscles; arrangement {ev.arrangement or 'single'} has none"
+        )
     m = ev.muscles
     hill.arrays(m)  # per-muscle values must match the arrangement, before any work
     variables = space.variables(m)

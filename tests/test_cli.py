@@ -264,3 +264,46 @@ def test_resume_is_offered_only_where_a_checkpoint_was_written(tmp_path):
     (tmp_path / "partial").mkdir()
     (tmp_path / "partial" / "manifest.json").write_text("{}")
     assert _resume_hint(args) == f"; resume with: biped-hill sweep --resume {tmp_path}"
+
+
+def _one_figure(path):  # a picklable figure job for the drawer test
+    from biped_hill.figures import _pyplot
+
+    fig = _pyplot().figure()
+    fig.add_subplot().plot([0, 1], [0, 1])
+    return fig
+
+
+def test_figure_workers_stopped_by_the_drawer_print_no_traceback(tmp_path, capfd):
+    # the command turns SIGTERM into KeyboardInterrupt; the drawer's forked workers must not
+    # inherit that, or stopping an idle worker prints its traceback on the command's stderr
+    from biped_hill.drawer import FigureDrawer
+    from biped_hill.signals import sigterm_as_interrupt
+
+    with sigterm_as_interrupt():
+        drawer = FigureDrawer(workers=2)
+        drawer.draw([("one", _one_figure, (tmp_path / "a.png",), tmp_path / "a.png")])
+        assert drawer.wait()["one"].is_file()
+        drawer.close()
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+
+
+def test_pull_only_without_tension_only_muscles_is_refused(capsys):
+    assert main(["optimize", "--pull-only", "--samples", "40", "--maxiter", "1", "--popsize", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pull_only" in err and "single" in err, err
+
+
+def test_resume_is_offered_for_a_reproduction_whose_main_sweep_is_written(tmp_path):
+    import argparse
+
+    from biped_hill.cli import _resume_hint
+    from biped_hill.params import Sampling
+    from biped_hill.sweep import SweepGrid, run_sweep, write_netcdf
+
+    args = argparse.Namespace(command="reproduce", resume=None, out=str(tmp_path))
+    assert _resume_hint(args) == ""
+    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    write_netcdf(run_sweep(grid, Sampling(samples=40), jobs=1).dataset, tmp_path / "sweep.nc")
+    assert _resume_hint(args) == f"; resume with: biped-hill reproduce --resume {tmp_path}"

@@ -44,9 +44,21 @@ def _resume_hint(args) -> str:
     if args is None or args.command not in ("sweep", "reproduce"):
         return ""
     out = args.resume or args.out
-    if not out or not any(Path(out).glob("*/manifest.json")):
+    if not out or not _resumable(args.command, Path(out)):
         return ""
     return f"; resume with: biped-hill {args.command} --resume {out}"
+
+
+def _resumable(command: str, out: Path) -> bool:
+    """Whether ``--resume out`` can finish the command: a sweep checkpoint is there, or (reproduce)
+    a finished main sweep of an incomplete study."""
+    if any(out.glob("*/manifest.json")):
+        return True
+    if command == "reproduce":
+        from .reproduce import _recorded_reproduction
+
+        return _recorded_reproduction(out) is not None
+    return False
 
 
 def main(argv=None) -> int:
