@@ -282,3 +282,23 @@ def test_importing_the_sweep_package_loads_neither_pinocchio_nor_scipy_nor_xarra
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and proc.stdout.strip() == "[]", proc.stdout + proc.stderr
+
+
+def test_scores_of_shuffled_geometries_with_shared_muscle_placements_equal_each_gait(robot):
+    # score_geometries scores each distinct (L_ex, angle) pair of a muscle once and gathers the
+    # rows back: every geometry, in any order and any chunking, must get its own gait's numbers
+    from biped_hill.gait import muscle_layer, plan_gait, score_geometries
+    from biped_hill.muscle import GeometryBatch
+
+    rng = np.random.default_rng(5)
+    l_ex = rng.choice([0.1, 0.15, 0.2], 14)
+    knee = np.radians(rng.choice([150.0, 160.0, 175.0], 14))
+    hip = np.radians(rng.choice([145.0, 155.0, 170.0], 14))
+    sampling = Sampling(samples=40)
+    planned = plan_gait(robot, GaitParams(), sampling)
+    scores = score_geometries(robot, planned, GeometryBatch(l_ex, knee, hip), chunk=3)
+    for g in range(14):
+        s = muscle_layer(robot, planned, Geometry(l_ex[g], knee[g], hip[g]), sampling=sampling).summary
+        got = (scores.cot_f[g], scores.cot_fh[g], scores.f_max[g], tuple(scores.peak_fh[g]), scores.feasible[g])
+        want = (s.cot_f, s.cot_fh, s.f_max, tuple(s.peak_fh), s.feasible)
+        assert got == want, f"geometry {g} (L_ex {l_ex[g]}, {np.degrees(knee[g]):.0f}, {np.degrees(hip[g]):.0f})"

@@ -17,18 +17,20 @@ from ..energetics import (
     Summary,
     infeasibility,
     moment_arm_fails,
+    muscle_work,
+    signed_peak,
     strain_exceeds,
     strain_reasons,
     unphysical,
 )
 from ..jsonio import to_jsonable
 from ..model import Robot, load_robot
-from ..muscle import GeometryBatch, MuscleForces, muscle_forces
+from ..muscle import IS_KNEE, GeometryBatch, MuscleForces, muscle_forces
 from ..params import N_MUSCLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, check_type
 from ..plan import Plan
 from ..template import Template
 from .planned import PlannedGait, plan_gait
-from .scores import GeometryScores, PhaseMuscles, _StepScores, hill_phases
+from .scores import GeometryScores, PhaseMuscles, _step_strain, _StepScores, hill_phases
 
 
 @dataclass(frozen=True, repr=False)
@@ -138,32 +140,72 @@ def score_geometries(
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
     plan_ok = not planned.lifts_off and not planned.strict_reasons(rules)
+    rows, index = _distinct_muscle_rows(geometries)
     parts = []
-    for start in range(0, len(geometries), chunk):
-        batch = geometries[start : start + chunk]
+    for start in range(0, len(rows), chunk):
         with np.errstate(invalid="ignore"):  # a vanishing moment arm: infinite tension, reported as unphysical
-            (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, batch), hill)
-            sc = _StepScores(planned, (st, fl), x_b0)
-        work_f, work_fh, peak = sc.work_f, sc.work_fh, sc.peak_tension
-        fails = moment_arm_fails(sc.moment_arms)
-        strained = strain_exceeds(rules, sc.strain()) if rules.strict else np.zeros_like(fails)
-        parts.append(
-            (
-                np.max(np.abs(peak), axis=-1),
-                planned.cot(work_f),
-                planned.cot(work_fh),
-                peak,
-                sc.peak_fh,
-                fails,
-                strained,
-                unphysical(x_b0, np.max(np.abs(peak), axis=-1), work_f, work_fh),
+            (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, rows[start : start + chunk]), hill)
+            t_s, t_f = planned.plan.stance.t, planned.plan.flight.t
+            arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
+            parts.append(
+                (
+                    muscle_work(t_s, st.forces.tension, st.forces.kinematics.dx_m),
+                    muscle_work(t_f, fl.forces.tension, fl.forces.kinematics.dx_m),
+                    muscle_work(t_s, st.contractile.f_h, st.contractile.dx_a),
+                    muscle_work(t_f, fl.contractile.f_h, fl.contractile.dx_a),
+                    signed_peak(st.forces.tension, fl.forces.tension),
+                    signed_peak(st.contractile.f_h, fl.contractile.f_h),
+                    moment_arm_fails(arms),
+                    strain_exceeds(rules, _step_strain(st, fl, x_b0)) if rules.strict else np.zeros(x_b0.shape, bool),
+                    x_b0,
+                )
             )
-        )
-    f_max, cot_f, cot_fh, peak_t, peak_fh, fails, strained, bad = (np.concatenate(x) for x in zip(*parts, strict=True))
+    # each geometry's muscles from their rows, then the sums over muscles as muscle_works forms them
+    col = np.arange(N_MUSCLES)
+    ws_f, wf_f, ws_h, wf_h, peak, peak_fh, fails, strained, x_b0 = (
+        np.concatenate(x)[index, col] for x in zip(*parts, strict=True)
+    )
+    work_f, work_fh = ws_f.sum(axis=-1) + wf_f.sum(axis=-1), ws_h.sum(axis=-1) + wf_h.sum(axis=-1)
+    f_max = np.max(np.abs(peak), axis=-1)
+    bad = unphysical(x_b0, f_max, work_f, work_fh)
     feasible = ~np.any(fails, axis=-1) & ~np.any(strained, axis=-1) & plan_ok & ~bad
     return GeometryScores(
-        geometries, hill, f_max, cot_f, cot_fh, peak_t, peak_fh, fails, feasible, strain_fails=strained, unphysical=bad
+        geometries,
+        hill,
+        f_max,
+        planned.cot(work_f),
+        planned.cot(work_fh),
+        peak,
+        peak_fh,
+        fails,
+        feasible,
+        strain_fails=strained,
+        unphysical=bad,
     )
+
+
+def _distinct_muscle_rows(geometries: GeometryBatch) -> tuple[GeometryBatch, np.ndarray]:
+    """The geometries that cover every distinct muscle placement once, and where each muscle of
+    each geometry is found: (rows, index (G, 4)), muscle i of geometry g being muscle i of
+    ``rows[index[g, i]]``.
+
+    A knee muscle's sites depend on L_ex and theta_ex_knee only, a hip muscle's on L_ex and
+    theta_ex_hip only (MODEL.md section 3), and every score of a muscle depends on its own sites
+    alone; so a grid of G geometries needs only its distinct (L_ex, theta_ex_knee) and (L_ex,
+    theta_ex_hip) pairs (the first geometry holding each pair scores it). For the paper's grid
+    that is 18 rows instead of 27, for a fine grid of N values per axis 2 N^2 instead of N^3.
+    """
+    firsts, inverses = [], []
+    for angle in (geometries.theta_ex_knee, geometries.theta_ex_hip):
+        _, first, inverse = np.unique(
+            np.stack([geometries.l_ex, angle], axis=-1), axis=0, return_index=True, return_inverse=True
+        )
+        firsts.append(first)
+        inverses.append(inverse.reshape(-1))
+    rows = geometries[np.concatenate(firsts)]
+    knee, hip = inverses[0], len(firsts[0]) + inverses[1]
+    index = np.stack([knee if is_knee else hip for is_knee in IS_KNEE], axis=-1)
+    return rows, index
 
 
 def muscle_layer(
