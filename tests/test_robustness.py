@@ -631,14 +631,10 @@ def test_a_non_finite_result_is_never_feasible(robot, monkeypatch):
     import biped_hill.gait as G
     import biped_hill.gait.scores as scores
 
-    real = scores.muscle_works
-    monkeypatch.setattr(scores, "muscle_works", lambda *a: tuple(w * np.nan for w in real(*a)))
+    real = scores.phase_works  # every score's work integrals, one gait or a batch of geometries
+    monkeypatch.setattr(scores, "phase_works", lambda *a: tuple(tuple(w * np.nan for w in p) for p in real(*a)))
     r = G.run_gait(sampling=Sampling(samples=60), robot=robot)
     assert not r.summary.feasible and any("not finite" in x for x in r.summary.infeasible_reasons)
-    import biped_hill.gait.paper_muscles as paper
-
-    per_muscle = paper.muscle_work  # the vectorized scores integrate each muscle, then sum
-    monkeypatch.setattr(paper, "muscle_work", lambda *a: per_muscle(*a) * np.nan)
     planned = G.plan_gait(robot, sampling=Sampling(samples=60))
     assert not G.score_geometries(robot, planned, SweepGrid(l_ex=(0.15,)).geometry_batch()).feasible.any()
 

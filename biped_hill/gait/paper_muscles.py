@@ -17,8 +17,6 @@ from ..energetics import (
     Summary,
     infeasibility,
     moment_arm_fails,
-    muscle_work,
-    signed_peak,
     strain_exceeds,
     strain_reasons,
     unphysical,
@@ -30,7 +28,7 @@ from ..params import N_MUSCLES, FeasibilityRules, GaitParams, Geometry, HillPara
 from ..plan import Plan
 from ..template import Template
 from .planned import PlannedGait, plan_gait
-from .scores import GeometryScores, PhaseMuscles, _step_strain, _StepScores, hill_phases
+from .scores import GeometryScores, PhaseMuscles, _StepScores, hill_phases, step_works
 
 
 @dataclass(frozen=True, repr=False)
@@ -145,27 +143,14 @@ def score_geometries(
     for start in range(0, len(rows), chunk):
         with np.errstate(invalid="ignore"):  # a vanishing moment arm: infinite tension, reported as unphysical
             (st, fl), x_b0 = hill_phases(phase_forces(robot, planned, rows[start : start + chunk]), hill)
-            t_s, t_f = planned.plan.stance.t, planned.plan.flight.t
-            arms = np.concatenate([st.forces.kinematics.moment_arm, fl.forces.kinematics.moment_arm], axis=-2)
-            parts.append(
-                (
-                    muscle_work(t_s, st.forces.tension, st.forces.kinematics.dx_m),
-                    muscle_work(t_f, fl.forces.tension, fl.forces.kinematics.dx_m),
-                    muscle_work(t_s, st.contractile.f_h, st.contractile.dx_a),
-                    muscle_work(t_f, fl.contractile.f_h, fl.contractile.dx_a),
-                    signed_peak(st.forces.tension, fl.forces.tension),
-                    signed_peak(st.contractile.f_h, fl.contractile.f_h),
-                    moment_arm_fails(arms),
-                    strain_exceeds(rules, _step_strain(st, fl, x_b0)) if rules.strict else np.zeros(x_b0.shape, bool),
-                    x_b0,
-                )
-            )
-    # each geometry's muscles from their rows, then the sums over muscles as muscle_works forms them
+            sc = _StepScores(planned, (st, fl), x_b0)
+            strained = strain_exceeds(rules, sc.strain()) if rules.strict else np.zeros(x_b0.shape, dtype=bool)
+            works = np.stack([w for pair in sc.phase_works for w in pair], axis=-1)  # (rows, m, 4 integrals)
+            parts.append((works, sc.peak_tension, sc.peak_fh, moment_arm_fails(sc.moment_arms), strained, x_b0))
+    # each geometry's muscles from their rows, then the step's sums over muscles
     col = np.arange(N_MUSCLES)
-    ws_f, wf_f, ws_h, wf_h, peak, peak_fh, fails, strained, x_b0 = (
-        np.concatenate(x)[index, col] for x in zip(*parts, strict=True)
-    )
-    work_f, work_fh = ws_f.sum(axis=-1) + wf_f.sum(axis=-1), ws_h.sum(axis=-1) + wf_h.sum(axis=-1)
+    works, peak, peak_fh, fails, strained, x_b0 = (np.concatenate(x)[index, col] for x in zip(*parts, strict=True))
+    work_f, work_fh = step_works(((works[..., 0], works[..., 1]), (works[..., 2], works[..., 3])))
     f_max = np.max(np.abs(peak), axis=-1)
     bad = unphysical(x_b0, f_max, work_f, work_fh)
     feasible = ~np.any(fails, axis=-1) & ~np.any(strained, axis=-1) & plan_ok & ~bad

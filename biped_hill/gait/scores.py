@@ -37,13 +37,26 @@ def hill_phases(forces: list[MuscleForces], hill, slack_offset=None) -> tuple[tu
     return tuple(PhaseMuscles(f, hill_contractile(f, hill, x_b0)) for f in forces), x_b0
 
 
+def phase_works(planned: PlannedGait, phases) -> tuple[tuple, tuple]:
+    """Absolute work of each muscle in each phase, J: ((muscle end: stance, flight),
+    (contractile element: stance, flight)), each of shape (..., m) (the muscle-end works without
+    a Hill batch's axis)."""
+    pairs = list(zip((planned.plan.stance, planned.plan.flight), phases, strict=True))
+    return (
+        tuple(muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m) for tr, pm in pairs),
+        tuple(muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a) for tr, pm in pairs),
+    )
+
+
+def step_works(works) -> tuple[np.ndarray, np.ndarray]:
+    """Muscle-end and contractile work over the step, summed over muscles, J, from
+    :func:`phase_works` (each phase's sum over muscles, stance then flight)."""
+    return tuple(stance.sum(axis=-1) + flight.sum(axis=-1) for stance, flight in works)
+
+
 def muscle_works(planned: PlannedGait, phases) -> tuple[np.ndarray, np.ndarray]:
     """Muscle-end and contractile absolute work over the step, summed over muscles, J."""
-    work_f = work_fh = 0.0
-    for tr, pm in zip((planned.plan.stance, planned.plan.flight), phases, strict=True):
-        work_f = work_f + muscle_work(tr.t, pm.forces.tension, pm.forces.kinematics.dx_m).sum(axis=-1)
-        work_fh = work_fh + muscle_work(tr.t, pm.contractile.f_h, pm.contractile.dx_a).sum(axis=-1)
-    return work_f, work_fh
+    return step_works(phase_works(planned, phases))
 
 
 @dataclass(frozen=True)
@@ -108,7 +121,8 @@ class _StepScores:
     def __init__(self, planned: PlannedGait, phases, x_b0: np.ndarray):
         st, fl = self.phases = phases
         self.x_b0 = x_b0
-        self.work_f, self.work_fh = muscle_works(planned, phases)
+        self.phase_works = phase_works(planned, phases)
+        self.work_f, self.work_fh = step_works(self.phase_works)
         self.peak_tension = signed_peak(st.forces.tension, fl.forces.tension)
         self.peak_fh = signed_peak(st.contractile.f_h, fl.contractile.f_h)
         arm = st.forces.kinematics.moment_arm  # (..., n, m) per muscle, or (..., n, m, 4) matrices
