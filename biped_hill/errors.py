@@ -16,6 +16,7 @@ class ParameterError(BipedHillError):
         self.name = name
         self.value = value
         self.requirement = requirement
+        self.shown = shown
         super().__init__(f"{name} = {shown if shown is not None else repr(value)}: {requirement}")
 
 

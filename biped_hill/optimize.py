@@ -19,7 +19,6 @@ on the optimum found: k1 at its lower bound and k2 at its upper bound.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -57,6 +56,7 @@ from .search import (
     minimize_box,
     paper_claim_holds,
 )
+from .units import degrees
 
 __all__ = [
     "CLAIM_TOL",
@@ -162,10 +162,10 @@ class MuscleOptimum:
             "c1": h["c1"],
             "x_a0": h["x_a0"],
             "slack_offset": list(self.slack_offset),
-            "theta_knee_deg": math.degrees(self.theta_knee),
+            "theta_knee_deg": degrees(self.theta_knee),
             "l_ex": self.geometry.l_ex,
-            "theta_ex_knee_deg": math.degrees(self.geometry.theta_ex_knee),
-            "theta_ex_hip_deg": math.degrees(self.geometry.theta_ex_hip),
+            "theta_ex_knee_deg": degrees(self.geometry.theta_ex_knee),
+            "theta_ex_hip_deg": degrees(self.geometry.theta_ex_hip),
             "cot_fh": self.cot_fh,
             "cot_fh_table1": self.cot_fh_table1,
             "cot_f": self.cot_f,

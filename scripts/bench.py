@@ -168,7 +168,7 @@ def main(argv=None) -> int:
     combos = list(itertools.product(grid.theta_knee, grid.l_ex, grid.theta_ex_knee, grid.theta_ex_hip))
     t_b_naive = best(
         lambda: [
-            naive_gait(robot, GaitParams.from_degrees(k), Geometry.from_degrees(l, ek, eh), sampling)
+            naive_gait(robot, GaitParams(theta_knee=k), Geometry(l, ek, eh), sampling)  # the grid's radians
             for k, l, ek, eh in combos
         ],
         1,
@@ -205,7 +205,7 @@ def main(argv=None) -> int:
 
     # (c) a fine geometry sweep
     n = args.fine
-    fine = SweepGrid(
+    fine = SweepGrid.from_degrees(
         l_ex=tuple(np.linspace(0.05, 0.25, n)),
         theta_ex_knee=tuple(np.linspace(150.0, 180.0, n)),
         theta_ex_hip=tuple(np.linspace(150.0, 180.0, n)),
@@ -214,9 +214,10 @@ def main(argv=None) -> int:
     res = sweep(args.jobs, fine)
     t_c = time.perf_counter() - t0
     few = 12
+    deg = fine.to_dict()  # the grid in degrees, as given
     picks = [
-        (k, fine.l_ex[i % n], fine.theta_ex_knee[(3 * i) % n], fine.theta_ex_hip[(7 * i) % n])
-        for i, k in zip(range(few), itertools.cycle(fine.theta_knee), strict=False)
+        (k, fine.l_ex[i % n], deg["theta_ex_knee"][(3 * i) % n], deg["theta_ex_hip"][(7 * i) % n])
+        for i, k in zip(range(few), itertools.cycle(deg["theta_knee"]), strict=False)
     ]
     picks = [p for p in picks if 180.0 - p[2] != p[0]]  # theta_knee = 180 - theta_ex_knee: no moment arm (an error)
     t_few = best(
@@ -363,7 +364,7 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
         theta_ex_knee=tuple(np.linspace(150.0, 180.0, fine_n)),
         theta_ex_hip=tuple(np.linspace(150.0, 180.0, fine_n)),
     )
-    fine, workers = SweepGrid(**axes), jobs or 2
+    fine, workers = SweepGrid.from_degrees(**axes), jobs or 2
 
     def sweep():
         clear_caches()

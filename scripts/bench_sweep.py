@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     t_sweep = best(lambda: sweep(args.jobs), args.repeat)
     t_serial = best(lambda: sweep(1), args.repeat)
     combos = itertools.product(grid.theta_knee, grid.l_ex, grid.theta_ex_knee, grid.theta_ex_hip)
-    gaits = [(GaitParams.from_degrees(k), Geometry.from_degrees(l_ex, ek, eh)) for k, l_ex, ek, eh in combos]
+    gaits = [(GaitParams(theta_knee=k), Geometry(l_ex, ek, eh)) for k, l_ex, ek, eh in combos]  # radians
     t_naive = best(lambda: [naive_gait(robot, g, geo, sampling) for g, geo in gaits], 1)
     print(f"108-gait sweep, {args.samples} samples per phase")
     line("sweep, default processes (4 dynamics solves, vectorized muscles)", t_sweep, t_naive, 0.1)

@@ -461,7 +461,7 @@ def package_sweep(grid: Grid, samples: int, jobs: int = 1) -> dict:
     from biped_hill.params import Sampling
     from biped_hill.sweep import SweepGrid, run_sweep
 
-    sg = SweepGrid(
+    sg = SweepGrid.from_degrees(
         theta_knee=grid.theta_knee, l_ex=grid.l_ex, theta_ex_knee=grid.theta_ex_knee, theta_ex_hip=grid.theta_ex_hip
     )
     ds = run_sweep(sg, Sampling(samples=samples), jobs=jobs).dataset

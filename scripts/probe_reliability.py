@@ -189,7 +189,10 @@ class Probe:
 
             d = self.fresh("checkpoint-source")
             result = run_sweep(
-                SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,)), Sampling(samples=40), jobs=1, checkpoint=d / "partial"
+                SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,)),
+                Sampling(samples=40),
+                jobs=1,
+                checkpoint=d / "partial",
             )
             write_csv(result.dataset, d / "sweep.csv")
             self._ckpt = (d / "partial", (d / "sweep.csv").read_bytes())
@@ -296,7 +299,7 @@ class Probe:
             "run_gait(robot=str)": lambda: run_gait(robot="biped5"),
             "plan_gait(sampling=int)": lambda: plan_gait(robot, sampling=400),
             "muscle_layer(planned=GaitResult)": lambda: muscle_layer(robot, result),
-            "SweepGrid(axis=None)": lambda: SweepGrid(theta_knee=None),
+            "SweepGrid(axis=None)": lambda: SweepGrid.from_degrees(theta_knee=None),
             "SweepGrid(axis=str)": lambda: SweepGrid(l_ex="0.15"),
             "SweepGrid(value=str)": lambda: SweepGrid(k1=(1.0, "x")),
             "run_sweep(grid=tuple)": lambda: run_sweep(grid=(84.0,)),

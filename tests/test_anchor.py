@@ -178,10 +178,10 @@ def test_sweep_with_the_com_anchor(tmp_path, capsys):
 def test_resume_keeps_the_anchor_of_the_interrupted_sweep(tmp_path):
     from biped_hill.sweep import SweepGrid, resume_sweep, run_sweep
 
-    grid = SweepGrid(theta_knee=(66.0, 84.0), l_ex=(0.15,))
+    grid = SweepGrid.from_degrees(theta_knee=(66.0, 84.0), l_ex=(0.15,))
     full = run_sweep(grid, Sampling(samples=60), jobs=1, anchor="com")
     run_sweep(
-        SweepGrid(theta_knee=(66.0, 84.0), l_ex=(0.15,)),
+        SweepGrid.from_degrees(theta_knee=(66.0, 84.0), l_ex=(0.15,)),
         Sampling(samples=60),
         jobs=1,
         checkpoint=tmp_path,

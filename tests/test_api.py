@@ -62,7 +62,9 @@ def test_results_have_a_short_repr_and_an_html_view(result, robot):
 
 
 def test_sweep_and_verification_reprs_are_short(robot):
-    grid = biped_hill.SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    grid = biped_hill.SweepGrid.from_degrees(
+        theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,)
+    )
     sweep = biped_hill.run_sweep(grid, biped_hill.Sampling(samples=60), jobs=1)
     assert repr(sweep).startswith("SweepResult(gaits=1, feasible=1") and len(repr(sweep)) < 400
     assert "<table>" in sweep._repr_html_()

@@ -142,7 +142,7 @@ def test_unusable_slack_lengths_sign_changes_and_strict_rules_are_reasons(robot,
 def test_a_sweep_of_an_arrangement_equals_its_gaits_one_by_one(robot, tmp_path, capsys):
     from biped_hill.sweep import PARTIAL, SweepGrid, resume_sweep, run_sweep
 
-    grid = SweepGrid(
+    grid = SweepGrid.from_degrees(
         theta_knee=(66.0, 84.0),
         l_ex=(0.12, 0.2),
         theta_ex_knee=(175.0,),
@@ -154,7 +154,7 @@ def test_a_sweep_of_an_arrangement_equals_its_gaits_one_by_one(robot, tmp_path, 
     ds = sweep.dataset
     assert ds.attrs["arrangement"] == "antagonist" and ds.sizes["muscle"] == 8
     assert list(ds.muscle.values)[:2] == ["hip_1_extensor", "hip_1_flexor"]
-    for tk in grid.theta_knee:
+    for tk in grid.to_dict()["theta_knee"]:  # the Dataset's labels, deg
         p = plan_gait(robot, GaitParams.from_degrees(tk), SAMPLING)
         for l_ex in grid.l_ex:
             s = arrangement_layer(

@@ -167,7 +167,7 @@ def test_sweep_progress_bar_names_the_anchor(capsys):
     from biped_hill.params import Sampling
     from biped_hill.sweep import SweepGrid, run_sweep
 
-    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    grid = SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
     run_sweep(grid, Sampling(samples=60), jobs=1, progress=True, anchor="com")
     assert "sweep, com anchor" in capsys.readouterr().err
 
@@ -304,6 +304,6 @@ def test_resume_is_offered_for_a_reproduction_whose_main_sweep_is_written(tmp_pa
 
     args = argparse.Namespace(command="reproduce", resume=None, out=str(tmp_path))
     assert _resume_hint(args) == ""
-    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    grid = SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
     write_netcdf(run_sweep(grid, Sampling(samples=40), jobs=1).dataset, tmp_path / "sweep.nc")
     assert _resume_hint(args) == f"; resume with: biped-hill reproduce --resume {tmp_path}"

@@ -7,6 +7,7 @@ analytic rate), F_h from the force balance, and the work integral by the trapezo
 
 import dataclasses
 import json
+import math
 
 import numpy as np
 import pytest
@@ -120,8 +121,8 @@ def test_bad_convention_is_a_parameter_error():
 def test_sweep_records_the_convention(robot):
     grid = dict(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0, 165.0))
     sampling = Sampling(samples=120)
-    phys = run_sweep(SweepGrid(**grid), sampling, jobs=1)
-    pap = run_sweep(SweepGrid(**grid, hill_convention="paper"), sampling, jobs=1)
+    phys = run_sweep(SweepGrid.from_degrees(**grid), sampling, jobs=1)
+    pap = run_sweep(SweepGrid.from_degrees(**grid, hill_convention="paper"), sampling, jobs=1)
     assert pap.dataset.attrs["hill_convention"] == "paper"
     assert json.loads(pap.dataset.attrs["grid"])["hill_convention"] == "paper"
     assert pap.optimum.hill_convention == "paper" and pap.optimum.params()[2].convention == "paper"
@@ -204,7 +205,8 @@ def test_convention_study_names_the_convention_the_paper_matches(robot):
     assert cmp.optimum_facts == {}  # no sweep optima given
     from biped_hill.sweep import Optimum
 
-    best = Optimum(66.0, 0.2, 165.0, 155.0, 1e3, 3e4, 10.0, 0.25, 0.0, 0.0, 0.0, hill_convention="paper")
+    tk, knee, hip = (math.radians(d) for d in (66.0, 165.0, 155.0))
+    best = Optimum(tk, 0.2, knee, hip, 1e3, 3e4, 10.0, 0.25, 0.0, 0.0, 0.0, hill_convention="paper")
     with_optimum = convention_study(robot, sampling, optima={"paper": best})
     at = run_gait(
         GaitParams.from_degrees(66.0),
@@ -222,7 +224,7 @@ def test_trend_counts_against_an_independent_count_in_any_dim_order(robot):
     from biped_hill.analysis import check_trends, monotone_trend
 
     ds = run_sweep(
-        SweepGrid(theta_knee=(30.0, 48.0, 66.0, 84.0), theta_ex_hip=(155.0,)), Sampling(samples=80), jobs=1
+        SweepGrid.from_degrees(theta_knee=(30.0, 48.0, 66.0, 84.0), theta_ex_hip=(155.0,)), Sampling(samples=80), jobs=1
     ).dataset
     f = ds.F_max.transpose("theta_knee", ...)
     ok = (ds.feasible & (ds.error == "") & np.isfinite(ds.COT_Fh)).transpose(*f.dims)
@@ -240,7 +242,7 @@ def test_trend_counts_against_an_independent_count_in_any_dim_order(robot):
 def test_an_interrupted_sweep_from_before_the_convention_option_resumes(tmp_path):
     from biped_hill.sweep import PARTIAL, resume_sweep
 
-    grid = SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    grid = SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
     folder = tmp_path / PARTIAL
     whole = run_sweep(grid, Sampling(samples=60), jobs=1, checkpoint=folder)
     manifest = json.loads((folder / "manifest.json").read_text())
@@ -257,9 +259,9 @@ def test_trends_of_a_sweep_with_no_computed_gait_are_not_testable():
 
     from biped_hill.analysis import check_trends
 
-    ds = run_sweep(SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,)), Sampling(samples=40), jobs=1).dataset.copy(
-        deep=True
-    )
+    ds = run_sweep(
+        SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,)), Sampling(samples=40), jobs=1
+    ).dataset.copy(deep=True)
     for var in ("COT_F", "COT_Fh", "F_max"):
         ds[var] = ds[var] * np.nan
     with warnings.catch_warnings():

@@ -17,7 +17,7 @@ HIPS = (155.0, 175.0)  # at theta_knee 30 deg, 175 deg puts both hip muscles thr
 @pytest.fixture(scope="module")
 def pair(robot):
     """A two-gait sweep and the same two gaits from the gait pipeline."""
-    grid = SweepGrid(theta_knee=(30.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=HIPS)
+    grid = SweepGrid.from_degrees(theta_knee=(30.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=HIPS)
     ds = run_sweep(grid, sampling=SMALL, jobs=1).dataset
     planned = plan_gait(robot, GaitParams.from_degrees(30.0), SMALL)
     gaits = [muscle_layer(robot, planned, Geometry.from_degrees(0.15, 175.0, h), sampling=SMALL) for h in HIPS]

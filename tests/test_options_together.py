@@ -13,7 +13,7 @@ from biped_hill.report import reproduce
 from biped_hill.sweep import PARTIAL, SweepGrid, run_sweep
 
 SMALL = ["--theta-knee", "84", "66", "--l-ex", "0.15", "--samples", "40", "--jobs", "1"]
-GRID = SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+GRID = SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
 SAMPLING = Sampling(samples=40)
 
 
@@ -65,7 +65,7 @@ def test_resume_refuses_a_different_convention_or_physical_option(tmp_path, caps
 
     # the checkpoint `sweep --hill-convention paper --physical` leaves when interrupted after a task
     folder = tmp_path / PARTIAL
-    grid = replace(SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,)), hill_convention="paper")
+    grid = replace(SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,)), hill_convention="paper")
     rules = FeasibilityRules(strict=True)
     run_sweep(grid, SAMPLING, jobs=1, checkpoint=folder, anchor="com", clearance=0.02, rules=rules)
     sorted(folder.glob("task-*.npz"))[0].unlink()

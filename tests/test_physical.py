@@ -316,14 +316,14 @@ def test_report_physical_column_names_the_optimum_and_the_reasons():
     few = Sampling(samples=60)
     grid = dict(theta_knee=(66.0, 84.0), l_ex=(0.15, 0.2))
     preset = dict(anchor="com", clearance=0.02, rules=STRICT)
-    study = run_sweep(SweepGrid(**grid), few, jobs=1)
-    soft = run_sweep(SweepGrid(**grid), few, jobs=1, **preset)
-    stiff = run_sweep(SweepGrid(k2=(1e6,), **grid), few, jobs=1, **preset)
+    study = run_sweep(SweepGrid.from_degrees(**grid), few, jobs=1)
+    soft = run_sweep(SweepGrid.from_degrees(**grid), few, jobs=1, **preset)
+    stiff = run_sweep(SweepGrid.from_degrees(k2=(1e6,), **grid), few, jobs=1, **preset)
     md = to_markdown(physical_blocks(study, soft), Path("."))
     assert soft.n_feasible == 0 and "none feasible" in md and "tendon strain above the limit" in md
     o = stiff.optimum
     md = to_markdown(physical_blocks(study, stiff), Path("."))
-    assert o is not None and f"{o.theta_knee:g} deg, {o.l_ex:g} m" in md and f"{o.cot_fh:.3f}" in md
+    assert o is not None and "{:g} deg, {:g} m".format(*o.point[:2]) in md and f"{o.cot_fh:.3f}" in md
     for trend in check_trends(stiff.dataset):
         assert f"| {trend.claim} |" in md and trend.verdict in md
 

@@ -98,7 +98,7 @@ def test_a_failing_gait_is_recorded_and_the_sweep_goes_on(monkeypatch):
         return real(robot, planned, geos, hill, **kw)
 
     monkeypatch.setattr(sw, "score_geometries", flaky)
-    r = run_sweep(SweepGrid(theta_knee=(84.0,)), Sampling(samples=60), jobs=1)
+    r = run_sweep(SweepGrid.from_degrees(theta_knee=(84.0,)), Sampling(samples=60), jobs=1)
     err = r.dataset.error.sel(theta_knee=84.0)
     assert (err.sel(L_ex=0.15) == "FloatingPointError: planted failure at L_ex 0.15").all()
     assert (err.sel(L_ex=[0.1, 0.2]) == "").all()
@@ -212,7 +212,9 @@ def test_the_exit_status_of_an_incomplete_sweep_comes_from_its_interrupted_field
 
     monkeypatch.setattr(tasks, "_run_task", ctrl_c)
     with pytest.raises(SweepIncomplete) as caught:
-        run_sweep(SweepGrid(theta_knee=(84.0,)), Sampling(samples=40), jobs=1, checkpoint=tmp_path / PARTIAL)
+        run_sweep(
+            SweepGrid.from_degrees(theta_knee=(84.0,)), Sampling(samples=40), jobs=1, checkpoint=tmp_path / PARTIAL
+        )
     assert caught.value.interrupted and (caught.value.done, caught.value.total) == (0, 27)
     for interrupted, message, status in ((True, "sweep stopped", 130), (False, "sweep not interrupted: failed", 1)):
 
@@ -246,9 +248,9 @@ def test_resume_refuses_a_folder_of_another_sweep(tmp_path):
         from biped_hill.sweep import resume_sweep
 
         resume_sweep(folder)
-    run_sweep(SweepGrid(theta_knee=(84.0,)), Sampling(samples=40), jobs=1, checkpoint=folder)
+    run_sweep(SweepGrid.from_degrees(theta_knee=(84.0,)), Sampling(samples=40), jobs=1, checkpoint=folder)
     with pytest.raises(BipedHillError, match="other parameters"):
-        run_sweep(SweepGrid(theta_knee=(66.0,)), Sampling(samples=40), jobs=1, checkpoint=folder)
+        run_sweep(SweepGrid.from_degrees(theta_knee=(66.0,)), Sampling(samples=40), jobs=1, checkpoint=folder)
 
 
 # ---------------------------------------------------------------------------- atomic files
@@ -279,6 +281,6 @@ def test_every_output_goes_through_a_temporary_name(tmp_path, monkeypatch):
         return real(src, dst)
 
     monkeypatch.setattr(os, "replace", spy)
-    reproduce(tmp_path, SweepGrid(theta_knee=(84.0,), l_ex=(0.15,)), Sampling(samples=60), jobs=1)
+    reproduce(tmp_path, SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,)), Sampling(samples=60), jobs=1)
     written = {p.name for p in tmp_path.rglob("*") if p.is_file()}
     assert written <= set(renamed), written - set(renamed)

@@ -178,7 +178,7 @@ def test_reproduce_command_small(tmp_path, capsys):
 
 
 def test_no_feasible_gait_gives_no_optimum_but_a_report(tmp_path):
-    grid = SweepGrid(theta_knee=(30.0,), l_ex=(0.1,), theta_ex_knee=(155.0,), theta_ex_hip=(175.0,))
+    grid = SweepGrid.from_degrees(theta_knee=(30.0,), l_ex=(0.1,), theta_ex_knee=(155.0,), theta_ex_hip=(175.0,))
     r = run_sweep(grid, SAMPLING, jobs=1)
     assert r.n_feasible == 0 and r.optimum is None
     rep = reproduce(tmp_path, grid, SAMPLING, jobs=1)
@@ -298,7 +298,7 @@ def test_report_grid_counts_come_from_the_data(study):
 
 
 def test_paper_convention_report_compares_magnitudes(tmp_path):
-    grid = SweepGrid(
+    grid = SweepGrid.from_degrees(
         theta_knee=(66.0, 84.0),
         l_ex=(0.15, 0.2),
         theta_ex_knee=(175.0,),
@@ -364,7 +364,7 @@ def test_a_failing_figure_in_a_worker_names_the_figure_and_stops_the_workers(tmp
 
 
 # ---------------------------------------------------------------------------- reproduce --arrangement
-ARRANGED = SweepGrid(
+ARRANGED = SweepGrid.from_degrees(
     theta_knee=(84.0,),
     l_ex=(0.15,),
     theta_ex_knee=(175.0,),

@@ -2,6 +2,7 @@
 checkpoints, unusable output paths, user files in partial/, SIGTERM while writing."""
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -20,7 +21,7 @@ from biped_hill.params import Sampling
 from biped_hill.sweep import PARTIAL, SweepGrid, read_csv, resume_sweep, run_sweep
 
 SMALL = ["--theta-knee", "84", "66", "--l-ex", "0.15", "--samples", "40", "--jobs", "1"]
-SMALL_GRID = SweepGrid(theta_knee=(84.0, 66.0), l_ex=(0.15,))
+SMALL_GRID = SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,))
 SAMPLING = Sampling(samples=40)
 
 
@@ -197,7 +198,7 @@ def test_a_relative_urdf_is_found_when_resumed_from_another_folder(tmp_path, mon
 def test_resume_refuses_a_changed_or_missing_urdf(tmp_path):
     urdf = _copy_urdf(tmp_path)
     ckpt = tmp_path / "ck"
-    run_sweep(SweepGrid(theta_knee=(84.0,), l_ex=(0.15,)), SAMPLING, urdf=urdf, jobs=1, checkpoint=ckpt)
+    run_sweep(SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,)), SAMPLING, urdf=urdf, jobs=1, checkpoint=ckpt)
     urdf.write_text(urdf.read_text().replace('<mass value="58"/>', '<mass value="60"/>'))
     with pytest.raises(CheckpointError, match="robot.urdf changed since the sweep started"):
         resume_sweep(ckpt, jobs=1)
@@ -218,7 +219,7 @@ def test_failures_from_the_environment_keep_their_tasks_for_the_resume(tmp_path,
     real = sw._planned
 
     def no_memory(theta_knee, *a, **k):
-        if theta_knee == 66.0:
+        if theta_knee == math.radians(66.0):  # the grid holds radians
             raise MemoryError("planted")
         return real(theta_knee, *a, **k)
 
@@ -544,7 +545,7 @@ def test_a_grid_too_big_for_memory_is_refused_with_its_size(capsys):
     from biped_hill.errors import ParameterError
 
     with pytest.raises(ParameterError, match=r"grid = '100000x100000x3x3.*a grid of 9e\+10 gaits would need about"):
-        SweepGrid(theta_knee=np.linspace(30, 84, 100000), l_ex=np.linspace(0.1, 0.2, 100000))
+        SweepGrid.from_degrees(theta_knee=np.linspace(30, 84, 100000), l_ex=np.linspace(0.1, 0.2, 100000))
     assert limits.memory_budget() > SweepGrid().size * 2048  # the paper's grid is far inside
     with pytest.raises(SystemExit) as e:  # an argparse usage error
         main(["sweep", "--out", "/nonexistent/never", "--theta-knee", "30:84:100000000"])
@@ -616,7 +617,9 @@ def test_a_tendon_of_kilometres_is_refused_or_infeasible(robot, capsys):
     assert np.max(np.abs(soft.x_b0)) > 10.0
     assert not soft.summary.feasible and any("tendon slack" in x for x in soft.summary.infeasible_reasons)
     # the same rule in a sweep
-    sw = run_sweep(SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), k2=(1.0, 3e4)), Sampling(samples=60), jobs=1)
+    sw = run_sweep(
+        SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,), k2=(1.0, 3e4)), Sampling(samples=60), jobs=1
+    )
     feasible = sw.dataset.feasible.sel(theta_knee=84.0, L_ex=0.15).values
     assert not feasible[..., 0, :, :].any() and feasible[..., 1, :, :].any()
     assert "tendon slack" in str(sw.dataset.infeasible_reasons.values.ravel()[0])
@@ -655,7 +658,7 @@ def test_wrong_types_at_the_public_functions_are_parameter_errors(robot, result,
         (lambda: run_gait(robot="biped5.urdf"), "robot = 'biped5.urdf': must be a Robot"),
         (lambda: plan_gait(robot, sampling=400), "sampling = 400: must be a Sampling"),
         (lambda: muscle_layer(robot, result), "planned = .*must be a PlannedGait"),
-        (lambda: SweepGrid(theta_knee=None), "theta_knee = None: must be a number or a sequence"),
+        (lambda: SweepGrid.from_degrees(theta_knee=None), "theta_knee = None: must be a number or a sequence"),
         (lambda: SweepGrid(l_ex="0.15"), "l_ex = '0.15': must be a number or a sequence"),
         (lambda: SweepGrid(k1=(1e3, "x")), "k1 = 'x': must be a real number"),
         (lambda: run_sweep(grid=(84.0,)), "grid = .*must be a SweepGrid"),

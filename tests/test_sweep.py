@@ -23,7 +23,7 @@ from biped_hill.sweep import (
     write_netcdf,
 )
 
-SMALL = SweepGrid(
+SMALL = SweepGrid.from_degrees(
     theta_knee=(48.0, 84.0), l_ex=(0.1, 0.2), theta_ex_knee=(165.0, 175.0), theta_ex_hip=(155.0, 175.0), k2=(3e4, 1e5)
 )
 SAMPLING = Sampling(samples=200)
@@ -40,11 +40,11 @@ def paper_sweep():
 
 
 def test_small_sweep_equals_per_gait_results(robot, small):
-    ds = small.dataset
-    for tk in SMALL.theta_knee:
+    ds, deg = small.dataset, SMALL.to_dict()  # the grid's labels, in degrees, through from_degrees
+    for tk in deg["theta_knee"]:
         for l_ex in SMALL.l_ex:
-            for th_k in SMALL.theta_ex_knee:
-                for th_h in SMALL.theta_ex_hip:
+            for th_k in deg["theta_ex_knee"]:
+                for th_h in deg["theta_ex_hip"]:
                     for k2 in SMALL.k2:
                         r = run_gait(
                             GaitParams.from_degrees(tk),
@@ -90,11 +90,9 @@ def test_optimum_is_the_smallest_feasible_cot_fh(paper_sweep):
     opt = paper_sweep.optimum
     feasible = ds.COT_Fh.where(ds.feasible)
     assert opt.cot_fh == pytest.approx(float(feasible.min()))
-    assert bool(
-        ds.feasible.sel(
-            theta_knee=opt.theta_knee, L_ex=opt.l_ex, theta_ex_knee=opt.theta_ex_knee, theta_ex_hip=opt.theta_ex_hip
-        ).item()
-    )
+    tk, l_ex, knee, hip = opt.point
+    assert bool(ds.feasible.sel(theta_knee=tk, L_ex=l_ex, theta_ex_knee=knee, theta_ex_hip=hip).item())
+    assert opt.params()[:2] == (GaitParams.from_degrees(tk), Geometry.from_degrees(l_ex, knee, hip))
     assert find_optimum(ds) == opt
 
 
@@ -191,7 +189,7 @@ def test_dims_in_paper_units(small):
 
 def test_bad_grids_are_parameter_errors():
     with pytest.raises(ParameterError, match="theta_knee"):
-        SweepGrid(theta_knee=(30.0, 190.0))
+        SweepGrid.from_degrees(theta_knee=(30.0, 190.0))
     with pytest.raises(ParameterError, match="l_ex"):
         SweepGrid(l_ex=(-0.1,))
     with pytest.raises(ParameterError, match="k2"):
@@ -220,7 +218,7 @@ def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
     assert (r.dataset.error.sel(theta_knee=48.0) == "planted failure for theta_knee 48").all()
     assert (r.dataset.error.sel(theta_knee=84.0) == "").all()
     assert np.isfinite(r.dataset.COT_Fh.sel(theta_knee=84.0)).all()
-    assert r.optimum is not None and r.optimum.theta_knee == 84.0
+    assert r.optimum is not None and r.optimum.point[0] == 84.0 and r.optimum.theta_knee == math.radians(84.0)
 
 
 def test_dask_local_cluster_gives_the_same_results(small):
@@ -249,7 +247,7 @@ def test_the_sweep_solves_its_template_once(monkeypatch):
     monkeypatch.setattr(run, "solve_template", lambda *a, **k: calls.append("sweep") or real(*a, **k))
     monkeypatch.setattr(plan_module, "solve_template", lambda *a, **k: calls.append("plan") or real(*a, **k))
     monkeypatch.setattr(tasks, "CACHE", tasks.WorkerCache())
-    run_sweep(SweepGrid(theta_knee=(30.0, 48.0, 66.0)), SAMPLING, jobs=1)
+    run_sweep(SweepGrid.from_degrees(theta_knee=(30.0, 48.0, 66.0)), SAMPLING, jobs=1)
     assert calls == ["sweep"]
 
 
@@ -261,7 +259,7 @@ def test_optimum_params_keep_the_sweeps_anchor_and_template():
     from biped_hill.params import TemplateParams
 
     template = dataclasses.replace(TemplateParams(), xd0=TemplateParams().xd0 * 1.02)
-    grid = SweepGrid(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    grid = SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
     sweep = run_sweep(grid, SAMPLING, template=template, jobs=1, anchor="com", clearance=0.02)
     gait, geometry, hill = sweep.optimum.params()
     assert gait.anchor == "com" and gait.template == template and gait.clearance == 0.02

@@ -138,7 +138,7 @@ def our_numbers(sweep, summary, hill, muscle: int = 0) -> OurNumbers:
     is the paper's muscle 1) with ``hill`` (its k2 for the tendon stretch), the paper's point."""
     opt, s, k = sweep.optimum, summary, muscle
     k2 = hill.arrays(len(s.peak_tension))["k2"][k]
-    point = (opt.theta_knee, opt.l_ex, opt.theta_ex_knee, opt.theta_ex_hip)
+    point = opt.point
     return OurNumbers(
         cot_pmb=Compared(s.cot_pmb, PAPER["cot_pmb"]),
         optimum=point,

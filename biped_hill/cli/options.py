@@ -14,6 +14,7 @@ import math
 import re
 
 from ..errors import BipedHillError
+from ..units import degrees
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -64,7 +65,7 @@ def field_default(cls, name: str):
 
 def degrees_default(cls, name: str) -> float:
     """A radian field's default in degrees (the paper's unit on the command line)."""
-    return math.degrees(field_default(cls, name))
+    return degrees(field_default(cls, name))
 
 
 def _add_choice(group, flag: str, choices, default, help_text: str) -> None:
@@ -297,7 +298,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
 
     g = p.add_argument_group("grid (values or START:STOP:NUM; defaults: the paper's 108 gaits, Table 1 muscle)")
     for flag, _, field_name, unit, what in GRID_OPTIONS:
-        shown = " ".join(f"{v:g}" for v in field_default(SweepGrid, field_name))
+        shown = " ".join(f"{v:g}" for v in SweepGrid().to_dict()[field_name])
         g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"{what} (default: {shown})")
     _add_convention_option(g)
     _add_anchor_option(g)
@@ -316,7 +317,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
 
 
 def _grid_from(args):
-    """(SweepGrid, Sampling) from the grid options (the grid's defaults where none is given)."""
+    """(SweepGrid, Sampling) from the grid options (angles in degrees; the grid's defaults where none is given)."""
     from ..params import Sampling
     from ..sweep import SweepGrid
 
@@ -327,6 +328,6 @@ def _grid_from(args):
             values[field_name] = [v for chunk in given for v in chunk]
     muscles = dict(arrangement=getattr(args, "arrangement", field_default(SweepGrid, "arrangement")))
     muscles["sharing"] = getattr(args, "sharing", None) or field_default(SweepGrid, "sharing")
-    return SweepGrid(**values, hill_convention=args.hill_convention, **muscles), Sampling(
+    return SweepGrid.from_degrees(**values, hill_convention=args.hill_convention, **muscles), Sampling(
         samples=args.samples, pmb_samples=args.pmb_samples
     )

@@ -64,7 +64,7 @@ def _recorded_sweep_file(out: Path) -> dict:
     attrs = read_netcdf(out / "sweep.nc").attrs  # the sweeps finished: the rest again, from them
     urdf = attrs.get("urdf")
     recorded = {
-        "grid": SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in json.loads(attrs["grid"]).items()}),
+        "grid": SweepGrid.from_dict(json.loads(attrs["grid"])),
         "sampling": Sampling(**json.loads(attrs["sampling"])),
         "anchor": attrs["anchor"],
         "urdf": None if urdf is None or urdf.startswith("biped5 (package data)") else urdf,

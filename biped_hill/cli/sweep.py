@@ -63,7 +63,7 @@ def _given_options(args) -> set:
 def _defining_values(grid, sampling, anchor, clearance, rules, urdf) -> dict:
     """Each sweep-defining option's value (and the model's), to compare a resumed sweep's with."""
     return {
-        **{attr: getattr(grid, field_name) for _, attr, field_name, _, _ in GRID_OPTIONS},
+        **{attr: grid.to_dict()[field_name] for _, attr, field_name, _, _ in GRID_OPTIONS},  # as given: deg
         "samples": sampling.samples,
         "anchor": anchor,
         "hill_convention": grid.hill_convention,
@@ -132,14 +132,13 @@ def _print_sweep(result, out_dir, extra_files=()) -> None:
     if o is None:
         print("no feasible gait: no optimum")
     else:
+        point = "theta_knee {:g} deg, L_ex {:g} m, theta_ex_knee {:g} deg, theta_ex_hip {:g} deg"
         print(
-            f"optimum (smallest COT_Fh among feasible gaits): theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, "
-            f"theta_ex_knee {o.theta_ex_knee:g} deg, theta_ex_hip {o.theta_ex_hip:g} deg; "
+            f"optimum (smallest COT_Fh among feasible gaits): {point.format(*o.point)}; "
             f"COT_F {o.cot_f:.4f} (paper {PAPER['cot_f']:g}), COT_Fh {o.cot_fh:.4f} (paper {PAPER['cot_fh']:g}), "
             f"F_max {o.f_max:.0f} N ({o.hill_convention} Hill convention)"
         )
-        paper = "theta_knee {:g} deg, L_ex {:g} m, theta_ex_knee {:g} deg, theta_ex_hip {:g} deg"
-        print("paper's optimum: " + paper.format(*PAPER["optimum"]))
+        print("paper's optimum: " + point.format(*PAPER["optimum"]))
     print(f"written to {out_dir}: " + ", ".join(str(p.name) for p in extra_files))
 
 

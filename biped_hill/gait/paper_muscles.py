@@ -27,6 +27,7 @@ from ..muscle import IS_KNEE, GeometryBatch, MuscleForces, muscle_forces
 from ..params import N_MUSCLES, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, check_type
 from ..plan import Plan
 from ..template import Template
+from ..units import degrees
 from .planned import PlannedGait, plan_gait
 from .scores import GeometryScores, PhaseMuscles, _StepScores, hill_phases, step_works
 
@@ -97,10 +98,10 @@ class GaitResult:
         out["clearance"] = self.gait.clearance
         out["rules"] = to_jsonable(self.rules)
         out["inputs"] = {
-            "theta_knee_deg": math.degrees(self.gait.theta_knee),
+            "theta_knee_deg": degrees(self.gait.theta_knee),
             "l_ex": self.geometry.l_ex,
-            "theta_ex_knee_deg": math.degrees(self.geometry.theta_ex_knee),
-            "theta_ex_hip_deg": math.degrees(self.geometry.theta_ex_hip),
+            "theta_ex_knee_deg": degrees(self.geometry.theta_ex_knee),
+            "theta_ex_hip_deg": degrees(self.geometry.theta_ex_hip),
             **{k: v for k, v in to_jsonable(self.hill).items() if k != "x_b0"},
             "samples": self.sampling.samples,
             "pmb_samples": self.sampling.pmb_count,

@@ -7,7 +7,7 @@ def fmt_point(point) -> str:
     """A gait point in the paper's units: an Optimum, or (theta_knee deg, L_ex m, theta_ex_knee deg,
     theta_ex_hip deg)."""
     if not isinstance(point, tuple):
-        point = (point.theta_knee, point.l_ex, point.theta_ex_knee, point.theta_ex_hip)
+        point = point.point
     return "{:g} deg, {:g} m, {:g} deg, {:g} deg".format(*point)
 
 

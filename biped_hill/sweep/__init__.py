@@ -6,8 +6,10 @@ has one *unit* of work per theta_knee: plan and solve the dynamics once, then sc
 geometry with :func:`~biped_hill.gait.score_geometries` (vectorized) for each muscle
 parameter set. Units run in this process or in worker processes, chosen by the work's size.
 
-Results are an ``xarray.Dataset`` with one dimension per swept parameter, in the paper's
-units (theta in degrees, L_ex in metres)::
+The grid (:class:`SweepGrid`) and its optimum hold angles in radians, as every parameter
+class does (:meth:`SweepGrid.from_degrees` takes the paper's degrees). Results are an
+``xarray.Dataset`` with one dimension per swept parameter, in the paper's units (theta in
+degrees, L_ex in metres), as are the files::
 
     dims: theta_knee, L_ex, theta_ex_knee, theta_ex_hip, k1, k2, c1, x_a0 [, muscle]
 
@@ -40,6 +42,7 @@ from .checkpoint import (
     urdf_sha256,
 )
 from .grid import (
+    ANGLES,
     BYTES_PER_GAIT,
     DIMS,
     GAIT_DIMS,
@@ -82,6 +85,7 @@ _LAZY = {
 __getattr__, __dir__ = _lazy_names(__name__, _LAZY, globals())
 
 __all__ = [
+    "ANGLES",
     "BYTES_PER_GAIT",
     "CSV_FIRST",
     "DEFAULT_CHUNK",

@@ -21,7 +21,8 @@ from .. import __version__
 from ..errors import CheckpointError, OutputError, error_line
 from ..files import atomic_write, remove_stale_temporaries
 from ..params import FeasibilityRules, Sampling, TemplateParams
-from .grid import PLAN_VARS, RESIDUALS, SweepGrid
+from ..units import radians_all
+from .grid import ANGLES, PLAN_VARS, RESIDUALS, SweepGrid
 
 if TYPE_CHECKING:
     from .tasks import _Task
@@ -43,7 +44,8 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rul
     out = {
         "biped_hill_version": __version__,
         "anchor": anchor,
-        "grid": asdict(grid),
+        "grid": asdict(grid),  # SI, exactly: a grid given in radians resumes bit for bit
+        "angle_unit": "rad",
         "sampling": asdict(sampling),
         "template": asdict(template),
         "urdf": None if urdf is None else str(urdf),
@@ -62,6 +64,9 @@ def _recorded(manifest: dict) -> dict:
     """A manifest as this version writes it: one written before the Hill convention was an
     option recorded the physical convention implicitly."""
     if isinstance(manifest.get("grid"), dict):
+        if manifest.setdefault("angle_unit", "deg") == "deg":  # written before the grid held radians
+            _grid_angles_to_radians(manifest["grid"])
+            manifest["angle_unit"] = "rad"
         manifest["grid"].setdefault("hill_convention", "physical")
         manifest["grid"].setdefault("arrangement", "single")
         manifest["grid"].setdefault("sharing", "min-tension2")
@@ -71,6 +76,15 @@ def _recorded(manifest: dict) -> dict:
         manifest["sampling"].setdefault("pmb_samples", PMB_SAMPLES)
     manifest.setdefault("urdf_sha256", None)  # (a recorded URDF without its hash cannot be checked: refused)
     return manifest
+
+
+def _grid_angles_to_radians(grid: dict) -> None:
+    """A manifest's grid angles from degrees to radians, in place (a damaged value is left as it
+    is, for :func:`sweep_from_manifest` to name)."""
+    for name in ANGLES:
+        values = grid.get(name)
+        if isinstance(values, list) and all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+            grid[name] = list(radians_all(values))
 
 
 def open_checkpoint(folder: Path, manifest: dict, tasks: list[_Task]) -> list[tuple[_Task, dict]]:

@@ -2,14 +2,16 @@
 
 The tables here name the Dataset's dimensions (:data:`DIMS`), their units in the files users
 read (:data:`UNITS`) and the plan variables recorded per theta_knee (:data:`RESIDUALS`,
-:data:`PLAN_VARS`).
+:data:`PLAN_VARS`). Angles are radians in :class:`SweepGrid` and :class:`Optimum` and degrees in
+the Dataset and the files (:data:`ANGLES`, converted by :mod:`biped_hill.units`).
 """
 
 from __future__ import annotations
 
 import itertools
 import json
-from dataclasses import dataclass, field
+import math
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
@@ -17,6 +19,7 @@ from ..display import html_table, short_repr
 from ..errors import ParameterError
 from ..limits import check_memory
 from ..params import GaitParams, Geometry, HillParams, TemplateParams, check_convention
+from ..units import degrees, degrees_all, radians_all
 
 GAIT_DIMS = ("theta_knee", "L_ex", "theta_ex_knee", "theta_ex_hip")
 HILL_DIMS = ("k1", "k2", "c1", "x_a0")
@@ -57,6 +60,9 @@ PLAN_VARS = {
 
 # the swept fields of SweepGrid, in the order of DIMS
 _SWEPT = ("theta_knee", "l_ex", "theta_ex_knee", "theta_ex_hip", "k1", "k2", "c1", "x_a0")
+# the angle fields of SweepGrid and Optimum: rad in Python, deg in the Dataset, files and text
+ANGLES = ("theta_knee", "theta_ex_knee", "theta_ex_hip")
+_RADIANS_HINT = "SweepGrid holds radians; SweepGrid.from_degrees takes degrees"
 
 
 def _values(name: str, values) -> tuple[float, ...]:
@@ -76,19 +82,21 @@ def _values(name: str, values) -> tuple[float, ...]:
 
 @dataclass(frozen=True)
 class SweepGrid:
-    """The values of each swept parameter, in the paper's units (deg, m) and SI.
+    """The values of each swept parameter, SI (angles in rad, L_ex in m).
 
-    Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles.
+    Defaults are the paper's eq. (17) grid (108 gaits) with Table 1 muscles. The paper gives
+    its angles in degrees: :meth:`from_degrees` takes them so, and :meth:`to_dict` (the record
+    in the files) and :meth:`coords` (the Dataset's coordinates) show them so.
     ``hill_convention`` (not swept) is the Hill sign convention of every gait
     (:class:`~biped_hill.params.HillConvention`; default "physical"); ``arrangement`` and
     ``sharing`` (not swept) the muscle arrangement and force-sharing rule of every gait
     (:mod:`biped_hill.actuation`; default the paper's four muscles, whose sharing is exact).
     """
 
-    theta_knee: tuple = (30.0, 48.0, 66.0, 84.0)
+    theta_knee: tuple = radians_all((30.0, 48.0, 66.0, 84.0))
     l_ex: tuple = (0.10, 0.15, 0.20)
-    theta_ex_knee: tuple = (155.0, 165.0, 175.0)
-    theta_ex_hip: tuple = (155.0, 165.0, 175.0)
+    theta_ex_knee: tuple = radians_all((155.0, 165.0, 175.0))
+    theta_ex_hip: tuple = radians_all((155.0, 165.0, 175.0))
     k1: tuple = (1.0e3,)
     k2: tuple = (3.0e4,)
     c1: tuple = (10.0,)
@@ -125,20 +133,52 @@ class SweepGrid:
 
     def _check_values(self) -> None:
         """Every value through the parameter classes' own checks."""
-        for v in self.theta_knee:
-            GaitParams.from_degrees(v)
+        checks = {
+            "theta_knee": lambda v: GaitParams(theta_knee=v),
+            "theta_ex_knee": lambda v: Geometry(theta_ex_knee=v),
+            "theta_ex_hip": lambda v: Geometry(theta_ex_hip=v),
+        }
+        for name, check in checks.items():
+            for v in getattr(self, name):
+                try:
+                    check(v)
+                except ParameterError as exc:
+                    if abs(v) <= 2 * math.pi:
+                        raise
+                    # an angle of more than a turn: degrees given where radians belong
+                    raise ParameterError(exc.name, v, f"{exc.requirement} ({_RADIANS_HINT})", exc.shown) from None
         for v in self.l_ex:
             Geometry(l_ex=v)
-        for v in self.theta_ex_knee:
-            Geometry.from_degrees(theta_ex_knee_deg=v)
-        for v in self.theta_ex_hip:
-            Geometry.from_degrees(theta_ex_hip_deg=v)
         for k1, k2, c1, x_a0 in self.hill_sets():
             HillParams(k1=k1, k2=k2, c1=c1, x_a0=x_a0)
 
+    @classmethod
+    def from_degrees(cls, **values) -> SweepGrid:
+        """Build from the paper's units: ``theta_knee``, ``theta_ex_knee`` and ``theta_ex_hip`` in
+        degrees, every other field as in the constructor (SI, by name)."""
+        for name in ANGLES:
+            if name in values:
+                values[name] = radians_all(_values(name, values[name]))
+        return cls(**values)
+
+    @classmethod
+    def from_dict(cls, record: dict) -> SweepGrid:
+        """The grid of a record :meth:`to_dict` wrote (angles in degrees; lists for tuples)."""
+        return cls.from_degrees(**{k: v if isinstance(v, str) else tuple(v) for k, v in record.items()})
+
+    def to_dict(self) -> dict:
+        """Every field by name, in the paper's units (angles in degrees), as the files record it."""
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            out[f.name] = degrees_all(value) if f.name in ANGLES else value
+        return out
+
     def coords(self) -> dict[str, tuple]:
-        """Coordinate values per dimension name of the Dataset."""
-        return dict(zip(DIMS, (getattr(self, name) for name in _SWEPT), strict=True))
+        """Coordinate values per dimension name of the Dataset, in its units (:data:`UNITS`: angles
+        in degrees)."""
+        record = self.to_dict()
+        return dict(zip(DIMS, (record[name] for name in _SWEPT), strict=True))
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -157,13 +197,16 @@ class SweepGrid:
         from ..muscle import GeometryBatch  # here: the muscle layer needs Pinocchio, the grid does not
 
         l, k, h = (np.array(v) for v in (self.l_ex, self.theta_ex_knee, self.theta_ex_hip))
-        L, K, H = np.meshgrid(l, np.radians(k), np.radians(h), indexing="ij")
+        L, K, H = np.meshgrid(l, k, h, indexing="ij")
         return GeometryBatch(L.ravel(), K.ravel(), H.ravel())
 
 
 @dataclass(frozen=True)
 class Optimum:
-    """The feasible grid point with the smallest COT_Fh (paper units).
+    """The feasible grid point with the smallest COT_Fh (SI: angles in rad, L_ex in m).
+
+    :attr:`point` gives the gait point and :meth:`to_dict` every field in the paper's units
+    (angles in degrees), as the sweep's files and ``--json`` show them.
 
     ``anchor``, ``template``, ``clearance`` and ``hill_convention`` are the sweep's, so that
     ``run_gait(*optimum.params())`` plans the same gait as the sweep did (its feasibility
@@ -193,12 +236,22 @@ class Optimum:
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
         """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
         return (
-            GaitParams.from_degrees(
-                self.theta_knee, template=self.template, anchor=self.anchor, clearance=self.clearance
-            ),
-            Geometry.from_degrees(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
+            GaitParams(self.theta_knee, template=self.template, anchor=self.anchor, clearance=self.clearance),
+            Geometry(self.l_ex, self.theta_ex_knee, self.theta_ex_hip),
             HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0, convention=self.hill_convention),
         )
+
+    @property
+    def point(self) -> tuple[float, float, float, float]:
+        """(theta_knee deg, L_ex m, theta_ex_knee deg, theta_ex_hip deg): the gait point in the paper's units."""
+        return (degrees(self.theta_knee), self.l_ex, degrees(self.theta_ex_knee), degrees(self.theta_ex_hip))
+
+    def to_dict(self) -> dict:
+        """Every field by name (the template as a dict), angles in degrees: the sweep's ``--json`` record."""
+        out = asdict(self)
+        for name in ANGLES:
+            out[name] = degrees(out[name])
+        return out
 
 
 @dataclass(frozen=True, repr=False)
@@ -230,8 +283,8 @@ class SweepResult:
         best = (
             "none feasible"
             if o is None
-            else f"theta_knee {o.theta_knee:g} deg, L_ex {o.l_ex:g} m, theta_ex_knee {o.theta_ex_knee:g} deg, "
-            f"theta_ex_hip {o.theta_ex_hip:g} deg, COT_Fh {o.cot_fh:.4f}"
+            else "theta_knee {:g} deg, L_ex {:g} m, theta_ex_knee {:g} deg, theta_ex_hip {:g} deg, ".format(*o.point)
+            + f"COT_Fh {o.cot_fh:.4f}"
         )
         return [
             ("gaits", str(self.n_gaits)),
@@ -258,6 +311,8 @@ def find_optimum(ds) -> Optimum | None:
     cot = np.where(ok, ds["COT_Fh"].values, np.inf)
     idx = np.unravel_index(int(np.argmin(cot)), cot.shape)
     point = {d: float(ds[d].values[i]) for d, i in zip(DIMS, idx, strict=True)}
+    for name in ANGLES:  # the Dataset's degrees back to the radians the gait was computed with
+        point[name] = math.radians(point[name])
     return Optimum(
         theta_knee=point["theta_knee"],
         l_ex=point["L_ex"],

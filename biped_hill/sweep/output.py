@@ -8,7 +8,6 @@ row per gait, with the metadata (:func:`metadata`) in a JSON file beside it.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -47,7 +46,7 @@ def _attrs(grid: SweepGrid, sampling: Sampling, template: TemplateParams, urdf, 
         "sharing": grid.sharing,
         "clearance": dumps(clearance),
         "rules": dumps(rules),
-        "grid": dumps(grid),
+        "grid": dumps(grid.to_dict()),
         "sampling": dumps(sampling),
         "template": dumps(template),
         "urdf": "biped5 (package data)" if urdf is None else str(urdf),
@@ -193,7 +192,7 @@ def csv_metadata(path) -> dict:
 
 
 def optimum_dict(result: SweepResult) -> dict:
-    opt = None if result.optimum is None else asdict(result.optimum)
+    opt = None if result.optimum is None else result.optimum.to_dict()
     return {
         "optimum": opt,
         "n_gaits": result.n_gaits,

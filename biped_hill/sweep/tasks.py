@@ -72,11 +72,11 @@ def _robot(urdf):
 
 
 def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None):
-    """The plan of one theta_knee (remembered); ``solved`` is the sweep's shared template."""
+    """The plan of one theta_knee (rad; remembered); ``solved`` is the sweep's shared template."""
     key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor, clearance)
 
     def make():
-        gait = GaitParams.from_degrees(theta_knee, template=template, anchor=anchor, clearance=clearance)
+        gait = GaitParams(theta_knee=theta_knee, template=template, anchor=anchor, clearance=clearance)
         return plan_gait(_robot(urdf), gait, sampling, solved)
 
     return CACHE.plan(key, make)
