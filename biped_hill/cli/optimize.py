@@ -25,15 +25,14 @@ def _rounded(value, digits: int = 4) -> str:
     return f"{float(value):.{digits}g}"
 
 
-def _cmd_optimize(args) -> int:
-    from ..model import load_robot
-    from ..optimize import MuscleEvaluator, SearchSpace, optimize_muscles, sensitivity
+def _search_space(args):
+    """The SearchSpace of the command's search options (k2's bounds checked, searched in log10)."""
+    from ..optimize import SearchSpace
     from ..params import check_range
 
-    inputs = _gait_inputs(args)
     k2_min = check_range("k2_min", args.k2_min, 0.0, None, unit="N/m")
     k2_max = check_range("k2_max", args.k2_max, 0.0, None, unit="N/m")
-    space = SearchSpace(
+    return SearchSpace(
         k1=(0.0, args.k1_max),
         log10_k2=(math.log10(k2_min), math.log10(k2_max)),
         free_c1=args.free_c1,
@@ -45,6 +44,14 @@ def _cmd_optimize(args) -> int:
         free_theta_knee=args.free_theta_knee,
         pull_only=args.pull_only,
     )
+
+
+def _cmd_optimize(args) -> int:
+    from ..model import load_robot
+    from ..optimize import MuscleEvaluator, optimize_muscles, sensitivity
+
+    inputs = _gait_inputs(args)
+    space = _search_space(args)
     arrangement = dict(arrangement=args.arrangement, sharing=args.sharing, rules=inputs["rules"])
     _check_plot(args.plot, "--plot")
     robot = load_robot(args.urdf)
@@ -72,6 +79,12 @@ def _cmd_optimize(args) -> int:
             out["feasible"], out["infeasible_reasons"] = strict.feasible, list(strict.infeasible_reasons)
         print(dumps(out))
         return 0
+    _print_optimum(args, inputs, opt, strict)
+    return 0
+
+
+def _print_optimum(args, inputs, opt, strict) -> None:
+    """The text output of ``biped-hill optimize``: the search, the optimum, its scores and verdicts."""
     h = opt.hill
     print(
         f"biped-hill optimize: {', '.join(opt.variables)} by differential evolution (seed {opt.seed}) and "
@@ -104,7 +117,6 @@ def _cmd_optimize(args) -> int:
         print(f"  feasible under {rules} at the optimum: {verdict}")
     if args.plot:
         print(f"  sensitivity figure written to {args.plot}")
-    return 0
 
 
 def _strict_verdict(robot, inputs, opt):
