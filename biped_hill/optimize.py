@@ -238,6 +238,22 @@ def optimize_muscles(
     fractions of the step in which its tension-only contractile elements push. The optimum's own
     verdict is in ``summary``.
     """
+    _check_inputs(robot, gait, geometry, hill, space, sampling, rules, seed, maxiter, popsize)
+    gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
+    space = space or SearchSpace()
+    ev = MuscleEvaluator(robot, gait, geometry, sampling, arrangement, sharing, rules)
+    variables = _search_variables(ev, space, hill, popsize)
+    m = ev.muscles
+
+    def objective(x):
+        return objective_values(space, ev.evaluate_candidates(decode(variables, hill, x, m, geometry)))
+
+    box = minimize_box(objective, [v.bounds for v in variables], seed, maxiter, popsize)
+    return _optimum(ev, space, variables, box, gait, geometry, hill, seed)
+
+
+def _check_inputs(robot, gait, geometry, hill, space, sampling, rules, seed, maxiter, popsize) -> None:
+    """Raise ParameterError for an input of :func:`optimize_muscles` of the wrong type or range."""
     check_type("robot", robot, Robot, optional=False)
     for name, value, cls in (
         ("gait", gait, GaitParams),
@@ -248,12 +264,18 @@ def optimize_muscles(
         ("rules", rules, FeasibilityRules),
     ):
         check_type(name, value, cls)
-    gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
-    space = space or SearchSpace()
     for name, value, lo in (("seed", seed, 0), ("maxiter", maxiter, 1), ("popsize", popsize, 1)):
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
             raise ParameterError(name, value, f"must be an integer >= {lo}")
-    ev = MuscleEvaluator(robot, gait, geometry, sampling, arrangement, sharing, rules)
+
+
+def _search_variables(ev: MuscleEvaluator, space: SearchSpace, hill: HillParams, popsize: int) -> tuple[Variable, ...]:
+    """The search variables of ``space`` for the evaluator's muscles, once the search is checked to fit them.
+
+    Raises ParameterError, before any work, if ``space.pull_only`` has no tension-only muscle,
+    if per-muscle values of ``hill`` do not match the arrangement, or if a population of
+    ``popsize`` times the number of variables would not fit in memory.
+    """
     if space.pull_only and not np.any(ev.tension_only):
         raise ParameterError(
             "pull_only", True, f"needs tension-only muscles; arrangement {ev.arrangement or 'single'} has none"
@@ -265,11 +287,21 @@ def optimize_muscles(
     n_time = 2 * ev.sampling.samples
     need = n_pop * n_time * BYTES_PER_CANDIDATE_SAMPLE * max(1, m // N_MUSCLES)
     check_memory("popsize", popsize, need, f"a population of {n_pop} candidates")
+    return variables
 
-    def objective(x):
-        return objective_values(space, ev.evaluate_candidates(decode(variables, hill, x, m, geometry)))
 
-    box = minimize_box(objective, [v.bounds for v in variables], seed, maxiter, popsize)
+def _optimum(
+    ev: MuscleEvaluator,
+    space: SearchSpace,
+    variables: tuple[Variable, ...],
+    box: BoxResult,
+    gait: GaitParams,
+    geometry: Geometry,
+    hill: HillParams,
+    seed: int,
+) -> MuscleOptimum:
+    """The MuscleOptimum of a finished search: its best candidate scored, with Table 1 and by the gait layer."""
+    m = ev.muscles
     best = decode(variables, hill, box.x[:, None], m, geometry)
     theta_knee = gait.theta_knee if best.theta_knee is None else float(best.theta_knee[0])
     geo = geometry if best.geometry is None else best.geometry[0]
