@@ -15,6 +15,79 @@ def _first_hill_set(ds):
     return sub, note
 
 
+def _y_axis(sub, var: str):
+    """Whether the y axis is log, and its range (None without positive finite values).
+
+    Parameters
+    ----------
+    sub : xarray.Dataset
+        The sweep at one muscle parameter set (:func:`_first_hill_set`).
+    var : str
+        The plotted variable; only its feasible finite positive values set the range (all its
+        finite positive values when no gait is feasible).
+
+    Returns
+    -------
+    logy : bool
+        True when those values span more than two decades.
+    ylim : (float, float) or None
+        The y range, in ``var``'s units, with a margin.
+    """
+    values = sub[var].transpose(*sub["feasible"].dims).values
+    ok_all = sub["feasible"].values & np.isfinite(values)
+    finite = values[ok_all & (values > 0)] if ok_all.any() else values[np.isfinite(values) & (values > 0)]
+    logy = bool(finite.size and finite.max() / finite.min() > 100.0)
+    ylim = None
+    if finite.size:
+        lo, hi = float(finite.min()), float(finite.max())
+        ylim = (lo / 1.15, hi * 1.15) if logy else (lo - 0.06 * (hi - lo or abs(hi)), hi + 0.06 * (hi - lo or abs(hi)))
+    return logy, ylim
+
+
+def _draw_curve(ax, x, y, ok, color, l_ex: float, ylim) -> None:
+    """One L_ex curve of a panel: feasible gaits filled, infeasible hollow (on the edge if outside ``ylim``).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    x, y : ndarray, (K,)
+        theta_knee [deg] and the plotted variable at each swing-knee angle.
+    ok : ndarray of bool, (K,)
+        Which of these gaits are feasible.
+    color : str
+    l_ex : float
+        The curve's bone-extension length [m], for its label.
+    ylim : (float, float) or None
+        The y range of :func:`_y_axis`.
+    """
+    ax.plot(x, np.where(ok, y, np.nan), color=color, lw=1.2, label=f"L_ex = {l_ex:g} m")
+    ax.plot(x[ok], y[ok], "o", color=color, ms=5)
+    inside = ~ok if ylim is None else ~ok & (y >= ylim[0]) & (y <= ylim[1])
+    ax.plot(x[inside], y[inside], "o", mfc="none", color=color, ms=6)
+    if ylim is not None:
+        # at the top / bottom edge: x in data, y in axes coordinates
+        for out, edge, marker in ((~ok & (y > ylim[1]), 0.97, "^"), (~ok & (y < ylim[0]), 0.03, "v")):
+            ax.plot(
+                x[out],
+                np.full(out.sum(), edge),
+                marker,
+                mfc="none",
+                color=color,
+                ms=6,
+                transform=ax.get_xaxis_transform(),
+            )
+    if np.isfinite(y[-1]) and (ylim is None or ylim[0] <= y[-1] <= ylim[1]):
+        ax.annotate(
+            f"{l_ex:g}",
+            (x[-1], y[-1]),
+            textcoords="offset points",
+            xytext=(4, 0),
+            fontsize=7,
+            color=color,
+            va="center",
+        )
+
+
 def _grid_figure(ds, var: str, ylabel: str, title: str):
     """Rows theta_ex_knee, columns theta_ex_hip, x theta_knee, one labelled curve per L_ex.
 
@@ -35,14 +108,7 @@ def _grid_figure(ds, var: str, ylabel: str, title: str):
         squeeze=False,
         constrained_layout=True,
     )
-    values = sub[var].transpose(*sub["feasible"].dims).values
-    ok_all = sub["feasible"].values & np.isfinite(values)
-    finite = values[ok_all & (values > 0)] if ok_all.any() else values[np.isfinite(values) & (values > 0)]
-    logy = bool(finite.size and finite.max() / finite.min() > 100.0)
-    ylim = None
-    if finite.size:
-        lo, hi = float(finite.min()), float(finite.max())
-        ylim = (lo / 1.15, hi * 1.15) if logy else (lo - 0.06 * (hi - lo or abs(hi)), hi + 0.06 * (hi - lo or abs(hi)))
+    logy, ylim = _y_axis(sub, var)
     x = sub["theta_knee"].values
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, tk in enumerate(rows):
@@ -50,35 +116,7 @@ def _grid_figure(ds, var: str, ylabel: str, title: str):
             ax = axes[i, j]
             for n, l_ex in enumerate(sub["L_ex"].values):
                 sel = sub.sel(theta_ex_knee=tk, theta_ex_hip=th, L_ex=l_ex)
-                y = sel[var].values
-                ok = sel["feasible"].values
-                c = colors[n % len(colors)]
-                ax.plot(x, np.where(ok, y, np.nan), color=c, lw=1.2, label=f"L_ex = {l_ex:g} m")
-                ax.plot(x[ok], y[ok], "o", color=c, ms=5)
-                inside = ~ok if ylim is None else ~ok & (y >= ylim[0]) & (y <= ylim[1])
-                ax.plot(x[inside], y[inside], "o", mfc="none", color=c, ms=6)
-                if ylim is not None:
-                    # at the top / bottom edge: x in data, y in axes coordinates
-                    for out, edge, marker in ((~ok & (y > ylim[1]), 0.97, "^"), (~ok & (y < ylim[0]), 0.03, "v")):
-                        ax.plot(
-                            x[out],
-                            np.full(out.sum(), edge),
-                            marker,
-                            mfc="none",
-                            color=c,
-                            ms=6,
-                            transform=ax.get_xaxis_transform(),
-                        )
-                if np.isfinite(y[-1]) and (ylim is None or ylim[0] <= y[-1] <= ylim[1]):
-                    ax.annotate(
-                        f"{l_ex:g}",
-                        (x[-1], y[-1]),
-                        textcoords="offset points",
-                        xytext=(4, 0),
-                        fontsize=7,
-                        color=c,
-                        va="center",
-                    )
+                _draw_curve(ax, x, sel[var].values, sel["feasible"].values, colors[n % len(colors)], l_ex, ylim)
             if logy:
                 ax.set_yscale("log")
             if ylim is not None:
