@@ -59,6 +59,60 @@ def _step_times(result):
     return p.stance.t, p.flight.t
 
 
+# colour and legend label of a leg (0: leg 1, 1: leg 2, the swing leg) in stance (True) and flight
+_STICK_LEGS = {
+    (0, True): ("tab:blue", "leg 1, stance"),
+    (1, True): ("tab:orange", "leg 2 (swing), stance"),
+    (0, False): ("tab:cyan", "leg 1, flight"),
+    (1, False): ("tab:red", "leg 2, flight"),
+}
+
+
+def _draw_stick_frame(ax, hip, knees, toes, extensions, muscles, stance: bool, l_ex: float, once) -> None:
+    """One frame of Fig. 9: both legs, the bone extensions, the muscles and the torso.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    hip : ndarray, (2,)
+        Hip position (x, z) [m].
+    knees, toes : pair of ndarray, (2,)
+        Knee and toe positions [m] of leg 1 and leg 2.
+    extensions : sequence of (base, tip) ndarray pairs, (2,) each
+        The bone extensions K1->B, E->D, K2->P [m].
+    muscles : ndarray, (M, 2, 2)
+        The muscles' two ends (x, z) [m].
+    stance : bool
+        Whether the frame is in stance (the legs' colours).
+    l_ex : float
+        Bone-extension length [m], for the legend.
+    once : callable
+        ``once(label)``: the label the first time it is asked for, None after (one legend entry each).
+    """
+    for leg in (0, 1):
+        color, label = _STICK_LEGS[(leg, stance)]
+        ax.plot(
+            *np.stack([hip, knees[leg], toes[leg]]).T,
+            "-o",
+            color=color,
+            ms=2.5,
+            lw=1.2,
+            alpha=0.8,
+            label=once(label),
+        )
+    for base, tip in extensions:
+        ax.plot(
+            *np.stack([base, tip]).T,
+            color="dimgrey",
+            lw=2.2,
+            alpha=0.8,
+            label=once(f"bone extensions (L_ex {l_ex:g} m)"),
+        )
+    for i in range(muscles.shape[0]):
+        ax.plot(*muscles[i].T, color="tab:purple", lw=0.8, alpha=0.7, label=once("muscles 1-4"))
+    ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6, label=once("torso"))
+
+
 def fig9_stick(result, robot, frames: int = 14):
     """Fig. 9: stick diagram of the step with the bone extensions, the muscles, the COM path and the
     template hip path; the legend names the legs in each phase."""
@@ -75,12 +129,6 @@ def fig9_stick(result, robot, frames: int = 14):
     ends = attachment_points(robot, result.geometry, q_all[picks])  # (frames, 4 muscles, 2 ends, 2)
     # ends of the bone extensions: (base, tip) of K1->B, E->D, K2->P (see attachment_points' order)
     knee1, tip_b, tip_d, knee2, tip_p = ends[:, 1, 0], ends[:, 0, 1], ends[:, 1, 1], ends[:, 2, 1], ends[:, 3, 0]
-    styles = {
-        (0, True): ("tab:blue", "leg 1, stance"),
-        (1, True): ("tab:orange", "leg 2 (swing), stance"),
-        (0, False): ("tab:cyan", "leg 1, flight"),
-        (1, False): ("tab:red", "leg 2, flight"),
-    }
     labelled = set()
 
     def once(label):
@@ -92,29 +140,9 @@ def fig9_stick(result, robot, frames: int = 14):
     for n, k in enumerate(picks):
         hip = q_all[k, :2]
         stance = bool(t_all[k] <= p.stance.t[-1])
+        extensions = ((knee1[n], tip_b[n]), (hip, tip_d[n]), (knee2[n], tip_p[n]))
         knees, toes = (knee1[n], knee2[n]), (ends[n, 0, 0], ends[n, 3, 1])
-        for leg in (0, 1):
-            color, label = styles[(leg, stance)]
-            ax.plot(
-                *np.stack([hip, knees[leg], toes[leg]]).T,
-                "-o",
-                color=color,
-                ms=2.5,
-                lw=1.2,
-                alpha=0.8,
-                label=once(label),
-            )
-        for base, tip in ((knee1[n], tip_b[n]), (hip, tip_d[n]), (knee2[n], tip_p[n])):
-            ax.plot(
-                *np.stack([base, tip]).T,
-                color="dimgrey",
-                lw=2.2,
-                alpha=0.8,
-                label=once(f"bone extensions (L_ex {result.geometry.l_ex:g} m)"),
-            )
-        for i in range(ends.shape[1]):
-            ax.plot(*ends[n, i].T, color="tab:purple", lw=0.8, alpha=0.7, label=once("muscles 1-4"))
-        ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6, label=once("torso"))
+        _draw_stick_frame(ax, hip, knees, toes, extensions, ends[n], stance, result.geometry.l_ex, once)
     cx, cz = com_jet(robot.chain, jets.Jet(q_all[None]))  # all samples in one pass
     ax.plot(cx.value, cz.value, "k-", lw=1.5, label="multibody COM")
     ax.plot(p.stance.q[:, 0], p.stance.q[:, 1], "g--", lw=1.5, label="hip on the degree-4 template path")
