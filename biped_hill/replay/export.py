@@ -87,12 +87,29 @@ def export_movie(
     from ..figures import _pyplot
 
     plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=dpi)
+    draw = _movie_drawer(ax, robot, frames)
+    anim = animation.FuncAnimation(fig, draw, frames=len(frames.t), blit=False)
+    # through a temporary name that keeps the suffix (the writers pick the format from it)
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
+    try:
+        anim.save(str(tmp), writer=_movie_writer(path, fps), dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def _movie_drawer(ax, robot: Robot, frames):
+    """Lay out the movie's axes (ground, COM path, empty artists) and return ``draw(f)``, which poses frame f."""
+    fig = ax.figure
     m, d = robot.model, robot.data
     hips = [m.getJointId(n) for n in ("hip_1", "hip_2")]
     knees = [m.getJointId(n) for n in ("knee_1", "knee_2")]
     scale = float(np.max(np.abs(frames.tension))) if frames.tension.size else 1.0
     levels = tension_levels(frames.tension, scale)
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=dpi)
     fig.subplots_adjust(0.01, 0.01, 0.99, 0.93)
     ax.set_aspect("equal")
     ax.set_axis_off()
@@ -127,14 +144,4 @@ def export_movie(
         title.set_text(f"t = {frames.t[f]:.3f} s")
         return [*legs, torso, *muscles, grf, title]
 
-    anim = animation.FuncAnimation(fig, draw, frames=len(frames.t), blit=False)
-    # through a temporary name that keeps the suffix (the writers pick the format from it)
-    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
-    try:
-        anim.save(str(tmp), writer=_movie_writer(path, fps), dpi=dpi)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return draw
