@@ -346,6 +346,14 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
             ),
             repeat,
         )
+    # what the command must import before it computes anything: its own modules, the template's
+    # ODE solver (scipy.integrate) and the Dataset's xarray, which builds one (pulling in pandas and,
+    # when installed, dask); the same interpreter, nothing computed
+    floor = (
+        "import biped_hill.cli, biped_hill.sweep.engine, scipy.integrate, numpy, xarray; "
+        "xarray.Dataset({'a': ('x', numpy.zeros(1))})"
+    )
+    t_floor, _ = _best_wall_cpu(lambda: subprocess.run([sys.executable, "-c", floor], check=True), repeat)
     ratio = t_cmd / t_np
     print(f"  {'NumPy baseline: compute of the 108 gaits alone':<62s} {t_np:9.3f} s   (CPU {c_np:.3f} s)")
     print(
@@ -356,6 +364,11 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
         f"  {'whole `' + shown + '` command':<62s} {t_cmd:9.3f} s   (CPU {c_cmd:.3f} s, all its processes)   "
         f"ratio {ratio:6.2f}x the NumPy compute (target < 0.7x: {'met' if ratio < 0.7 else 'NOT met'}); "
         f"{t_cmd / t_np_proc:.2f}x the NumPy process"
+    )
+    print(
+        f"  {'  of which start-up and imports (the same imports, no compute)':<62s} {t_floor:9.3f} s   "
+        f"the rest (compute and files) {t_cmd - t_floor:.3f} s = {(t_cmd - t_floor) / t_np:.2f}x the NumPy compute; "
+        f"the target is below the import floor: {'yes' if 0.7 * t_np < t_floor else 'no'}"
     )
 
     # 10^5 gaits: the fine geometry grid of (c) through run_sweep on 2 cores
