@@ -190,7 +190,7 @@ class SearchSpace:
     k1 : (lo, hi), N/m
     log10_k2 : (lo, hi), log10 of N/m
     free_c1 : bool, with c1 : (lo, hi) N s/m
-    free_xa0 : bool, with x_a0 : (lo, hi) m
+    free_x_a0 : bool, with x_a0 : (lo, hi) m
     free_slack : bool, with slack : (lo, hi) m
         Offsets added to the default tendon slack lengths.
     per_muscle : bool
@@ -211,7 +211,7 @@ class SearchSpace:
     log10_k2: tuple = (3.0, 9.0)
     free_c1: bool = False
     c1: tuple = (0.0, 100.0)
-    free_xa0: bool = False
+    free_x_a0: bool = False
     x_a0: tuple = (0.05, 0.5)
     free_slack: bool = False
     slack: tuple = (-0.05, 0.05)
@@ -245,7 +245,7 @@ class SearchSpace:
         """The search variables, in order, for an arrangement of ``muscles`` muscles."""
         per = tuple(range(muscles)) if self.per_muscle else (None,)
         rows = [("k1", self.k1, "identity", True), ("k2", self.log10_k2, "log10", True)]
-        rows += [("c1", self.c1, "identity", self.free_c1), ("x_a0", self.x_a0, "identity", self.free_xa0)]
+        rows += [("c1", self.c1, "identity", self.free_c1), ("x_a0", self.x_a0, "identity", self.free_x_a0)]
         rows += [("slack", self.slack, "identity", self.free_slack)]
         out = [Variable(p, *b, m, t) for p, b, t, free in rows if free for m in per]
         if self.free_geometry:

@@ -92,7 +92,7 @@ class Probe:
     def options(self):
         values = ["nan", "inf", "-inf", "-1", "0", "1e300", "-1e-3", "abc", ""]
         scalar = {
-            "gait": ["--theta-knee", "--l-ex", "--theta-ex-knee", "--theta-ex-hip", "--k1", "--k2", "--c1", "--xa0"],
+            "gait": ["--theta-knee", "--l-ex", "--theta-ex-knee", "--theta-ex-hip", "--k1", "--k2", "--c1", "--x-a0"],
             "verify": ["--rtol", "--atol"],
             "optimize": ["--k1-max", "--k2-min", "--k2-max", "--fh-max", "--seed", "--maxiter", "--popsize"],
         }

@@ -210,6 +210,30 @@ def test_parser_defaults_are_the_parameter_dataclasses_defaults():
         assert f"when not given: {grid_defaults['sharing']}" in " ".join(commands[command].format_help().split())
 
 
+def test_the_search_options_defaults_are_the_search_space_and_optimizer_defaults():
+    import inspect
+
+    from biped_hill.cli.optimize import _search_space
+    from biped_hill.optimize import SearchSpace, optimize_muscles
+
+    parser, _ = _subparsers()
+    args = parser.parse_args(["optimize"])
+    assert _search_space(args) == SearchSpace()
+    defaults = inspect.signature(optimize_muscles).parameters
+    assert (args.seed, args.maxiter, args.popsize) == tuple(defaults[k].default for k in ("seed", "maxiter", "popsize"))
+
+
+def test_x_a0_has_one_spelling_and_the_old_one_still_parses():
+    from biped_hill.cli.optimize import _search_space
+
+    parser, _ = _subparsers()
+    for command in ("gait", "sweep", "optimize"):
+        new, old = (vars(parser.parse_args([command, flag, "0.1"])) for flag in ("--x-a0", "--xa0"))
+        assert new == old and new["x_a0"] in (0.1, [[0.1]]), command
+    new, old = (parser.parse_args(["optimize", flag]) for flag in ("--free-x-a0", "--free-xa0"))
+    assert vars(new) == vars(old) and _search_space(new).free_x_a0
+
+
 # ---------------------------------------------------------------------------- verify --arrangement
 FAST_VERIFY = ["--samples", "16", "--level", "muscle-end", "--rtol", "1e-5", "--atol", "1e-7", "--method", "RK45"]
 

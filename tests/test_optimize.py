@@ -212,12 +212,12 @@ def planned40(robot):
 
 @pytest.fixture(scope="module")
 def antagonist_optimum(robot):
-    space = SearchSpace(free_xa0=True)
+    space = SearchSpace(free_x_a0=True)
     return optimize_muscles(robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
 
 
 def test_variables_are_data_and_decoding_round_trips():
-    space = SearchSpace(per_muscle=True, free_c1=True, free_xa0=True, free_slack=True, free_geometry=True)
+    space = SearchSpace(per_muscle=True, free_c1=True, free_x_a0=True, free_slack=True, free_geometry=True)
     space = SearchSpace(**{**space.__dict__, "free_theta_knee": True})
     variables = space.variables(8)
     names = [v.name for v in variables]
@@ -299,7 +299,7 @@ def test_arrangement_optimum_is_the_gait_layer_at_its_parameters(robot, planned4
 def test_infeasible_candidates_lose_to_feasible_ones(robot):
     """Under strict rules with a tight strain limit, soft tendons are infeasible: the optimum avoids them,
     where the same search with a loose limit does not."""
-    space = SearchSpace(log10_k2=(3.0, 7.0), free_xa0=True)
+    space = SearchSpace(log10_k2=(3.0, 7.0), free_x_a0=True)
     kw = dict(gait=PHYSICAL_GAIT, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
     loose = optimize_muscles(robot, rules=FeasibilityRules(strict=True, max_strain=100.0), **kw)
     tight = optimize_muscles(robot, rules=FeasibilityRules(strict=True, max_strain=0.03), **kw)
@@ -308,7 +308,7 @@ def test_infeasible_candidates_lose_to_feasible_ones(robot):
 
 
 def test_arrangement_same_seed_same_result(robot, antagonist_optimum):
-    space = SearchSpace(free_xa0=True)
+    space = SearchSpace(free_x_a0=True)
     again = optimize_muscles(robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
     assert again.variables == antagonist_optimum.variables and again.cot_fh == antagonist_optimum.cot_fh
 
@@ -358,7 +358,7 @@ def test_pull_only_penalizes_contractile_elements_that_push(robot):
     assert pull[0] == plain[0] and pull[1] == pytest.approx(plain[1] + INFEASIBLE_PENALTY * push[1])
     opt = optimize_muscles(
         robot,
-        space=SearchSpace(free_xa0=True, free_c1=True, pull_only=True),
+        space=SearchSpace(free_x_a0=True, free_c1=True, pull_only=True),
         sampling=ARR_SAMPLING,
         maxiter=3,
         popsize=4,

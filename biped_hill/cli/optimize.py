@@ -9,7 +9,8 @@ import numpy as np
 
 from .. import __version__
 from ..jsonio import dumps
-from .options import _add_arrangement_options, _add_gait_options, _gait_inputs
+from ..units import degrees
+from .options import ALIASES, _add_arrangement_options, _add_gait_options, _gait_inputs
 from .output import _check_plot, _save_figure
 
 # the subcommand as ``biped-hill --help`` lists it
@@ -36,7 +37,7 @@ def _search_space(args):
         k1=(0.0, args.k1_max),
         log10_k2=(math.log10(k2_min), math.log10(k2_max)),
         free_c1=args.free_c1,
-        free_xa0=args.free_xa0,
+        free_x_a0=args.free_x_a0,
         free_slack=args.free_slack,
         per_muscle=args.per_muscle,
         fh_max=args.fh_max,
@@ -134,20 +135,41 @@ def _strict_verdict(robot, inputs, opt):
     return result.summary
 
 
+def _search_default(name: str):
+    """The default of :func:`~biped_hill.optimize.optimize_muscles`' keyword ``name``."""
+    import inspect
+
+    from ..optimize import optimize_muscles
+
+    return inspect.signature(optimize_muscles).parameters[name].default
+
+
 def add_options(p) -> None:
     """The options of ``biped-hill optimize``."""
     _add_gait_options(p)
+    from ..search import SearchSpace
+
+    d = SearchSpace()  # the search's defaults, not retyped here
+    span = lambda name, unit, shown=float: "[{:g}, {:g}] {}".format(*map(shown, getattr(d, name)), unit)  # noqa: E731
     o = p.add_argument_group("search")
-    o.add_argument("--k1-max", type=float, default=1.0e4, help="upper bound of k1, N/m (lower: 0)")
-    o.add_argument("--k2-min", type=float, default=1.0e3, help="lower bound of k2, N/m (searched in log10)")
-    o.add_argument("--k2-max", type=float, default=1.0e9, help="upper bound of k2, N/m")
-    o.add_argument("--free-c1", action="store_true", help="also search c1 in [0, 100] N s/m")
-    o.add_argument("--free-xa0", action="store_true", help="also search x_a0 in [0.05, 0.5] m")
-    o.add_argument("--free-slack", action="store_true", help="also search tendon slack offsets in [-0.05, 0.05] m")
+    o.add_argument("--k1-max", type=float, default=d.k1[1], help=f"upper bound of k1, N/m (lower: {d.k1[0]:g})")
+    o.add_argument(
+        "--k2-min", type=float, default=10.0 ** d.log10_k2[0], help="lower bound of k2, N/m (searched in log10)"
+    )
+    o.add_argument("--k2-max", type=float, default=10.0 ** d.log10_k2[1], help="upper bound of k2, N/m")
+    o.add_argument("--free-c1", action="store_true", help=f"also search c1 in {span('c1', 'N s/m')}")
+    free_x_a0 = f"also search x_a0 in {span('x_a0', 'm')}"
+    o.add_argument("--free-x-a0", *ALIASES["--free-x-a0"], action="store_true", help=free_x_a0)
+    slack = f"also search tendon slack offsets in {span('slack', 'm')}"
+    o.add_argument("--free-slack", action="store_true", help=slack)
     o.add_argument("--per-muscle", action="store_true", help="each muscle its own parameters")
-    o.add_argument("--fh-max", type=float, default=None, metavar="N", help="bound on the peak contractile force")
+    o.add_argument("--fh-max", type=float, default=d.fh_max, metavar="N", help="bound on the peak contractile force")
     o.add_argument("--free-geometry", action="store_true", help="also search L_ex and the extension angles")
-    o.add_argument("--free-theta-knee", action="store_true", help="also search theta_knee in [30, 84] deg")
+    o.add_argument(
+        "--free-theta-knee",
+        action="store_true",
+        help=f"also search theta_knee in {span('theta_knee', 'deg', degrees)}",
+    )
     o.add_argument(
         "--pull-only",
         action="store_true",
@@ -155,9 +177,9 @@ def add_options(p) -> None:
         "that would push (F_h < 0), graded on the fraction of the step they push",
     )
     _add_arrangement_options(p)
-    o.add_argument("--seed", type=int, default=0, help="random seed of the global search")
-    o.add_argument("--maxiter", type=int, default=200, help="generations of the global search")
-    o.add_argument("--popsize", type=int, default=20, help="population size factor")
+    o.add_argument("--seed", type=int, default=_search_default("seed"), help="random seed of the global search")
+    o.add_argument("--maxiter", type=int, default=_search_default("maxiter"), help="generations of the global search")
+    o.add_argument("--popsize", type=int, default=_search_default("popsize"), help="population size factor")
     p.add_argument("--plot", metavar="FILE", help="write the sensitivity figure (PNG)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_optimize)

@@ -162,7 +162,9 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
         )
     h = p.add_argument_group("Hill muscle (SI units; defaults are the paper's Table 1)")
     for flag, name, unit, what in HILL_OPTIONS:
-        h.add_argument(flag, type=float, default=field_default(HillParams, name), metavar=unit, help=what)
+        h.add_argument(
+            flag, *ALIASES.get(flag, ()), type=float, default=field_default(HillParams, name), metavar=unit, help=what
+        )
     _add_convention_option(h)
     _add_anchor_option(g)
     _add_physical_options(p)
@@ -176,8 +178,10 @@ HILL_OPTIONS = (
     ("--k1", "k1", "N/M", "parallel stiffness"),
     ("--k2", "k2", "N/M", "series (tendon) stiffness"),
     ("--c1", "c1", "NS/M", "parallel damping"),
-    ("--xa0", "x_a0", "M", "parallel-spring free length"),
+    ("--x-a0", "x_a0", "M", "parallel-spring free length"),
 )
+# the spellings of before the one-spelling rule, still accepted
+ALIASES = {"--x-a0": ("--xa0",), "--free-x-a0": ("--free-xa0",)}
 
 
 def _pmb_samples(text: str):
@@ -245,7 +249,7 @@ def _gait_inputs(args):
     return dict(
         gait=GaitParams.from_degrees(args.theta_knee, anchor=anchor, clearance=clearance),
         geometry=Geometry.from_degrees(args.l_ex, args.theta_ex_knee, args.theta_ex_hip),
-        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.xa0, convention=args.hill_convention),
+        hill=HillParams(k1=args.k1, k2=args.k2, c1=args.c1, x_a0=args.x_a0, convention=args.hill_convention),
         sampling=Sampling(samples=args.samples, pmb_samples=args.pmb_samples),
         rules=rules,
     )
@@ -263,7 +267,7 @@ GRID_OPTIONS = (
     ("--k1", "k1", "k1", "N/M", "parallel stiffnesses"),
     ("--k2", "k2", "k2", "N/M", "series (tendon) stiffnesses"),
     ("--c1", "c1", "c1", "NS/M", "parallel dampings"),
-    ("--xa0", "xa0", "x_a0", "M", "parallel-spring free lengths"),
+    ("--x-a0", "x_a0", "x_a0", "M", "parallel-spring free lengths"),
 )
 
 
@@ -299,7 +303,9 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (values or START:STOP:NUM; defaults: the paper's 108 gaits, Table 1 muscle)")
     for flag, _, field_name, unit, what in GRID_OPTIONS:
         shown = " ".join(f"{v:g}" for v in SweepGrid().to_dict()[field_name])
-        g.add_argument(flag, nargs="+", type=_grid_values, metavar=unit, help=f"{what} (default: {shown})")
+        g.add_argument(
+            flag, *ALIASES.get(flag, ()), nargs="+", type=_grid_values, metavar=unit, help=f"{what} (default: {shown})"
+        )
     _add_convention_option(g)
     _add_anchor_option(g)
     _add_physical_options(p)
