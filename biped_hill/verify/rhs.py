@@ -96,12 +96,12 @@ def _tension_law(robot, result: GaitResult, level: str, phase: str, scale: float
             return planned(t), geometry_at(y[:6])[1], None
 
         return law
-    hill, xb0 = _FixedHill(result.hill, _n_muscles(result)), result.x_b0
+    hill, x_b0 = _FixedHill(result.hill, _n_muscles(result)), result.x_b0
     f_h = _Inputs(traj.t, scale * pm.contractile.f_h)
 
     def law(t, y):
         x_m, arm = geometry_at(y[:6])
-        tension, dx_a = hill_rate(hill, x_m, y[12:], xb0, f_h(t))
+        tension, dx_a = hill_rate(hill, x_m, y[12:], x_b0, f_h(t))
         return tension, arm, dx_a
 
     return law
