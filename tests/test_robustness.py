@@ -530,6 +530,9 @@ def test_sweep_resume_refuses_other_grid_options_and_says_when_complete(tmp_path
     ):
         rc, out, err = _run("sweep", "--resume", tmp_path, option, value, capsys=capsys)
         assert rc == 2 and shown in err and "keeps the recorded parameters" in err, (option, err)
+    # apart beyond the sixth digit: every digit shown, so that the two sides differ
+    rc, out, err = _run("sweep", "--resume", tmp_path, "--theta-knee", "84.0000001", "66", capsys=capsys)
+    assert rc == 2 and "--theta-knee 84.0000001 66.0 differs from the resumed sweep's 84.0 66.0" in err, err
     # the recorded values themselves are accepted
     rc, out, err = _run("sweep", "--resume", tmp_path, "--theta-knee", "84", "66", "--samples", "40", capsys=capsys)
     assert rc == 0, err

@@ -111,7 +111,7 @@ def test_a_checkpoint_records_the_grid_in_radians_exactly_and_reads_older_ones_i
     paper = SweepGrid.from_degrees(theta_knee=(30.0, 84.0), l_ex=(0.15,))
     manifest, tasks = _checkpoint_folder(tmp_path, paper)
     old = json.loads(json.dumps(manifest))
-    del old["angle_unit"]
+    del old["angle_unit"], old["grid"]["given_degrees"]
     old["grid"].update({name: list(paper.to_dict()[name]) for name in ANGLES})
     assert old["grid"]["theta_knee"] == [30.0, 84.0]
     folder = tmp_path / "old"
@@ -119,3 +119,64 @@ def test_a_checkpoint_records_the_grid_in_radians_exactly_and_reads_older_ones_i
     (folder / MANIFEST).write_text(json.dumps(old))
     assert sweep_from_manifest(folder)["grid"] == paper
     open_checkpoint(folder, manifest, tasks)  # the same sweep: accepted, not "other parameters"
+
+
+def test_a_grid_made_in_radians_gives_its_optimum_the_very_radians_it_computed_with():
+    from biped_hill.gait import run_gait
+
+    tk = 1.300600300150075  # about 74.5 deg; no decimal number of degrees converts to it exactly
+    assert math.radians(degrees(tk)) != tk
+    grid = SweepGrid(theta_knee=(tk,), l_ex=(0.15,), theta_ex_knee=(math.radians(175.0),), theta_ex_hip=(2.7,))
+    sampling = Sampling(samples=40)
+    sweep = run_sweep(grid, sampling, jobs=1)
+    opt = sweep.optimum
+    assert opt is not None and (opt.theta_knee, opt.theta_ex_hip) == (tk, 2.7)
+    gait, geometry, hill = opt.params()
+    again = run_gait(gait, geometry, hill, sampling).summary
+    assert again.cot_fh == pytest.approx(opt.cot_fh, rel=1e-12)
+    # from the Dataset alone (as read from a file) the labels give the angle to within a bit
+    from_file = find_optimum(sweep.dataset)
+    assert from_file.theta_knee == pytest.approx(tk, rel=4e-16) and from_file.point == pytest.approx(
+        opt.point, rel=4e-16
+    )
+
+
+def test_degrees_from_start_stop_num_keep_every_digit_as_labels():
+    values = tuple(np.linspace(30.0, 84.0, 6))  # 62.400000000000006 among them
+    grid = SweepGrid.from_degrees(theta_knee=values, theta_ex_hip=(155.0, 175.0))
+    assert degrees(grid.theta_knee[3]) != values[3]  # the shortest decimal would not be the given one
+    assert grid.to_dict()["theta_knee"] == values and grid.coords()["theta_knee"] == values
+    assert SweepGrid.from_dict(json.loads(json.dumps(grid.to_dict()))).to_dict() == grid.to_dict()
+    assert grid.given_degrees == {"theta_knee": values}  # the paper's hip angles say nothing more
+    import dataclasses
+
+    moved = dataclasses.replace(grid, theta_knee=(1.0,))  # its labels no longer fit: dropped
+    assert moved.given_degrees == {} and moved.to_dict()["theta_knee"] == (degrees(1.0),)
+    with pytest.raises(
+        ParameterError, match=r"theta_knee = \(62.400000000000006, 62.40000000000001\).*equal in radians"
+    ):
+        SweepGrid.from_degrees(theta_knee=(62.400000000000006, 62.40000000000001))
+    with pytest.raises(ParameterError, match=r"theta_knee = 400 deg") as caught:
+        SweepGrid.from_degrees(theta_knee=(400.0,))
+    assert "from_degrees" not in str(caught.value)
+
+
+def test_a_grid_too_big_is_refused_before_its_degrees_are_converted(monkeypatch):
+    import biped_hill.sweep.grid as grid_module
+
+    def no_work(values):
+        raise AssertionError("converted before the size check")
+
+    monkeypatch.setattr(grid_module, "radians_all", no_work)
+    with pytest.raises(ParameterError, match="grid = "):
+        SweepGrid.from_degrees(theta_knee=np.linspace(30, 84, 10**7), l_ex=np.linspace(0.1, 0.2, 10**4))
+
+
+def test_a_manifest_with_another_angle_unit_is_refused_naming_it(tmp_path):
+    from biped_hill.errors import CheckpointError
+
+    manifest, _ = _checkpoint_folder(tmp_path, SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,)))
+    manifest["angle_unit"] = "grad"
+    (tmp_path / MANIFEST).write_text(json.dumps(manifest))
+    with pytest.raises(CheckpointError, match=r"damaged manifest \(angle_unit = 'grad', not 'rad'\)"):
+        sweep_from_manifest(tmp_path)

@@ -79,6 +79,13 @@ def _defining_values(grid, sampling, anchor, clearance, rules, urdf) -> dict:
     }
 
 
+def _shown(value, spec: str = "g") -> str:
+    """An option's value as the message shows it: numbers by ``spec`` ("g", or "r" for every digit)."""
+    if not isinstance(value, tuple):
+        return str(value)
+    return " ".join(repr(x) if spec == "r" else f"{x:{spec}}" for x in value)
+
+
 def _check_resume_options(args, recorded: dict) -> None:
     """Refuse sweep-defining options that differ from the recorded sweep's (they would be ignored)."""
     given = _given_options(args) & (set(SWEEP_DEFINING) | {"urdf"})
@@ -101,9 +108,11 @@ def _check_resume_options(args, recorded: dict) -> None:
     for dest in sorted(given):
         if asked[dest] != had[dest]:
             flag = "--" + dest.replace("_", "-")
-            shown = lambda v: " ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else str(v)  # noqa: E731
+            shown = [_shown(asked[dest]), _shown(had[dest])]
+            if shown[0] == shown[1]:  # apart only beyond 6 digits: every digit
+                shown = [_shown(asked[dest], "r"), _shown(had[dest], "r")]
             raise BipedHillError(
-                f"{flag} {shown(asked[dest])} differs from the resumed sweep's {shown(had[dest])}: "
+                f"{flag} {shown[0]} differs from the resumed sweep's {shown[1]}: "
                 "--resume keeps the recorded parameters (omit the option, or start a new sweep with --out)"
             )
 

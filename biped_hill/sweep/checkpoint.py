@@ -21,8 +21,7 @@ from .. import __version__
 from ..errors import CheckpointError, OutputError, error_line
 from ..files import atomic_write, remove_stale_temporaries
 from ..params import FeasibilityRules, Sampling, TemplateParams
-from ..units import radians_all
-from .grid import ANGLES, PLAN_VARS, RESIDUALS, SweepGrid
+from .grid import PLAN_VARS, RESIDUALS, SweepGrid
 
 if TYPE_CHECKING:
     from .tasks import _Task
@@ -64,12 +63,12 @@ def _recorded(manifest: dict) -> dict:
     """A manifest as this version writes it: one written before the Hill convention was an
     option recorded the physical convention implicitly."""
     if isinstance(manifest.get("grid"), dict):
-        if manifest.setdefault("angle_unit", "deg") == "deg":  # written before the grid held radians
-            _grid_angles_to_radians(manifest["grid"])
-            manifest["angle_unit"] = "rad"
         manifest["grid"].setdefault("hill_convention", "physical")
         manifest["grid"].setdefault("arrangement", "single")
         manifest["grid"].setdefault("sharing", "min-tension2")
+        converted = None if "angle_unit" in manifest else _grid_in_radians(manifest["grid"])
+        if converted is not None:  # written before the grid held radians: its degrees converted
+            manifest["grid"], manifest["angle_unit"] = converted, "rad"
     if isinstance(manifest.get("sampling"), dict):  # written before the PMB sampling was an option
         from ..params import PMB_SAMPLES
 
@@ -78,13 +77,14 @@ def _recorded(manifest: dict) -> dict:
     return manifest
 
 
-def _grid_angles_to_radians(grid: dict) -> None:
-    """A manifest's grid angles from degrees to radians, in place (a damaged value is left as it
-    is, for :func:`sweep_from_manifest` to name)."""
-    for name in ANGLES:
-        values = grid.get(name)
-        if isinstance(values, list) and all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
-            grid[name] = list(radians_all(values))
+def _grid_in_radians(grid: dict) -> dict:
+    """A manifest's grid of before the grid held radians (angles in degrees) as this version records
+    it: radians, the degrees kept as labels. None for a damaged grid (:func:`sweep_from_manifest`
+    names what is wrong with it)."""
+    try:
+        return json.loads(json.dumps(asdict(SweepGrid.from_dict(grid))))
+    except (TypeError, ValueError):
+        return None
 
 
 def open_checkpoint(folder: Path, manifest: dict, tasks: list[_Task]) -> list[tuple[_Task, dict]]:
@@ -147,7 +147,16 @@ def read_manifest(folder) -> dict:
     bad = [k for k, kind in need.items() if not isinstance(m, dict) or not isinstance(m.get(k), kind)]
     if bad:
         raise _damaged(mpath, f"missing or wrong {', '.join(bad)}")
+    if m.get("angle_unit", "rad") != "rad":  # "rad", or none at all (written in degrees, before it)
+        raise _damaged(mpath, f"angle_unit = {m['angle_unit']!r}, not 'rad'")
     return m
+
+
+def _grid(record: dict, angle_unit) -> SweepGrid:
+    """The SweepGrid of a manifest's grid record: radians (``angle_unit`` "rad") or degrees (None)."""
+    if angle_unit is None:
+        return SweepGrid.from_dict(record)
+    return SweepGrid(**{k: v if isinstance(v, str | dict) else tuple(v) for k, v in record.items()})
 
 
 def sweep_from_manifest(folder) -> dict:
@@ -157,7 +166,7 @@ def sweep_from_manifest(folder) -> dict:
     mpath = folder / MANIFEST
     try:
         kwargs = dict(
-            grid=SweepGrid(**{k: v if isinstance(v, str) else tuple(v) for k, v in m["grid"].items()}),
+            grid=_grid(m["grid"], m.get("angle_unit")),
             sampling=Sampling(**m["sampling"]),
             template=TemplateParams(**m["template"]),
             urdf=m.get("urdf"),

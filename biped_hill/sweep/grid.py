@@ -80,6 +80,40 @@ def _values(name: str, values) -> tuple[float, ...]:
     return out
 
 
+def _check_size(values: dict) -> None:
+    """Refuse a grid too big for memory from its axes' lengths, before any work on their values."""
+    sizes = []
+    for name in _SWEPT:
+        value = values[name]
+        if value is None or isinstance(value, str | bytes):
+            raise ParameterError(name, value, "must be a number or a sequence of numbers")
+        try:
+            sizes.append(1 if np.ndim(value) == 0 else len(value))
+        except TypeError:
+            raise ParameterError(name, value, "must be a number or a sequence of numbers") from None
+    n = float(np.prod(np.array(sizes, dtype=float)))
+    check_memory("grid", "x".join(str(k) for k in sizes), n * BYTES_PER_GAIT, f"a grid of {n:.6g} gaits")
+
+
+_ANGLE_CHECKS = {
+    "theta_knee": lambda v: GaitParams(theta_knee=v),
+    "theta_ex_knee": lambda v: Geometry(theta_ex_knee=v),
+    "theta_ex_hip": lambda v: Geometry(theta_ex_hip=v),
+}
+
+
+def _check_angles(name: str, values, hint: bool) -> None:
+    """Each angle (rad) of field ``name`` through its parameter class's check; ``hint``: an angle of
+    more than a turn is refused with a hint that the grid takes radians."""
+    for v in values:
+        try:
+            _ANGLE_CHECKS[name](v)
+        except ParameterError as exc:
+            if not hint or abs(v) <= 2 * math.pi:
+                raise
+            raise ParameterError(exc.name, v, f"{exc.requirement} ({_RADIANS_HINT})", exc.shown) from None
+
+
 @dataclass(frozen=True)
 class SweepGrid:
     """The values of each swept parameter, SI (angles in rad, L_ex in m).
@@ -91,6 +125,11 @@ class SweepGrid:
     (:class:`~biped_hill.params.HillConvention`; default "physical"); ``arrangement`` and
     ``sharing`` (not swept) the muscle arrangement and force-sharing rule of every gait
     (:mod:`biped_hill.actuation`; default the paper's four muscles, whose sharing is exact).
+    ``given_degrees`` (set by :meth:`from_degrees`; not compared) maps an angle field to the
+    degrees it was given in, which label the Dataset and the files exactly; an angle without
+    them is labelled :func:`biped_hill.units.degrees` of its radians. Labels that do not
+    convert to the field's radians (left by ``dataclasses.replace``), or that are what
+    :func:`~biped_hill.units.degrees` gives anyway, are dropped.
     """
 
     theta_knee: tuple = radians_all((30.0, 48.0, 66.0, 84.0))
@@ -104,11 +143,13 @@ class SweepGrid:
     hill_convention: str = "physical"
     arrangement: str = "single"
     sharing: str = "min-tension2"
+    given_degrees: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
-        self._check_size()  # the size first: a grid too big for memory is refused before any work
+        _check_size({name: getattr(self, name) for name in _SWEPT})  # before any work on the values
         for name in _SWEPT:
             object.__setattr__(self, name, _values(name, getattr(self, name)))
+        object.__setattr__(self, "given_degrees", self._labels())
         check_convention(self.hill_convention, "hill_convention")
         from ..actuation import ARRANGEMENTS, SHARING_RULES
 
@@ -118,35 +159,26 @@ class SweepGrid:
                 raise ParameterError(name, value, f"must be one of {', '.join(choices)}")
         self._check_values()
 
-    def _check_size(self) -> None:
-        sizes = []
-        for name in _SWEPT:
-            value = getattr(self, name)
-            if value is None or isinstance(value, str | bytes):
-                raise ParameterError(name, value, "must be a number or a sequence of numbers")
-            try:
-                sizes.append(1 if np.ndim(value) == 0 else len(value))
-            except TypeError:
-                raise ParameterError(name, value, "must be a number or a sequence of numbers") from None
-        n = float(np.prod(np.array(sizes, dtype=float)))
-        check_memory("grid", "x".join(str(k) for k in sizes), n * BYTES_PER_GAIT, f"a grid of {n:.6g} gaits")
+    def _labels(self) -> dict:
+        """``given_degrees`` checked: per angle field, degrees that convert to its radians exactly."""
+        given = self.given_degrees or {}
+        if not isinstance(given, dict):
+            raise ParameterError("given_degrees", given, "must be a dict of angle field -> degrees")
+        labels = {}
+        for name in ANGLES:
+            values = given.get(name)
+            if values is None or isinstance(values, str | bytes) or np.ndim(values) != 1:
+                continue
+            values = tuple(float(v) for v in values)
+            # kept where they convert to the radians exactly and say more than units.degrees would
+            if radians_all(values) == getattr(self, name) and values != degrees_all(getattr(self, name)):
+                labels[name] = values
+        return labels
 
     def _check_values(self) -> None:
         """Every value through the parameter classes' own checks."""
-        checks = {
-            "theta_knee": lambda v: GaitParams(theta_knee=v),
-            "theta_ex_knee": lambda v: Geometry(theta_ex_knee=v),
-            "theta_ex_hip": lambda v: Geometry(theta_ex_hip=v),
-        }
-        for name, check in checks.items():
-            for v in getattr(self, name):
-                try:
-                    check(v)
-                except ParameterError as exc:
-                    if abs(v) <= 2 * math.pi:
-                        raise
-                    # an angle of more than a turn: degrees given where radians belong
-                    raise ParameterError(exc.name, v, f"{exc.requirement} ({_RADIANS_HINT})", exc.shown) from None
+        for name in ANGLES:
+            _check_angles(name, getattr(self, name), hint=True)
         for v in self.l_ex:
             Geometry(l_ex=v)
         for k1, k2, c1, x_a0 in self.hill_sets():
@@ -155,11 +187,17 @@ class SweepGrid:
     @classmethod
     def from_degrees(cls, **values) -> SweepGrid:
         """Build from the paper's units: ``theta_knee``, ``theta_ex_knee`` and ``theta_ex_hip`` in
-        degrees, every other field as in the constructor (SI, by name)."""
+        degrees (kept as the grid's labels), every other field as in the constructor (SI, by name)."""
+        _check_size({**{f.name: f.default for f in fields(cls)}, **values})  # before any work on the values
+        given = {}
         for name in ANGLES:
             if name in values:
-                values[name] = radians_all(_values(name, values[name]))
-        return cls(**values)
+                given[name] = _values(name, values[name])
+                values[name] = radians_all(given[name])
+                if len(set(values[name])) != len(values[name]):
+                    raise ParameterError(name, given[name], "values must be distinct (two are equal in radians)")
+                _check_angles(name, values[name], hint=False)  # given in degrees: no hint about radians
+        return cls(**values, given_degrees=given)
 
     @classmethod
     def from_dict(cls, record: dict) -> SweepGrid:
@@ -167,11 +205,16 @@ class SweepGrid:
         return cls.from_degrees(**{k: v if isinstance(v, str) else tuple(v) for k, v in record.items()})
 
     def to_dict(self) -> dict:
-        """Every field by name, in the paper's units (angles in degrees), as the files record it."""
+        """Every field but ``given_degrees`` by name, in the paper's units (angles in degrees, the
+        grid's labels), as the files record it."""
         out = {}
         for f in fields(self):
+            if f.name == "given_degrees":
+                continue
             value = getattr(self, f.name)
-            out[f.name] = degrees_all(value) if f.name in ANGLES else value
+            if f.name in ANGLES:
+                value = self.given_degrees.get(f.name) or degrees_all(value)
+            out[f.name] = value
         return out
 
     def coords(self) -> dict[str, tuple]:
@@ -302,8 +345,15 @@ class SweepResult:
         return html_table("SweepResult", self._rows())
 
 
-def find_optimum(ds) -> Optimum | None:
-    """The feasible, error-free gait with the smallest COT_Fh."""
+def find_optimum(ds, grid: SweepGrid | None = None) -> Optimum | None:
+    """The feasible, error-free gait with the smallest COT_Fh.
+
+    Its angles are ``grid``'s radians when the sweep's grid is given (:func:`run_sweep` gives
+    it), else those of the Dataset's labels (degrees; exact for a grid made in degrees, and to
+    within a bit for one made in radians, whose labels no decimal may convert back to).
+    """
+    if grid is not None and tuple(ds.sizes[d] for d in DIMS) != grid.shape:
+        raise ParameterError("grid", grid.shape, f"does not match the Dataset's shape {dict(ds.sizes)}")
     ds = ds.transpose(*DIMS, ...)
     ok = ds["feasible"].values & (ds["error"].values == "") & np.isfinite(ds["COT_Fh"].values)
     if not ok.any():
@@ -311,8 +361,9 @@ def find_optimum(ds) -> Optimum | None:
     cot = np.where(ok, ds["COT_Fh"].values, np.inf)
     idx = np.unravel_index(int(np.argmin(cot)), cot.shape)
     point = {d: float(ds[d].values[i]) for d, i in zip(DIMS, idx, strict=True)}
-    for name in ANGLES:  # the Dataset's degrees back to the radians the gait was computed with
-        point[name] = math.radians(point[name])
+    for name in ANGLES:  # the radians the gait was computed with
+        i = idx[DIMS.index(name)]
+        point[name] = getattr(grid, name)[i] if grid is not None else math.radians(point[name])
     return Optimum(
         theta_knee=point["theta_knee"],
         l_ex=point["L_ex"],

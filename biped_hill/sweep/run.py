@@ -99,7 +99,7 @@ def run_sweep(
     ds = _assemble(grid, results, _attrs(grid, sampling, template, urdf, anchor, clearance, rules), urdf)
     return SweepResult(
         dataset=ds,
-        optimum=find_optimum(ds),
+        optimum=find_optimum(ds, grid),
         n_gaits=grid.size,
         n_feasible=int((ds["feasible"].values & (ds["error"].values == "")).sum()),
         n_failed=int((ds["error"].values != "").sum()),
