@@ -148,6 +148,14 @@ def test_degrees_from_start_stop_num_keep_every_digit_as_labels():
     assert grid.to_dict()["theta_knee"] == values and grid.coords()["theta_knee"] == values
     assert SweepGrid.from_dict(json.loads(json.dumps(grid.to_dict()))).to_dict() == grid.to_dict()
     assert grid.given_degrees == {"theta_knee": values}  # the paper's hip angles say nothing more
+    # the optimum shows the label, every digit, in its point and its --json record
+    from biped_hill.sweep import optimum_dict
+
+    one = SweepGrid.from_degrees(theta_knee=(values[3],), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,))
+    sweep = run_sweep(one, Sampling(samples=40), jobs=1)
+    opt = sweep.optimum
+    assert opt.theta_knee == one.theta_knee[0] and opt.point[0] == values[3] == 62.400000000000006
+    assert optimum_dict(sweep)["optimum"]["theta_knee"] == values[3]
     import dataclasses
 
     moved = dataclasses.replace(grid, theta_knee=(1.0,))  # its labels no longer fit: dropped

@@ -61,7 +61,8 @@ def _manifest(grid, sampling, template, urdf, chunk, anchor, clearance=None, rul
 
 def _recorded(manifest: dict) -> dict:
     """A manifest as this version writes it: one written before the Hill convention was an
-    option recorded the physical convention implicitly."""
+    option recorded the physical convention implicitly, one written before the grid held
+    radians (no ``angle_unit``) its angles in degrees."""
     if isinstance(manifest.get("grid"), dict):
         manifest["grid"].setdefault("hill_convention", "physical")
         manifest["grid"].setdefault("arrangement", "single")

@@ -249,7 +249,9 @@ class Optimum:
     """The feasible grid point with the smallest COT_Fh (SI: angles in rad, L_ex in m).
 
     :attr:`point` gives the gait point and :meth:`to_dict` every field in the paper's units
-    (angles in degrees), as the sweep's files and ``--json`` show them.
+    (angles in degrees), as the sweep's files and ``--json`` show them: the Dataset's labels
+    (``given_degrees``, set by :func:`find_optimum`; not compared) where they convert to the
+    angles exactly, else :func:`biped_hill.units.degrees`.
 
     ``anchor``, ``template``, ``clearance`` and ``hill_convention`` are the sweep's, so that
     ``run_gait(*optimum.params())`` plans the same gait as the sweep did (its feasibility
@@ -275,6 +277,7 @@ class Optimum:
     clearance: float | None = None
     arrangement: str = "single"
     sharing: str = "min-tension2"
+    given_degrees: dict | None = field(default=None, compare=False, repr=False)
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
         """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
@@ -284,16 +287,23 @@ class Optimum:
             HillParams(k1=self.k1, k2=self.k2, c1=self.c1, x_a0=self.x_a0, convention=self.hill_convention),
         )
 
+    def _degrees(self, name: str) -> float:
+        """Angle field ``name`` in degrees: its label if that converts to it exactly."""
+        rad, label = getattr(self, name), (self.given_degrees or {}).get(name)
+        return label if label is not None and math.radians(label) == rad else degrees(rad)
+
     @property
     def point(self) -> tuple[float, float, float, float]:
         """(theta_knee deg, L_ex m, theta_ex_knee deg, theta_ex_hip deg): the gait point in the paper's units."""
-        return (degrees(self.theta_knee), self.l_ex, degrees(self.theta_ex_knee), degrees(self.theta_ex_hip))
+        return (self._degrees("theta_knee"), self.l_ex, self._degrees("theta_ex_knee"), self._degrees("theta_ex_hip"))
 
     def to_dict(self) -> dict:
-        """Every field by name (the template as a dict), angles in degrees: the sweep's ``--json`` record."""
+        """Every field but ``given_degrees`` by name (the template as a dict), angles in degrees: the
+        sweep's ``--json`` record."""
         out = asdict(self)
+        del out["given_degrees"]
         for name in ANGLES:
-            out[name] = degrees(out[name])
+            out[name] = self._degrees(name)
         return out
 
 
@@ -361,6 +371,7 @@ def find_optimum(ds, grid: SweepGrid | None = None) -> Optimum | None:
     cot = np.where(ok, ds["COT_Fh"].values, np.inf)
     idx = np.unravel_index(int(np.argmin(cot)), cot.shape)
     point = {d: float(ds[d].values[i]) for d, i in zip(DIMS, idx, strict=True)}
+    labels = {name: point[name] for name in ANGLES}
     for name in ANGLES:  # the radians the gait was computed with
         i = idx[DIMS.index(name)]
         point[name] = getattr(grid, name)[i] if grid is not None else math.radians(point[name])
@@ -382,4 +393,5 @@ def find_optimum(ds, grid: SweepGrid | None = None) -> Optimum | None:
         clearance=json.loads(ds.attrs["clearance"]) if "clearance" in ds.attrs else None,
         arrangement=ds.attrs.get("arrangement", "single"),
         sharing=ds.attrs.get("sharing", "min-tension2"),
+        given_degrees=labels,
     )
