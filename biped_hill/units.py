@@ -13,8 +13,9 @@ from __future__ import annotations
 import math
 
 
-def degrees(rad: float) -> float:
-    """An angle in degrees: the shortest decimal whose :func:`math.radians` is exactly ``rad``.
+def degrees(rad: float, label: float | None = None) -> float:
+    """An angle in degrees: ``label`` if it converts to exactly ``rad`` (the degrees the angle was
+    given in), else the shortest decimal whose :func:`math.radians` is exactly ``rad``.
 
     ``math.degrees(math.radians(d))`` differs from ``d`` in the last bit for about one value in
     eight (30 and 48 among them); this returns ``d`` itself for any ``d`` of up to 15 significant
@@ -26,6 +27,8 @@ def degrees(rad: float) -> float:
     ----------
     rad : float
         Angle, rad.
+    label : float or None
+        The degrees ``rad`` was made from, if known (kept only if it converts to ``rad``), deg.
 
     Returns
     -------
@@ -33,6 +36,8 @@ def degrees(rad: float) -> float:
         The same angle, deg.
     """
     rad = float(rad)
+    if label is not None and math.radians(label) == rad:
+        return float(label)
     deg = math.degrees(rad)
     if not math.isfinite(deg):
         return deg
@@ -43,9 +48,11 @@ def degrees(rad: float) -> float:
     return deg
 
 
-def degrees_all(values) -> tuple[float, ...]:
-    """:func:`degrees` of each of ``values`` (rad), as a tuple (deg)."""
-    return tuple(degrees(v) for v in values)
+def degrees_all(values, labels=None) -> tuple[float, ...]:
+    """:func:`degrees` of each of ``values`` (rad), with its label from ``labels`` if given, as a
+    tuple (deg)."""
+    labels = (None,) * len(values) if labels is None or len(labels) != len(values) else labels
+    return tuple(degrees(v, label) for v, label in zip(values, labels, strict=True))
 
 
 def radians_all(values) -> tuple[float, ...]:

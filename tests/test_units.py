@@ -26,6 +26,10 @@ def test_degrees_gives_back_the_decimal_a_value_was_made_from():
             assert degrees(rad) == d, f"degrees(radians({d!r})) = {degrees(rad)!r}"
             naive_misses += math.degrees(rad) != d
     assert naive_misses > 100  # the naive conversion misses often: the test can tell them apart
+    # a label the angle was made from wins over the shortest decimal, only if it converts to it
+    odd = 62.400000000000006
+    assert degrees(math.radians(odd)) == 62.40000000000001 and degrees(math.radians(odd), odd) == odd
+    assert degrees(math.radians(odd), 62.5) == 62.40000000000001
     for d in (30.0, 48.0, 60.0, 0.0, -0.0, 180.0, 1e-300):
         assert degrees(math.radians(d)) == d and math.copysign(1, degrees(math.radians(d))) == math.copysign(1, d)
 
@@ -90,7 +94,7 @@ def test_a_sweep_labels_its_files_in_the_degrees_it_was_given_and_its_optimum_in
     assert find_optimum(ds) == opt
 
 
-def _checkpoint_folder(tmp_path, grid):
+def _checkpoint_folder(grid):
     from biped_hill.sweep.tasks import _tasks
 
     sampling, template = Sampling(samples=40), TemplateParams()
@@ -102,14 +106,14 @@ def _checkpoint_folder(tmp_path, grid):
 def test_a_checkpoint_records_the_grid_in_radians_exactly_and_reads_older_ones_in_degrees(tmp_path):
     grid = SweepGrid(theta_knee=(1.0, 1.6765124752497265), l_ex=(0.15,))  # the second: no decimal degree maps to it
     assert any(math.radians(degrees(v)) != v for v in grid.theta_knee)
-    manifest, tasks = _checkpoint_folder(tmp_path, grid)
+    manifest, tasks = _checkpoint_folder(grid)
     assert manifest["angle_unit"] == "rad" and manifest["grid"]["theta_knee"] == grid.theta_knee
     new = tmp_path / "new"
     open_checkpoint(new, manifest, tasks)
     assert sweep_from_manifest(new)["grid"] == grid  # bit for bit
     # a manifest written before the grid held radians: degrees, no angle_unit
     paper = SweepGrid.from_degrees(theta_knee=(30.0, 84.0), l_ex=(0.15,))
-    manifest, tasks = _checkpoint_folder(tmp_path, paper)
+    manifest, tasks = _checkpoint_folder(paper)
     old = json.loads(json.dumps(manifest))
     del old["angle_unit"], old["grid"]["given_degrees"]
     old["grid"].update({name: list(paper.to_dict()[name]) for name in ANGLES})
@@ -183,7 +187,7 @@ def test_a_grid_too_big_is_refused_before_its_degrees_are_converted(monkeypatch)
 def test_a_manifest_with_another_angle_unit_is_refused_naming_it(tmp_path):
     from biped_hill.errors import CheckpointError
 
-    manifest, _ = _checkpoint_folder(tmp_path, SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,)))
+    manifest, _ = _checkpoint_folder(SweepGrid.from_degrees(theta_knee=(84.0,), l_ex=(0.15,)))
     manifest["angle_unit"] = "grad"
     (tmp_path / MANIFEST).write_text(json.dumps(manifest))
     with pytest.raises(CheckpointError, match=r"damaged manifest \(angle_unit = 'grad', not 'rad'\)"):

@@ -149,6 +149,7 @@ class SweepGrid:
         _check_size({name: getattr(self, name) for name in _SWEPT})  # before any work on the values
         for name in _SWEPT:
             object.__setattr__(self, name, _values(name, getattr(self, name)))
+        hint = self.given_degrees is None  # made in radians, not by from_degrees
         object.__setattr__(self, "given_degrees", self._labels())
         check_convention(self.hill_convention, "hill_convention")
         from ..actuation import ARRANGEMENTS, SHARING_RULES
@@ -157,10 +158,11 @@ class SweepGrid:
             value = getattr(self, name)
             if not isinstance(value, str) or value not in choices:
                 raise ParameterError(name, value, f"must be one of {', '.join(choices)}")
-        self._check_values()
+        self._check_values(hint)
 
     def _labels(self) -> dict:
-        """``given_degrees`` checked: per angle field, degrees that convert to its radians exactly."""
+        """``given_degrees`` checked: per angle field, the labels that say more than
+        :func:`~biped_hill.units.degrees` would, each kept only where it converts to its angle."""
         given = self.given_degrees or {}
         if not isinstance(given, dict):
             raise ParameterError("given_degrees", given, "must be a dict of angle field -> degrees")
@@ -169,16 +171,16 @@ class SweepGrid:
             values = given.get(name)
             if values is None or isinstance(values, str | bytes) or np.ndim(values) != 1:
                 continue
-            values = tuple(float(v) for v in values)
-            # kept where they convert to the radians exactly and say more than units.degrees would
-            if radians_all(values) == getattr(self, name) and values != degrees_all(getattr(self, name)):
-                labels[name] = values
+            shown = degrees_all(getattr(self, name), tuple(float(v) for v in values))
+            if shown != degrees_all(getattr(self, name)):
+                labels[name] = shown
         return labels
 
-    def _check_values(self) -> None:
-        """Every value through the parameter classes' own checks."""
+    def _check_values(self, hint: bool) -> None:
+        """Every value through the parameter classes' own checks (``hint``: refuse an angle of more
+        than a turn with a hint that the grid takes radians)."""
         for name in ANGLES:
-            _check_angles(name, getattr(self, name), hint=True)
+            _check_angles(name, getattr(self, name), hint)
         for v in self.l_ex:
             Geometry(l_ex=v)
         for k1, k2, c1, x_a0 in self.hill_sets():
@@ -196,7 +198,6 @@ class SweepGrid:
                 values[name] = radians_all(given[name])
                 if len(set(values[name])) != len(values[name]):
                     raise ParameterError(name, given[name], "values must be distinct (two are equal in radians)")
-                _check_angles(name, values[name], hint=False)  # given in degrees: no hint about radians
         return cls(**values, given_degrees=given)
 
     @classmethod
@@ -213,7 +214,7 @@ class SweepGrid:
                 continue
             value = getattr(self, f.name)
             if f.name in ANGLES:
-                value = self.given_degrees.get(f.name) or degrees_all(value)
+                value = degrees_all(value, self.given_degrees.get(f.name))
             out[f.name] = value
         return out
 
@@ -289,8 +290,7 @@ class Optimum:
 
     def _degrees(self, name: str) -> float:
         """Angle field ``name`` in degrees: its label if that converts to it exactly."""
-        rad, label = getattr(self, name), (self.given_degrees or {}).get(name)
-        return label if label is not None and math.radians(label) == rad else degrees(rad)
+        return degrees(getattr(self, name), (self.given_degrees or {}).get(name))
 
     @property
     def point(self) -> tuple[float, float, float, float]:
