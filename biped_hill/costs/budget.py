@@ -1,0 +1,241 @@
+"""The energy budget of a step: where the actuators' work goes (:func:`energy_budget`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..params import check_convention
+from ..quadrature import negative_work, positive_work, signed_work
+from .flows import LEVELS, CostUndefinedError, PhaseFlow, _plain, _scalar
+
+
+@dataclass(frozen=True, kw_only=True)
+class EnergyBudget:
+    """Where a step's energy goes (J; float, or arrays for a batch).
+
+    The balance: net actuator work at the contractile elements = impact loss + damper dissipation
+    + touch-down height residual + change of the springs' stored energy (+ :attr:`residual`); at
+    the muscle ends and the joints, net work = impact loss + height residual
+    (+ :attr:`muscle_end_residual`). Stored energies change per phase (the take-off jump of T,
+    and with it of x_a, carries no work; its energy is :attr:`takeoff_jump`, outside the balance).
+
+    Attributes
+    ----------
+    positive, negative : mapping level -> J
+        int max(P, 0) dt and int max(-P, 0) dt over the step (summed over actuators), >= 0.
+    impact_loss : float
+        Kinetic energy lost at the planned touch-down.
+    height_residual : float
+        M g dz, dz the flight's hip height at t_f minus the next step's planned hip height.
+    dissipation : float
+        int c1 (dx_a/dt)^2 dt, the dampers.
+    tendon_stored, tendon_returned : float
+        int max(P_t, 0) dt and int max(-P_t, 0) dt, P_t = T (dx_m - dx_a)/dt the power the tendons
+        absorb (d/dt T^2 / (2 k2)).
+    spring_stored, spring_returned : float
+        The same for the parallel springs, P_p = k1 (x_a - x_a0) dx_a/dt.
+    tendon_change, spring_change : float
+        Stored energy at the end minus the start of each phase, summed over phases (from the states).
+    takeoff_jump : float
+        Stored elastic energy at the first flight sample minus the last stance sample.
+    body_change : float or None
+        The body's mechanical energy (kinetic + potential) at the end minus the start of each
+        phase, summed, when given to :func:`energy_budget` (it splits the residual).
+    """
+
+    positive: Mapping[str, float | np.ndarray]
+    negative: Mapping[str, float | np.ndarray]
+    impact_loss: float
+    height_residual: float
+    dissipation: float | np.ndarray
+    tendon_stored: float | np.ndarray
+    tendon_returned: float | np.ndarray
+    tendon_change: float | np.ndarray
+    spring_stored: float | np.ndarray
+    spring_returned: float | np.ndarray
+    spring_change: float | np.ndarray
+    takeoff_jump: float | np.ndarray
+    body_change: float | None = None
+
+    @property
+    def net(self) -> dict:
+        """positive - negative per level: the signed work the actuators do on the body, J."""
+        return {level: self.positive[level] - self.negative[level] for level in self.positive}
+
+    @property
+    def work(self) -> dict:
+        """positive + negative per level: the model ``work``'s int |P| dt, J."""
+        return {level: self.positive[level] + self.negative[level] for level in self.positive}
+
+    @property
+    def elastic_change(self):
+        """tendon_change + spring_change, J."""
+        return self.tendon_change + self.spring_change
+
+    @property
+    def tendon_share(self):
+        """The tendons' returned energy over the muscle-end positive work (humans: 0.3-0.6 at
+        3-4.5 m/s)."""
+        return self.tendon_returned / self.positive["muscle_end"]
+
+    @property
+    def residual(self):
+        """net contractile work - (impact loss + dissipation + height residual + elastic change), J."""
+        return self.net["contractile"] - (
+            self.impact_loss + self.dissipation + self.height_residual + self.elastic_change
+        )
+
+    @property
+    def muscle_end_residual(self):
+        """net muscle-end work - (impact loss + height residual), J."""
+        return self.net["muscle_end"] - (self.impact_loss + self.height_residual)
+
+    def to_dict(self) -> dict:
+        """The record as plain JSON types (J): every field, then ``net``, ``work``,
+        ``elastic_change``, ``tendon_share``, ``residual``, ``muscle_end_residual`` and, with
+        :attr:`body_change`, ``parts``."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out.update(
+            net=self.net,
+            work=self.work,
+            elastic_change=self.elastic_change,
+            tendon_share=self.tendon_share,
+            residual=self.residual,
+            muscle_end_residual=self.muscle_end_residual,
+        )
+        if self.body_change is not None:
+            out["parts"] = self.parts
+
+        def plain(x):
+            return {k: plain(v) for k, v in x.items()} if isinstance(x, Mapping) else (None if x is None else _plain(x))
+
+        return plain(out)
+
+    @property
+    def parts(self) -> dict:
+        """:attr:`residual` split into identities (rounding: "contractile - muscle end", the Hill
+        law sample by sample; "muscle end - joint", tau = -R^T T; "state", the body's energy at the
+        phase ends against impact loss and height residual) and quadrature errors of the
+        trapezoidal rule against the states' energies ("body quadrature", "elastic quadrature", O(h^2)).
+        Needs :attr:`body_change`; the parts sum to :attr:`residual`."""
+        if self.body_change is None:
+            raise ParameterError("body_change", None, "give energy_budget the body's energies to split the residual")
+        elastic_rate = (self.tendon_stored - self.tendon_returned) + (self.spring_stored - self.spring_returned)
+        net = self.net
+        return {
+            "contractile - muscle end": net["contractile"] - net["muscle_end"] - self.dissipation - elastic_rate,
+            "muscle end - joint": net["muscle_end"] - net["joint"],
+            "state": self.body_change - self.impact_loss - self.height_residual,
+            "body quadrature": net["joint"] - self.body_change,
+            "elastic quadrature": elastic_rate - self.elastic_change,
+        }
+
+
+def body_energies(robot, plan) -> np.ndarray:
+    """The body's kinetic + potential energy (Pinocchio) at the (start, end) of the plan's
+    (stance, flight), shape (2, 2), J: the ``body_energy`` of :func:`energy_budget`."""
+    import pinocchio as pin
+
+    model, data = robot.model, robot.data
+    return np.array(
+        [
+            [
+                pin.computeKineticEnergy(model, data, tr.q[k], tr.v[k])
+                + pin.computePotentialEnergy(model, data, tr.q[k])
+                for k in (0, -1)
+            ]
+            for tr in (plan.stance, plan.flight)
+        ]
+    )
+
+
+def energy_budget(
+    flows: Mapping[str, tuple[PhaseFlow, PhaseFlow]],
+    x_a: tuple[np.ndarray, np.ndarray],
+    hill,
+    impact_loss: float,
+    touchdown_dz: float,
+    mass: float,
+    g: float,
+    body_energy=None,
+) -> EnergyBudget:
+    """The energy budget of one step (physical Hill convention).
+
+    Parameters
+    ----------
+    flows : mapping level -> (stance PhaseFlow, flight PhaseFlow)
+        All three :data:`LEVELS` (contractile flows in the physical convention).
+    x_a : (stance, flight) ndarrays, shape (..., n, m)
+        Parallel-group lengths, m.
+    hill : HillParams (or HillBatch)
+        k1, k2, c1, x_a0 per muscle; its convention must be "physical" (the paper's convention
+        feeds F = -T to the Hill law, whose springs then do not carry the tension's energy).
+    impact_loss : float
+        Kinetic energy lost at the planned touch-down, J (``plan.impact_energy_loss``).
+    touchdown_dz : float
+        The flight's hip height at t_f minus the next step's planned one, m
+        (``plan.residuals.touchdown_hip_error[1]``).
+    mass, g : float
+        kg, m/s^2.
+    body_energy : array_like, shape (2, 2), optional
+        The body's kinetic + potential energy at the (start, end) of (stance, flight), J
+        (:func:`body_energies`): then :attr:`EnergyBudget.parts` splits the residual.
+    """
+    missing = [level for level in LEVELS if level not in flows]
+    if missing:
+        raise ParameterError(
+            "flows", sorted(flows), f"the energy budget needs every level (missing {', '.join(missing)})"
+        )
+    if check_convention(hill.convention, "hill.convention") != "physical":
+        raise CostUndefinedError(
+            "hill.convention", hill.convention, "the energy budget holds in the physical Hill convention only"
+        )
+    m = flows["muscle_end"][0].force.shape[-1]
+    p = {k: np.asarray(v, dtype=float)[..., None, :] for k, v in hill.arrays(m).items()}  # (..., 1, m)
+    positive, negative = {}, {}
+    for level in LEVELS:
+        parts = [(f.t, f.power) for f in flows[level]]
+        positive[level] = _scalar(sum(positive_work(t, pw, axis=-2).sum(axis=-1) for t, pw in parts))
+        negative[level] = _scalar(sum(negative_work(t, pw, axis=-2).sum(axis=-1) for t, pw in parts))
+    totals = dict.fromkeys(("diss", "t+", "t-", "s+", "s-", "dt", "ds"), 0.0)
+    ends = []
+    for end, con, xa in zip(flows["muscle_end"], flows["contractile"], x_a, strict=True):
+        t, tension, dx_m, dx_a = end.t, end.force, -end.velocity, -con.velocity
+        stretch = xa - p["x_a0"]
+        tendon_power = tension * (dx_m - dx_a)
+        spring_power = p["k1"] * stretch * dx_a
+        totals["diss"] = totals["diss"] + signed_work(t, p["c1"] * dx_a**2, axis=-2).sum(axis=-1)
+        totals["t+"] = totals["t+"] + positive_work(t, tendon_power, axis=-2).sum(axis=-1)
+        totals["t-"] = totals["t-"] + negative_work(t, tendon_power, axis=-2).sum(axis=-1)
+        totals["s+"] = totals["s+"] + positive_work(t, spring_power, axis=-2).sum(axis=-1)
+        totals["s-"] = totals["s-"] + negative_work(t, spring_power, axis=-2).sum(axis=-1)
+        tendon = np.sum(tension**2 / (2.0 * p["k2"]), axis=-1)  # (..., n)
+        spring = np.sum(0.5 * p["k1"] * stretch**2, axis=-1)
+        totals["dt"] = totals["dt"] + tendon[..., -1] - tendon[..., 0]
+        totals["ds"] = totals["ds"] + spring[..., -1] - spring[..., 0]
+        ends.append((tendon + spring)[..., [0, -1]])
+    body_change = None
+    if body_energy is not None:
+        e = np.asarray(body_energy, dtype=float)
+        if e.shape != (2, 2):
+            raise ParameterError("body_energy", e.shape, "must have shape (2, 2): (stance, flight) x (start, end)")
+        body_change = float((e[0, 1] - e[0, 0]) + (e[1, 1] - e[1, 0]))
+    return EnergyBudget(
+        positive=positive,
+        negative=negative,
+        impact_loss=float(impact_loss),
+        height_residual=float(mass * g * touchdown_dz),
+        dissipation=_scalar(totals["diss"]),
+        tendon_stored=_scalar(totals["t+"]),
+        tendon_returned=_scalar(totals["t-"]),
+        tendon_change=_scalar(totals["dt"]),
+        spring_stored=_scalar(totals["s+"]),
+        spring_returned=_scalar(totals["s-"]),
+        spring_change=_scalar(totals["ds"]),
+        takeoff_jump=_scalar(ends[1][..., 0] - ends[0][..., 1]),
+        body_change=body_change,
+    )
