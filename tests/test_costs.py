@@ -338,16 +338,30 @@ def test_absent_values_and_bad_parameters_are_one_line_errors(result):
 
 
 def _check_budget(budget, what):
-    """The identities close to rounding; the quadrature parts are the only residual."""
-    parts = budget.parts
+    """The balance closes to rounding; the sampled powers' net differs from it by the trapezoidal
+    rule's error alone (the identities close to rounding)."""
     scale = budget.work["contractile"]
-    for name in ("contractile - muscle end", "muscle end - joint", "state"):
-        assert abs(parts[name]) < 1e-11 * scale, f"{what}: {name} = {parts[name]:.3e} J"
-    assert sum(parts.values()) == pytest.approx(budget.residual, abs=1e-11 * scale), f"{what}: parts sum"
-    assert abs(budget.residual) < 2e-4 * scale, f"{what}: residual {budget.residual:.3e} J"
-    net = budget.net
-    assert net["muscle_end"] == pytest.approx(net["joint"], abs=1e-11 * scale), f"{what}: net muscle end vs joint"
-    assert budget.muscle_end_residual == pytest.approx(parts["body quadrature"], abs=1e-11 * scale)
+    assert abs(budget.residual) < 1e-12 * scale, f"{what}: residual {budget.residual:.3e} J"
+    assert abs(budget.muscle_end_residual) < 1e-12 * scale, f"{what}: muscle-end residual"
+    parts = budget.parts
+    for name in ("contractile - muscle end", "muscle end - joint"):
+        assert abs(parts[name]) < 1e-12 * scale, f"{what}: {name} = {parts[name]:.3e} J"
+    assert sum(parts.values()) == pytest.approx(budget.quadrature["contractile"], abs=1e-12 * scale), f"{what}: parts"
+    for level, q in budget.quadrature.items():
+        assert abs(q) < 2e-5 * scale, f"{what}: quadrature error at the {level} level {q:.3e} J"
+        assert budget.sampled_net[level] == budget.positive[level] - budget.negative[level], f"{what}: {level}"
+    assert budget.quadrature["muscle_end"] == pytest.approx(parts["body quadrature"], abs=1e-12 * scale)
+
+
+def _energy_by_hand(robot, q, v) -> float:
+    """1/2 v^T M(q) v + M g z_com(q): the mass matrix (CRBA) and the centre of mass, not
+    Pinocchio's energy functions."""
+    model, data = robot.model, robot.data
+    mass_matrix = pin.crba(model, data, q)
+    mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+    com = pin.centerOfMass(model, data, q)
+    total = sum(inertia.mass for inertia in model.inertias)
+    return 0.5 * v @ mass_matrix @ v - total * float(model.gravity.linear @ com)
 
 
 def test_body_energies_are_pinocchios_and_continuous_at_take_off(robot, result):
@@ -358,6 +372,24 @@ def test_body_energies_are_pinocchios_and_continuous_at_take_off(robot, result):
     )
     assert e.shape == (2, 2) and e[0, 0] == direct
     assert e[1, 0] == pytest.approx(e[0, 1], abs=1e-9), "take-off: the body's state is continuous"
+    for i, tr in enumerate((result.plan.stance, result.plan.flight)):
+        for j, k in enumerate((0, -1)):
+            by_hand = _energy_by_hand(robot, tr.q[k], tr.v[k])
+            assert e[i, j] == pytest.approx(by_hand, abs=1e-9), f"body energy, phase {i}, end {j}"
+
+
+def test_joint_power_is_the_rate_of_the_bodys_energy_at_every_sample(robot, result):
+    # sum tau qd = v^T RNEA(q, v, a) (dE/dt, the skew symmetry of Mdot - 2C; the base rows carry
+    # the pinned toe's reaction in stance, which does no work, and nothing in flight)
+    flows = flows_of(result)
+    for name, tr, flow in zip(
+        ("stance", "flight"), (result.plan.stance, result.plan.flight), flows["joint"], strict=True
+    ):
+        rate = np.array(
+            [v @ pin.rnea(robot.model, robot.data, q, v, a) for q, v, a in zip(tr.q, tr.v, tr.a, strict=True)]
+        )
+        scale = np.max(np.abs(flow.power))
+        assert_close(flow.power.sum(axis=-1), rate, 1e-9 * scale, f"{name}: sum tau qd vs dE/dt", tr.t)
 
 
 def test_budget_at_the_defaults_matches_model_md(robot, result):
@@ -368,17 +400,26 @@ def test_budget_at_the_defaults_matches_model_md(robot, result):
     assert round(b.impact_loss, 2) == 37.47
     assert round(b.height_residual, 2) == 2.45
     assert b.positive["muscle_end"] == pytest.approx(costs_of(result, ["positive"]).energy["positive"]["muscle_end"])
+    cot_work = costs_of(result, ["work"]).energy["work"]["contractile"]
+    assert b.work["contractile"] == pytest.approx(cot_work, rel=1e-14), "work is the COT's"
     assert b.dissipation > 0 and b.tendon_stored > 0 and b.tendon_returned > 0
     assert b.tendon_share == b.tendon_returned / b.positive["muscle_end"]
+    e = body_energies(robot, result.plan)
+    assert b.net["joint"] == (e[0, 1] - e[0, 0]) + (e[1, 1] - e[1, 0]), "net work by the energy theorem"
 
 
-def test_budget_residual_is_the_trapezoidal_error(robot, result, fine_result):
+def test_budget_quadrature_is_the_trapezoidal_error(robot, result, fine_result):
+    # the sampled powers' net converges to the states' net work as h^2, at every level
     coarse, fine = budget_of(robot, result), budget_of(robot, fine_result)
     _check_budget(fine, "1600 samples")
+    for level in LEVELS:
+        ratio = coarse.quadrature[level] / fine.quadrature[level]
+        assert 12.0 < ratio < 20.0, f"{level}: 400 -> 1600 samples shrinks the quadrature {ratio:.2f} x (O(h^2): 16)"
     for name in ("body quadrature", "elastic quadrature"):
         ratio = coarse.parts[name] / fine.parts[name]
         assert 12.0 < ratio < 20.0, f"{name}: 400 -> 1600 samples shrinks it {ratio:.2f} x (O(h^2): 16)"
     assert fine.elastic_change == pytest.approx(coarse.elastic_change, rel=1e-12), "stored energies from the states"
+    assert fine.net["muscle_end"] == pytest.approx(coarse.net["muscle_end"], rel=1e-12), "net work from the states"
 
 
 def test_budget_of_the_com_anchor(robot):
@@ -386,7 +427,17 @@ def test_budget_of_the_com_anchor(robot):
     b = budget_of(robot, r)
     _check_budget(b, "COM anchor")
     assert abs(b.impact_loss) < 1e-8 and abs(b.height_residual) < 1e-6
-    assert abs(b.net["muscle_end"]) < 2e-4 * b.work["muscle_end"], "no impact: net muscle-end work about zero"
+    assert abs(b.net["muscle_end"]) < 1e-12 * b.work["muscle_end"], "no impact: no net muscle-end work"
+
+
+def test_budget_of_the_physical_preset(robot):
+    from biped_hill.params import PHYSICAL, FeasibilityRules
+
+    gait = GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"])
+    r = run_gait(gait, hill=HillParams(slack="muscle"), rules=FeasibilityRules(strict=True), robot=robot)
+    assert r.energy_budget is not None
+    _check_budget(r.energy_budget, "--physical")
+    assert r.energy_budget.to_dict() == budget_of(robot, r).to_dict(), "the gait's budget is energy_budget's"
 
 
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])
@@ -403,14 +454,15 @@ def test_budget_of_an_arrangement(robot, name):
 def test_budget_refuses_the_paper_convention_and_missing_levels(robot, result):
     flows = flows_of(result)
     x_a = (result.stance.contractile.x_a, result.flight.contractile.x_a)
-    with pytest.raises(CostUndefinedError, match="physical Hill convention") as e:
-        energy_budget(flows, x_a, HillParams(convention="paper"), 0.0, 0.0, 66.0, 9.81)
-    _one_line(e)
+    e = body_energies(robot, result.plan)
+    with pytest.raises(CostUndefinedError, match="physical Hill convention") as err:
+        energy_budget(flows, x_a, HillParams(convention="paper"), 0.0, 0.0, 66.0, 9.81, e)
+    _one_line(err)
     with pytest.raises(ParameterError, match="missing contractile"):
-        energy_budget({k: v for k, v in flows.items() if k != "contractile"}, x_a, result.hill, 0.0, 0.0, 66.0, 9.81)
-    b = energy_budget(flows, x_a, result.hill, 0.0, 0.0, 66.0, 9.81)
-    with pytest.raises(ParameterError, match="body_change"):
-        _ = b.parts
+        energy_budget({k: v for k, v in flows.items() if k != "contractile"}, x_a, result.hill, 0.0, 0.0, 66.0, 9.81, e)
+    for bad in (None, e[0], np.full((2, 2), np.nan)):
+        with pytest.raises(ParameterError, match="body_energy"):
+            energy_budget(flows, x_a, result.hill, 0.0, 0.0, 66.0, 9.81, bad)
 
 
 # ---------------------------------------------------------------------------- the documentation

@@ -18,15 +18,25 @@ class EnergyBudget:
     """Where a step's energy goes (J; float, or arrays for a batch).
 
     The balance: net actuator work at the contractile elements = impact loss + damper dissipation
-    + touch-down height residual + change of the springs' stored energy (+ :attr:`residual`); at
-    the muscle ends and the joints, net work = impact loss + height residual
+    + touch-down height residual + change of the springs' stored energy (+ :attr:`residual`, zero
+    to rounding); at the muscle ends and the joints, net work = impact loss + height residual
     (+ :attr:`muscle_end_residual`). Stored energies change per phase (the take-off jump of T,
     and with it of x_a, carries no work; its energy is :attr:`takeoff_jump`, outside the balance).
+
+    One discrete rule defines every term (docs/model.md, "The energy budget of a step"): what is
+    a state function is taken from the sampled states -- the body's kinetic + potential energy
+    (Pinocchio), each tendon's T^2 / (2 k2) and parallel spring's k1 (x_a - x_a0)^2 / 2 at the
+    phase ends, the impact's loss of kinetic energy and M g dz -- and what is a path integral --
+    the dissipation, the gross positive and negative works and what the springs store and return
+    -- is the trapezoidal rule of the sampled power (the rule of the COTs). The net works follow
+    from the energy theorem (:attr:`net`); the trapezoidal rule's net of the sampled powers is
+    :attr:`sampled_net`, and their difference, the rule's O(h^2) error, is :attr:`quadrature`.
 
     Attributes
     ----------
     positive, negative : mapping level -> J
-        int max(P, 0) dt and int max(-P, 0) dt over the step (summed over actuators), >= 0.
+        int max(P, 0) dt and int max(-P, 0) dt over the step (summed over actuators), >= 0: the
+        trapezoidal rule of the sampled power, whose sum is the model ``work``'s int |P| dt.
     impact_loss : float
         Kinetic energy lost at the planned touch-down.
     height_residual : float
@@ -42,9 +52,9 @@ class EnergyBudget:
         Stored energy at the end minus the start of each phase, summed over phases (from the states).
     takeoff_jump : float
         Stored elastic energy at the first flight sample minus the last stance sample.
-    body_change : float or None
+    body_change : float
         The body's mechanical energy (kinetic + potential) at the end minus the start of each
-        phase, summed, when given to :func:`energy_budget` (it splits the residual).
+        phase, summed (from the states: :func:`body_energies`).
     """
 
     positive: Mapping[str, float | np.ndarray]
@@ -59,12 +69,32 @@ class EnergyBudget:
     spring_returned: float | np.ndarray
     spring_change: float | np.ndarray
     takeoff_jump: float | np.ndarray
-    body_change: float | None = None
+    body_change: float
 
     @property
     def net(self) -> dict:
-        """positive - negative per level: the signed work the actuators do on the body, J."""
+        """The signed work the actuators do on the body per level, J, by the energy theorem: at the
+        joints and the muscle ends the body's change of mechanical energy (:attr:`body_change`;
+        the pinned toe and the level torso's constraint do no work, and tau = -R^T T), at the
+        contractile elements that plus the springs' change of stored energy and the dissipation."""
+        return {
+            "joint": self.body_change,
+            "muscle_end": self.body_change,
+            "contractile": self.body_change + self.elastic_change + self.dissipation,
+        }
+
+    @property
+    def sampled_net(self) -> dict:
+        """positive - negative per level: the trapezoidal rule's net of the sampled powers, J."""
         return {level: self.positive[level] - self.negative[level] for level in self.positive}
+
+    @property
+    def quadrature(self) -> dict:
+        """sampled_net - net per level: the trapezoidal rule's error of the sampled powers' net
+        work, J, O(h^2) for powers smooth within a phase (:attr:`parts` splits the contractile
+        one); a tension that jumps between samples (min-work) adds the work the samples miss."""
+        sampled, net = self.sampled_net, self.net
+        return {level: sampled[level] - net[level] for level in sampled}
 
     @property
     def work(self) -> dict:
@@ -84,7 +114,9 @@ class EnergyBudget:
 
     @property
     def residual(self):
-        """net contractile work - (impact loss + dissipation + height residual + elastic change), J."""
+        """net contractile work - (impact loss + dissipation + height residual + elastic change), J:
+        what the plan's impact loss and height residual leave of the body's energy change (zero
+        to rounding when the step is periodic but for dz)."""
         return self.net["contractile"] - (
             self.impact_loss + self.dissipation + self.height_residual + self.elastic_change
         )
@@ -95,20 +127,21 @@ class EnergyBudget:
         return self.net["muscle_end"] - (self.impact_loss + self.height_residual)
 
     def to_dict(self) -> dict:
-        """The record as plain JSON types (J): every field, then ``net``, ``work``,
-        ``elastic_change``, ``tendon_share``, ``residual``, ``muscle_end_residual`` and, with
-        :attr:`body_change`, ``parts``."""
+        """The record as plain JSON types (J): every field, then ``net``, ``sampled_net``,
+        ``quadrature``, ``work``, ``elastic_change``, ``tendon_share``, ``residual``,
+        ``muscle_end_residual`` and ``parts``."""
         out = {f.name: getattr(self, f.name) for f in fields(self)}
         out.update(
             net=self.net,
+            sampled_net=self.sampled_net,
+            quadrature=self.quadrature,
             work=self.work,
             elastic_change=self.elastic_change,
             tendon_share=self.tendon_share,
             residual=self.residual,
             muscle_end_residual=self.muscle_end_residual,
+            parts=self.parts,
         )
-        if self.body_change is not None:
-            out["parts"] = self.parts
 
         def plain(x):
             return {k: plain(v) for k, v in x.items()} if isinstance(x, Mapping) else (None if x is None else _plain(x))
@@ -117,20 +150,20 @@ class EnergyBudget:
 
     @property
     def parts(self) -> dict:
-        """:attr:`residual` split into identities (rounding: "contractile - muscle end", the Hill
-        law sample by sample; "muscle end - joint", tau = -R^T T; "state", the body's energy at the
-        phase ends against impact loss and height residual) and quadrature errors of the
-        trapezoidal rule against the states' energies ("body quadrature", "elastic quadrature", O(h^2)).
-        Needs :attr:`body_change`; the parts sum to :attr:`residual`."""
-        if self.body_change is None:
-            raise ParameterError("body_change", None, "give energy_budget the body's energies to split the residual")
+        """``quadrature["contractile"]`` split: the identities, zero to rounding ("contractile -
+        muscle end", the Hill law sample by sample; "muscle end - joint", tau = -R^T T), and the
+        trapezoidal rule's errors against the states' energies ("body quadrature", the joints'
+        sampled net against :attr:`body_change`; "elastic quadrature", the springs' sampled
+        absorbed energy against their change). The parts sum to ``quadrature["contractile"]``."""
         elastic_rate = (self.tendon_stored - self.tendon_returned) + (self.spring_stored - self.spring_returned)
-        net = self.net
+        sampled = self.sampled_net
         return {
-            "contractile - muscle end": net["contractile"] - net["muscle_end"] - self.dissipation - elastic_rate,
-            "muscle end - joint": net["muscle_end"] - net["joint"],
-            "state": self.body_change - self.impact_loss - self.height_residual,
-            "body quadrature": net["joint"] - self.body_change,
+            "contractile - muscle end": sampled["contractile"]
+            - sampled["muscle_end"]
+            - self.dissipation
+            - elastic_rate,
+            "muscle end - joint": sampled["muscle_end"] - sampled["joint"],
+            "body quadrature": sampled["joint"] - self.body_change,
             "elastic quadrature": elastic_rate - self.elastic_change,
         }
 
@@ -161,7 +194,7 @@ def energy_budget(
     touchdown_dz: float,
     mass: float,
     g: float,
-    body_energy=None,
+    body_energy,
 ) -> EnergyBudget:
     """The energy budget of one step (physical Hill convention).
 
@@ -181,9 +214,9 @@ def energy_budget(
         (``plan.residuals.touchdown_hip_error[1]``).
     mass, g : float
         kg, m/s^2.
-    body_energy : array_like, shape (2, 2), optional
+    body_energy : array_like, shape (2, 2)
         The body's kinetic + potential energy at the (start, end) of (stance, flight), J
-        (:func:`body_energies`): then :attr:`EnergyBudget.parts` splits the residual.
+        (:func:`body_energies`): the net works follow from it (:attr:`EnergyBudget.net`).
     """
     missing = [level for level in LEVELS if level not in flows]
     if missing:
@@ -218,12 +251,12 @@ def energy_budget(
         totals["dt"] = totals["dt"] + tendon[..., -1] - tendon[..., 0]
         totals["ds"] = totals["ds"] + spring[..., -1] - spring[..., 0]
         ends.append((tendon + spring)[..., [0, -1]])
-    body_change = None
-    if body_energy is not None:
-        e = np.asarray(body_energy, dtype=float)
-        if e.shape != (2, 2):
-            raise ParameterError("body_energy", e.shape, "must have shape (2, 2): (stance, flight) x (start, end)")
-        body_change = float((e[0, 1] - e[0, 0]) + (e[1, 1] - e[1, 0]))
+    e = np.asarray(body_energy, dtype=float)
+    if e.shape != (2, 2) or not np.all(np.isfinite(e)):
+        raise ParameterError(
+            "body_energy", e.shape, "must be finite with shape (2, 2): (stance, flight) x (start, end)"
+        )
+    body_change = float((e[0, 1] - e[0, 0]) + (e[1, 1] - e[1, 0]))
     return EnergyBudget(
         positive=positive,
         negative=negative,

@@ -431,12 +431,18 @@ def _budget_blocks(result) -> list:
         ("parallel springs: stored", b.spring_stored),
         ("parallel springs: returned", b.spring_returned),
         ("change of stored elastic energy", b.elastic_change),
+        ("net contractile work", b.net["contractile"]),
         ("residual of the balance (contractile)", b.residual),
+        ("sampled powers' net minus net (contractile)", b.quadrature["contractile"]),
     ]
     text = (
         "The energy budget of the study's optimum, J per step: net contractile work = impact loss + dissipation "
-        "+ height residual + change of stored elastic energy + residual (the residual is the trapezoidal rule's "
-        f"error against the states' energies). The tendons return {b.tendon_share:.2f} of the muscle-end positive "
+        "+ height residual + change of stored elastic energy + residual. The stored energies, the body's energy and "
+        "with it the net work come from the sampled states, the dissipation and the gross works from the "
+        "trapezoidal rule of the sampled powers (the COTs' rule); the residual is what the plan's impact loss and "
+        "height residual leave (zero to rounding), and the sampled powers' net differs from the net work by the "
+        "rule's O(h^2) error (and, under min-work, by the tension jumps it misses). "
+        f"The tendons return {b.tendon_share:.2f} of the muscle-end positive "
         "work (humans: roughly 0.3-0.6 at 3-4.5 m/s)."
     )
     return [Paragraph(text), Table(("quantity", "J"), [(name, f"{value:.4g}") for name, value in rows])]
