@@ -45,9 +45,10 @@ def test_gait_json_keys(result, tmp_path, capsys):
     assert "force-time" not in per and set(per) == set(COST_MODELS) - {"force-time"}
     assert per["margaria"]["contractile"] == pytest.approx(costs["margaria"]["contractile"] * 9.81, rel=1e-15)
     b = d["energy_budget"]
-    assert abs(b["residual"]) < 1e-2 and b["positive"]["joint"] - b["negative"]["joint"] == pytest.approx(
-        b["net"]["joint"], rel=1e-12
-    )
+    assert abs(b["residual"]) < 1e-12 * b["work"]["contractile"]
+    for level in LEVELS:
+        assert b["positive"][level] - b["negative"][level] == b["sampled_net"][level], level
+        assert b["sampled_net"][level] - b["net"][level] == b["quadrature"][level], level
     assert main(["gait", "--json", "--samples", "80"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"costs", "costs_per_kg_m", "energy_budget"} <= set(out)
