@@ -17,7 +17,9 @@ The rules (MODEL.md section 5):
 - the plan's strict rules (toes below the ground, a pulling touch-down impulse, friction beyond mu),
   ``strain``: a tendon strain above ``max_strain``, ``fibre``: a fibre strain (x_a - x_a0) / x_a0
   of magnitude above ``max_fibre_strain``, and ``push``: a tension-only muscle's contractile element
-  pushing with an impulse above ``max_push_impulse`` (strict rules only);
+  pushing with an impulse above ``max_push_impulse``, and ``jump``: a tension that jumps between
+  two samples (a per-sample sharing rule switching solution; its work is in no COT: with c1 > 0
+  the jump needs an impulsive contractile force, :mod:`biped_hill.costs.jumps`) (strict rules only);
 - ``unphysical``: a result is not finite or a tendon slack length exceeds :data:`SLACK_MAX`.
 """
 
@@ -192,6 +194,11 @@ class Verdict:
         The impulse of its push, N s (integral of max(-F_h, 0) dt; 0 for push-pull muscles).
     max_push_impulse : float
         The strict limit, N s.
+    jump : (..., m) bool
+        The muscle's tension jumps between two samples (strict rules only).
+    jump_size, jump_time, jump_work : (..., m)
+        Its largest jump (N, signed), the jump's time (s, NaN: none) and the absolute work of all
+        its jumps without the damper (J), from :class:`~biped_hill.costs.TensionJumps`.
     unphysical : (...) bool
     sharing_rule : str
         The sharing rule's name (the long reasons name it).
@@ -224,11 +231,15 @@ class Verdict:
     push: np.ndarray
     push_impulse: np.ndarray
     max_push_impulse: float
+    jump: np.ndarray
+    jump_size: np.ndarray
+    jump_time: np.ndarray
+    jump_work: np.ndarray
 
     @property
     def feasible(self) -> np.ndarray:
         """(...) bool: no rule fails."""
-        per_muscle = np.any(self.moment_arm, axis=-1) | self.slack | self.strain | self.fibre | self.push
+        per_muscle = np.any(self.moment_arm, axis=-1) | self.slack | self.strain | self.fibre | self.push | self.jump
         plan_ok = not self.lift_off and not self.plan_reasons
         return ~np.any(per_muscle, axis=-1) & ~self.sharing & ~self.unphysical & plan_ok
 
@@ -267,6 +278,10 @@ _TAILS = {
     "fibre_time": 1,
     "push": 1,
     "push_impulse": 1,
+    "jump": 1,
+    "jump_size": 1,
+    "jump_time": 1,
+    "jump_work": 1,
 }
 
 
@@ -299,6 +314,7 @@ def verdict(
     results: tuple,
     fibre_strain: np.ndarray | None = None,
     push_impulse: np.ndarray | None = None,
+    tension_jumps=None,
 ) -> Verdict:
     """Every rule at once, vectorized over the leading axes ``...`` of the muscle quantities.
 
@@ -319,6 +335,8 @@ def verdict(
     results : tuple of (...) arrays that must be finite (F_max, works).
     fibre_strain : (..., N, m) fibre strain (x_a - x_a0) / x_a0 over the step (None: zero, no rule).
     push_impulse : (..., m) the tension-only contractile elements' push impulses, N s (None: zero).
+    tension_jumps : TensionJumps, optional
+        The tensions' jumps between samples (:func:`~biped_hill.costs.tension_jumps`; None: none).
     """
     arms = np.asarray(moment_arms)
     mag = np.abs(arms)
@@ -340,6 +358,12 @@ def verdict(
     fibre_max = np.take_along_axis(fibre, kf[..., None, :], axis=-2)[..., 0, :]
     push_impulse = np.zeros(x_b0.shape) if push_impulse is None else np.asarray(push_impulse, dtype=float)
     push = ~np.isfinite(push_impulse) | (push_impulse > rules.max_push_impulse)
+    if tension_jumps is None:
+        jumps = {"size": np.zeros(x_b0.shape), "time": np.full(x_b0.shape, np.nan), "work": np.zeros(x_b0.shape)}
+        jumped = np.zeros(x_b0.shape, dtype=bool)
+    else:
+        jumps = {k: np.asarray(getattr(tension_jumps, k), dtype=float) for k in ("size", "time", "work")}
+        jumped = np.asarray(tension_jumps.any, dtype=bool)
     grf_z = np.asarray(grf_z)
     kg = int(np.argmin(grf_z))
     return Verdict(
@@ -370,6 +394,10 @@ def verdict(
         push=push & bool(rules.strict),
         push_impulse=push_impulse,
         max_push_impulse=float(rules.max_push_impulse),
+        jump=jumped & bool(rules.strict),
+        jump_size=jumps["size"],
+        jump_time=jumps["time"],
+        jump_work=jumps["work"],
     )
 
 
@@ -431,6 +459,15 @@ def reasons(v: Verdict, labels, joints, detail: bool = True) -> list[str]:
             f"{v.push_impulse[i]:.4g} N s > {v.max_push_impulse:g} N s)"
             if detail
             else f"muscle {labels[i]}: contractile element pushes"
+        )
+    for i in np.nonzero(v.jump)[0]:
+        strain.append(
+            f"muscle {labels[i]}: tension jumps {v.jump_size[i]:+.4g} N between samples "
+            f"(at t = {v.jump_time[i]:.4f} s; {v.sharing_rule} switches solution): COT_Fh does not count its "
+            f"work ({v.jump_work[i]:.4g} J at the contractile element without the damper; with c1 > 0 the jump "
+            "needs an impulsive contractile force and its damper's work is unbounded)"
+            if detail
+            else f"muscle {labels[i]}: tension jumps between samples"
         )
     unphys = [UNPHYSICAL_REASON] if v.unphysical else []
     if not detail:

@@ -17,6 +17,7 @@ The formulas, constants and sources are in docs/model.md ("What a step costs").
 
 from .budget import EnergyBudget, body_energies, energy_budget
 from .flows import CONVENTIONS, COT_NAMES, LEVELS, CostUndefinedError, PhaseFlow, check_level
+from .jumps import JUMP_TOL, TensionJumps, tension_jumps
 from .models import (
     CHEETAH3_GEAR,
     CHEETAH3_KT,
@@ -53,10 +54,12 @@ __all__ = [
     "Costs",
     "EnergyBudget",
     "ForceTime",
+    "JUMP_TOL",
     "Joule",
     "Margaria",
     "MinettiAlexander",
     "PhaseFlow",
+    "TensionJumps",
     "Positive",
     "Work",
     "body_energies",
@@ -67,4 +70,5 @@ __all__ = [
     "energy_budget",
     "minetti_phi",
     "step_costs",
+    "tension_jumps",
 ]

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..costs import COST_MODELS, Costs, EnergyBudget, body_energies, energy_budget
+from ..costs import COST_MODELS, Costs, EnergyBudget, body_energies, energy_budget, tension_jumps
 from ..display import html_table, short_repr
 from ..dynamics import StepDynamics
 from ..energetics import signed_peak
@@ -91,6 +91,13 @@ class Summary:
         For a tension-only muscle, the impulse with which its contractile element would have to
         push, N s (:func:`push_impulse`; a strict rule beyond ``FeasibilityRules.max_push_impulse``);
         0 for push-pull muscles.
+    tension_jump, tension_jump_time, tension_jump_work : tuple of m float
+        Each muscle's largest tension jump between two samples within a phase (N, signed; 0: none),
+        its time (s; NaN: none) and the absolute work of all its jumps without the damper (J):
+        work that no COT counts (COT_Fh integrates the sampled powers, which never see a jump);
+        with c1 > 0 a jump needs an impulsive contractile force and its work cannot be counted
+        (:func:`~biped_hill.costs.tension_jumps`; a strict rule). Only a per-sample sharing rule
+        that switches solution (``min-work``) jumps.
     fh_push_fraction : tuple of m float
         For a tension-only muscle, the fraction of the step's time in which its contractile element
         would have to push (tension-signed F_h < 0); 0 for push-pull muscles.
@@ -136,6 +143,9 @@ class Summary:
     peak_fibre_strain: tuple = ()
     stride_x_a_jump: tuple = ()
     fh_push_impulse: tuple = ()
+    tension_jump: tuple = ()
+    tension_jump_time: tuple = ()
+    tension_jump_work: tuple = ()
 
 
 @dataclass(frozen=True, repr=False, kw_only=True)
@@ -359,6 +369,7 @@ def _verdict(
         results=(f_max, sc.work_f, sc.work_fh),
         fibre_strain=sc.fibre_strain(hill) if fibre is None else fibre,
         push_impulse=push_impulse(planned, sc.phases, hill, arr.tension_only),
+        tension_jumps=tension_jumps(sc.phases, (plan.stance.t, plan.flight.t), hill),
     )
 
 
@@ -508,6 +519,9 @@ def muscle_layer(
         peak_fibre_strain=tuple(float(x) for x in signed_peak(fibre)),
         stride_x_a_jump=tuple(float(x) for x in stride_jump((st, fl), x_b0, hill, arr.mirror)),
         fh_push_impulse=tuple(float(x) for x in v.push_impulse),
+        tension_jump=tuple(float(x) for x in v.jump_size),
+        tension_jump_time=tuple(float(x) for x in v.jump_time),
+        tension_jump_work=tuple(float(x) for x in v.jump_work),
     )
     budget = _energy_budget(robot, planned, (st, fl), hill) if hill.convention == "physical" else None
     return GaitResult(
@@ -571,7 +585,7 @@ def _summary(
 ) -> Summary:
     """The scalar results of the muscle layer on a planned gait, with the verdict's reasons ``why``
     (the COTs from ``costs``: the model ``work`` at each level) and ``muscle_state``, the Summary's
-    per-muscle fields of the Hill state (peak_fibre_strain, stride_x_a_jump, fh_push_impulse)."""
+    per-muscle fields of the Hill state (peak_fibre_strain, stride_x_a_jump, fh_push_impulse, tension_jump...)."""
     plan, grf = planned.plan, planned.dynamics.grf
     tpl, res = plan.template, plan.residuals
     work_f, work_fh = float(sc.work_f), float(sc.work_fh)
