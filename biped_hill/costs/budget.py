@@ -1,4 +1,11 @@
-"""The energy budget of a step: where the actuators' work goes (:func:`energy_budget`)."""
+"""The energy budget of a step: where the actuators' work goes (:func:`energy_budget`).
+
+State functions (the body's energy, the springs' energies, the impact's loss, M g dz) come from
+the sampled states, path integrals (dissipation, gross works) from the trapezoidal rule of the
+sampled powers; the net works follow from the energy theorem, so the balance closes to rounding,
+and the sampled powers' net is reported beside it with its quadrature error
+(:class:`EnergyBudget`; docs/model.md, "The energy budget of a step").
+"""
 
 from __future__ import annotations
 
