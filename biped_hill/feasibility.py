@@ -18,6 +18,8 @@ The rules (MODEL.md section 5):
   ``strain``: a tendon strain above ``max_strain``, ``fibre``: a fibre strain (x_a - x_a0) / x_a0
   of magnitude above ``max_fibre_strain``, and ``push``: a tension-only muscle's contractile element
   pushing with an impulse above ``max_push_impulse`` (strict rules only);
+- ``tension``: a muscle's tension exceeds ``max_tension`` body weights (no muscle could give it: the
+  torque is carried on a moment arm close to zero that the sign rule lets through; every rule set);
 - ``unphysical``: a result is not finite or a tendon slack length exceeds :data:`SLACK_MAX`.
 """
 
@@ -192,6 +194,15 @@ class Verdict:
         The impulse of its push, N s (integral of max(-F_h, 0) dt; 0 for push-pull muscles).
     max_push_impulse : float
         The strict limit, N s.
+    tension : (..., m) bool
+        The tension's magnitude exceeds ``tension_limit`` at some sample (every rule set), for a
+        muscle whose moment arms pass their rule (one that changes sign explains the tension).
+    tension_peak, tension_time : (..., m)
+        The tension of largest magnitude (signed, N) and its time, s.
+    max_tension : float
+        The limit in body weights (``rules.max_tension``).
+    tension_limit : float
+        The limit in N (``max_tension`` M g).
     unphysical : (...) bool
     sharing_rule : str
         The sharing rule's name (the long reasons name it).
@@ -224,11 +235,16 @@ class Verdict:
     push: np.ndarray
     push_impulse: np.ndarray
     max_push_impulse: float
+    tension: np.ndarray
+    tension_peak: np.ndarray
+    tension_time: np.ndarray
+    max_tension: float
+    tension_limit: float
 
     @property
     def feasible(self) -> np.ndarray:
         """(...) bool: no rule fails."""
-        per_muscle = np.any(self.moment_arm, axis=-1) | self.slack | self.strain | self.fibre | self.push
+        per_muscle = np.any(self.moment_arm, axis=-1) | self.slack | self.strain | self.fibre | self.push | self.tension
         plan_ok = not self.lift_off and not self.plan_reasons
         return ~np.any(per_muscle, axis=-1) & ~self.sharing & ~self.unphysical & plan_ok
 
@@ -267,6 +283,9 @@ _TAILS = {
     "fibre_time": 1,
     "push": 1,
     "push_impulse": 1,
+    "tension": 1,
+    "tension_peak": 1,
+    "tension_time": 1,
 }
 
 
@@ -299,6 +318,8 @@ def verdict(
     results: tuple,
     fibre_strain: np.ndarray | None = None,
     push_impulse: np.ndarray | None = None,
+    tension: np.ndarray | None = None,
+    weight: float | None = None,
 ) -> Verdict:
     """Every rule at once, vectorized over the leading axes ``...`` of the muscle quantities.
 
@@ -319,6 +340,9 @@ def verdict(
     results : tuple of (...) arrays that must be finite (F_max, works).
     fibre_strain : (..., N, m) fibre strain (x_a - x_a0) / x_a0 over the step (None: zero, no rule).
     push_impulse : (..., m) the tension-only contractile elements' push impulses, N s (None: zero).
+    tension : (..., N, m) the muscles' tensions over the step, N (None: zero, no rule).
+    weight : float
+        M g, N: the unit of ``rules.max_tension`` (needed with ``tension``).
     """
     arms = np.asarray(moment_arms)
     mag = np.abs(arms)
@@ -340,10 +364,13 @@ def verdict(
     fibre_max = np.take_along_axis(fibre, kf[..., None, :], axis=-2)[..., 0, :]
     push_impulse = np.zeros(x_b0.shape) if push_impulse is None else np.asarray(push_impulse, dtype=float)
     push = ~np.isfinite(push_impulse) | (push_impulse > rules.max_push_impulse)
+    arm_fails = moment_arm_matrix_fails(arms)
+    tension_fails, tension_peak, tension_time, limit = _tension_rule(rules, tension, weight, t, strained.shape)
+    tension_fails &= ~np.any(arm_fails, axis=-1)  # a moment arm that changes sign explains its tension
     grf_z = np.asarray(grf_z)
     kg = int(np.argmin(grf_z))
     return Verdict(
-        moment_arm=moment_arm_matrix_fails(arms),
+        moment_arm=arm_fails,
         arm_min=arm_min,
         arm_time=t[k],
         sharing=~np.all(ok, axis=-1),
@@ -370,6 +397,33 @@ def verdict(
         push=push & bool(rules.strict),
         push_impulse=push_impulse,
         max_push_impulse=float(rules.max_push_impulse),
+        tension=tension_fails,
+        tension_peak=tension_peak,
+        tension_time=tension_time,
+        max_tension=float(rules.max_tension),
+        tension_limit=limit,
+    )
+
+
+def _tension_rule(rules, tension, weight, t, shape) -> tuple:
+    """The tension rule's mask, signed peak and its time, each of ``shape`` (..., m), and the limit, N.
+
+    A NaN tension is left to the unphysical rule (not finite), so it is not counted here."""
+    if tension is None:
+        zero = np.zeros(shape)
+        return np.zeros(shape, dtype=bool), zero, zero, float("inf")
+    limit = float(rules.max_tension) * float(weight)
+    tension = np.asarray(tension, dtype=float)
+    mag = np.where(np.isnan(tension), -np.inf, np.abs(tension))
+    k = np.argmax(mag, axis=-2)
+    peak = np.take_along_axis(tension, k[..., None, :], axis=-2)[..., 0, :]
+    with np.errstate(invalid="ignore"):
+        fails = np.abs(peak) > limit
+    return (
+        np.broadcast_to(fails, shape).copy(),
+        np.broadcast_to(peak, shape).copy(),
+        np.broadcast_to(t[k], shape).copy(),
+        limit,
     )
 
 
@@ -431,6 +485,14 @@ def reasons(v: Verdict, labels, joints, detail: bool = True) -> list[str]:
             f"{v.push_impulse[i]:.4g} N s > {v.max_push_impulse:g} N s)"
             if detail
             else f"muscle {labels[i]}: contractile element pushes"
+        )
+    for i in np.nonzero(v.tension)[0]:
+        strain.append(
+            f"muscle {labels[i]}: tension {v.tension_peak[i]:.4g} N at t = {v.tension_time[i]:.4f} s is beyond "
+            f"{v.max_tension:g} body weights ({v.tension_limit:.4g} N): no muscle gives it (a moment arm close "
+            "to zero carries the torque)"
+            if detail
+            else f"muscle {labels[i]}: tension beyond the limit"
         )
     unphys = [UNPHYSICAL_REASON] if v.unphysical else []
     if not detail:

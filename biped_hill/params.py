@@ -222,6 +222,16 @@ class FeasibilityRules:
         (the integral of max(-F_h, 0) dt over the step). Default 1e-3 N s: round-off of a sharing
         that keeps F_h >= 0 (``pull-only``) is far below it, any real push (the bi-articular
         min-work gait's hamstring pushes with tens of N s) far above.
+    max_tension : float
+        Largest tension magnitude |T| a muscle may carry, in body weights M g, > 0 (applies under
+        every rule set, strict or not). Default 3000 (1.94 MN for the shipped 66 kg robot): no
+        muscle gives that (the strongest human tendons carry about 12 body weights in sprinting),
+        so a gait that needs it carries a torque on a moment arm close to zero, which the sign rule
+        lets through when the arm does not change sign. The default sits between the largest
+        tension of any feasible row of the paper's reference sweeps (175 body weights, in the
+        COM-anchored sweep with the paper's Hill convention) and the smallest such tension of a
+        near-vanishing moment arm in ``sweep --theta-knee 30:84:16`` (62800 body weights at
+        theta_knee 37.2 deg), a factor of about 20 from each, so the paper's sweeps do not move.
     """
 
     strict: bool = False
@@ -230,6 +240,7 @@ class FeasibilityRules:
     # recorded only when changed (jsonio.OMIT_DEFAULT): the paper's records stay as they were
     max_fibre_strain: float = field(default=0.5, metadata={OMIT_DEFAULT: True})
     max_push_impulse: float = field(default=1e-3, metadata={OMIT_DEFAULT: True})
+    max_tension: float = field(default=3000.0, metadata={OMIT_DEFAULT: True})
 
     def __post_init__(self):
         if not isinstance(self.strict, bool | np.bool_):
@@ -243,6 +254,7 @@ class FeasibilityRules:
             "max_push_impulse",
             check_range("max_push_impulse", self.max_push_impulse, 0.0, 1e6, lo_open=False, unit="N s"),
         )
+        _set(self, "max_tension", check_range("max_tension", self.max_tension, 0.0, 1e12, unit="body weights"))
 
 
 # the --physical preset: the COM anchor (exactly periodic, impact-free), a 2 cm swing-toe

@@ -359,6 +359,8 @@ def _verdict(
         results=(f_max, sc.work_f, sc.work_fh),
         fibre_strain=sc.fibre_strain(hill) if fibre is None else fibre,
         push_impulse=push_impulse(planned, sc.phases, hill, arr.tension_only),
+        tension=np.concatenate([pm.forces.tension for pm in sc.phases], axis=-2),
+        weight=planned.weight,
     )
 
 
