@@ -2,7 +2,10 @@
 
 A checkpoint folder holds ``manifest.json`` (every parameter of the sweep, so that a resume
 recomputes nothing else) and one ``task-KKKK-GGGGGGGGG.npz`` per finished task, each written
-atomically as the task finishes.
+atomically as the task finishes. A task file records its identity (its indices and a hash of the
+grid and settings, :func:`task_identity`) and a SHA-256 checksum of its arrays; at a resume a file
+whose identity or checksum does not match (copied over another task's file, edited, written before
+task files had an identity) is named on stderr and its task computed again.
 """
 
 from __future__ import annotations
@@ -10,7 +13,9 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import os
 import re
+import stat
 from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,6 +35,8 @@ LOG = logging.getLogger("biped_hill")
 PARTIAL = "partial"  # the checkpoint folder's name inside the CLI's --out folder
 TASK_FILE = re.compile(r"^task-\d{4,}-\d{9}\.npz$")
 MANIFEST = "manifest.json"
+MANIFEST_MAX_BYTES = 4 * 2**20  # a manifest is a few kB (its grid's values): anything this large is not one
+IDENTITY, CHECKSUM = "identity", "checksum"  # the task file's arrays that identify and check it
 
 
 def urdf_sha256(urdf) -> str | None:
@@ -154,9 +161,26 @@ def _damaged(mpath: Path, why: str) -> CheckpointError:
     return CheckpointError(f"{mpath}: damaged manifest ({why}); delete {mpath.parent} to start over")
 
 
+def _check_regular(mpath: Path) -> None:
+    """CheckpointError unless ``mpath`` is a regular file (after links) of at most MANIFEST_MAX_BYTES:
+    a FIFO would block the reader, a link to /dev/zero would fill the memory."""
+    try:
+        st = os.stat(mpath)
+    except OSError as exc:
+        raise CheckpointError(f"{mpath}: cannot read ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise CheckpointError(f"{mpath}: not a regular file (a FIFO, device or folder); remove it to start over")
+    if st.st_size > MANIFEST_MAX_BYTES:
+        raise CheckpointError(
+            f"{mpath}: too large for a manifest ({st.st_size} bytes > {MANIFEST_MAX_BYTES}); remove it to start over"
+        )
+
+
 def read_manifest(folder) -> dict:
-    """The manifest of a checkpoint folder, checked; CheckpointError naming the file if damaged."""
+    """The manifest of a checkpoint folder, checked; CheckpointError naming the file if damaged,
+    not a regular file or too large."""
     mpath = Path(folder) / MANIFEST
+    _check_regular(mpath)
     try:
         m = json.loads(mpath.read_text())
     except OSError as exc:
@@ -239,12 +263,41 @@ def remove_checkpoint(folder) -> bool:
     return True
 
 
+def task_identity(task: _Task) -> str:
+    """What a task file must be the result of: the task's indices and the SHA-256 of its grid and
+    settings (sampling, template, robot model, anchor, clearance, rules, costs), as one JSON string."""
+    settings = {
+        "grid": _grid_record(task.grid),
+        "sampling": asdict(task.sampling),
+        "template": asdict(task.template),
+        "urdf": None if task.urdf is None else str(task.urdf),
+        "anchor": task.anchor,
+        "clearance": task.clearance,
+        "rules": asdict(task.rules),
+        "costs": [list(c) for c in task.costs],
+    }
+    digest = hashlib.sha256(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()
+    return json.dumps({"task": task.name, "k": task.k, "g0": task.g0, "g1": task.g1, "settings": digest})
+
+
+def _checksum(arrays: dict) -> str:
+    """SHA-256 of a task file's arrays (names, dtypes, shapes and bytes, in name order; not the checksum)."""
+    h = hashlib.sha256()
+    for name in sorted(k for k in arrays if k != CHECKSUM):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 def _save_task(folder: Path, task: _Task, out: dict) -> None:
     arrays = {k: v for k, v in out.items() if k not in ("plan", "environment")}
     arrays["infeasible_reasons"] = np.asarray(arrays["infeasible_reasons"], dtype=str)
     arrays["error"] = np.asarray(arrays["error"], dtype=str)
     arrays["plan_names"] = np.array(list(out["plan"]), dtype=str)
     arrays["plan_values"] = np.array(list(out["plan"].values()), dtype=float)
+    arrays[IDENTITY] = np.array(task_identity(task))
+    arrays[CHECKSUM] = np.array(_checksum(arrays))
 
     def write(p):
         with open(p, "wb") as fh:
@@ -257,9 +310,15 @@ def _load_task(path: Path, task: _Task | None = None) -> dict:
     """A saved task; ValueError when the file is damaged or does not fit ``task``."""
     try:
         with np.load(path, allow_pickle=False) as z:
-            out = {k: z[k] for k in z.files if k not in ("plan_names", "plan_values")}
-            out["plan"] = dict(zip(z["plan_names"].tolist(), z["plan_values"].tolist(), strict=True))
-    except Exception as exc:  # truncated, garbage, empty, not an npz, missing arrays
+            arrays = {k: z[k] for k in z.files}
+    except Exception as exc:  # truncated, garbage, empty, not an npz
+        raise ValueError(error_line(exc)) from None
+    if task is not None:
+        _check_identity(arrays, task)
+    try:
+        out = {k: v for k, v in arrays.items() if k not in ("plan_names", "plan_values", IDENTITY, CHECKSUM)}
+        out["plan"] = dict(zip(arrays["plan_names"].tolist(), arrays["plan_values"].tolist(), strict=True))
+    except Exception as exc:  # missing or mismatched plan arrays
         raise ValueError(error_line(exc)) from None
     if task is not None:
         from .tasks import muscle_names
@@ -286,3 +345,21 @@ def _load_task(path: Path, task: _Task | None = None) -> dict:
     for k in ("infeasible_reasons", "error"):
         out[k] = out[k].astype(object)
     return out
+
+
+def _check_identity(arrays: dict, task: _Task) -> None:
+    """ValueError unless the file's identity is ``task``'s and its checksum matches its arrays."""
+    if IDENTITY not in arrays or CHECKSUM not in arrays:
+        raise ValueError("no identity or checksum: written by an older version")
+    if arrays[CHECKSUM].shape != () or str(arrays[CHECKSUM]) != _checksum(arrays):
+        raise ValueError("checksum mismatch: the file was changed after it was written")
+    try:
+        found = json.loads(str(arrays[IDENTITY]))
+        mine = json.loads(task_identity(task))
+        same_task = all(found[k] == mine[k] for k in ("k", "g0", "g1"))
+    except (ValueError, TypeError, KeyError):
+        raise ValueError("unreadable identity") from None
+    if not same_task:
+        raise ValueError(f"holds the result of {found.get('task')}, not of {task.name}")
+    if found["settings"] != mine["settings"]:
+        raise ValueError("the result of this task for other grid or settings")
