@@ -20,6 +20,8 @@ The rules (MODEL.md section 5):
   pushing with an impulse above ``max_push_impulse`` (strict rules only);
 - ``tension``: a muscle's tension exceeds ``max_tension`` body weights (no muscle could give it: the
   torque is carried on a moment arm close to zero that the sign rule lets through; every rule set);
+- the plan's joint limits: a joint outside the limits its URDF declares (every rule set; the
+  shipped model's +-3.14159 rad are never reached by the paper's plans);
 - ``unphysical``: a result is not finite or a tendon slack length exceeds :data:`SLACK_MAX`.
 """
 
@@ -107,6 +109,34 @@ def fibre_strain_exceeds(rules, fibre: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         bad = np.any(~np.isfinite(fibre) | (np.abs(fibre) > rules.max_fibre_strain), axis=-2)
     return bad & bool(rules.strict)
+
+
+LIMIT_TOL = 1e-9  # rad or m: a joint within LIMIT_TOL of its limit is at it to rounding
+
+
+def joint_limit_reasons(q: np.ndarray, t: np.ndarray, lower, upper, names, units) -> list[str]:
+    """The joints of a plan outside their declared position limits, one reason each (empty: none).
+
+    Parameters
+    ----------
+    q : (N, nq) joint positions over the step (stance then flight samples), rad or m.
+    t : (N,) their times, s.
+    lower, upper : (nq,) the limits (non-finite: none).
+    names, units : (nq,) the joints' names and units ("rad" or "m").
+    """
+    q = np.asarray(q, dtype=float)
+    reasons = []
+    for j, (lo, hi, name, unit) in enumerate(zip(lower, upper, names, units, strict=True)):
+        col = q[:, j]
+        over = np.where(np.isfinite(hi), col - hi, -np.inf)
+        under = np.where(np.isfinite(lo), lo - col, -np.inf)
+        k = int(np.argmax(np.maximum(over, under)))
+        if max(over[k], under[k]) > LIMIT_TOL:
+            shown = f"{col[k]:.4g} rad = {np.degrees(col[k]):.4g} deg" if unit == "rad" else f"{col[k]:.4g} {unit}"
+            reasons.append(
+                f"joint {name} outside its URDF limits [{lo:.6g}, {hi:.6g}] {unit} ({shown} at t = {t[k]:.4f} s)"
+            )
+    return reasons
 
 
 def strict_plan_reasons(

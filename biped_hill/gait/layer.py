@@ -353,7 +353,7 @@ def _verdict(
         x_m0=sc.phases[0].forces.kinematics.x_m[..., 0, :],
         x_a0=hill.arrays(len(arr))["x_a0"],
         check_slack=arr.check_slack,
-        plan_reasons=planned.strict_reasons(rules),
+        plan_reasons=planned.plan_reasons(rules),
         rules=rules,
         strain=strain,
         results=(f_max, sc.work_f, sc.work_fh),

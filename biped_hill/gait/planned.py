@@ -15,7 +15,7 @@ import numpy as np
 from ..display import html_table, short_repr
 from ..dynamics import StepDynamics, step_dynamics
 from ..energetics import cost_of_transport, joint_work
-from ..feasibility import friction_ratio, grf_negative, strict_plan_reasons
+from ..feasibility import friction_ratio, grf_negative, joint_limit_reasons, strict_plan_reasons
 from ..model import Robot
 from ..params import PMB_SAMPLES, FeasibilityRules, GaitParams, Sampling, check_type
 from ..plan import Plan, plan_step
@@ -34,21 +34,31 @@ class PlannedGait:
         Template cost of transport.
     work_joint : float
         Joint-level absolute work over the step, J (independent of the muscles).
+    limit_reasons : tuple of str
+        The joints the plan moves outside the position limits of the robot's URDF
+        (:func:`~biped_hill.feasibility.joint_limit_reasons`; a rule of every rule set).
     """
 
     plan: Plan
     dynamics: StepDynamics
     cot_pmb: float
     work_joint: float
+    limit_reasons: tuple = ()
 
     @classmethod
-    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics, pmb_samples: int = PMB_SAMPLES) -> PlannedGait:
+    def from_dynamics(
+        cls, plan: Plan, dynamics: StepDynamics, pmb_samples: int = PMB_SAMPLES, limit_reasons=()
+    ) -> PlannedGait:
         """The muscle-independent summary of a solved plan (COT_PMB from ``pmb_samples`` samples)."""
         work = sum(
             float(joint_work(tr.t, inv.tau, tr.v).sum())
             for tr, inv in ((plan.stance, dynamics.stance), (plan.flight, dynamics.flight))
         )
-        return cls(plan, dynamics, plan.template.cot(pmb_samples), work)
+        return cls(plan, dynamics, plan.template.cot(pmb_samples), work, tuple(limit_reasons))
+
+    def plan_reasons(self, rules: FeasibilityRules) -> list[str]:
+        """Every rule of the plan alone that fails: its joint limits, then the strict rules."""
+        return list(self.limit_reasons) + self.strict_reasons(rules)
 
     @property
     def weight(self) -> float:
@@ -122,4 +132,22 @@ def plan_gait(
     check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()
     plan = plan_step(robot, gait, sampling, template)
-    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count)
+    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count, _limit_reasons(robot, plan))
+
+
+def _limit_reasons(robot: Robot, plan: Plan) -> list[str]:
+    """The plan's joints outside the URDF's position limits (the model's 1-dof joints, in q order)."""
+    model = robot.model
+    joints = [j for j in range(1, model.njoints) if model.joints[j].nq == 1]
+    cols = [model.joints[j].idx_q for j in joints]
+    q = np.concatenate([plan.stance.q, plan.flight.q])[:, cols]
+    t = np.concatenate([plan.stance.t, plan.flight.t])
+    units = ["m" if model.joints[j].shortname().startswith("JointModelP") else "rad" for j in joints]
+    return joint_limit_reasons(
+        q,
+        t,
+        model.lowerPositionLimit[cols],
+        model.upperPositionLimit[cols],
+        [model.names[j] for j in joints],
+        units,
+    )
