@@ -19,6 +19,7 @@ on the optimum found: k1 at its lower bound and k2 at its upper bound.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field, replace
 
@@ -26,7 +27,7 @@ import numpy as np
 
 from . import space as _space
 from .costs import DEFAULT_OBJECTIVE, CostModel, cost_model
-from .errors import ParameterError
+from .errors import ParameterError, PlanError
 from .evaluator import (
     Evaluation,
     MuscleEvaluator,
@@ -84,6 +85,7 @@ __all__ = [
 ]
 
 BYTES_PER_CANDIDATE_SAMPLE = 80  # peak memory of scoring one candidate of 4 muscles, per time sample (measured: ~65)
+SEED_MAX = 2**32 - 1  # numpy's legacy seed range, which scipy's differential evolution takes
 INFEASIBLE_PENALTY = 1.0e3  # added to the COT_Fh of a candidate the gait layer finds infeasible
 
 
@@ -296,6 +298,7 @@ def optimize_muscles(
     for why in inert_variables(space, hill, cost):
         warnings.warn(why, InertVariableWarning, stacklevel=2)
     ev = MuscleEvaluator(robot, gait, geometry, sampling, arrangement, sharing, rules, cost=cost, cost_level=cost_level)
+    _plan_fixed_gait(ev, space, gait)
     variables = _search_variables(ev, space, hill, popsize)
     m = ev.muscles
 
@@ -321,6 +324,23 @@ def _check_inputs(robot, gait, geometry, hill, space, sampling, rules, seed, max
     for name, value, lo in (("seed", seed, 0), ("maxiter", maxiter, 1), ("popsize", popsize, 1)):
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
             raise ParameterError(name, value, f"must be an integer >= {lo}")
+    if seed > SEED_MAX:
+        raise ParameterError("seed", seed, f"must be at most 2**32 - 1 = {SEED_MAX} (the generator's seed range)")
+
+
+def _plan_fixed_gait(ev: MuscleEvaluator, space: SearchSpace, gait: GaitParams) -> None:
+    """Plan the gait once before the search when the search does not move it: a gait that cannot be
+    planned is a ParameterError naming why, before any work (not an error inside the search)."""
+    from .search import GAIT_PARAMETERS, TEMPLATE_PARAMETERS
+
+    if space._freed() & set(GAIT_PARAMETERS + TEMPLATE_PARAMETERS):
+        return
+    try:
+        ev._plan(gait.theta_knee)
+    except PlanError as exc:
+        raise ParameterError(
+            "gait", gait, f"cannot be planned: {exc}", f"theta_knee {math.degrees(gait.theta_knee):g} deg"
+        ) from None
 
 
 def _search_variables(ev: MuscleEvaluator, space: SearchSpace, hill: HillParams, popsize: int) -> tuple[Variable, ...]:

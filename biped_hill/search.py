@@ -18,9 +18,20 @@ import numpy as np
 
 from . import space as _space
 from .errors import ParameterError
+from .feasibility import SLACK_MAX
 from .muscle import HillBatch
 from .params import N_MUSCLES, Geometry, HillParams, TemplateParams, check_range
 
+_FLAGS = (
+    "free_c1",
+    "free_x_a0",
+    "free_slack",
+    "per_muscle",
+    "free_geometry",
+    "free_theta_knee",
+    "pull_only",
+    "free_template",
+)  # SearchSpace's switches: True or False only
 CLAIM_TOL = 0.01  # fraction of a bound's range: "at the bound"
 HILL_FIELDS = tuple(a.field for a in _space.axes_of("hill"))
 MUSCLE_PARAMETERS = HILL_FIELDS + ("slack",)  # one value per muscle (or shared); slack is an offset, not a field
@@ -270,12 +281,28 @@ class SearchSpace:
     bounds: dict | None = field(default=None, hash=False)
 
     def __post_init__(self):
+        for name in _FLAGS:
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ParameterError(name, getattr(self, name), "must be True or False")
+            object.__setattr__(self, name, bool(getattr(self, name)))
         for name in ("k1", "log10_k2", "c1", "x_a0", "slack", "l_ex", "theta_ex_knee", "theta_ex_hip", "theta_knee"):
-            lo, hi = getattr(self, name)
+            b = getattr(self, name)
+            if isinstance(b, str) or np.ndim(b) != 1 or len(b) != 2:
+                raise ParameterError(name, b, "must be a pair (lo, hi)")
+            lo, hi = b
             lo, hi = check_range(f"{name} lower bound", lo), check_range(f"{name} upper bound", hi)
             if not lo < hi:
                 raise ParameterError(name, (lo, hi), "needs lower bound < upper bound")
             object.__setattr__(self, name, (lo, hi))
+        # each bound a value its dataclass accepts (k2 = 10^bound >= 1 N/m, 0 < l_ex <= L_EX_MAX, ...)
+        for name in ("k1", "c1", "x_a0", "l_ex"):
+            self._checked_bounds(name, getattr(self, name))
+        try:
+            self._checked_bounds("k2", tuple(10.0**v for v in self.log10_k2))
+        except ParameterError as exc:
+            raise ParameterError("log10_k2", self.log10_k2, f"gives {exc}") from None
+        if max(abs(v) for v in self.slack) > SLACK_MAX:
+            raise ParameterError("slack", self.slack, f"offsets must lie within +-{SLACK_MAX:g} m (SLACK_MAX)")
         if self.k1[0] < 0 or self.c1[0] < 0 or self.x_a0[0] <= 0 or self.log10_k2[1] > 15:
             raise ParameterError("bounds", self, "k1, c1 >= 0, x_a0 > 0 and k2 <= 1e15 N/m")
         for name in ("theta_ex_knee", "theta_ex_hip", "theta_knee"):

@@ -68,6 +68,10 @@ def gait_dataset(result):
     """
     import xarray as xr
 
+    from .gait import GaitResult
+    from .params import check_type
+
+    check_type("result", result, GaitResult, optional=False)
     plan, dyn = result.plan, result.dynamics
     names = list(result.arrangement.columns)
     phases = [(plan.stance, dyn.stance, result.stance), (plan.flight, dyn.flight, result.flight)]

@@ -421,6 +421,15 @@ def score_geometries(
     from ..actuation import arrangement as build
     from ..actuation import distinct_sites
 
+    check_type("robot", robot, Robot, optional=False)
+    check_type("planned", planned, PlannedGait, optional=False)
+    check_type("geometries", geometries, GeometryBatch, optional=False)
+    check_type("hill", hill, HillParams)
+    check_type("rules", rules, FeasibilityRules)
+    if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
+        raise ParameterError("chunk", chunk, "must be a whole number >= 1 (site sets scored at a time)")
+    if len(geometries) == 0:
+        raise ParameterError("geometries", geometries, "needs at least one geometry", "an empty batch")
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
     arr, where = distinct_sites(build(arrangement, robot, geometries, sites))

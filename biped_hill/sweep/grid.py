@@ -228,6 +228,10 @@ class SweepGrid(_GridAxes):
     def from_degrees(cls, **values) -> SweepGrid:
         """Build from the paper's units: ``theta_knee``, ``theta_ex_knee`` and ``theta_ex_hip`` in
         degrees (kept as the grid's labels), every other field as in the constructor (SI, by name)."""
+        known = [f.name for f in fields(cls) if f.name != "given_degrees"]
+        for name in values:
+            if name not in known:
+                raise ParameterError(name, values[name], f"is not an axis of SweepGrid (one of {', '.join(known)})")
         _check_size({**{f.name: f.default for f in fields(cls)}, **values})  # before any work on the values
         given = {}
         for name in ANGLES:
@@ -241,6 +245,8 @@ class SweepGrid(_GridAxes):
     @classmethod
     def from_dict(cls, record: dict) -> SweepGrid:
         """The grid of a record :meth:`to_dict` wrote (angles in degrees; lists for tuples)."""
+        if not isinstance(record, dict):
+            raise ParameterError("record", record, "must be a dict of axis name -> values (SweepGrid.to_dict)")
         return cls.from_degrees(**{k: v if isinstance(v, str) else tuple(v) for k, v in record.items()})
 
     def to_dict(self) -> dict:

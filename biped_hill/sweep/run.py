@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -90,6 +91,9 @@ def run_sweep(
     check_type("grid", grid, SweepGrid)
     check_type("sampling", sampling, Sampling)
     check_type("template", template, TemplateParams)
+    check_type("rules", rules, FeasibilityRules)
+    _check_path("urdf", urdf)
+    _check_path("checkpoint", checkpoint)
     grid = grid or SweepGrid()
     sampling = sampling or Sampling()
     template = template or TemplateParams()
@@ -197,10 +201,24 @@ def _execute_tasks(grid, tasks, done, remaining, jobs, folder, scheduler, progre
         bar.close()
 
 
+def _check_path(name: str, value) -> None:
+    """ParameterError unless ``value`` is None or a non-empty path (str or os.PathLike): an empty
+    string would name the current folder."""
+    if value is None:
+        return
+    if not isinstance(value, str | os.PathLike):
+        raise ParameterError(name, value, f"must be a path (str or Path), not {type(value).__name__}")
+    if str(value) == "" or (isinstance(value, str) and not value.strip()):
+        raise ParameterError(name, value, "must be a non-empty path")
+
+
 def resume_sweep(
     checkpoint, jobs: int | None = None, progress: bool | None = False, scheduler: str | None = None
 ) -> SweepResult:
     """Finish an interrupted sweep from its checkpoint folder (parameters from its manifest)."""
+    if checkpoint is None:
+        raise ParameterError("checkpoint", checkpoint, "must be the path of a checkpoint folder")
+    _check_path("checkpoint", checkpoint)
     folder = Path(checkpoint)
     mpath = folder / MANIFEST
     if not (mpath.exists() or mpath.is_symlink()):
