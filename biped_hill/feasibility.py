@@ -20,6 +20,10 @@ The rules (MODEL.md section 5):
   pushing with an impulse above ``max_push_impulse``, and ``jump``: a tension that jumps between
   two samples (a per-sample sharing rule switching solution; its work is in no COT: with c1 > 0
   the jump needs an impulsive contractile force, :mod:`biped_hill.costs.jumps`) (strict rules only);
+- ``tension``: a muscle's tension exceeds ``max_tension`` body weights (no muscle could give it: the
+  torque is carried on a moment arm close to zero that the sign rule lets through; every rule set);
+- the plan's joint limits: a joint outside the limits its URDF declares (every rule set; the
+  shipped model's +-3.14159 rad are never reached by the paper's plans);
 - ``unphysical``: a result is not finite or a tendon slack length exceeds :data:`SLACK_MAX`.
 """
 
@@ -107,6 +111,34 @@ def fibre_strain_exceeds(rules, fibre: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         bad = np.any(~np.isfinite(fibre) | (np.abs(fibre) > rules.max_fibre_strain), axis=-2)
     return bad & bool(rules.strict)
+
+
+LIMIT_TOL = 1e-9  # rad or m: a joint within LIMIT_TOL of its limit is at it to rounding
+
+
+def joint_limit_reasons(q: np.ndarray, t: np.ndarray, lower, upper, names, units) -> list[str]:
+    """The joints of a plan outside their declared position limits, one reason each (empty: none).
+
+    Parameters
+    ----------
+    q : (N, nq) joint positions over the step (stance then flight samples), rad or m.
+    t : (N,) their times, s.
+    lower, upper : (nq,) the limits (non-finite: none).
+    names, units : (nq,) the joints' names and units ("rad" or "m").
+    """
+    q = np.asarray(q, dtype=float)
+    reasons = []
+    for j, (lo, hi, name, unit) in enumerate(zip(lower, upper, names, units, strict=True)):
+        col = q[:, j]
+        over = np.where(np.isfinite(hi), col - hi, -np.inf)
+        under = np.where(np.isfinite(lo), lo - col, -np.inf)
+        k = int(np.argmax(np.maximum(over, under)))
+        if max(over[k], under[k]) > LIMIT_TOL:
+            shown = f"{col[k]:.4g} rad = {np.degrees(col[k]):.4g} deg" if unit == "rad" else f"{col[k]:.4g} {unit}"
+            reasons.append(
+                f"joint {name} outside its URDF limits [{lo:.6g}, {hi:.6g}] {unit} ({shown} at t = {t[k]:.4f} s)"
+            )
+    return reasons
 
 
 def strict_plan_reasons(
@@ -199,6 +231,15 @@ class Verdict:
     jump_size, jump_time, jump_work : (..., m)
         Its largest jump (N, signed), the jump's time (s, NaN: none) and the absolute work of all
         its jumps without the damper (J), from :class:`~biped_hill.costs.TensionJumps`.
+    tension : (..., m) bool
+        The tension's magnitude exceeds ``tension_limit`` at some sample (every rule set), for a
+        muscle whose moment arms pass their rule (one that changes sign explains the tension).
+    tension_peak, tension_time : (..., m)
+        The tension of largest magnitude (signed, N) and its time, s.
+    max_tension : float
+        The limit in body weights (``rules.max_tension``).
+    tension_limit : float
+        The limit in N (``max_tension`` M g).
     unphysical : (...) bool
     sharing_rule : str
         The sharing rule's name (the long reasons name it).
@@ -235,11 +276,24 @@ class Verdict:
     jump_size: np.ndarray
     jump_time: np.ndarray
     jump_work: np.ndarray
+    tension: np.ndarray
+    tension_peak: np.ndarray
+    tension_time: np.ndarray
+    max_tension: float
+    tension_limit: float
 
     @property
     def feasible(self) -> np.ndarray:
         """(...) bool: no rule fails."""
-        per_muscle = np.any(self.moment_arm, axis=-1) | self.slack | self.strain | self.fibre | self.push | self.jump
+        per_muscle = (
+            np.any(self.moment_arm, axis=-1)
+            | self.slack
+            | self.strain
+            | self.fibre
+            | self.push
+            | self.jump
+            | self.tension
+        )
         plan_ok = not self.lift_off and not self.plan_reasons
         return ~np.any(per_muscle, axis=-1) & ~self.sharing & ~self.unphysical & plan_ok
 
@@ -282,6 +336,9 @@ _TAILS = {
     "jump_size": 1,
     "jump_time": 1,
     "jump_work": 1,
+    "tension": 1,
+    "tension_peak": 1,
+    "tension_time": 1,
 }
 
 
@@ -315,6 +372,8 @@ def verdict(
     fibre_strain: np.ndarray | None = None,
     push_impulse: np.ndarray | None = None,
     tension_jumps=None,
+    tension: np.ndarray | None = None,
+    weight: float | None = None,
 ) -> Verdict:
     """Every rule at once, vectorized over the leading axes ``...`` of the muscle quantities.
 
@@ -337,6 +396,9 @@ def verdict(
     push_impulse : (..., m) the tension-only contractile elements' push impulses, N s (None: zero).
     tension_jumps : TensionJumps, optional
         The tensions' jumps between samples (:func:`~biped_hill.costs.tension_jumps`; None: none).
+    tension : (..., N, m) the muscles' tensions over the step, N (None: zero, no rule).
+    weight : float
+        M g, N: the unit of ``rules.max_tension`` (needed with ``tension``).
     """
     arms = np.asarray(moment_arms)
     mag = np.abs(arms)
@@ -364,10 +426,13 @@ def verdict(
     else:
         jumps = {k: np.asarray(getattr(tension_jumps, k), dtype=float) for k in ("size", "time", "work")}
         jumped = np.asarray(tension_jumps.any, dtype=bool)
+    arm_fails = moment_arm_matrix_fails(arms)
+    tension_fails, tension_peak, tension_time, limit = _tension_rule(rules, tension, weight, t, strained.shape)
+    tension_fails &= ~np.any(arm_fails, axis=-1)  # a moment arm that changes sign explains its tension
     grf_z = np.asarray(grf_z)
     kg = int(np.argmin(grf_z))
     return Verdict(
-        moment_arm=moment_arm_matrix_fails(arms),
+        moment_arm=arm_fails,
         arm_min=arm_min,
         arm_time=t[k],
         sharing=~np.all(ok, axis=-1),
@@ -398,6 +463,33 @@ def verdict(
         jump_size=jumps["size"],
         jump_time=jumps["time"],
         jump_work=jumps["work"],
+        tension=tension_fails,
+        tension_peak=tension_peak,
+        tension_time=tension_time,
+        max_tension=float(rules.max_tension),
+        tension_limit=limit,
+    )
+
+
+def _tension_rule(rules, tension, weight, t, shape) -> tuple:
+    """The tension rule's mask, signed peak and its time, each of ``shape`` (..., m), and the limit, N.
+
+    A NaN tension is left to the unphysical rule (not finite), so it is not counted here."""
+    if tension is None:
+        zero = np.zeros(shape)
+        return np.zeros(shape, dtype=bool), zero, zero, float("inf")
+    limit = float(rules.max_tension) * float(weight)
+    tension = np.asarray(tension, dtype=float)
+    mag = np.where(np.isnan(tension), -np.inf, np.abs(tension))
+    k = np.argmax(mag, axis=-2)
+    peak = np.take_along_axis(tension, k[..., None, :], axis=-2)[..., 0, :]
+    with np.errstate(invalid="ignore"):
+        fails = np.abs(peak) > limit
+    return (
+        np.broadcast_to(fails, shape).copy(),
+        np.broadcast_to(peak, shape).copy(),
+        np.broadcast_to(t[k], shape).copy(),
+        limit,
     )
 
 
@@ -468,6 +560,14 @@ def reasons(v: Verdict, labels, joints, detail: bool = True) -> list[str]:
             "needs an impulsive contractile force and its damper's work is unbounded)"
             if detail
             else f"muscle {labels[i]}: tension jumps between samples"
+        )
+    for i in np.nonzero(v.tension)[0]:
+        strain.append(
+            f"muscle {labels[i]}: tension {v.tension_peak[i]:.4g} N at t = {v.tension_time[i]:.4f} s is beyond "
+            f"{v.max_tension:g} body weights ({v.tension_limit:.4g} N): no muscle gives it (a moment arm close "
+            "to zero carries the torque)"
+            if detail
+            else f"muscle {labels[i]}: tension beyond the limit"
         )
     unphys = [UNPHYSICAL_REASON] if v.unphysical else []
     if not detail:

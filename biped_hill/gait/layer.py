@@ -363,13 +363,15 @@ def _verdict(
         x_m0=sc.phases[0].forces.kinematics.x_m[..., 0, :],
         x_a0=hill.arrays(len(arr))["x_a0"],
         check_slack=arr.check_slack,
-        plan_reasons=planned.strict_reasons(rules),
+        plan_reasons=planned.plan_reasons(rules),
         rules=rules,
         strain=strain,
         results=(f_max, sc.work_f, sc.work_fh),
         fibre_strain=sc.fibre_strain(hill) if fibre is None else fibre,
         push_impulse=push_impulse(planned, sc.phases, hill, arr.tension_only),
         tension_jumps=tension_jumps(sc.phases, (plan.stance.t, plan.flight.t), hill),
+        tension=np.concatenate([pm.forces.tension for pm in sc.phases], axis=-2),
+        weight=planned.weight,
     )
 
 
@@ -430,6 +432,15 @@ def score_geometries(
     from ..actuation import arrangement as build
     from ..actuation import distinct_sites
 
+    check_type("robot", robot, Robot, optional=False)
+    check_type("planned", planned, PlannedGait, optional=False)
+    check_type("geometries", geometries, GeometryBatch, optional=False)
+    check_type("hill", hill, HillParams)
+    check_type("rules", rules, FeasibilityRules)
+    if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
+        raise ParameterError("chunk", chunk, "must be a whole number >= 1 (site sets scored at a time)")
+    if len(geometries) == 0:
+        raise ParameterError("geometries", geometries, "needs at least one geometry", "an empty batch")
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
     arr, where = distinct_sites(build(arrangement, robot, geometries, sites))
