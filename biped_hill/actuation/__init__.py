@@ -49,6 +49,7 @@ from .arrangements import (
     arrangement,
     biarticular,
     distinct_sites,
+    inert_geometry_fields,
     single,
 )
 from .min_work import MAX_BASES
@@ -86,6 +87,7 @@ __all__ = [
     "arrangement",
     "biarticular",
     "distinct_sites",
+    "inert_geometry_fields",
     "path_kinematics",
     "share_forces",
     "sharing_rule",

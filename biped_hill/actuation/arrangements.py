@@ -319,3 +319,30 @@ def distinct_sites(arr: Arrangement) -> tuple[Arrangement, np.ndarray | None]:
     table = np.stack([np.broadcast_to(c, shape) for c in coords], axis=-1)  # (G, coordinates)
     _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
     return arr.take(first), inverse.ravel()
+
+
+GEOMETRY_FIELDS = ("l_ex", "theta_ex_knee", "theta_ex_hip")
+_PROBES = (0.9, 0.8)  # each field scaled by these (two probes: a site that moves cannot stay put at both)
+
+
+def _site_table(arr: Arrangement) -> np.ndarray:
+    return np.array([float(c) for mu in arr.muscles for st in (mu.origin, mu.insertion) for c in (st.x, st.z)])
+
+
+def inert_geometry_fields(
+    name: str, robot: Robot, geometry: Geometry | None = None, sites: SiteParams | None = None
+) -> tuple[str, ...]:
+    """The Geometry fields (of :data:`GEOMETRY_FIELDS`) that move no site of the arrangement
+    ``name``: its sites built at ``geometry`` (default Geometry()) and at the field scaled by
+    each of two probes are equal, bit for bit. The antagonist and bi-articular arrangements'
+    sites do not depend on the extension angles (theta_ex_knee, theta_ex_hip), so a sweep or a
+    search along them counts one gait many times; the paper's four muscles move with every field.
+    """
+    geometry = Geometry() if geometry is None else geometry
+    base = _site_table(arrangement(name, robot, geometry, sites))
+    out = []
+    for f in GEOMETRY_FIELDS:
+        probes = [replace(geometry, **{f: s * getattr(geometry, f)}) for s in _PROBES]
+        if all(np.array_equal(_site_table(arrangement(name, robot, g, sites)), base) for g in probes):
+            out.append(f)
+    return tuple(out)

@@ -88,8 +88,11 @@ def _add_convention_option(group) -> None:
     )
 
 
-def _add_slack_options(group) -> None:
+def _add_slack_options(group, physical: bool = True) -> None:
+    """--slack and --tendon-strain; ``physical``: the command's --physical implies --slack muscle."""
     from ..params import SLACK_RULES, HillParams
+
+    implied = f"; --physical: {PHYSICAL_SLACK}" if physical else "; --physical keeps it"
 
     group.add_argument(
         "--slack",
@@ -97,7 +100,7 @@ def _add_slack_options(group) -> None:
         default=None,  # None tells --physical that no rule was asked for
         help="the tendon slack lengths' rule: "
         + "; ".join(f"{k}: {v}" for k, v in SLACK_RULES.items())
-        + f" (default {field_default(HillParams, 'slack')}; --physical: {PHYSICAL_SLACK})",
+        + f" (default {field_default(HillParams, 'slack')}{implied})",
     )
     group.add_argument(
         "--tendon-strain",
@@ -393,6 +396,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     for flag, _, _, unit, what in GRID_OPTIONS:
         g.add_argument(flag, *ALIASES.get(flag, ()), nargs="+", type=_grid_values, metavar=unit, help=what)
     _add_convention_option(g)
+    _add_slack_options(g, physical=False)  # the physical sweep keeps the paper's slack rule unless told
     _add_anchor_option(g)
     _add_physical_options(p)
     s = p.add_argument_group("numerics")
@@ -420,6 +424,8 @@ def _grid_from(args):
             values[field_name] = [v for chunk in given for v in chunk]
     muscles = dict(arrangement=getattr(args, "arrangement", field_default(SweepGrid, "arrangement")))
     muscles["sharing"] = getattr(args, "sharing", None) or field_default(SweepGrid, "sharing")
+    muscles["slack"] = args.slack or field_default(SweepGrid, "slack")
+    muscles["tendon_strain"] = args.tendon_strain
     return SweepGrid.from_degrees(**values, hill_convention=args.hill_convention, **muscles), Sampling(
         samples=args.samples, pmb_samples=args.pmb_samples
     )

@@ -38,6 +38,8 @@ SWEEP_DEFINING = (
     "hill_convention",
     "arrangement",
     "sharing",
+    "slack",
+    "tendon_strain",
     "pmb_samples",
     "clearance",
     "strict",
@@ -60,6 +62,8 @@ def _defining_values(grid, sampling, anchor, clearance, rules, urdf, **costs) ->
         "hill_convention": grid.hill_convention,
         "arrangement": grid.arrangement,
         "sharing": grid.sharing,
+        "slack": grid.slack,
+        "tendon_strain": grid.tendon_strain,
         "pmb_samples": sampling.pmb_samples,
         "clearance": clearance,
         "strict": rules,
@@ -261,6 +265,10 @@ def _cmd_sweep(args) -> int:
         print(f"biped-hill: the sweep in {out} is complete (sweep.nc and sweep.csv); nothing to resume")
         return 0
     files = _write_sweep_files(result, out)
+    if result.collapsed:  # what the gait count means: always said, -q or not
+        from ..sweep import collapse_text
+
+        print(f"biped-hill: {collapse_text(result.collapsed)}", file=sys.stderr)
     if result.n_retry:
         print(
             f"biped-hill: {result.n_retry} gaits failed for a reason outside the model (see the error column); "

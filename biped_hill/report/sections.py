@@ -5,6 +5,8 @@ its verification and the figures; and :func:`build_blocks`, which computes the f
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from .. import __version__
@@ -48,6 +50,10 @@ def title_section(sweep) -> list:
         names = ", ".join(str(m) for m in ds["muscle"].values)
         n, sharing = ds.sizes["muscle"], ds.attrs["sharing"]
         text += f" Muscle arrangement {arrangement} ({n} muscles: {names}), sharing {sharing}."
+    if "collapsed" in ds.attrs:  # axes that move nothing for the arrangement (SweepGrid.collapsed)
+        from ..sweep import collapse_text
+
+        text += f" The sweep {collapse_text(json.loads(ds.attrs['collapsed']))}."
     return [Heading(1, "biped_hill: reproduction of the Hill-muscle running study"), Paragraph(text)]
 
 

@@ -55,6 +55,7 @@ from .grid import (
     Optimum,
     SweepGrid,
     SweepResult,
+    collapse_text,
     find_optimum,
 )
 from .output import (
@@ -108,6 +109,7 @@ __all__ = [
     "WorkerCache",
     "atomic_write",
     "clear_caches",
+    "collapse_text",
     "csv_metadata",
     "find_optimum",
     "metadata",

@@ -11,7 +11,7 @@ import hashlib
 import json
 import logging
 import re
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -20,6 +20,7 @@ import numpy as np
 from .. import __version__
 from ..errors import CheckpointError, OutputError, error_line
 from ..files import atomic_write, remove_stale_temporaries
+from ..jsonio import OMIT_DEFAULT
 from ..params import FeasibilityRules, Sampling, TemplateParams
 from .grid import PLAN_VARS, RESIDUALS, SweepGrid
 
@@ -67,8 +68,10 @@ def _manifest(
 
 def _grid_record(grid: SweepGrid) -> dict:
     """The grid as a manifest records it: every field (SI), but the axes not swept (None), so that
-    a sweep without template axes records what it did before they were axes."""
-    return {k: v for k, v in asdict(grid).items() if v is not None}
+    a sweep without template axes records what it did before they were axes (and the slack rule
+    only when it is not the default's)."""
+    omit = {f.name for f in fields(grid) if f.metadata.get(OMIT_DEFAULT) and getattr(grid, f.name) == f.default}
+    return {k: v for k, v in asdict(grid).items() if v is not None and k not in omit}
 
 
 def _recorded(manifest: dict) -> dict:

@@ -14,13 +14,14 @@ from __future__ import annotations
 import itertools
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields, make_dataclass
+from dataclasses import asdict, dataclass, field, fields, make_dataclass, replace
 
 import numpy as np
 
 from .. import space
 from ..display import html_table, short_repr
 from ..errors import ParameterError
+from ..jsonio import OMIT_DEFAULT
 from ..limits import check_memory
 from ..params import GaitParams, Geometry, HillParams, TemplateParams, check_convention
 from ..units import degrees_all, radians_all
@@ -139,7 +140,10 @@ class SweepGrid(_GridAxes):
     ``hill_convention`` (not swept) is the Hill sign convention of every gait
     (:class:`~biped_hill.params.HillConvention`; default "physical"); ``arrangement`` and
     ``sharing`` (not swept) the muscle arrangement and force-sharing rule of every gait
-    (:mod:`biped_hill.actuation`; default the paper's four muscles, whose sharing is exact).
+    (:mod:`biped_hill.actuation`; default the paper's four muscles, whose sharing is exact);
+    ``slack`` and ``tendon_strain`` (not swept) the tendon slack rule of every muscle set
+    (:attr:`~biped_hill.params.HillParams.slack`; default "role", the paper's; recorded in the
+    files only when not at their defaults, so that the default files stay as they were).
     ``given_degrees`` (set by :meth:`from_degrees`; not compared) maps an angle field to the
     degrees it was given in, which label the Dataset and the files exactly; an angle without
     them is labelled :func:`biped_hill.units.degrees` of its radians. Labels that do not
@@ -150,6 +154,8 @@ class SweepGrid(_GridAxes):
     hill_convention: str = "physical"
     arrangement: str = "single"
     sharing: str = "min-tension2"
+    slack: str = field(default="role", metadata={OMIT_DEFAULT: True})
+    tendon_strain: float = field(default=0.03, metadata={OMIT_DEFAULT: True})
     given_degrees: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
@@ -165,6 +171,8 @@ class SweepGrid(_GridAxes):
             value = getattr(self, name)
             if not isinstance(value, str) or value not in choices:
                 raise ParameterError(name, value, f"must be one of {', '.join(choices)}")
+        HillParams(slack=self.slack, tendon_strain=self.tendon_strain)  # their own checks
+        object.__setattr__(self, "tendon_strain", float(self.tendon_strain))
         self._check_values(hint)
 
     def _labels(self) -> dict:
@@ -251,6 +259,8 @@ class SweepGrid(_GridAxes):
             value = getattr(self, f.name)
             if f.name == "given_degrees" or value is None:  # an axis not swept is not recorded
                 continue
+            if f.metadata.get(OMIT_DEFAULT) and value == f.default:  # the default files stay as they were
+                continue
             if f.name in ANGLES:
                 value = degrees_all(value, self.given_degrees.get(f.name))
             out[f.name] = value
@@ -277,9 +287,29 @@ class SweepGrid(_GridAxes):
     def hill_params(self) -> list[HillParams]:
         """Each muscle set (:meth:`hill_sets`) as HillParams with the grid's convention."""
         fields_ = [a.field for a in space.axes_of("hill")]
-        return [
-            HillParams(**dict(zip(fields_, v, strict=True)), convention=self.hill_convention) for v in self.hill_sets()
-        ]
+        rule = dict(convention=self.hill_convention, slack=self.slack, tendon_strain=self.tendon_strain)
+        return [HillParams(**dict(zip(fields_, v, strict=True)), **rule) for v in self.hill_sets()]
+
+    def collapsed(self, inert) -> tuple[SweepGrid, dict]:
+        """This grid with each axis of ``inert`` (axis names that move nothing for the grid's
+        arrangement, :func:`~biped_hill.actuation.inert_geometry_fields`) that has more than one
+        value cut to its first value, and the record of what was cut (empty: nothing was):
+        ``{"axes": {name: values given, display unit}, "kept": {name: value kept}, "n_gaits_given":
+        the size before, "reason": why}`` (:func:`collapse_text` says it in words)."""
+        cut = [a for a in self.axes if a.name in set(inert) and len(getattr(self, a.name)) > 1]
+        if not cut:
+            return self, {}
+        record = self.to_dict()
+        values = {a.name: getattr(self, a.name)[:1] for a in cut}
+        labels = {k: (v[:1] if k in values else v) for k, v in self.given_degrees.items()}
+        grid = replace(self, **values, given_degrees=labels)
+        kept = grid.to_dict()
+        return grid, {
+            "axes": {a.name: list(record[a.name]) for a in cut},
+            "kept": {a.name: kept[a.name][0] for a in cut},
+            "n_gaits_given": self.size,
+            "reason": f"they move no muscle site of the {self.arrangement} arrangement",
+        }
 
     def geometry_batch(self):
         """All (L_ex, theta_ex_knee, theta_ex_hip) combinations, C order (a
@@ -328,12 +358,15 @@ class Optimum(_OptimumAxes):
     template_axes: tuple = field(default=(), compare=False, repr=False)
     objective: tuple | None = None  # (model, level) the optimum was chosen by; None: COT_Fh (work, contractile)
     cost: float | None = None  # its COT at the optimum (None for the default, cot_fh)
+    slack: str = field(default="role", metadata={OMIT_DEFAULT: True})  # the sweep's slack rule
+    tendon_strain: float = field(default=0.03, metadata={OMIT_DEFAULT: True})
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
         """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
         point = {a.name: getattr(self, a.name) for a in space.AXES if a.swept}
         gait = GaitParams(template=self.template, anchor=self.anchor, clearance=self.clearance)
-        return space.apply(point, gait, Geometry(), HillParams(convention=self.hill_convention))
+        hill = HillParams(convention=self.hill_convention, slack=self.slack, tendon_strain=self.tendon_strain)
+        return space.apply(point, gait, Geometry(), hill)
 
     def _value(self, name: str) -> float:
         """Axis ``name``'s value, SI (a template axis from ``template``)."""
@@ -360,6 +393,9 @@ class Optimum(_OptimumAxes):
         sweep's ``--json`` record; with swept template axes also ``template_point``."""
         out = asdict(self)
         del out["given_degrees"], out["template_axes"]
+        for f in fields(self):  # the slack rule only when not the paper's: the default record stays as it was
+            if f.metadata.get(OMIT_DEFAULT) and getattr(self, f.name) == f.default:
+                del out[f.name]
         if self.objective is None:  # the default rule's record stays as it was
             del out["objective"], out["cost"]
         else:
@@ -386,6 +422,9 @@ class SweepResult:
     n_retry : int
         Gaits that failed for a reason outside the model (a file, memory): their tasks are
         not checkpointed, so ``resume_sweep`` computes them again.
+    collapsed : dict
+        The axes cut to one value because they move nothing for the arrangement
+        (:meth:`SweepGrid.collapsed`; empty: none); ``n_gaits`` counts the distinct gaits computed.
     """
 
     dataset: object
@@ -395,6 +434,7 @@ class SweepResult:
     n_failed: int
     elapsed: float = field(default=0.0, compare=False)
     n_retry: int = 0
+    collapsed: dict = field(default_factory=dict)  # axes that move nothing, cut (SweepGrid.collapsed)
 
     def _rows(self) -> list[tuple[str, str]]:
         o = self.optimum
@@ -456,6 +496,8 @@ def find_optimum(ds, grid: SweepGrid | None = None, objective=None) -> Optimum |
         point[a.name] = value
     base = TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams()
     swept_template = tuple(a.name for a in axes if a.owner == "template")
+    recorded = json.loads(ds.attrs["grid"]) if "grid" in ds.attrs else {}
+    rule = {k: recorded[k] for k in ("slack", "tendon_strain") if k in recorded}
     return Optimum(
         **{a.name: point[a.name] for a in space.AXES if a.swept},
         f_max=float(ds["F_max"].values[idx]),
@@ -471,4 +513,24 @@ def find_optimum(ds, grid: SweepGrid | None = None, objective=None) -> Optimum |
         template_axes=swept_template,
         objective=None if default else tuple(objective),
         cost=None if default else float(ds[name].values[idx]),
+        **rule,
+    )
+
+
+def collapse_text(record: dict) -> str:
+    """One sentence saying which axes a sweep collapsed (a :meth:`SweepGrid.collapsed` record)
+    and what its gait count means; empty for an empty record."""
+    if not record:
+        return ""
+    axes = record["axes"]
+    unit = lambda n: space.axis(n).display_unit  # noqa: E731
+    shown = lambda vals: " ".join(f"{v:g}" for v in vals)  # noqa: E731
+    cut = "; ".join(f"{n} {shown(vals)} {unit(n)} -> {record['kept'][n]:g} {unit(n)}" for n, vals in axes.items())
+    size = record["n_gaits_given"]
+    for vals in axes.values():
+        size //= len(vals)
+    return (
+        f"collapsed {', '.join(axes)} ({cut}): {record['reason']}, so each of their values gives the same gaits; "
+        f"{size} distinct gaits computed instead of {record['n_gaits_given']} ({record['n_gaits_given'] // size} "
+        "copies of each)"
     )

@@ -48,6 +48,7 @@ def _attrs(
     rules,
     costs=(),
     objective=None,
+    collapsed=None,
 ) -> dict:
     """The Dataset's attributes; ``costs`` (the (model, level) pairs computed) and a non-default
     ``objective`` (model, level) add ``costs`` and change ``optimum_rule`` (the default's stay as they were)."""
@@ -56,6 +57,8 @@ def _attrs(
         extra["costs"] = dumps([list(p) for p in costs])
     if objective is not None and tuple(objective) != DEFAULT_OBJECTIVE:
         extra["objective"] = dumps(list(objective))
+    if collapsed:  # axes that move nothing for the arrangement (SweepGrid.collapsed)
+        extra["collapsed"] = dumps(collapsed)
     out = {
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
@@ -203,8 +206,8 @@ def metadata(ds) -> dict:
     and in the JSON sidecar of the CSV (as JSON objects).
     """
     keys = ("biped_hill_version", "anchor", "hill_convention", "clearance", "rules", "grid", "sampling", "template")
-    meta = {k: ds.attrs[k] for k in (*keys, "urdf") if k in ds.attrs}
-    for k in ("clearance", "rules", "grid", "sampling", "template"):
+    meta = {k: ds.attrs[k] for k in (*keys, "urdf", "collapsed") if k in ds.attrs}
+    for k in ("clearance", "rules", "grid", "sampling", "template", "collapsed"):
         if k in meta:
             meta[k] = json.loads(meta[k])
     return meta
@@ -254,6 +257,7 @@ def optimum_dict(result: SweepResult) -> dict:
         "n_gaits": result.n_gaits,
         "n_feasible": result.n_feasible,
         "n_failed": result.n_failed,
+        **({"collapsed": result.collapsed} if result.collapsed else {}),
         "elapsed_s": result.elapsed,
         "version": __version__,
     }

@@ -6,6 +6,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..actuation import inert_geometry_fields
 from ..costs import DEFAULT_OBJECTIVE, check_level, cost_model, cost_pairs
 from ..errors import BipedHillError, CheckpointError, ParameterError, PlanError, SweepIncomplete
 from ..limits import check_gait_memory, gait_memory
@@ -86,6 +87,12 @@ def run_sweep(
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
+
+    Axes that move nothing for the grid's arrangement (the extension angles for the antagonist
+    and bi-articular muscles, whose sites do not depend on them:
+    :func:`~biped_hill.actuation.inert_geometry_fields`) are collapsed to their first value
+    (:meth:`SweepGrid.collapsed`), so that no gait is counted more than once; the record is the
+    result's ``collapsed`` and the Dataset's ``collapsed`` attribute (absent when nothing was).
     """
     check_type("grid", grid, SweepGrid)
     check_type("sampling", sampling, Sampling)
@@ -103,6 +110,8 @@ def run_sweep(
     if urdf is not None:  # recorded absolute: a resume from another folder finds the same file
         urdf = str(Path(urdf).absolute())
     solved = _shared_template(template, sampling, urdf)
+    given = grid  # the checkpoint records the grid as given: a resume collapses it again
+    grid, collapsed = grid.collapsed(inert_geometry_fields(grid.arrangement, _robot(urdf)))
     tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules, pairs)
     # before the checkpoint is written: too much memory, or nothing that can be planned
     per_process = _check_memory(tasks, sampling, grid, jobs, scheduler)
@@ -110,13 +119,13 @@ def run_sweep(
     folder = None if checkpoint is None else Path(checkpoint)
     done = []
     if folder is not None:
-        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor, clearance, rules, costs, objective)
+        manifest = _manifest(given, sampling, template, urdf, chunk, anchor, clearance, rules, costs, objective)
         done = open_checkpoint(folder, manifest, tasks)
     remaining = [t for t in tasks if not any(t is d for d, _ in done)]
     workers = worker_count(jobs, remaining, scheduler, per_process)
     results = done + _execute_tasks(grid, tasks, done, remaining, workers, folder, scheduler, progress, anchor)
     results.sort(key=lambda r: (r[0].k, r[0].g0))
-    attrs = _attrs(grid, sampling, template, urdf, anchor, clearance, rules, pairs, objective)
+    attrs = _attrs(grid, sampling, template, urdf, anchor, clearance, rules, pairs, objective, collapsed)
     ds = _assemble(grid, results, attrs, urdf)
     return SweepResult(
         dataset=ds,
@@ -126,6 +135,7 @@ def run_sweep(
         n_failed=int((ds["error"].values != "").sum()),
         elapsed=time.perf_counter() - start,
         n_retry=sum(t.size for t, out in results if out.get("environment")),
+        collapsed=collapsed,
     )
 
 
