@@ -243,20 +243,65 @@ class InertVariableWarning(UserWarning):
 X_A0_INERT_SLACK = ("role", "muscle")
 
 
-def inert_variables(space: SearchSpace, hill: HillParams, cost: str = "work") -> list[str]:
-    """Why searched variables of ``space`` cannot change the cost ``cost`` (default COT_Fh) at
-    ``hill`` (one line each; empty: none). Under the slack rules "role" and "muscle" the default
-    slack length carries -x_a0, so ``x_a - x_a0 = x_m - x_m(0) - (F - F(0)) / k2`` (role) does not
-    depend on x_a0: searching it moves only the strains (the strict rules' verdict), never a cost
-    model without per-muscle parameters (``minetti-alexander`` reads x_a0 for its vmax)."""
+def inert_variables(
+    space: SearchSpace,
+    hill: HillParams,
+    cost: str = "work",
+    cost_level: str = "contractile",
+    *,
+    arrangement: str | None = None,
+    sharing: str | None = None,
+    robot: Robot | None = None,
+) -> list[str]:
+    """Why searched variables of ``space`` cannot change the cost ``cost`` at ``cost_level``
+    (default COT_Fh) at ``hill`` (one line each; empty: none); such a variable can move only the
+    verdict (the strains), never the cost.
+
+    - Under the slack rules "role" and "muscle" the default slack length carries -x_a0, so
+      ``x_a - x_a0 = x_m - x_m(0) - (F - F(0)) / k2`` (role) does not depend on x_a0, for every
+      cost model without per-muscle parameters (``minetti-alexander`` reads x_a0 for its vmax).
+    - At the joints and (unless the sharing rule reads the Hill parameters, as ``pull-only``
+      does) at the muscle ends no Hill parameter (k1, k2, c1, x_a0, slack offsets) enters the cost.
+    - At the joints no geometry field enters the cost (the joint torques do not depend on it).
+    - A geometry field that moves no site of ``arrangement`` (the extension angles of the
+      antagonist and bi-articular muscles; :func:`~biped_hill.actuation.inert_geometry_fields`,
+      checked when ``robot`` is given) changes nothing at all.
+    """
+    from .actuation import SHARING_RULES, inert_geometry_fields
+    from .actuation import arrangement as build
+    from .search import GEOMETRY_PARAMETERS, MUSCLE_PARAMETERS
+
     out = []
     model = cost_model(cost)
     binds = type(model).bind is not CostModel.bind
+    searched = {v.parameter for v in space.variables()}
     if space.free_x_a0 and hill.x_b0 is None and hill.slack in X_A0_INERT_SLACK and not binds:
         out.append(
             f"x_a0 cannot change COT_Fh under the slack rule {hill.slack!r} (x_a - x_a0 does not depend on it; "
             "it moves only the strains): use slack 'strain' or give x_b0 to make it a muscle parameter"
         )
+    rule = sharing
+    if rule is None and robot is not None:
+        rule = build(arrangement or "single", robot).sharing
+    reads_hill = rule is not None and SHARING_RULES[rule].needs_hill
+    if cost_level == "joint" or (cost_level == "muscle_end" and not reads_hill):
+        hill_vars = [p for p in MUSCLE_PARAMETERS if p in searched]
+        out.append(
+            f"{', '.join(hill_vars)} cannot change a cost at the {cost_level} level (no Hill parameter enters "
+            "it; they move only the verdict): search the contractile level"
+        )
+    geometry = [p for p in GEOMETRY_PARAMETERS if p in searched]
+    if geometry and cost_level == "joint":
+        out.append(
+            f"{', '.join(geometry)} cannot change a cost at the joint level (the joint torques do not depend on it)"
+        )
+    elif geometry and robot is not None:
+        idle = [p for p in geometry if p in inert_geometry_fields(arrangement or "single", robot)]
+        if idle:
+            out.append(
+                f"{', '.join(idle)} cannot change anything under the {arrangement} arrangement (they move no "
+                "muscle site): search the other geometry fields only"
+            )
     return out
 
 
@@ -293,7 +338,7 @@ def optimize_muscles(
     gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
     space = space or SearchSpace()
     cost_model(cost).check(cost_level, hill.convention)
-    for why in inert_variables(space, hill, cost):
+    for why in inert_variables(space, hill, cost, cost_level, arrangement=arrangement, sharing=sharing, robot=robot):
         warnings.warn(why, InertVariableWarning, stacklevel=2)
     ev = MuscleEvaluator(robot, gait, geometry, sampling, arrangement, sharing, rules, cost=cost, cost_level=cost_level)
     variables = _search_variables(ev, space, hill, popsize)

@@ -96,7 +96,8 @@ def _cmd_optimize(args) -> int:
     arrangement = dict(arrangement=args.arrangement, sharing=args.sharing, rules=inputs["rules"])
     _check_plot(args.plot, "--plot", args.fig_format)
     robot = load_robot(args.urdf)
-    for why in inert_variables(space, inputs["hill"], costs.get("cost", "work")):  # one line each
+    inert = dict(arrangement=args.arrangement, sharing=args.sharing, robot=robot)
+    for why in inert_variables(space, inputs["hill"], costs["cost"], costs["cost_level"], **inert):  # one line each
         print(f"biped-hill optimize: warning: {why}", file=sys.stderr)
     with warnings.catch_warnings():  # instead of the library's warning
         warnings.simplefilter("ignore", InertVariableWarning)
