@@ -66,6 +66,7 @@ from .sharing import (
     sharing_rule,
     single_joint_tensions,
 )
+from .tendons import TENDON_RULES, joint_stiffness, tendon_stiffness, with_tendon_rule
 
 __all__ = [
     "ARRANGEMENTS",
@@ -74,6 +75,7 @@ __all__ = [
     "MAX_BASES",
     "RESIDUAL_TOL",
     "SHARING_RULES",
+    "TENDON_RULES",
     "Arrangement",
     "ExactRule",
     "Muscle",
@@ -88,10 +90,13 @@ __all__ = [
     "biarticular",
     "distinct_sites",
     "inert_geometry_fields",
+    "joint_stiffness",
     "path_kinematics",
     "share_forces",
     "sharing_rule",
     "single",
     "single_joint_tensions",
     "site_positions",
+    "tendon_stiffness",
+    "with_tendon_rule",
 ]

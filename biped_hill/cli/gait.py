@@ -5,7 +5,7 @@ from __future__ import annotations
 from .. import __version__
 from ..jsonio import dumps
 from ..paper import PAPER
-from .options import _add_arrangement_options, _add_gait_options
+from .options import _add_arrangement_options, _add_gait_options, _add_tendon_option
 from .output import _gait_work
 
 # the subcommand as ``biped-hill --help`` lists it
@@ -55,13 +55,19 @@ def _summary_rows(result) -> list[tuple[str, str, float | None]]:
 def format_summary(result) -> str:
     """A readable summary of a :class:`~biped_hill.gait.GaitResult` with the paper's numbers beside ours."""
     s = result.summary
-    inp = result.to_dict()["inputs"]
+    inp = dict(result.to_dict()["inputs"])
+    for name in ("k1", "k2", "c1", "x_a0"):  # per-muscle values (a tendon rule's k2) shown as a range
+        if isinstance(inp[name], list):
+            lo, hi = min(inp[name]), max(inp[name])
+            inp[name] = f"{lo:g}" if lo == hi else f"{lo:g}..{hi:g}"
+        else:
+            inp[name] = f"{inp[name]:g}"
     rows = _summary_rows(result)
     width = max(len(r[0]) for r in rows)
     lines = [
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
         "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
-        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m, Hill convention {convention}; "
+        "k1 {k1} N/m, k2 {k2} N/m, c1 {c1} N s/m, x_a0 {x_a0} m, Hill convention {convention}; "
         "{samples} samples per phase".format(anchor=result.gait.anchor, **inp)
         + _physical_note(result),
         "",
@@ -113,7 +119,32 @@ def _scored_gait(robot, args, inputs: dict):
     from ..paper import PAPER_ARRANGEMENT
 
     arrangement = getattr(args, "arrangement", None) or PAPER_ARRANGEMENT
-    return run_gait(robot=robot, arrangement=arrangement, sharing=getattr(args, "sharing", None), **inputs)
+    sharing = getattr(args, "sharing", None)
+    tendon = getattr(args, "tendon", "table1")
+    if tendon == "table1":
+        return run_gait(robot=robot, arrangement=arrangement, sharing=sharing, **inputs)
+    from ..actuation import with_tendon_rule
+    from ..gait import muscle_layer, plan_gait
+
+    planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
+    hill = with_tendon_rule(
+        tendon,
+        robot=robot,
+        planned=planned,
+        geometry=inputs["geometry"],
+        hill=inputs["hill"],
+        arrangement_name=arrangement,
+    )
+    return muscle_layer(
+        robot=robot,
+        planned=planned,
+        geometry=inputs["geometry"],
+        hill=hill,
+        sampling=inputs["sampling"],
+        rules=inputs["rules"],
+        arrangement=arrangement,
+        sharing=sharing,
+    )
 
 
 # the trajectory exports: option, files key, writer in biped_hill.export, file endings
@@ -198,6 +229,7 @@ def add_options(p) -> None:
     """The options of ``biped-hill gait``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
+    _add_tendon_option(p)
     p.add_argument("--out", metavar="DIR", help="also write the time series as DIR/gait.nc")
     p.add_argument("--force", action="store_true", help="replace an existing DIR/gait.nc")
     e = p.add_argument_group("trajectory exports")

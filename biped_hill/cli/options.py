@@ -429,3 +429,16 @@ def _grid_from(args):
     return SweepGrid.from_degrees(**values, hill_convention=args.hill_convention, **muscles), Sampling(
         samples=args.samples, pmb_samples=args.pmb_samples
     )
+
+
+def _add_tendon_option(p) -> None:
+    """--tendon: the tendon rule of the arrangement's muscles (biped_hill.actuation.tendons)."""
+    from ..actuation import TENDON_RULES
+
+    _add_choice(
+        p,
+        "--tendon",
+        TENDON_RULES,
+        "table1",
+        "each muscle's tendon stiffness: " + "; ".join(f"{k}: {v}" for k, v in TENDON_RULES.items()),
+    )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .gait import _scored_gait
-from .options import _add_arrangement_options, _add_gait_options
+from .options import _add_arrangement_options, _add_gait_options, _add_tendon_option
 from .output import _gait_work
 
 # the subcommand as ``biped-hill --help`` lists it
@@ -65,6 +65,7 @@ def add_options(p) -> None:
     """The options of ``biped-hill replay``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
+    _add_tendon_option(p)
     p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
     p.add_argument("--loop", action="store_true", help="play until Ctrl-C")
     p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating")

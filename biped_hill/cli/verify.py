@@ -5,7 +5,7 @@ from __future__ import annotations
 from .. import __version__
 from ..jsonio import dumps
 from .gait import _scored_gait, arrangement_heading
-from .options import _add_arrangement_options, _add_gait_options
+from .options import _add_arrangement_options, _add_gait_options, _add_tendon_option
 from .output import _add_figure_options, _check_plot, _gait_work, _save_figure
 
 # the subcommand as ``biped-hill --help`` lists it
@@ -124,6 +124,7 @@ def add_options(p) -> None:
     """The options of ``biped-hill verify``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
+    _add_tendon_option(p)
     p.add_argument(
         "--level",
         choices=["muscle-end", "contractile", "both"],
