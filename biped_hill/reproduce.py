@@ -286,12 +286,11 @@ def _optimum_study(setup: _Setup, runs: dict, drawer: FigureDrawer, timed) -> _F
 
 
 def _comparisons(setup: _Setup, runs: dict, found: _Found):
-    """The convention study, Table 2's rows and the arrangement study at the optimum."""
-    from dataclasses import replace
-
+    """The convention study, Table 2's rows and the fair arrangement comparison (its rows and budget)
+    at the paper's gait and the optimum."""
     from .params import HILL_CONVENTIONS, GaitParams, Geometry
     from .report import table2_rows
-    from .studies import arrangement_study, convention_study
+    from .studies import FairBudget, convention_study, fair_arrangement_study
 
     s, best = setup, found.best
     optima = {c: runs[(s.anchor, c)].optimum for c in HILL_CONVENTIONS}
@@ -311,13 +310,10 @@ def _comparisons(setup: _Setup, runs: dict, found: _Found):
         GaitParams.from_degrees(theta_knee, anchor=s.anchor, clearance=s.clearance),
         Geometry.from_degrees(l_ex, knee, hip),
     )
-    arrangements = arrangement_study(
-        s.robot,
-        {"the paper's optimum": paper_gait, "this study's optimum": (best.plain.gait, best.geometry)},
-        s.sampling,
-        replace(best.plain.hill, x_b0=None),
-    )
-    return conventions, table2, arrangements
+    gaits = {"the paper's gait": paper_gait, "this study's optimum": (best.plain.gait, best.geometry)}
+    budget = FairBudget()  # small and bounded: the report says so
+    fair = (fair_arrangement_study(s.robot, gaits, s.sampling, budget), budget)
+    return conventions, table2, fair
 
 
 def _costs_inputs(setup: _Setup, best) -> tuple:
@@ -361,10 +357,11 @@ def _write_report(out: Path, setup: _Setup, runs: dict, physical, found: _Found,
         found.muscles,
         *studies[:1],
         [grid_statistics(r.dataset) for r in runs.values()],
-        *studies[1:],
+        *studies[1:2],
         physical=physical,
         summary=None if best is None else best.summary,
         costs=None if best is None else _costs_inputs(setup, best),
+        fair=studies[2],
     )
     files = {}
     md, page = to_markdown(blocks, out), to_html(blocks)

@@ -60,12 +60,16 @@ def joint_stiffness(robot, geometry, q: np.ndarray, k2) -> np.ndarray:
 
 def tendon_stiffness(rule: str, robot, name: str, geometry, q: np.ndarray, hill) -> np.ndarray:
     """Each muscle's k2 of arrangement ``name`` under the tendon rule ``rule`` (:data:`TENDON_RULES`),
-    (m,) N/m; ``hill`` gives the base k2 (the single arrangement's for ``equal-joint-stiffness``)."""
+    (m,) N/m; ``hill.k2`` is the reference: the paper's four muscles' k2 (one number or four) for
+    ``equal-joint-stiffness``, every muscle's for ``table1``."""
     check_tendon_rule(rule)
     arr = arrangement(name, robot, geometry)
     if rule == "table1" or name == "single":
         return hill.arrays(len(arr))["k2"]
-    K = joint_stiffness(robot, geometry, q, hill.arrays(4)["k2"])
+    ref = np.asarray(hill.k2, dtype=float)  # the paper's four muscles' k2: one number or four
+    if ref.ndim and ref.shape != (4,):
+        raise ParameterError("k2", hill.k2, "the reference of equal-joint-stiffness: one number or four (muscles 1..4)")
+    K = joint_stiffness(robot, geometry, q, ref)
     R = moment_arms(robot, name, geometry, q)
     norm2 = np.sum(R**2, axis=1)
     if np.any(norm2 <= 0.0):

@@ -252,3 +252,81 @@ def largest_magnitude(values) -> float | None:
     if not np.isfinite(v).any():
         return None
     return float(v[np.nanargmax(np.abs(v))])
+
+
+# ---------------------------------------------------------------------------- the fair comparison
+PARAMETER_SETS = {
+    "Table 1": "the paper's Table 1 (k1 1e3 N/m, k2 3e4 N/m, c1 10 N s/m)",
+    "equal joint stiffness": "Table 1's k1 and c1, each muscle's k2 by the tendon rule equal-joint-stiffness",
+    "optimized": "k1, k2 and c1 (one set for all muscles) searched under the strict rules",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class FairRow:
+    """One arrangement at one gait with one parameter set, in the fair comparison.
+
+    Attributes
+    ----------
+    gait : str
+        Which gait (a label: the paper's gait, this study's optimum).
+    arrangement : str
+    n_muscles : int
+    parameters : str
+        Which parameter set (a key of :data:`PARAMETER_SETS`).
+    sharing : str
+        The sharing rule the row is scored with (the one that suits the arrangement: ``exact`` for
+        the paper's push-pull muscles, ``pull-only`` for tension-only ones).
+    hill : HillParams
+        The parameters scored.
+    summary : Summary
+        The gait layer's, with its verdict under the strict rules.
+    searched_with : str or None
+        The sharing rule of the parameter search (None: not searched). The search scores a whole
+        population at once, which a rule that depends on the Hill parameters (``pull-only``) cannot;
+        it searches with the arrangement's per-sample rule and the row is scored with ``sharing``.
+    evaluations : int
+        Parameter sets the search scored (0: not searched).
+    """
+
+    gait: str
+    arrangement: str
+    n_muscles: int
+    parameters: str
+    sharing: str
+    hill: object
+    summary: object
+    searched_with: str | None = None
+    evaluations: int = 0
+
+    def __post_init__(self):
+        from ..errors import ParameterError
+
+        if self.parameters not in PARAMETER_SETS:
+            raise ParameterError("parameters", self.parameters, f"must be one of {', '.join(PARAMETER_SETS)}")
+
+    @property
+    def feasible(self) -> bool:
+        """The package's verdict (the only source of the word)."""
+        return bool(self.summary.feasible)
+
+    @property
+    def pays_off(self) -> bool:
+        """COT_Fh < COT_F."""
+        return self.summary.cot_fh < self.summary.cot_f
+
+    @property
+    def tendon_strain(self) -> float | None:
+        """The largest-magnitude tendon strain over the muscles and the step."""
+        return largest_magnitude(self.summary.peak_strain)
+
+    @property
+    def fibre_strain(self) -> float | None:
+        """The largest-magnitude fibre strain (x_a - x_a0) / x_a0."""
+        return largest_magnitude(self.summary.peak_fibre_strain)
+
+    @property
+    def push_impulse(self) -> float:
+        """The largest impulse with which a tension-only contractile element pushes, N s (0: none)."""
+        values = [float(x) for x in self.summary.fh_push_impulse]
+        return max(values, default=0.0)

@@ -440,3 +440,102 @@ def _budget_blocks(result) -> list:
         "work (humans: roughly 0.3-0.6 at 3-4.5 m/s)."
     )
     return [Paragraph(text), Table(("quantity", "J"), [(name, f"{value:.4g}") for name, value in rows])]
+
+
+def _values(v) -> str:
+    """One number, or the range of per-muscle values."""
+    if isinstance(v, tuple | list):
+        lo, hi = min(v), max(v)
+        return f"{lo:.4g}" if lo == hi else f"{lo:.4g}..{hi:.4g}"
+    return f"{v:.4g}"
+
+
+def _verdict(row) -> str:
+    """The package's verdict of a row, in words: "feasible" only when it says so."""
+    if row.feasible:
+        return "feasible"
+    reasons = list(row.summary.infeasible_reasons)
+    more = f" (and {len(reasons) - 2} more)" if len(reasons) > 2 else ""
+    return "infeasible: " + "; ".join(reasons[:2]) + more
+
+
+def fair_arrangement_section(rows: list, budget) -> list:
+    """The arrangements compared under the strict rules (FairRow list; ``budget`` a
+    :class:`~biped_hill.studies.FairBudget`)."""
+    from ..analysis.comparison import PARAMETER_SETS
+    from ..params import PHYSICAL, PHYSICAL_SLACK, FeasibilityRules
+
+    rules = FeasibilityRules(strict=True)
+    table = []
+    for r in rows:
+        s, h = r.summary, r.hill
+        strain, fibre = r.tendon_strain, r.fibre_strain
+        table.append(
+            (
+                r.gait,
+                f"{r.arrangement} ({r.n_muscles})",
+                r.parameters,
+                r.sharing + ("" if r.searched_with in (None, r.sharing) else f" (searched with {r.searched_with})"),
+                _values(h.k1),
+                _values(h.k2),
+                _values(h.c1),
+                f"{s.cot_f:.3f}",
+                f"{s.cot_fh:.3f}",
+                "-" if strain is None else f"{strain:.3f}",
+                "-" if fibre is None else f"{fibre:.3f}",
+                f"{r.push_impulse:.2g}",
+                "yes" if r.pays_off else "no",
+                _verdict(r),
+            )
+        )
+    searched = [r for r in rows if r.evaluations]
+    evaluations = ", ".join(str(r.evaluations) for r in searched)
+    feasible = [r for r in rows if r.feasible]
+    text = (
+        "The paper's future work asks about other arrangements of tension-only muscles. Each arrangement maps "
+        "the planned joint torques to muscle tensions (tau = -R^T T, R the moment-arm matrix from the model's "
+        "kinematics). Comparing them with one set of muscle parameters is not fair: Table 1's tendon (k2 3e4 N/m) "
+        "on a muscle of a shorter moment arm makes a softer joint and a longer stretch. Here each arrangement is "
+        "judged by the strict rules (tendon strain above "
+        f"{rules.max_strain:g}, fibre strain (x_a - x_a0) / x_a0 beyond +-{rules.max_fibre_strain:g}, a "
+        f"tension-only contractile element pushing with more than {rules.max_push_impulse:g} N s, and the plan's "
+        "rules), each gait planned under the physical preset (anchor "
+        f"{PHYSICAL['anchor']}, clearance {PHYSICAL['clearance']:g} m) so that the plan itself can meet them, with one "
+        f"tendon slack length per physical muscle (slack rule {PHYSICAL_SLACK}) and the physical Hill convention. "
+        "Rows: "
+        + "; ".join(f"{k}: {v}" for k, v in PARAMETER_SETS.items())
+        + ". The search is differential evolution with a small bounded budget "
+        f"({budget.maxiter} generations of {budget.popsize} candidates per variable, seed {budget.seed}, then a "
+        f"bounded local polish; evaluations: {evaluations}): its optimum is the best found within it, not a "
+        "converged one. A candidate that breaks a strict rule pays a penalty, so a feasible one wins where the "
+        "search finds one. The search scores a whole population at once and so shares the torques with the "
+        "arrangement's per-sample rule (exact for the paper's muscles, min-tension2 for the tension-only "
+        "ones); each optimized row is then scored with the rule that suits the arrangement: exact for the "
+        "paper's push-pull muscles, pull-only (the whole-step sharing that keeps every contractile element "
+        "pulling and every tension continuous) for the tension-only ones. x_a0 is Table 1's 0.25 m for the "
+        f"paper's muscles and {FREE_LENGTH_RATIO:g} times each other muscle's length at the start of the step, "
+        "not searched (under this slack rule it moves only the fibre strain). 'Pays off' means COT_Fh < COT_F; a "
+        "row is called feasible only where the package's verdict says so"
+        + (
+            ": here " + ", ".join(f"{r.arrangement} ({r.parameters}) at {r.gait}" for r in feasible) + "."
+            if feasible
+            else "; no row is."
+        )
+    )
+    header = (
+        "gait",
+        "arrangement (muscles)",
+        "parameters",
+        "sharing",
+        "k1 [N/m]",
+        "k2 [N/m]",
+        "c1 [N s/m]",
+        "COT_F",
+        "COT_Fh",
+        "largest tendon strain",
+        "largest fibre strain",
+        "largest push impulse [N s]",
+        "Hill pays off",
+        "verdict (strict rules)",
+    )
+    return [Heading(2, "Muscle arrangements"), Paragraph(text), Table(header, table)]

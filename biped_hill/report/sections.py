@@ -29,6 +29,7 @@ from .comparisons import (
     arrangement_section,
     convention_section,
     costs_section,
+    fair_arrangement_section,
     grid_section,
     muscle_search_skipped,
     muscle_section,
@@ -317,6 +318,7 @@ def build_blocks(
     physical=None,
     summary=None,
     costs=None,
+    fair=None,
 ) -> list:
     """The report as a list of blocks (:mod:`biped_hill.report.blocks`).
 
@@ -327,7 +329,9 @@ def build_blocks(
     (name, COT, the gait it was taken at) rows; ``arrangements`` = ArrangementRow list;
     ``physical`` = the SweepResult of the physical preset (its section comes before the figures);
     ``summary`` = the optimum gait's Summary (default ``optimum_result.summary``; under another
-    arrangement than the paper's, its plan's facts with the arrangement's muscles).
+    arrangement than the paper's, its plan's facts with the arrangement's muscles); ``fair`` =
+    (FairRow list, FairBudget) of :func:`~biped_hill.studies.fair_arrangement_study`, shown
+    instead of ``arrangements`` as the "Muscle arrangements" section.
     """
     ds, opt = sweep.dataset, sweep.optimum
     blocks = title_section(sweep)
@@ -350,7 +354,10 @@ def build_blocks(
     blocks += [] if runs is None else anchor_section(runs)
     blocks += [] if conventions is None else convention_section(conventions)
     blocks += grid_section(grids, grid_conclusions(grids[0]))
-    blocks += arrangement_section(arrangements) if arrangements else []
+    if fair is not None:
+        blocks += fair_arrangement_section(*fair)
+    else:
+        blocks += arrangement_section(arrangements) if arrangements else []
     convention = optimum_result.hill.convention
     blocks += table2_section(table2 or table2_rows(s.cot_pmb, {(anchors[0], convention): opt}, convention, anchors[0]))
     blocks += [] if costs is None else costs_section(*costs)
