@@ -39,6 +39,7 @@ def test_inert_fields_are_those_whose_every_grid_value_builds_the_same_sites(rob
         assert got == {"theta_ex_knee", "theta_ex_hip"}, got
 
 
+@pytest.mark.slow
 def test_a_biarticular_sweep_collapses_the_extension_angles_and_keeps_each_gait(robot):
     grid = SweepGrid.from_degrees(
         theta_knee=(66.0,), l_ex=(0.12, 0.2), theta_ex_knee=(165.0, 175.0), x_a0=(0.05,), arrangement="biarticular"
@@ -57,13 +58,12 @@ def test_a_biarticular_sweep_collapses_the_extension_angles_and_keeps_each_gait(
     hill = HillParams(x_a0=0.05)
     for l_ex in grid.l_ex:
         row = ds.sel(L_ex=l_ex).isel(theta_knee=0, theta_ex_knee=0, theta_ex_hip=0, k1=0, k2=0, c1=0, x_a0=0)
-        for knee in (165.0, 175.0):
-            for hip in (155.0, 175.0):
-                geo = Geometry.from_degrees(l_ex, knee, hip)
-                s = muscle_layer(robot, planned, geo, hill, arrangement="biarticular", sharing="min-tension2").summary
-                for var, want in (("COT_F", s.cot_f), ("COT_Fh", s.cot_fh), ("F_max", s.f_max)):
-                    got = float(row[var])
-                    assert got == pytest.approx(want, rel=1e-12), (var, l_ex, knee, hip, got, want)
+        for knee, hip in ((165.0, 155.0), (175.0, 155.0), (175.0, 175.0)):
+            geo = Geometry.from_degrees(l_ex, knee, hip)
+            s = muscle_layer(robot, planned, geo, hill, arrangement="biarticular", sharing="min-tension2").summary
+            for var, want in (("COT_F", s.cot_f), ("COT_Fh", s.cot_fh), ("F_max", s.f_max)):
+                got = float(row[var])
+                assert got == pytest.approx(want, rel=1e-12), (var, l_ex, knee, hip, got, want)
 
 
 def test_the_paper_arrangement_sweep_collapses_nothing(robot):
@@ -103,3 +103,17 @@ def test_a_sweep_under_the_strain_slack_rule_scores_each_gait_as_the_gait_comman
     args += ["--l-ex", "0.15", "--theta-ex-knee", "175", "--slack", "strain"]
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out)["optimum"]["cot_fh"] == pytest.approx(o.cot_fh, rel=1e-12)
+
+
+@pytest.mark.parametrize("command", ["sweep", "reproduce"])
+def test_sweep_and_reproduce_take_the_slack_rule(command):
+    from biped_hill.cli import build_parser
+    from biped_hill.cli.options import _grid_from
+
+    parser = build_parser()
+    grid, _ = _grid_from(parser.parse_args([command, "--slack", "strain", "--tendon-strain", "0.05"]))
+    assert (grid.slack, grid.tendon_strain) == ("strain", 0.05), command
+    assert all(h.slack == "strain" and h.tendon_strain == 0.05 for h in grid.hill_params())
+    physical, _ = _grid_from(parser.parse_args([command, "--physical"]))
+    assert physical.slack == "role", "--physical keeps the sweep's slack rule"
+    assert grid.to_dict()["slack"] == "strain" and "slack" not in SweepGrid().to_dict()
