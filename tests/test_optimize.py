@@ -1,5 +1,6 @@
 """Muscle-parameter optimization and sensitivity."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -277,7 +278,7 @@ def test_arrangement_evaluation_is_the_gait_layer(robot, name, sharing):
     m = ev.muscles
     batch = HillBatch(**{k: np.array([h.arrays(m)[k] for h in sets]) for k in HILL4})
     fast = ev.evaluate(batch)
-    verdicts = []
+    verdicts, reasons = [], []
     for i, hill in enumerate(sets):
         full = muscle_layer(robot, planned, Geometry(), hill, None, rules, name, sharing).summary
         assert fast.cot_fh[i] == pytest.approx(full.cot_fh, rel=1e-12) and fast.cot_f[i] == pytest.approx(full.cot_f)
@@ -285,7 +286,11 @@ def test_arrangement_evaluation_is_the_gait_layer(robot, name, sharing):
         assert fast.f_max[i] == pytest.approx(full.f_max, rel=1e-12)
         assert bool(fast.feasible[i]) == full.feasible, (i, full.infeasible_reasons)
         verdicts.append(full.feasible)
-    assert verdicts == [True, False, False]  # the check sees both verdicts
+        reasons.append(full.infeasible_reasons)
+    # the check sees both verdicts; min-work's first set is refused by its tension jumps alone (issue 24)
+    assert verdicts == [sharing != "min-work", False, False]
+    if sharing == "min-work":
+        assert reasons[0] and all("tension jump" in r for r in reasons[0]), reasons[0]
 
 
 def test_arrangement_optimum_is_the_gait_layer_at_its_parameters(robot, planned40, antagonist_optimum):
@@ -295,7 +300,15 @@ def test_arrangement_optimum_is_the_gait_layer_at_its_parameters(robot, planned4
     full = full.summary
     assert opt.cot_fh == pytest.approx(full.cot_fh, rel=1e-12) and opt.cot_f == pytest.approx(full.cot_f, rel=1e-12)
     assert opt.f_max_fh == pytest.approx(np.max(np.abs(full.peak_fh)), rel=1e-12)
-    assert opt.summary == full and full.feasible  # x_a0 searched: the optimizer found a feasible set
+    for f in dataclasses.fields(full):  # field by field: a muscle without a tension jump has its time NaN
+        a, b = getattr(opt.summary, f.name), getattr(full, f.name)
+        same = (
+            a == b
+            if isinstance(a, (str, bool)) or (isinstance(a, tuple) and a and isinstance(a[0], str))
+            else (np.array_equal(np.asarray(a, float), np.asarray(b, float), equal_nan=True))
+        )
+        assert same, f"summary.{f.name}: optimizer {a} != gait layer {b}"
+    assert full.feasible  # x_a0 searched: the optimizer found a feasible set
     assert opt.cot_fh <= opt.cot_fh_table1
     # Table 1's x_a0 = 0.25 m is longer than some antagonist muscles: every set infeasible, reported so
     fixed = optimize_muscles(robot, sampling=ARR_SAMPLING, maxiter=2, popsize=3, arrangement="antagonist")

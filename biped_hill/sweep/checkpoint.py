@@ -16,7 +16,7 @@ import logging
 import os
 import re
 import stat
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -25,6 +25,7 @@ import numpy as np
 from .. import __version__
 from ..errors import CheckpointError, OutputError, error_line
 from ..files import atomic_write, remove_stale_temporaries
+from ..jsonio import OMIT_DEFAULT
 from ..params import FeasibilityRules, Sampling, TemplateParams
 from .grid import PLAN_VARS, RESIDUALS, SweepGrid
 
@@ -74,8 +75,10 @@ def _manifest(
 
 def _grid_record(grid: SweepGrid) -> dict:
     """The grid as a manifest records it: every field (SI), but the axes not swept (None), so that
-    a sweep without template axes records what it did before they were axes."""
-    return {k: v for k, v in asdict(grid).items() if v is not None}
+    a sweep without template axes records what it did before they were axes (and the slack rule
+    only when it is not the default's)."""
+    omit = {f.name for f in fields(grid) if f.metadata.get(OMIT_DEFAULT) and getattr(grid, f.name) == f.default}
+    return {k: v for k, v in asdict(grid).items() if v is not None and k not in omit}
 
 
 def _recorded(manifest: dict) -> dict:
