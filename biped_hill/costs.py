@@ -702,6 +702,9 @@ def body_energies(robot, plan) -> np.ndarray:
     import pinocchio as pin
 
     model, data = robot.model, robot.data
+    phases = (plan.stance, plan.flight)
+    if plan.pitch is not None:  # a free torso: the free model's motion (its joint angles are relative)
+        model, data, phases = plan.pitch.free.model, plan.pitch.free.data, (plan.pitch.stance, plan.pitch.flight)
     return np.array(
         [
             [
@@ -709,7 +712,7 @@ def body_energies(robot, plan) -> np.ndarray:
                 + pin.computePotentialEnergy(model, data, tr.q[k])
                 for k in (0, -1)
             ]
-            for tr in (plan.stance, plan.flight)
+            for tr in phases
         ]
     )
 

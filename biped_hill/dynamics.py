@@ -39,8 +39,24 @@ class StepDynamics:
 
 def step_dynamics(robot: Robot, plan: Plan) -> StepDynamics:
     """Joint torques, their rates and the ground reaction along a plan (one reused Data)."""
+    if plan.pitch is not None:
+        return free_step_dynamics(plan)
     m, d = robot.model, robot.data
     s, f = plan.stance, plan.flight
     stance = inverse_dynamics(m, d, s.q, s.v, s.a, s.j, frame_id=robot.toe_ids[0], n_base=N_BASE)
     flight = inverse_dynamics(m, d, f.q, f.v, f.a, f.j, frame_id=None, n_base=N_BASE)
+    return StepDynamics(stance, flight)
+
+
+def free_step_dynamics(plan: Plan) -> StepDynamics:
+    """The inverse dynamics of a plan with a free torso, in the free model (base x, z and pitch
+    unactuated: ``base_residual`` has three columns, the pitch's last; the torques are the
+    joints' relative ones)."""
+    from .pitch import N_BASE_FREE
+
+    free, pp = plan.pitch.free, plan.pitch
+    m, d = free.model, free.data
+    s, f = pp.stance, pp.flight
+    stance = inverse_dynamics(m, d, s.q, s.v, s.a, s.j, frame_id=free.toe_ids[0], n_base=N_BASE_FREE)
+    flight = inverse_dynamics(m, d, f.q, f.v, f.a, f.j, frame_id=None, n_base=N_BASE_FREE)
     return StepDynamics(stance, flight)

@@ -47,9 +47,17 @@ AXIS_MEANING = {
 }
 
 
+PITCH_JOINT = "base_pitch"  # the torso's pitch, a revolute joint of the base (biped5_free.urdf)
+
+
 def default_urdf_path() -> Path:
     """Path of the shipped ``biped5.urdf`` (package data, via importlib.resources)."""
     return Path(str(resources.files("biped_hill").joinpath("models/biped5.urdf")))
+
+
+def free_urdf_path() -> Path:
+    """Path of the shipped ``biped5_free.urdf``: biped5 with the torso's pitch ``base_pitch`` free."""
+    return Path(str(resources.files("biped_hill").joinpath("models/biped5_free.urdf")))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -225,6 +233,24 @@ class Robot:
     link_length: float
     mass: float
     visual_model: pin.GeometryModel | None = None
+    pitch_model: pin.Model | None = None  # the model with the torso's pitch free (None: not given)
+
+    def free_torso_model(self) -> pin.Model:
+        """The model with the torso's pitch free (``base_pitch`` after ``base_z``), for ``--torso free``.
+
+        The one the robot was loaded with when its URDF has ``base_pitch`` (this robot is then
+        that model with the pitch locked at 0); for the shipped biped5 the shipped variant
+        biped5_free.urdf. Raises ModelError (one line) for any other model.
+        """
+        if self.pitch_model is not None:
+            return self.pitch_model
+        if self.urdf_path is not None and self.urdf_path == default_urdf_path():
+            return pin.buildModelFromUrdf(str(free_urdf_path()))
+        where = self.urdf_path if self.urdf_path is not None else "this model"
+        raise ModelError(
+            f"{where}: --torso free needs a revolute joint '{PITCH_JOINT}' (axis -y) between base_z and the torso, "
+            f"and this model has none (the shipped model's variant is {free_urdf_path().name})"
+        )
 
     def visuals(self) -> pin.GeometryModel:
         """The visual geometry: the one handed over with the model, else read from the URDF.
@@ -346,8 +372,27 @@ def load_robot(source=None) -> Robot:
     return _checked(model, path, path, None)
 
 
+def _lock_pitch(model: pin.Model, path) -> tuple[pin.Model, pin.Model | None]:
+    """A model with the torso's pitch joint: (the model with it locked at 0, the model itself);
+    any other model: (it, None)."""
+    if not model.existJointName(PITCH_JOINT):
+        return model, None
+    names = tuple(model.names[1:])
+    want = JOINT_NAMES[:2] + (PITCH_JOINT,) + JOINT_NAMES[2:]
+    _require(names == want, path, f"joints must be {list(want)} in this order, found {list(names)}")
+    pitch = model.joints[model.getJointId(PITCH_JOINT)]
+    axis = np.asarray(pitch.extract().axis).ravel() if pitch.shortname() == "JointModelRevoluteUnaligned" else None
+    ok = axis is not None and np.allclose(axis, [0.0, -1.0, 0.0])
+    _require(ok, path, f"joint {PITCH_JOINT} must be revolute, axis 0 -1 0")
+    locked = pin.buildReducedModel(model, [model.getJointId(PITCH_JOINT)], pin.neutral(model))
+    return locked, model
+
+
 def _checked(model: pin.Model, path, urdf_path: Path | None, visual_model) -> Robot:
     """The Robot of a Pinocchio model after every check (``path`` names it in errors)."""
+    model, pitch_model = _lock_pitch(model, path)
+    if pitch_model is not None:
+        visual_model = None  # its geometry hangs on the free model's joints; replay reads the URDF
     names = tuple(model.names[1:])
     _require(names == JOINT_NAMES, path, f"joints must be {list(JOINT_NAMES)} in this order, found {list(names)}")
     for name in TOE_FRAMES:
@@ -403,4 +448,5 @@ def _checked(model: pin.Model, path, urdf_path: Path | None, visual_model) -> Ro
         link_length=l,
         mass=float(pin.computeTotalMass(model)),
         visual_model=visual_model,
+        pitch_model=pitch_model,
     )

@@ -27,6 +27,7 @@ from .jsonio import OMIT_DEFAULT
 N_MUSCLES = 4
 ANCHORS = ("hip", "com")
 LEG_REFERENCES = ("anchor", "hip")
+TORSOS = ("held", "free")  # the torso held level by the world (the paper's) or its pitch free
 L_EX_MAX = 10.0  # m
 # N/m: a softer tendon stretches kilometres under the model's kilonewton tensions (63 km at
 # 1e-3); the optimizer searches from 1e3, the paper uses 3e4. Between K2_MIN and a stiffness
@@ -164,6 +165,11 @@ class GaitParams:
         anchor "com" the touch-down hip and knee flexion are the hip-anchored plan's (the
         template then starts its point mass at the centre of mass of that configuration).
         With anchor "hip" both read the same.
+    torso : {"held", "free"}
+        "held" (default, the paper's theta_5 = 0): the torso is kept level by a torque the
+        world exerts on it (reported, :mod:`biped_hill.torso`); "free": its pitch is a degree
+        of freedom planned so that the whole body keeps its angular momentum about its centre
+        of mass (:mod:`biped_hill.pitch`; anchor "com" only).
     """
 
     theta_knee: float = math.radians(84.0)
@@ -171,6 +177,7 @@ class GaitParams:
     anchor: str = "hip"
     clearance: float | None = None
     leg_reference: str = "anchor"
+    torso: str = "held"
 
     def __post_init__(self):
         _set(self, "theta_knee", check_range("theta_knee", self.theta_knee, 0.0, math.pi, unit="rad"))
@@ -180,6 +187,15 @@ class GaitParams:
             raise ParameterError("anchor", self.anchor, f"must be one of {', '.join(ANCHORS)}")
         if self.leg_reference not in LEG_REFERENCES:
             raise ParameterError("leg_reference", self.leg_reference, f"must be one of {', '.join(LEG_REFERENCES)}")
+        if self.torso not in TORSOS:
+            raise ParameterError("torso", self.torso, f"must be one of {', '.join(TORSOS)}")
+        if self.torso == "free" and self.anchor != "com":
+            raise ParameterError(
+                "torso",
+                self.torso,
+                "plans the pitch with anchor 'com' only (with the hip anchored the ground reaction's moment "
+                "about the centre of mass changes H_com in stance); use anchor 'com' (--anchor com or --physical)",
+            )
         if self.clearance is not None:
             # a clearance above the hip's height could never be met; 1 m bounds it generously
             _set(self, "clearance", check_range("clearance", self.clearance, 0.0, 1.0, lo_open=False, unit="m"))
@@ -248,6 +264,8 @@ class FeasibilityRules:
 # the --physical preset: the COM anchor (exactly periodic, impact-free), a 2 cm swing-toe
 # clearance and the strict feasibility rules
 PHYSICAL = {"anchor": "com", "clearance": 0.02, "strict": True}
+# ... and the upright posture (r0 read as the hip's) with the torso's pitch free (issue 25)
+PHYSICAL_BODY = {"leg_reference": "hip", "torso": "free"}
 # ... and, for the commands of one gait (gait, verify, replay, optimize), one tendon slack length per
 # physical muscle (HillParams.slack), which makes the Hill state periodic over the stride
 PHYSICAL_SLACK = "muscle"

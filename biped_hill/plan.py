@@ -131,6 +131,10 @@ class Plan:
         With a clearance: each leg's added flexion at mid-flight, rad; None without a
         clearance, or when no lift can make the planned touch-down the first contact (a
         touch-down impulse that pulls brings the toe up through the ground).
+    pitch : biped_hill.pitch.PitchPlan or None
+        With a free torso: the pitch and the motion in the free model; the trajectories above
+        then hold the joint angles the actuators see (hips relative to the torso). None: the
+        torso is held (the paper's).
     """
 
     params: GaitParams
@@ -146,6 +150,7 @@ class Plan:
     residuals: Residuals
     added_flexion: np.ndarray | None = None
     flight_lift: np.ndarray | None = None
+    pitch: object | None = None  # a pitch.PitchPlan when the torso is free (GaitParams(torso="free"))
 
 
 def _residuals(robot: Robot, stance: Trajectory, flight: Trajectory, q_plus: np.ndarray, L: float) -> Residuals:

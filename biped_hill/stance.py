@@ -61,7 +61,9 @@ END_ORDER = 3  # the addition vanishes with its first END_ORDER derivatives at b
 CLEARANCE_ITERATIONS = 12
 
 
-def com_anchored_hip(robot: Robot, template: Template, theta_knee: float, t: np.ndarray, extra=None):
+def com_anchored_hip(
+    robot: Robot, template: Template, theta_knee: float, t: np.ndarray, extra=None, shift=None, start=None
+):
     """The hip (x, z) jets, order 3, that put the multibody COM on the template path.
 
     The COM is c(E) = E + offset(legs(E)), the legs following from the hip by the stance
@@ -70,9 +72,14 @@ def com_anchored_hip(robot: Robot, template: Template, theta_knee: float, t: np.
     order by order: the k-th derivative of c(E(t)) is J E^(k) plus terms of the lower
     derivatives only, so E^(k) = J^-1 (p^(k) - [c^(k) with E^(k) = 0]). ``extra`` (an order-3
     time jet or None) is the swing knee's added flexion; it does not depend on the hip.
+    ``shift`` (two order-3 time jets or None): what the legs' centre of mass must leave out of
+    the path, the offset a pitching torso adds to the centre of mass (:mod:`biped_hill.pitch`);
+    ``start`` (n, 2) or None: Newton's first guess of the hip (a solution of a nearby path).
     """
     chain, r0 = robot.chain, template.params.r0
     px, pz = template.stance_state(t)
+    if shift is not None:
+        px, pz = px - shift[0], pz - shift[1]
 
     def com(ex: jets.Jet, ez: jets.Jet, time_jet: bool = False):
         if extra is None:
@@ -92,6 +99,8 @@ def com_anchored_hip(robot: Robot, template: Template, theta_knee: float, t: np.
     target = np.stack([px.value, pz.value], axis=-1)
     cx, cz = com(jets.Jet([px.value]), jets.Jet([pz.value]))
     e = target - (np.stack([cx.value, cz.value], -1) - target)  # start: shift by the COM offset at the path
+    if start is not None:
+        e = np.array(start, dtype=float)
     for _ in range(NEWTON_MAX):
         cx, cz = com(jets.Jet([e[:, 0]]), jets.Jet([e[:, 1]]))
         residual = np.stack([cx.value, cz.value], -1) - target

@@ -46,9 +46,11 @@ def _cross(r: np.ndarray, f: np.ndarray) -> np.ndarray:
     return AXIS * (r[:, 1] * f[:, 0] - r[:, 0] * f[:, 1])
 
 
-def centroidal(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray):
-    """Centre of mass (n, 2) m, H_com (n,) kg m^2/s and dH_com/dt (n,) N m at each sample (Pinocchio)."""
-    m, d = robot.model, robot.data
+def centroidal(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, model=None):
+    """Centre of mass (n, 2) m, H_com (n,) kg m^2/s and dH_com/dt (n,) N m at each sample (Pinocchio).
+
+    ``model``: (pin.Model, pin.Data) to use instead of the robot's (the free torso's model)."""
+    m, d = model or (robot.model, robot.data)
     n = len(q)
     com, h, dh = np.empty((n, 2)), np.empty(n), np.empty(n)
     for i in range(n):
@@ -59,10 +61,11 @@ def centroidal(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray):
     return com, h, dh
 
 
-def angular_momentum(robot: Robot, q: np.ndarray, v: np.ndarray) -> float:
-    """H_com of one state, kg m^2/s, about -y (Pinocchio's centroidal momentum)."""
-    pin.computeCentroidalMomentum(robot.model, robot.data, np.asarray(q, float), np.asarray(v, float))
-    return float(AXIS * robot.data.hg.angular[1])
+def angular_momentum(robot: Robot, q: np.ndarray, v: np.ndarray, model=None) -> float:
+    """H_com of one state, kg m^2/s, about -y (Pinocchio's centroidal momentum); ``model`` as :func:`centroidal`."""
+    m, d = model or (robot.model, robot.data)
+    pin.computeCentroidalMomentum(m, d, np.asarray(q, float), np.asarray(v, float))
+    return float(AXIS * d.hg.angular[1])
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -146,8 +149,8 @@ class TorsoLoad:
         }
 
 
-def _phase(robot: Robot, tr: Trajectory, toe=None, force=None):
-    com, h, dh = centroidal(robot, tr.q, tr.v, tr.a)
+def _phase(robot: Robot, tr: Trajectory, toe=None, force=None, model=None):
+    com, h, dh = centroidal(robot, tr.q, tr.v, tr.a, model)
     moment = np.zeros(len(tr.t)) if force is None else _cross(toe[None, :] - com, force)
     return h, moment, dh - moment
 
@@ -161,17 +164,25 @@ def torso_load(robot: Robot, plan: Plan, dynamics: StepDynamics) -> TorsoLoad:
     plan : Plan
     dynamics : StepDynamics
         Its inverse dynamics (the ground reaction in stance).
+
+    With a free torso (``plan.pitch``) the same balance is read in the free model: the torque
+    is then what its pitch does not balance (zero to round-off for a consistent plan).
     """
-    h_s, moment, tau_s = _phase(robot, plan.stance, np.zeros(2), dynamics.grf)
-    h_f, _, tau_f = _phase(robot, plan.flight)
+    model, toe_ids, phases = None, robot.toe_ids, (plan.stance, plan.flight)
+    q_td, v_minus, q_plus, v_plus = plan.flight.q[-1], plan.v_minus, plan.q_plus, plan.v_plus
+    if plan.pitch is not None:
+        pp = plan.pitch
+        model, toe_ids, phases = (pp.free.model, pp.free.data), pp.free.toe_ids, (pp.stance, pp.flight)
+        q_td, v_minus, q_plus, v_plus = pp.flight.q[-1], pp.v_minus, pp.q_plus, pp.v_plus
+    h_s, moment, tau_s = _phase(robot, phases[0], np.zeros(2), dynamics.grf, model)
+    h_f, _, tau_f = _phase(robot, phases[1], model=model)
     # the touch-down: plan.q_plus is the next step's start (legs swapped, one step ahead); the
     # swapped legs carry the same masses, so H_com there is the next stance's first value
-    q_td, v_minus = plan.flight.q[-1], plan.v_minus
-    h_minus = angular_momentum(robot, q_td, v_minus)
-    h_plus = angular_momentum(robot, plan.q_plus, plan.v_plus)  # legs swapped: the same H_com
-    m, d = robot.model, robot.data
+    h_minus = angular_momentum(robot, q_td, v_minus, model)
+    h_plus = angular_momentum(robot, q_plus, v_plus, model)  # legs swapped: the same H_com
+    m, d = model or (robot.model, robot.data)
     pin.framesForwardKinematics(m, d, q_td)
-    toe = d.oMf[robot.toe_ids[1]].translation[[0, 2]]  # the landing toe
+    toe = d.oMf[toe_ids[1]].translation[[0, 2]]  # the landing toe
     pin.centerOfMass(m, d, q_td)
     arm = toe - d.com[0][[0, 2]]
     impulse_moment = float(_cross(arm[None, :], np.asarray(plan.touchdown_impulse, float)[None, :])[0])

@@ -158,7 +158,7 @@ GRAPH = import_edges(MODULES)
 EARLY_STAGES = {
     "foundations": ("errors", "checks", "params", "paper", "units", "jets", "quadrature"),
     "robot": ("model", "contact"),
-    "plan": ("template", "stance", "flight", "plan"),
+    "plan": ("template", "stance", "flight", "plan", "pitch"),
     "forces": ("dynamics", "actuation", "muscle", "energetics"),
 }
 DOWNSTREAM = (

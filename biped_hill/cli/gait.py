@@ -166,9 +166,13 @@ def body_dict(robot, result) -> dict:
     from ..torso import torso_load
 
     planned = result.planned  # the plan and its inverse dynamics
+    plan = planned.plan
+    torso = {"torso": plan.params.torso, **torso_load(robot, plan, planned.dynamics).to_dict()}
+    if plan.pitch is not None:  # the free torso's pitch (PitchPlan.to_dict)
+        torso["pitch"] = plan.pitch.to_dict()
     return {
-        "torso": torso_load(robot, planned.plan, planned.dynamics).to_dict(),
-        "posture": {**posture(planned.plan).to_dict(), "leg_reference": planned.plan.params.leg_reference},
+        "torso": torso,
+        "posture": {**posture(plan).to_dict(), "leg_reference": plan.params.leg_reference},
     }
 
 

@@ -187,11 +187,27 @@ def _add_leg_reference_option(group) -> None:
         group,
         "--leg-reference",
         LEG_REFERENCES,
-        field_default(GaitParams, "leg_reference"),
+        None,  # None tells --physical that none was asked for
         "what the template's touch-down leg (r0, theta0) measures: the toe to the anchored point "
-        "(anchor, the default) or to the hip whatever the anchor (hip: with --anchor com the "
-        "hip-anchored plan's touch-down hip and knee flexion)",
+        f"(anchor, the default: {field_default(GaitParams, 'leg_reference')}) or to the hip whatever the anchor "
+        "(hip: with --anchor com the hip-anchored plan's touch-down hip and knee flexion; --physical's)",
     )
+
+
+def _add_torso_option(group, free: bool) -> None:
+    from ..params import TORSOS, GaitParams
+
+    _add_choice(
+        group,
+        "--torso",
+        TORSOS,
+        None,  # None tells --physical that none was asked for
+        "the torso held level by an external torque (held, the paper's; default: "
+        f"{field_default(GaitParams, 'torso')}) "
+        "or its pitch free, planned so the body keeps its angular momentum (free: --anchor com only"
+        + ("; --physical's)" if free else "; not for this command, which runs the held torso's model)"),
+    )
+    group.set_defaults(free_torso=free)
 
 
 def _add_samples_options(group) -> None:
@@ -229,9 +245,10 @@ def _axis_groups(p, titles: dict) -> dict:
     return {owner: groups[title] for owner, title in titles.items()}
 
 
-def _add_gait_options(p: argparse.ArgumentParser) -> None:
+def _add_gait_options(p: argparse.ArgumentParser, free_torso: bool = True) -> None:
     """One gait's parameters (gait, verify, replay, optimize): one option per axis of
-    :data:`biped_hill.space.AXES`, a single value in its display unit, default the dataclass's."""
+    :data:`biped_hill.space.AXES`, a single value in its display unit, default the dataclass's.
+    ``free_torso``: whether the command runs ``--torso free`` (and --physical implies it)."""
     from .. import space
 
     groups = _axis_groups(p, _GAIT_GROUPS)
@@ -243,6 +260,7 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     _add_slack_options(groups["hill"])
     _add_anchor_option(groups["gait"])
     _add_leg_reference_option(groups["gait"])
+    _add_torso_option(groups["gait"], free_torso)
     _add_physical_options(p)
     s = p.add_argument_group("numerics and model")
     _add_samples_options(s)
@@ -299,7 +317,8 @@ def _add_physical_options(p: argparse.ArgumentParser) -> None:
         "--physical",
         action="store_true",
         help=f"preset: --anchor {PHYSICAL['anchor']} --clearance {PHYSICAL['clearance']:g} --strict "
-        f"(and --slack {PHYSICAL_SLACK} where the command takes it; a given --clearance or --slack is kept)",
+        f"(and --slack {PHYSICAL_SLACK} where the command takes it; a given --clearance or --slack is kept; "
+        "for one gait also --leg-reference hip, and --torso free where the command runs it)",
     )
 
 
@@ -322,6 +341,25 @@ def _physical_inputs(args):
     )
 
 
+def _body_inputs(args) -> dict:
+    """GaitParams' leg_reference and torso from the options: --physical implies the upright
+    posture (leg_reference "hip") and, where the command runs it, the free torso."""
+    from ..params import PHYSICAL_BODY, GaitParams
+
+    physical = getattr(args, "physical", False)
+    free_ok = getattr(args, "free_torso", True)
+    leg_reference = args.leg_reference or (
+        PHYSICAL_BODY["leg_reference"] if physical else field_default(GaitParams, "leg_reference")
+    )
+    torso = getattr(args, "torso", None)
+    if torso == "free" and not free_ok:
+        raise BipedHillError(
+            "--torso free: this command runs the held torso's model only (gait and optimize plan it free)"
+        )
+    torso = torso or (PHYSICAL_BODY["torso"] if physical and free_ok else field_default(GaitParams, "torso"))
+    return {"leg_reference": leg_reference, "torso": torso}
+
+
 def _gait_inputs(args):
     """Validated parameter objects from the gait options."""
     from ..params import GaitParams, Geometry, HillParams, Sampling, check_real
@@ -334,7 +372,7 @@ def _gait_inputs(args):
     base_hill = HillParams(convention=args.hill_convention, slack=slack, tendon_strain=args.tendon_strain)
     gait, geometry, hill = _space.apply(
         point,
-        GaitParams(anchor=anchor, clearance=clearance, leg_reference=args.leg_reference),
+        GaitParams(anchor=anchor, clearance=clearance, **_body_inputs(args)),
         Geometry(),
         base_hill,
     )

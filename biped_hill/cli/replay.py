@@ -63,7 +63,7 @@ def _cmd_replay(args) -> int:
 
 def add_options(p) -> None:
     """The options of ``biped-hill replay``."""
-    _add_gait_options(p)
+    _add_gait_options(p, free_torso=False)
     _add_arrangement_options(p)
     p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
     p.add_argument("--loop", action="store_true", help="play until Ctrl-C")

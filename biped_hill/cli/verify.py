@@ -122,7 +122,7 @@ SETTINGS_DEFAULTS = {"rtol": 1e-10, "atol": 1e-11, "method": "DOP853"}
 
 def add_options(p) -> None:
     """The options of ``biped-hill verify``."""
-    _add_gait_options(p)
+    _add_gait_options(p, free_torso=False)
     _add_arrangement_options(p)
     p.add_argument(
         "--level",

@@ -18,6 +18,7 @@ from ..energetics import cost_of_transport, joint_work
 from ..feasibility import friction_ratio, grf_negative, strict_plan_reasons
 from ..model import Robot
 from ..params import PMB_SAMPLES, FeasibilityRules, GaitParams, Sampling, check_type
+from ..pitch import torso_plan
 from ..plan import Plan, plan_step
 from ..template import Template
 
@@ -121,5 +122,5 @@ def plan_gait(
     check_type("gait", gait, GaitParams)
     check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()
-    plan = plan_step(robot, gait, sampling, template)
+    plan = torso_plan(robot, plan_step(robot, gait, sampling, template))  # the torso held, or its pitch free
     return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count)
