@@ -6,6 +6,9 @@ arrangement's muscle names), ``joint`` (hip_1, knee_1, hip_2, knee_2) and ``axis
 every sample. ``power_joint``, ``power_muscle_end`` and ``power_contractile`` are the power each
 actuator delivers to the body at each level (:mod:`biped_hill.costs`: tau qd, -T dx_m/dt,
 -F_h dx_a/dt; positive when it does work), the integrands of every cost model.
+``torso_pitch``, ``torso_pitch_rate``, ``torso_torque`` and ``h_com`` are the torso's series (held:
+pitch zero, the torque the world exerts on it; free: its pitch, that torque zero to round-off);
+with a free torso ``q`` holds the joint angles (hips relative to the torso).
 
 The ``time`` coordinate (s) is the index: unique and increasing, so ``ds.sel(time=0.1,
 method="nearest")``, slices and xarray's plots use it. Take-off appears twice, once per phase
@@ -83,7 +86,11 @@ def gait_dataset(result):
             cat(lambda tr, inv, pm: tr.q[:, :2]),
             {"units": "m", "long_name": "hip position (x_E, z_E)"},
         ),
-        "q": (j, cat(lambda tr, inv, pm: tr.q[:, 2:]), {"units": "rad", "long_name": "joint angles"}),
+        "q": (
+            j,
+            cat(lambda tr, inv, pm: tr.q[:, 2:]),
+            {"units": "rad", "long_name": "joint angles" + ("" if plan.pitch is None else " (hips relative to torso)")},
+        ),
         "qd": (j, cat(lambda tr, inv, pm: tr.v[:, 2:]), {"units": "rad/s", "long_name": "joint angular velocities"}),
         "tau": (j, cat(lambda tr, inv, pm: inv.tau), {"units": "N m", "long_name": "joint torques"}),
         "tension": (
@@ -121,6 +128,7 @@ def gait_dataset(result):
         "x_b0": (("muscle",), np.asarray(result.x_b0, dtype=float), {"units": "m", "long_name": "tendon slack"}),
     }
     data.update(_powers(result))
+    data.update(_torso_series(result))
     phase = ["stance"] * n_s + ["flight"] * len(plan.flight.t)
     t_values = data.pop("t")
     time_attrs = {"units": "s", "long_name": "time from the start of the step (flight's take-off: next float)"}
@@ -144,6 +152,39 @@ def gait_dataset(result):
             **_description(result),
         },
     )
+
+
+def _torso_series(result) -> dict:
+    """The torso's time series (stance then flight samples): its pitch and pitch rate (zero for the
+    held torso), the torque the world exerts on it (zero to round-off for the free torso) and the
+    body's angular momentum about its centre of mass (:mod:`biped_hill.torso`, :mod:`biped_hill.pitch`;
+    these two only when the planned gait carries its TorsoLoad, as :func:`~biped_hill.gait.plan_gait` gives it)."""
+    planned = result.planned
+    plan, load = planned.plan, planned.torso
+    n = len(plan.stance.t) + len(plan.flight.t)
+    pitch = np.zeros(n) if plan.pitch is None else plan.pitch.pitch
+    rate = np.zeros(n) if plan.pitch is None else plan.pitch.pitch_rate
+    held = "held level (the paper's)" if plan.pitch is None else "free"
+    t = ("time",)
+    out = {
+        "torso_pitch": (t, pitch, {"units": "rad", "long_name": f"torso pitch, + leaning back (torso {held})"}),
+        "torso_pitch_rate": (t, rate, {"units": "rad/s", "long_name": "torso pitch rate"}),
+    }
+    if load is None:
+        return out
+    return {
+        **out,
+        "torso_torque": (
+            t,
+            np.concatenate([load.torque_stance, load.torque_flight]),
+            {"units": "N m", "long_name": "torque the world exerts on the torso (+ counterclockwise, side view)"},
+        ),
+        "h_com": (
+            t,
+            np.concatenate([load.h_com_stance, load.h_com_flight]),
+            {"units": "kg m^2/s", "long_name": "whole-body angular momentum about the centre of mass (+ ccw)"},
+        ),
+    }
 
 
 POWER_NAMES = {

@@ -20,7 +20,9 @@ from ..model import Robot
 from ..params import PMB_SAMPLES, FeasibilityRules, GaitParams, Sampling, check_type
 from ..pitch import torso_plan
 from ..plan import Plan, plan_step
+from ..posture import posture, posture_reasons
 from ..template import Template
+from ..torso import TorsoLoad, torso_load, torso_reasons
 
 
 @dataclass(frozen=True, repr=False)
@@ -35,21 +37,27 @@ class PlannedGait:
         Template cost of transport.
     work_joint : float
         Joint-level absolute work over the step, J (independent of the muscles).
+    torso : TorsoLoad or None
+        The torque the world exerts on the torso and the body's H_com (zero torque to round-off
+        with a free torso); None when not computed (then the strict rules skip the torso's rule).
     """
 
     plan: Plan
     dynamics: StepDynamics
     cot_pmb: float
     work_joint: float
+    torso: TorsoLoad | None = None
 
     @classmethod
-    def from_dynamics(cls, plan: Plan, dynamics: StepDynamics, pmb_samples: int = PMB_SAMPLES) -> PlannedGait:
+    def from_dynamics(
+        cls, plan: Plan, dynamics: StepDynamics, pmb_samples: int = PMB_SAMPLES, torso: TorsoLoad | None = None
+    ) -> PlannedGait:
         """The muscle-independent summary of a solved plan (COT_PMB from ``pmb_samples`` samples)."""
         work = sum(
             float(joint_work(tr.t, inv.tau, tr.v).sum())
             for tr, inv in ((plan.stance, dynamics.stance), (plan.flight, dynamics.flight))
         )
-        return cls(plan, dynamics, plan.template.cot(pmb_samples), work)
+        return cls(plan, dynamics, plan.template.cot(pmb_samples), work, torso)
 
     @property
     def weight(self) -> float:
@@ -78,9 +86,13 @@ class PlannedGait:
         return float(np.max(np.abs(self.dynamics.flight.base_residual)))
 
     def strict_reasons(self, rules: FeasibilityRules) -> list[str]:
-        """The strict rules that depend on the plan only (toes, impulse, friction)."""
+        """The strict rules that depend on the plan only (toes, impulse, friction; the torso's
+        external torque, :func:`~biped_hill.torso.torso_reasons`; the stance knee's flexion,
+        :func:`~biped_hill.posture.posture_reasons`). Empty under the paper's rules."""
+        if not rules.strict:
+            return []
         plan, res = self.plan, self.plan.residuals
-        return strict_plan_reasons(
+        toes = strict_plan_reasons(
             rules,
             res.swing_toe_heights,
             np.concatenate([plan.stance.t, plan.flight.t]),
@@ -90,6 +102,8 @@ class PlannedGait:
             friction_ratio(self.dynamics.grf, self.weight),
             plan.stance.t,
         )
+        body = torso_reasons(rules, self.torso) if self.torso is not None else []
+        return toes + body + posture_reasons(rules, posture(plan))
 
     @property
     def lifts_off(self) -> bool:
@@ -123,4 +137,5 @@ def plan_gait(
     check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()
     plan = torso_plan(robot, plan_step(robot, gait, sampling, template))  # the torso held, or its pitch free
-    return PlannedGait.from_dynamics(plan, step_dynamics(robot, plan), sampling.pmb_count)
+    dynamics = step_dynamics(robot, plan)
+    return PlannedGait.from_dynamics(plan, dynamics, sampling.pmb_count, torso_load(robot, plan, dynamics))
