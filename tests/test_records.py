@@ -58,7 +58,7 @@ def _records():
 
 def test_the_reader_finds_the_records():
     records = {name: (n, kw) for name, n, kw in _records()}
-    assert records["plan.Plan"] == (13, True)
+    assert records["plan.Plan"] == (14, True)
     assert records["params.Sampling"] == (3, False)
     assert records["template.Template"][0] == 8  # memo is init=False: not counted
 

@@ -2,7 +2,7 @@
 <!--
   biped5: the planar 5-link running biped of biped_hill.
 
-  This variant, biped5_free.urdf, frees the torso's pitch (the command line's --torso free):
+  This variant, biped5_free.urdf, frees the torso's pitch (the command line's torso option, free):
   motion lies in the x-z plane (x forward, z up); the base is the translation of the hip E
   (prismatic base_x, then base_z) and the torso's pitch about it (revolute base_pitch, axis
   -y: positive counterclockwise in the side view, the torso leaning back). Locked at
