@@ -196,8 +196,8 @@ def test_free_torso_costs_and_json(robot, capsys):
     import json
 
     obj = json.loads(capsys.readouterr().out)
-    assert obj["torso"]["torso"] == "free" and obj["posture"]["leg_reference"] == "hip"
-    assert 1.0 < obj["torso"]["pitch"]["pitch_range_deg"] < 20.0
+    assert obj["torso_mode"] == "free" and obj["posture"]["leg_reference"] == "hip"
+    assert 1.0 < obj["pitch"]["pitch_range_deg"] < 20.0
     assert obj["torso"]["peak"] < 1e-9
     # --physical = this GaitParams, one tendon slack per muscle and the strict rules
     r = run_gait(

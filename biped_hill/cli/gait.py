@@ -161,19 +161,22 @@ def _write_exports(args, result, obj: dict) -> str:
 
 def body_dict(robot, result) -> dict:
     """The body's keys of the gait's JSON (issue 25): ``torso``, what the held torso needs
-    (TorsoLoad.to_dict), and ``posture``, the stance knee's flexion (Posture.to_dict)."""
+    (TorsoLoad.to_dict; zero to round-off for a free torso), ``posture``, the stance knee's flexion
+    (Posture.to_dict), ``torso_mode`` (held or free) and, for a free torso, ``pitch`` (PitchPlan.to_dict)."""
     from ..posture import posture
     from ..torso import torso_load
 
     planned = result.planned  # the plan and its inverse dynamics
     plan = planned.plan
-    torso = {"torso": plan.params.torso, **torso_load(robot, plan, planned.dynamics).to_dict()}
-    if plan.pitch is not None:  # the free torso's pitch (PitchPlan.to_dict)
-        torso["pitch"] = plan.pitch.to_dict()
-    return {
-        "torso": torso,
+    load = planned.torso or torso_load(robot, plan, planned.dynamics)
+    body = {
+        "torso": load.to_dict(),
         "posture": {**posture(plan).to_dict(), "leg_reference": plan.params.leg_reference},
+        "torso_mode": plan.params.torso,
     }
+    if plan.pitch is not None:  # the free torso's pitch (PitchPlan.to_dict)
+        body["pitch"] = plan.pitch.to_dict()
+    return body
 
 
 def _cmd_gait(args) -> int:
