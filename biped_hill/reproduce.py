@@ -338,6 +338,25 @@ def _costs_inputs(setup: _Setup, best) -> tuple:
     return paper, best.plain, torso
 
 
+def _torso_inputs(setup: _Setup, best) -> tuple:
+    """(the study optimum's GaitResult, its torso held; the paper's optimum under --physical's body:
+    COM anchor, clearance, upright posture, free torso, one tendon slack per muscle, strict rules)
+    for the report's "What holds the torso"."""
+    from dataclasses import replace
+
+    from .gait import run_gait
+    from .params import PHYSICAL, PHYSICAL_BODY, PHYSICAL_SLACK, FeasibilityRules, GaitParams, Geometry
+
+    theta_knee, l_ex, knee, hip = PAPER["optimum"]
+    gait = GaitParams.from_degrees(
+        theta_knee, anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"], **PHYSICAL_BODY
+    )
+    hill = replace(best.plain.hill, x_b0=None, slack=PHYSICAL_SLACK)
+    rules = FeasibilityRules(strict=True, mu=setup.rules.mu, max_strain=setup.rules.max_strain)
+    free = run_gait(gait, Geometry.from_degrees(l_ex, knee, hip), hill, setup.sampling, setup.robot, rules)
+    return best.plain, free
+
+
 def _write_report(out: Path, setup: _Setup, runs: dict, physical, found: _Found, studies, figs: dict) -> dict:
     """report.md, report.html and optimum.json; name -> path."""
     from dataclasses import asdict
@@ -365,6 +384,7 @@ def _write_report(out: Path, setup: _Setup, runs: dict, physical, found: _Found,
         physical=physical,
         summary=None if best is None else best.summary,
         costs=None if best is None else _costs_inputs(setup, best),
+        torso=None if best is None else _torso_inputs(setup, best),
     )
     files = {}
     md, page = to_markdown(blocks, out), to_html(blocks)

@@ -216,7 +216,7 @@ def torso_reasons(
     if load.peak > max_torque:
         phase = "flight" if load.peak_flight >= load.peak_stance else "stance"
         reasons.append(
-            f"the held torso needs an external torque of up to {load.peak:.4g} N m (in {phase}; "
+            f"the held torso needs an external torque of up to {load.peak:.4g} N m (in {phase}, "
             f"flight angular impulse {load.impulse_flight:.4g} N m s) above {max_torque:g} N m: "
             "the body does not keep its angular momentum"
         )

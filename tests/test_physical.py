@@ -234,7 +234,10 @@ def test_friction_rule_rejects_a_gait_that_needs_more_than_mu(robot, physical):
 def test_strain_rule_uses_the_tendon_strain_and_a_stiff_tendon_passes(robot, physical):
     """Table 1's soft tendon (k2 = 30 kN/m) stretches about 53 %: rejected. With k2 = 1 MN/m
     the --physical gait at the defaults passes every rule."""
-    reasons = physical.summary.infeasible_reasons
+    # the strict rules also reject the held torso and the crouched knee (issue 25): the body's reasons
+    body = [x for x in physical.summary.infeasible_reasons if "held torso" in x or "stance knee" in x]
+    assert len(body) == 2
+    reasons = [x for x in physical.summary.infeasible_reasons if x not in body]
     assert reasons and all("tendon strain" in x or "fibre strain" in x for x in reasons)
     st = physical.stance
     strain = (st.forces.kinematics.x_m - st.contractile.x_a - physical.x_b0) / physical.x_b0
@@ -244,9 +247,9 @@ def test_strain_rule_uses_the_tendon_strain_and_a_stiff_tendon_passes(robot, phy
     assert strain[k, 0] == pytest.approx(st.forces.tension[k, 0] / (3e4 * physical.x_b0[0]), rel=1e-9)
     # the fibre rule (issue 24) off: under the role slack the hip fibres strain 54-56 % whatever k2
     loose = run_gait(physical.gait, robot=robot, rules=replace(STRICT, max_strain=1.0, max_fibre_strain=1e5))
-    assert loose.summary.feasible
+    assert list(loose.summary.infeasible_reasons) == body
     stiff = run_gait(physical.gait, hill=HillParams(k2=1e6), robot=robot, rules=replace(STRICT, max_fibre_strain=1e5))
-    assert stiff.summary.feasible, stiff.summary.infeasible_reasons
+    assert list(stiff.summary.infeasible_reasons) == body
 
 
 def test_sweep_scoring_applies_the_same_strict_rules(robot, physical):
@@ -270,9 +273,14 @@ def test_physical_gait_json_meets_the_issue(capsys):
     assert out["min_stance_swing_toe_height"] >= 0.02
     assert out["min_swing_toe_height"] > -1e-12  # the flight ends with the toe on the ground
     assert out["touchdown_impulse"][1] >= -1e-9
-    assert out["feasible"] is False and all("tendon strain" in r for r in out["infeasible_reasons"])
+    # the strict rules (issue 25): the tendons stretch too far and the stance knee crouches
+    reasons = out["infeasible_reasons"]
+    assert out["feasible"] is False and all("tendon strain" in r or "stance knee" in r for r in reasons)
+    assert sum("stance knee" in r for r in reasons) == 1 and any("tendon strain" in r for r in reasons)
     assert main(["gait", "--physical", "--k2", "1e6", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["feasible"] is True
+    stiff = json.loads(capsys.readouterr().out)
+    assert stiff["feasible"] is False and len(stiff["infeasible_reasons"]) == 1
+    assert "stance knee" in stiff["infeasible_reasons"][0]
 
 
 def test_verification_of_the_physical_gait_lands_on_the_plan(robot, physical):
@@ -312,6 +320,7 @@ def test_optimize_reports_the_verdict_of_its_rules(capsys):
 
 
 def test_report_physical_column_names_the_optimum_and_the_reasons():
+    from biped_hill.analysis.grid import rejection_reasons
     from biped_hill.report import check_trends, physical_blocks, to_markdown
     from biped_hill.sweep import SweepGrid, run_sweep
 
@@ -324,8 +333,14 @@ def test_report_physical_column_names_the_optimum_and_the_reasons():
     stiff = run_sweep(SweepGrid.from_degrees(k2=(1e6,), **grid), few, jobs=1, **preset)
     md = to_markdown(physical_blocks(study, soft), Path("."))
     assert soft.n_feasible == 0 and "none feasible" in md and "tendon strain above the limit" in md
-    o = stiff.optimum
+    # stiff tendons under the strict rules: the sweep's held torso needs a torque and its stance knee crouches
     md = to_markdown(physical_blocks(study, stiff), Path("."))
+    assert stiff.n_feasible == 0 and "the held torso needs an external torque" in md and "stance knee flexes" in md
+    assert not any("; " in r for r, _ in rejection_reasons(stiff.dataset)), "a reason split in two"
+    # the paper's rules on the preset's plan: the column names the optimum and its trends
+    plain = run_sweep(SweepGrid.from_degrees(k2=(1e6,), **grid), few, jobs=1, anchor="com", clearance=0.02)
+    o, stiff = plain.optimum, plain
+    md = to_markdown(physical_blocks(study, plain), Path("."))
     assert o is not None and "{:g} deg, {:g} m".format(*o.point[:2]) in md and f"{o.cot_fh:.3f}" in md
     for trend in check_trends(stiff.dataset):
         assert f"| {trend.claim} |" in md and trend.verdict in md

@@ -208,3 +208,18 @@ def test_free_torso_costs_and_json(robot, capsys):
     )
     assert obj["cot_fh"] == r.summary.cot_fh and obj["cot_f"] == r.summary.cot_f
     assert obj["infeasible_reasons"] == list(r.summary.infeasible_reasons)
+
+
+def test_report_section_states_the_pitch_range(robot, free_gait):
+    from biped_hill.gait import muscle_layer
+    from biped_hill.report.blocks import Table
+    from biped_hill.report.torso import torso_section
+
+    free = muscle_layer(robot=robot, planned=free_gait)
+    held = muscle_layer(robot=robot, planned=plan_gait(robot, GaitParams(**PHYSICAL_BODY)))
+    blocks = torso_section(held, free)
+    table = next(b for b in blocks if isinstance(b, Table))
+    cells = {row[0]: row[1:] for row in table.rows}
+    p = np.degrees(free_gait.plan.pitch.pitch)
+    assert cells["torso pitch (deg)"] == ("0 (held)", f"{p.min():.2f} to {p.max():.2f}")
+    assert cells["torque on the torso, peak (N m)"][0] == f"{held.planned.torso.peak:.4g}"

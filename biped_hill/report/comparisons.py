@@ -73,7 +73,8 @@ def physical_section(cmp) -> list:
         "The physical column plans every gait with the multibody centre of mass on the template (exactly periodic, "
         "no touch-down impulse), a swing leg whose toe stays 2 cm above the ground in stance and both toes above "
         "the ground in flight until the planned touch-down, and rejects also ground penetration, a pulling "
-        "touch-down impulse, friction above mu and tendon strain above the limit. "
+        "touch-down impulse, friction above mu, tendon strain above the limit, a held torso that needs an external "
+        "torque and a stance knee flexed beyond 60 deg (sweeps plan the held torso and the template's posture). "
         + (f"Reasons for rejection on the grid: {why}." if why else "No gait of the grid is rejected.")
     )
     trends = [(a.claim, a.verdict, b.verdict) for a, b in cmp.trends]

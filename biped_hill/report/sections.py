@@ -33,6 +33,7 @@ from .comparisons import (
     physical_section,
 )
 from .text import fmt_gait, fmt_pct, fmt_point
+from .torso import torso_section
 
 
 def title_section(sweep) -> list:
@@ -311,6 +312,7 @@ def build_blocks(
     physical=None,
     summary=None,
     costs=None,
+    torso=None,
 ) -> list:
     """The report as a list of blocks (:mod:`biped_hill.report.blocks`).
 
@@ -321,7 +323,8 @@ def build_blocks(
     (name, COT, the gait it was taken at) rows; ``arrangements`` = ArrangementRow list;
     ``physical`` = the SweepResult of the physical preset (its section comes before the figures);
     ``summary`` = the optimum gait's Summary (default ``optimum_result.summary``; under another
-    arrangement than the paper's, its plan's facts with the arrangement's muscles).
+    arrangement than the paper's, its plan's facts with the arrangement's muscles); ``torso`` =
+    (held, free) GaitResults for "What holds the torso" (:mod:`biped_hill.report.torso`).
     """
     ds, opt = sweep.dataset, sweep.optimum
     blocks = title_section(sweep)
@@ -356,6 +359,7 @@ def build_blocks(
     elif not single:
         blocks += muscle_search_skipped(optimum_result.arrangement.name)
     blocks += [] if physical is None else physical_section(physical_comparison(sweep, physical))
+    blocks += [] if torso is None else torso_section(*torso)
     return blocks + figures_section(figures)
 
 
