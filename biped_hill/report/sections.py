@@ -36,6 +36,7 @@ from .comparisons import (
     physical_section,
 )
 from .text import fmt_gait, fmt_pct, fmt_point
+from .torso import torso_section
 
 
 def title_section(sweep) -> list:
@@ -319,6 +320,7 @@ def build_blocks(
     summary=None,
     costs=None,
     fair=None,
+    torso=None,
 ) -> list:
     """The report as a list of blocks (:mod:`biped_hill.report.blocks`).
 
@@ -331,7 +333,8 @@ def build_blocks(
     ``summary`` = the optimum gait's Summary (default ``optimum_result.summary``; under another
     arrangement than the paper's, its plan's facts with the arrangement's muscles); ``fair`` =
     (FairRow list, FairBudget) of :func:`~biped_hill.studies.fair_arrangement_study`, shown
-    instead of ``arrangements`` as the "Muscle arrangements" section.
+    instead of ``arrangements`` as the "Muscle arrangements" section; ``torso`` = (held, free)
+    GaitResults for "What holds the torso" (:mod:`biped_hill.report.torso`).
     """
     ds, opt = sweep.dataset, sweep.optimum
     blocks = title_section(sweep)
@@ -369,6 +372,7 @@ def build_blocks(
     elif not single:
         blocks += muscle_search_skipped(optimum_result.arrangement.name)
     blocks += [] if physical is None else physical_section(physical_comparison(sweep, physical))
+    blocks += [] if torso is None else torso_section(*torso)
     return blocks + figures_section(figures)
 
 
