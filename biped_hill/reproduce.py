@@ -399,6 +399,7 @@ def reproduce(
     cost_level="contractile",
     fig_format="png",
     dpi=None,
+    speed=None,
 ) -> Reproduction:
     """Run the study: sweeps, optimum, its verification, Figs. 6-12, the report (MD and HTML).
 
@@ -425,6 +426,8 @@ def reproduce(
     The figures are PNGs of ``dpi`` dots per inch (default 100; the report shows them);
     ``fig_format`` "pdf" or "svg" writes each also in that format beside its PNG
     (``files["figure_<name>_<format>"]``).
+    ``speed`` (m/s, :func:`~biped_hill.sweep.run_sweep`'s) runs every sweep at that average running
+    speed: the template's xd0 solved for it (each sweep's anchor and each template point its own).
     """
     from .costs import cost_pairs
     from .model import load_robot
@@ -450,6 +453,8 @@ def reproduce(
         cost=(cost, cost_level),
     )
     same = dict(jobs=jobs, progress=progress, scheduler=scheduler, clearance=clearance, rules=rules, urdf=urdf)
+    if speed is not None:  # only when given: the default call of run_sweep stays as it was
+        same["speed"] = speed
     files = {}
     with timed("sweeps"):
         main_costs = dict(costs=tuple(costs), cost=cost, cost_level=cost_level)

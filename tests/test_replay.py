@@ -189,7 +189,7 @@ def _run_cli(*args, **kw):
 
 def test_replay_command_leaves_no_server_behind():
     before = _servers()
-    proc = _run_cli("--wait", "0", "--speed", "4", "--samples", "60")
+    proc = _run_cli("--wait", "0", "--playback", "4", "--samples", "60")
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     assert "http://127.0.0.1:" in out
@@ -200,7 +200,7 @@ def test_replay_command_leaves_no_server_behind():
 def test_replay_without_a_browser_plays_anyway_and_stops_its_server():
     """No browser within --wait: a message, the animation, exit 0, no server left (was a ZMQError)."""
     before = _servers()
-    proc = _run_cli("--wait", "1", "--speed", "4", "--samples", "60")
+    proc = _run_cli("--wait", "1", "--playback", "4", "--samples", "60")
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     assert "Traceback" not in err and "ZMQError" not in err

@@ -22,8 +22,20 @@ def _physical_note(result) -> str:
     return "".join(f"; {p}" for p in parts)
 
 
-def _summary_rows(result) -> list[tuple[str, str, float | None]]:
-    """(quantity, this package's value, the paper's or None) of the summary table."""
+def _timing_rows(timing) -> list[tuple[str, str, float | None]]:
+    """The rows of a :class:`~biped_hill.speed.GaitTiming` in the summary table (none without one)."""
+    if timing is None:
+        return []
+    return [
+        ("average speed  [m/s]", f"{timing.speed:.4f}", None),
+        ("Froude number v^2/(g l)", f"{timing.froude:.4f}", None),
+        ("duty factor / step frequency  [Hz]", f"{timing.duty_factor:.4f} / {timing.step_frequency:.4f}", None),
+    ]
+
+
+def _summary_rows(result, timing=None) -> list[tuple[str, str, float | None]]:
+    """(quantity, this package's value, the paper's or None) of the summary table; with ``timing``
+    (:func:`gait_timing_of`) also the speed, Froude number, duty factor and step frequency."""
     s = result.summary
     return [
         ("PMB template COT", f"{s.cot_pmb:.4f}", PAPER["cot_pmb"]),
@@ -37,6 +49,7 @@ def _summary_rows(result) -> list[tuple[str, str, float | None]]:
         ("peak F_h 1-4  [N]", " ".join(f"{x:.0f}" for x in s.peak_fh), None),
         ("stance / flight time  [s]", f"{s.t_stance:.6f} / {s.t_flight:.6f}", None),
         ("step length  [m]", f"{s.step_length:.6f}", None),
+        *_timing_rows(timing),
         ("min swing-toe height  [m]", f"{s.min_swing_toe_height:.4f} at t = {s.min_swing_toe_height_time:.4f} s", None),
         *(
             [("min stance swing-toe height  [m]", f"{s.min_stance_swing_toe_height:.4f}", None)]
@@ -52,11 +65,19 @@ def _summary_rows(result) -> list[tuple[str, str, float | None]]:
     ]
 
 
-def format_summary(result) -> str:
-    """A readable summary of a :class:`~biped_hill.gait.GaitResult` with the paper's numbers beside ours."""
+def gait_timing_of(robot, result):
+    """The :class:`~biped_hill.speed.GaitTiming` of a gait's step (its template's, the robot's leg length)."""
+    from ..speed import gait_timing, leg_length
+
+    return gait_timing(result.planned.plan.template, leg_length(robot))
+
+
+def format_summary(result, timing=None) -> str:
+    """A readable summary of a :class:`~biped_hill.gait.GaitResult` with the paper's numbers beside ours
+    (and, with ``timing``, the step's speed and Froude number)."""
     s = result.summary
     inp = result.to_dict()["inputs"]
-    rows = _summary_rows(result)
+    rows = _summary_rows(result, timing)
     width = max(len(r[0]) for r in rows)
     lines = [
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
@@ -99,9 +120,9 @@ def format_muscles(result) -> str:
     return "\n".join(lines)
 
 
-def format_gait(result) -> str:
+def format_gait(result, timing=None) -> str:
     """The text output of ``biped-hill gait``: the summary table, then the per-muscle table."""
-    summary = format_summary(result)
+    summary = format_summary(result, timing)
     head, sep, verdict = summary.rpartition("\n\nfeasible")
     return f"{head}\n\n{format_muscles(result)}{sep}{verdict}"
 
@@ -172,6 +193,23 @@ def body_dict(robot, result) -> dict:
     }
 
 
+def speed_keys(args, timing) -> dict:
+    """The gait JSON's speed keys (issue 26): ``timing`` (GaitTiming.to_dict: speed, Froude number,
+    duty factor, step frequency, stance, flight and step time, step and leg length) and, when
+    --speed was given, ``asked_speed`` (m/s)."""
+    out = {"timing": timing.to_dict()}
+    if getattr(args, "speed", None) is not None:
+        out["asked_speed"] = float(args.speed)
+    return out
+
+
+def speed_attrs(args, timing) -> dict:
+    """gait.nc's speed attributes: ``speed`` and ``froude`` (numbers), ``timing`` (JSON) and, when
+    --speed was given, ``asked_speed``."""
+    keys = speed_keys(args, timing)
+    return {"speed": timing.speed, "froude": timing.froude, **{k: dumps(v) for k, v in keys.items()}}
+
+
 def _cmd_gait(args) -> int:
     from ..model import load_robot
 
@@ -179,14 +217,17 @@ def _cmd_gait(args) -> int:
     out = _check_outputs(args)  # before the work: the folders and files can be written
     robot = load_robot(args.urdf)
     result = _scored_gait(robot, args, inputs)
-    text = format_gait(result)
-    obj = {**result.to_dict(), **body_dict(robot, result), "version": __version__}
+    timing = gait_timing_of(robot, result)
+    text = format_gait(result, timing)
+    obj = {**result.to_dict(), **body_dict(robot, result), **speed_keys(args, timing), "version": __version__}
     if out is not None:
         from ..sweep import write_netcdf
         from ..timeseries import gait_dataset
 
         out.mkdir(parents=True, exist_ok=True)
-        path = write_netcdf(gait_dataset(result), out / "gait.nc")
+        ds = gait_dataset(result)
+        ds.attrs.update(speed_attrs(args, timing))
+        path = write_netcdf(ds, out / "gait.nc")
         obj["files"] = {"gait_nc": str(path)}
         text += f"\n\ntime series written to {path}"
     text += _write_exports(args, result, obj)

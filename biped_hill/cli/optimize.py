@@ -89,6 +89,10 @@ def _cmd_optimize(args) -> int:
     from ..model import load_robot
     from ..optimize import InertVariableWarning, MuscleEvaluator, inert_variables, sensitivity
 
+    if args.speed is not None and (args.free_template or "xd0" in (args.free or ())):
+        raise BipedHillError(
+            "--speed fixes xd0: it cannot be combined with a searched xd0 (--free-template, --free xd0)"
+        )
     inputs = _gait_work(args)
     _check_seed(args.seed)
     costs = _cost_inputs(args)
@@ -107,7 +111,10 @@ def _cmd_optimize(args) -> int:
         ev = MuscleEvaluator(robot, inputs["gait"], inputs["geometry"], inputs["sampling"], **arrangement)
         _save_figure(fig_sensitivity(sensitivity(ev, inputs["hill"]), opt), args.plot, args.dpi)
     if args.json:
-        print(dumps(opt.to_dict(__version__)))
+        obj = opt.to_dict(__version__)
+        if args.speed is not None:
+            obj["asked_speed"] = float(args.speed)
+        print(dumps(obj))
         return 0
     _print_optimum(args, inputs, opt, opt.summary)
     if tuple(opt.objective) != ("work", "contractile"):

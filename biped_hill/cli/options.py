@@ -239,6 +239,7 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
         groups[a.owner].add_argument(
             a.flag, *ALIASES.get(a.flag, ()), type=float, default=a.shown(a.default()), metavar=a.metavar, help=a.help
         )
+    _add_speed_option(groups["template"])
     _add_convention_option(groups["hill"])
     _add_slack_options(groups["hill"])
     _add_anchor_option(groups["gait"])
@@ -338,13 +339,43 @@ def _gait_inputs(args):
         Geometry(),
         base_hill,
     )
-    return dict(
-        gait=gait,
-        geometry=geometry,
-        hill=hill,
-        sampling=Sampling(samples=args.samples, pmb_samples=args.pmb_samples),
-        rules=rules,
+    sampling = Sampling(samples=args.samples, pmb_samples=args.pmb_samples)
+    return dict(gait=_gait_at_speed(args, gait, sampling), geometry=geometry, hill=hill, sampling=sampling, rules=rules)
+
+
+# ---------------------------------------------------------------------------- --speed (issue 26)
+def _add_speed_option(group, where: str = "") -> None:
+    group.add_argument(
+        "--speed",
+        type=float,
+        default=None,
+        metavar="M/S",
+        help="average forward running speed (step length over step time): sets xd0, the other template "
+        f"fields fixed{where}; not with --xd0",
     )
+
+
+def _check_speed(args) -> float | None:
+    """--speed (m/s) or None; refused with a given --xd0 (it sets xd0), before any work."""
+    from ..checks import check_range
+
+    if getattr(args, "speed", None) is None:
+        return None
+    xd0_axis = isinstance(getattr(args, "xd0", None), list)  # sweep and reproduce: an xd0 axis was given
+    if xd0_axis or "xd0" in getattr(args, "given", ()):
+        raise BipedHillError("--speed sets xd0: it cannot be combined with --xd0 (give one of them)")
+    return check_range("speed", args.speed, 0.0, None, unit="m/s")
+
+
+def _gait_at_speed(args, gait, sampling):
+    """The gait with the xd0 of --speed (biped_hill.speed.at_speed; the model of --urdf), or as given."""
+    speed = _check_speed(args)
+    if speed is None:
+        return gait
+    from ..model import load_robot
+    from ..speed import at_speed
+
+    return at_speed(speed, robot=load_robot(getattr(args, "urdf", None)), params=gait, sampling=sampling)
 
 
 # ---------------------------------------------------------------------------- the grid of sweep and reproduce
@@ -392,6 +423,7 @@ def _add_grid_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("grid (values or START:STOP:NUM; defaults: the paper's 108 gaits, Table 1 muscle)")
     for flag, _, _, unit, what in GRID_OPTIONS:
         g.add_argument(flag, *ALIASES.get(flag, ()), nargs="+", type=_grid_values, metavar=unit, help=what)
+    _add_speed_option(g, " (each template point of --zd0/--r0/--theta0 solves its own)")
     _add_convention_option(g)
     _add_anchor_option(g)
     _add_physical_options(p)

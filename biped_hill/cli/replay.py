@@ -39,25 +39,54 @@ def _check_outputs(args):
     return movie
 
 
+# --speed used to be the playback rate; it is the running speed now, as on every command
+SPEED_NOTE = (
+    "biped-hill replay: note: --speed is the average running speed in m/s (it sets xd0), as on every "
+    "command; the playback rate is --playback"
+)
+
+
+def _running_gait(args) -> dict:
+    """The gait options' inputs; --speed (the running speed) noted on stderr, and refused when
+    unreachable with a hint naming --playback (never read as the old playback rate)."""
+    import sys
+
+    from ..errors import ParameterError
+
+    if args.speed is None:
+        return _gait_work(args)
+    print(SPEED_NOTE, file=sys.stderr)
+    try:
+        return _gait_work(args)
+    except ParameterError as exc:
+        if exc.name != "speed":
+            raise
+        raise ParameterError(
+            "speed",
+            exc.value,
+            f"{exc.requirement} (--speed is the running speed; for a playback rate use --playback {args.speed:g})",
+        ) from None
+
+
 def _cmd_replay(args) -> int:
     from ..model import load_robot
     from ..replay import export_html, replay
 
     movie = _check_outputs(args)
-    inputs = _gait_work(args)
+    inputs = _running_gait(args)
     robot = load_robot(args.urdf)
     result = _scored_gait(robot, args, inputs)
     if movie:
         from ..replay import export_movie
 
-        path = export_movie(result, movie, robot, speed=args.speed, steps=args.steps)
+        path = export_movie(result, movie, robot, speed=args.playback, steps=args.steps)
         print(f"stick-figure animation written to {path}")
         return 0
     if args.html:
-        path = export_html(result, args.html, robot, speed=args.speed, steps=args.steps, loop=True)
+        path = export_html(result, args.html, robot, speed=args.playback, steps=args.steps, loop=True)
         print(f"self-contained animation written to {path}")
         return 0
-    replay(result, robot, speed=args.speed, loop=args.loop, steps=args.steps, wait_for_viewer=args.wait)
+    replay(result, robot, speed=args.playback, loop=args.loop, steps=args.steps, wait_for_viewer=args.wait)
     return 0
 
 
@@ -65,7 +94,9 @@ def add_options(p) -> None:
     """The options of ``biped-hill replay``."""
     _add_gait_options(p)
     _add_arrangement_options(p)
-    p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
+    p.add_argument(
+        "--playback", type=float, default=1.0, help="playback rate (1 = real time; --speed is the running speed)"
+    )
     p.add_argument("--loop", action="store_true", help="play until Ctrl-C")
     p.add_argument("--steps", type=int, default=1, help="consecutive steps, legs alternating")
     p.add_argument(

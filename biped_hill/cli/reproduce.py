@@ -16,6 +16,7 @@ from .options import (
     _add_cost_options,
     _add_grid_options,
     _add_urdf_option,
+    _check_speed,
     _cost_inputs,
     _grid_from,
     _physical_inputs,
@@ -82,6 +83,8 @@ def _recorded_sweep_file(out: Path) -> dict:
         recorded["clearance"] = json.loads(attrs["clearance"])
     if "rules" in attrs:
         recorded["rules"] = FeasibilityRules(**json.loads(attrs["rules"]))
+    if "speed" in attrs:
+        recorded["speed"] = float(attrs["speed"])
     if recorded["urdf"] is not None and not Path(recorded["urdf"]).is_file():
         raise BipedHillError(f"{out / 'sweep.nc'}: the reproduction's robot model {recorded['urdf']} no longer exists")
     return recorded
@@ -113,7 +116,7 @@ def _study(args) -> dict | None:
         if recorded is None:
             raise BipedHillError(f"{out}: no reproduction to resume (no {PARTIAL}/manifest.json, no sweep.nc)")
         _check_resume_options(args, recorded)
-        study = {k: recorded.get(k) for k in ("grid", "sampling", "anchor", "clearance", "rules", "urdf")}
+        study = {k: recorded.get(k) for k in ("grid", "sampling", "anchor", "clearance", "rules", "urdf", "speed")}
         study.update({k: recorded[k] for k in ("costs", "cost", "cost_level") if k in recorded})
         study["out"] = check_output_dir(out, "--resume")
         remove_stale_temporaries(study["out"])
@@ -124,13 +127,17 @@ def _study(args) -> dict | None:
         raise BipedHillError("reproduce needs --out DIR (or --resume DIR)")
     anchor, clearance, rules = _physical_inputs(args)
     costs = _cost_inputs(args)
+    speed = _check_speed(args)
     from ..model import load_robot
 
     load_robot(args.urdf)  # a bad model is refused before anything is created or computed
     out = check_output_dir(args.out, "--out")
-    return dict(
+    study = dict(
         grid=grid, sampling=sampling, anchor=anchor, clearance=clearance, rules=rules, urdf=args.urdf, out=out, **costs
     )
+    if speed is not None:
+        study["speed"] = speed
+    return study
 
 
 def _print_reproduction(rep, out: Path) -> None:

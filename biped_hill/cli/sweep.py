@@ -18,6 +18,7 @@ from .options import (
     _add_cost_options,
     _add_grid_options,
     _add_urdf_option,
+    _check_speed,
     _cost_inputs,
     _grid_from,
     _physical_inputs,
@@ -48,10 +49,11 @@ SWEEP_DEFINING = (
     "cost",
     "cost_level",
     "costs",
+    "speed",
 )
 
 
-def _defining_values(grid, sampling, anchor, clearance, rules, urdf, **costs) -> dict:
+def _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed=None, **costs) -> dict:
     """Each sweep-defining option's value (and the model's), to compare a resumed sweep's with."""
     return {
         **{attr: grid.to_dict().get(field_name) for _, attr, field_name, _, _ in GRID_OPTIONS},  # as given: deg
@@ -68,6 +70,7 @@ def _defining_values(grid, sampling, anchor, clearance, rules, urdf, **costs) ->
         "max_fibre_strain": rules,
         "physical": (anchor, clearance, rules),
         "urdf": urdf,
+        "speed": speed,
         **costs,
     }
 
@@ -109,7 +112,8 @@ def _check_resume_options(args, recorded: dict) -> None:
         "cost_level": recorded.get("cost_level", "contractile"),
         "costs": tuple(recorded.get("costs", ())),
     }
-    asked = _defining_values(grid, sampling, anchor, clearance, rules, urdf, **asked_costs)
+    speed = getattr(args, "speed", None)
+    asked = _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed, **asked_costs)
     had = _defining_values(
         recorded["grid"],
         recorded["sampling"],
@@ -117,6 +121,7 @@ def _check_resume_options(args, recorded: dict) -> None:
         recorded.get("clearance"),
         recorded.get("rules") or FeasibilityRules(),
         recorded["urdf"],
+        recorded.get("speed"),
         **had_costs,
     )
     for dest in sorted(given):
@@ -212,6 +217,7 @@ def _start(args):
     grid, sampling = _grid_from(args)
     anchor, clearance, rules = _physical_inputs(args)
     costs = _cost_inputs(args)
+    speed = _check_speed(args)
     out = check_output_dir(args.out, "--out")
     _final_files(out, ("sweep.nc", "sweep.csv", "sweep.json"))
     _refuse_finished(out, args.force)
@@ -226,6 +232,7 @@ def _start(args):
         anchor=anchor,
         clearance=clearance,
         rules=rules,
+        speed=speed,
         **costs,
     )
     return out, result

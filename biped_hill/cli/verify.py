@@ -107,7 +107,10 @@ def _cmd_verify(args) -> int:
 
         _save_figure(plot_verification(result, verification), args.plot, args.dpi)
     if args.json:
-        print(dumps(verify_json(verification, result)))
+        obj = verify_json(verification, result)
+        if args.speed is not None:
+            obj["asked_speed"] = float(args.speed)
+        print(dumps(obj))
     else:
         print(format_verification(verification, result))
         if args.plot:

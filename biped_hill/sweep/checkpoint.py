@@ -21,7 +21,7 @@ from .. import __version__
 from ..errors import CheckpointError, OutputError, error_line
 from ..files import atomic_write, remove_stale_temporaries
 from ..params import FeasibilityRules, Sampling, TemplateParams
-from .grid import PLAN_VARS, RESIDUALS, SweepGrid
+from .grid import PLAN_VARS, RESIDUALS, SPEED_VARS, SweepGrid
 
 if TYPE_CHECKING:
     from .tasks import _Task
@@ -40,7 +40,7 @@ def urdf_sha256(urdf) -> str | None:
 
 
 def _manifest(
-    grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None, costs=(), objective=None
+    grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None, costs=(), objective=None, speed=None
 ) -> dict:
     out = {
         "biped_hill_version": __version__,
@@ -62,6 +62,8 @@ def _manifest(
         out["costs"] = list(costs)
     if objective is not None and tuple(objective) != ("work", "contractile"):
         out["cost"], out["cost_level"] = objective
+    if speed is not None:  # the template is the one given; each plan point's xd0 is solved for it
+        out["speed"] = speed
     return out
 
 
@@ -197,6 +199,7 @@ def sweep_from_manifest(folder) -> dict:
             costs=tuple(m.get("costs", ())),
             cost=m.get("cost", "work"),
             cost_level=m.get("cost_level", "contractile"),
+            speed=m.get("speed"),
         )
     except (TypeError, ValueError) as exc:
         raise _damaged(mpath, error_line(exc)) from None
@@ -279,7 +282,7 @@ def _load_task(path: Path, task: _Task | None = None) -> dict:
         for k, shape in shapes.items():
             if k not in out or out[k].shape != shape:
                 raise ValueError(f"array {k} missing or of shape {getattr(out.get(k), 'shape', None)}, not {shape}")
-        if not set(out["plan"]) <= set(RESIDUALS) | set(PLAN_VARS):
+        if not set(out["plan"]) <= set(RESIDUALS) | set(PLAN_VARS) | set(SPEED_VARS):
             raise ValueError("unknown plan variables")
         if out["feasible"].dtype != bool or out["error"].dtype.kind != "U":
             raise ValueError("arrays of the wrong type")

@@ -53,6 +53,8 @@ PLAN_VARS = {
     "COT_joint": ("joint-level absolute-work cost of transport", "1"),
     "COT_PMB": ("template cost of transport", "1"),
 }
+# recorded per plan point only in a sweep at a running speed (run_sweep's ``speed``)
+SPEED_VARS = {"touchdown_xd0": ("touch-down speed xd0 that gives the sweep's running speed", "m/s")}
 
 
 # the axis fields of SweepGrid, in the declaration's order (that of the Dataset's dimensions)

@@ -20,7 +20,7 @@ from ..errors import BipedHillError
 from ..files import atomic_write
 from ..jsonio import dumps
 from ..params import Sampling, TemplateParams
-from .grid import GAIT_DIMS, PLAN_VARS, RESIDUALS, UNITS, SweepGrid, SweepResult
+from .grid import GAIT_DIMS, PLAN_VARS, RESIDUALS, SPEED_VARS, UNITS, SweepGrid, SweepResult
 
 if TYPE_CHECKING:
     from .tasks import _Task
@@ -48,14 +48,18 @@ def _attrs(
     rules,
     costs=(),
     objective=None,
+    speed=None,
 ) -> dict:
     """The Dataset's attributes; ``costs`` (the (model, level) pairs computed) and a non-default
-    ``objective`` (model, level) add ``costs`` and change ``optimum_rule`` (the default's stay as they were)."""
+    ``objective`` (model, level) add ``costs`` and change ``optimum_rule`` (the default's stay as they were);
+    a running ``speed`` (m/s) adds ``speed``."""
     extra = {}
     if costs:
         extra["costs"] = dumps([list(p) for p in costs])
     if objective is not None and tuple(objective) != DEFAULT_OBJECTIVE:
         extra["objective"] = dumps(list(objective))
+    if speed is not None:
+        extra["speed"] = float(speed)
     out = {
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
@@ -128,6 +132,8 @@ def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict, u
     names = muscle_names(grid, urdf)
     shape, n_plan = grid.shape, int(np.prod(grid.plan_shape))
     plan_vars = {name: np.full(n_plan, np.nan) for name in list(RESIDUALS) + list(PLAN_VARS)}
+    if "speed" in attrs:  # a sweep at a running speed: each plan point's solved xd0
+        plan_vars.update({name: np.full(n_plan, np.nan) for name in SPEED_VARS})
     for task, out in results:
         for name, value in out["plan"].items():
             plan_vars[name][task.k] = value
@@ -141,7 +147,7 @@ def _assemble(grid: SweepGrid, results: list[tuple[_Task, dict]], attrs: dict, u
         data_vars[name] = (dims, array.reshape(shape + extra), {"long_name": d, "units": u})
     plan_dims = tuple(a.dim for a in grid.plan_axes)
     for name, array in plan_vars.items():
-        d, u = RESIDUALS.get(name) or PLAN_VARS[name]
+        d, u = RESIDUALS.get(name) or PLAN_VARS.get(name) or SPEED_VARS[name]
         data_vars[name] = (plan_dims, array.reshape(grid.plan_shape), {"long_name": d, "units": u})
     return xr.Dataset(
         data_vars,
@@ -190,7 +196,8 @@ def tidy_table(ds):
     peaks = ds[["peak_tension", "peak_Fh"]].to_dataframe().unstack("muscle")
     peaks.columns = [f"{name}_{m}" for name, m in peaks.columns]
     df = df.merge(peaks.reset_index(), on=dims)
-    plan = ds[list(RESIDUALS) + list(PLAN_VARS)].to_dataframe().reset_index()
+    plan_names = list(RESIDUALS) + list(PLAN_VARS) + [v for v in SPEED_VARS if v in ds]
+    plan = ds[plan_names].to_dataframe().reset_index()
     df = df.merge(plan, on=list(ds["COT_PMB"].dims))
     rest = [c for c in df.columns if c not in first + list(RESIDUALS) + ["infeasible_reasons", "error"]]
     return df[first + list(RESIDUALS) + rest + ["infeasible_reasons", "error"]]

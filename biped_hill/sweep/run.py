@@ -41,6 +41,7 @@ def run_sweep(
     costs=(),
     cost: str = "work",
     cost_level: str = "contractile",
+    speed: float | None = None,
 ) -> SweepResult:
     """Run a sweep.
 
@@ -83,6 +84,12 @@ def run_sweep(
         ``work`` at ``contractile``, COT_Fh). A model undefined there (under the paper's Hill
         convention, every model but ``work`` and ``force-time`` at the contractile level) is
         refused before any work.
+    speed : float, optional
+        An average running speed, m/s (:func:`~biped_hill.speed.at_speed`): the template's xd0 is
+        solved for it (refused when unreachable, or with an xd0 axis in the grid), and each
+        template point of the swept template axes (zd0, r0, theta0) solves its own xd0, recorded
+        per plan point as ``touchdown_xd0``; the ``template`` attribute is the solved one and the
+        ``speed`` attribute the speed. None (the default): xd0 as given.
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
@@ -102,21 +109,24 @@ def run_sweep(
     start = time.perf_counter()
     if urdf is not None:  # recorded absolute: a resume from another folder finds the same file
         urdf = str(Path(urdf).absolute())
+    given = template  # the manifest's: a resumed sweep solves its speed again, bit for bit
+    if speed is not None:
+        template = _template_at_speed(speed, grid, template, sampling, urdf, anchor, clearance)
     solved = _shared_template(template, sampling, urdf)
-    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules, pairs)
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules, pairs, speed)
     # before the checkpoint is written: too much memory, or nothing that can be planned
     per_process = _check_memory(tasks, sampling, grid, jobs, scheduler)
     _check_plannable(grid, sampling, template, urdf, anchor, solved, clearance)
     folder = None if checkpoint is None else Path(checkpoint)
     done = []
     if folder is not None:
-        manifest = _manifest(grid, sampling, template, urdf, chunk, anchor, clearance, rules, costs, objective)
+        manifest = _manifest(grid, sampling, given, urdf, chunk, anchor, clearance, rules, costs, objective, speed)
         done = open_checkpoint(folder, manifest, tasks)
     remaining = [t for t in tasks if not any(t is d for d, _ in done)]
     workers = worker_count(jobs, remaining, scheduler, per_process)
     results = done + _execute_tasks(grid, tasks, done, remaining, workers, folder, scheduler, progress, anchor)
     results.sort(key=lambda r: (r[0].k, r[0].g0))
-    attrs = _attrs(grid, sampling, template, urdf, anchor, clearance, rules, pairs, objective)
+    attrs = _attrs(grid, sampling, template, urdf, anchor, clearance, rules, pairs, objective, speed)
     ds = _assemble(grid, results, attrs, urdf)
     return SweepResult(
         dataset=ds,
@@ -163,6 +173,17 @@ def _check_plannable(grid: SweepGrid, sampling, template, urdf, anchor, solved, 
     n = len(grid.theta_knee)
     where = "the grid's theta_knee" if n == 1 else f"each of the grid's {n} theta_knee values"
     raise PlanError(f"{first} (at {where}: no gait of the sweep can be planned)") from None
+
+
+def _template_at_speed(speed, grid: SweepGrid, template, sampling, urdf, anchor, clearance) -> TemplateParams:
+    """The sweep's template with the xd0 of the running ``speed`` (ParameterError in one line when
+    unreachable, or when the grid sweeps xd0 itself)."""
+    from ..speed import at_speed
+
+    if grid.xd0 is not None:
+        raise ParameterError("speed", speed, "sets xd0: it cannot be combined with an xd0 axis")
+    gait = GaitParams(template=template, anchor=anchor, clearance=clearance)
+    return at_speed(speed, robot=_robot(urdf), params=gait, sampling=sampling).template
 
 
 def _shared_template(template: TemplateParams, sampling: Sampling, urdf):

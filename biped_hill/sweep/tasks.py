@@ -100,6 +100,7 @@ class _Task:
     clearance: float | None = None
     rules: FeasibilityRules = field(default_factory=FeasibilityRules)
     costs: tuple = ()  # (model, level) pairs to add as COT_<level>_<model> (biped_hill.costs.cost_pairs)
+    speed: float | None = None  # a running speed, m/s: each template point's xd0 solved for it
 
     @property
     def name(self) -> str:
@@ -218,6 +219,8 @@ def _run_task(task: _Task) -> dict:
     try:
         point = grid.plan_points()[task.k]
         template = space.template_of(point, task.template)
+        if task.speed is not None and template != task.template:  # its own xd0 for the speed
+            template = _at_speed(robot, task, template)
         solved = task.solved if template == task.template else None  # a template point solves its own
         planned = _planned(point["theta_knee"], task.sampling, template, task.urdf, task.anchor, solved, task.clearance)
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
@@ -225,6 +228,8 @@ def _run_task(task: _Task) -> dict:
         out["environment"] = isinstance(exc, ENVIRONMENT_ERRORS)
         return out
     out["plan"] = _plan_values(planned)
+    if task.speed is not None:
+        out["plan"]["touchdown_xd0"] = template.xd0
     geos = grid.geometry_batch()[task.g0 : task.g1]
     for h, hill in enumerate(grid.hill_params()):
         for idx, sc in _score_parts(robot, planned, geos, hill, task, out, h):
@@ -232,13 +237,23 @@ def _run_task(task: _Task) -> dict:
     return out
 
 
+def _at_speed(robot, task: _Task, template: TemplateParams) -> TemplateParams:
+    """``template`` (a template point of the sweep) with the xd0 that gives the task's running speed,
+    its other fields fixed (:func:`biped_hill.speed.at_speed`; ParameterError when unreachable)."""
+    from ..speed import at_speed
+
+    gait = GaitParams(template=template, anchor=task.anchor, clearance=task.clearance)
+    return at_speed(task.speed, robot=robot, params=gait, sampling=task.sampling).template
+
+
 def _tasks(
-    grid, sampling, template, urdf, chunk, anchor, solved=None, clearance=None, rules=None, costs=()
+    grid, sampling, template, urdf, chunk, anchor, solved=None, clearance=None, rules=None, costs=(), speed=None
 ) -> list[_Task]:
     n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
     rules = rules or FeasibilityRules()
+    common = (grid, sampling, template, urdf, anchor, solved, clearance, rules, costs, speed)
     return [
-        _Task(k, g0, min(g0 + chunk, n_geo), grid, sampling, template, urdf, anchor, solved, clearance, rules, costs)
+        _Task(k, g0, min(g0 + chunk, n_geo), *common)
         for k in range(len(grid.plan_points()))
         for g0 in range(0, n_geo, chunk)
     ]
