@@ -109,8 +109,7 @@ def inverse_dynamics(
         if with_rate:
             dtau_dq[i], dtau_dv[i], mass[i] = pin.computeRNEADerivatives(model, data, q[i], v[i], a[i])
             b[i] = data.tau
-            if frame_id is not None:
-                pin.computeJointJacobiansTimeVariation(model, data, q[i], v[i])
+            if frame_id is not None:  # the RNEA derivatives' forward pass has set data.J and data.dJ
                 jac[i] = pin.getFrameJacobian(model, data, frame_id, LWA)
                 djac[i] = pin.getFrameJacobianTimeVariation(model, data, frame_id, LWA)
         else:

@@ -101,7 +101,10 @@ class Template:
         return cache[key]
 
     def _stance_state(self, t: np.ndarray) -> tuple[jets.Jet, jets.Jet]:
-        x, xd = self._solution(t)
+        dense = self.memo.get("dense")
+        if dense is None:
+            dense = self.memo["dense"] = _Dense(self._solution)
+        x, xd = dense(t)
         x0 = jets.Jet([x, xd])
         xdd0 = self._xddot(jets.Jet([x]), jets.Jet([xd])).value
         # d/dt of x'' = F(x, x') with x' and x'' known: an order-1 jet of F
@@ -136,6 +139,43 @@ class Template:
         r = self.leg_length(t)
         power = self.leg_force(t) * r.d[1]
         return absolute_work(t, power) / (self.mass * self.params.g * self.step_length)
+
+
+class _Dense:
+    """scipy's DOP853 dense output (an OdeSolution of Dop853DenseOutput segments) evaluated at many
+    times in one vectorized pass: each time's segment as OdeSolution picks it, then the segment's
+    polynomial by the same operations in the same order, elementwise (so the same bits as
+    ``OdeSolution(t)``, without a Python call per segment)."""
+
+    def __init__(self, solution):
+        segs = solution.interpolants
+        self.ts_sorted, self.side, self.n = solution.ts_sorted, solution.side, solution.n_segments
+        if not solution.ascending or any(type(s).__name__ != "Dop853DenseOutput" for s in segs):
+            self.solution = solution  # not the layout this pass reproduces: scipy's own evaluation
+            return
+        self.solution = None
+        self.t_old = np.array([s.t_old for s in segs])
+        self.h = np.array([s.h for s in segs])
+        self.y_old = np.stack([s.y_old for s in segs])  # (segments, 2)
+        self.F = np.stack([s.F for s in segs])  # (segments, 7, 2)
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """(x, xdot) at the times ``t`` (1-D), shape (2, n)."""
+        if self.solution is not None:
+            return self.solution(t)
+        seg = np.searchsorted(self.ts_sorted, t, side=self.side) - 1
+        np.clip(seg, 0, self.n - 1, out=seg)
+        x = ((t - self.t_old[seg]) / self.h[seg])[:, None]
+        F = self.F[seg]
+        y = np.zeros((len(t), self.y_old.shape[1]))
+        for i in range(F.shape[1]):
+            y += F[:, F.shape[1] - 1 - i]
+            if i % 2 == 0:
+                y *= x
+            else:
+                y *= 1 - x
+        y += self.y_old[seg]
+        return y.T
 
 
 def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> Template:
