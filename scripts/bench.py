@@ -9,7 +9,11 @@ reproduction (``reproduce``) phase by phase, figures drawn in worker processes a
 same run drawing them one after another in this process, (f) issue 15's targets: the whole
 default ``biped-hill sweep`` command against an independent vectorized NumPy implementation's
 compute of the same 108 gaits (scripts/numpy_sweep.py, checked against run_sweep in the same
-run), and 10^5 gaits through run_sweep on 2 cores (``--targets-only`` runs this section alone).
+run), and 10^5 gaits through run_sweep on 2 cores (``--targets-only`` runs this section alone),
+(g) issue 26's target: one gait with a new template and a new swing knee at the default samples,
+stage by stage, against the same code path as it was before this round (scipy's dense output per
+segment, a second Jacobian pass per stance sample) measured in the same run, and a population of
+gaits sharing one template against each its own, and ``at_speed`` (``--gait-only`` runs it alone).
 
 The naive baseline is what the code looked like before it was made fast: every gait from
 scratch (its own template), the inverse dynamics as a plain Python loop over time
@@ -121,10 +125,14 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
     p.add_argument("--targets-fine", type=int, default=30, help="values per geometry axis in (f): 4 x N^3 gaits (30)")
     p.add_argument("--targets-only", action="store_true", help="run section (f), issue 15's targets, alone")
+    p.add_argument("--gait-only", action="store_true", help="run section (g), issue 26's one-gait target, alone")
     args = p.parse_args(argv)
     if args.quick:
         args.fine, args.repeat, args.samples = 4, 1, 40
         args.targets_fine = 4
+    if args.gait_only:
+        bench_new_template(args.samples if args.quick else Sampling().samples, args.repeat * 4)
+        return 0
     if args.targets_only:
         bench_targets(args.samples if args.quick else Sampling().samples, args.targets_fine, args.jobs, args.repeat)
         return 0
@@ -252,6 +260,9 @@ def main(argv=None) -> int:
 
     # (f) issue 15's targets, at the command's default samples
     bench_targets(args.samples if args.quick else Sampling().samples, args.targets_fine, args.jobs, args.repeat)
+
+    # (g) issue 26's target, at the command's default samples
+    bench_new_template(args.samples if args.quick else Sampling().samples, args.repeat * 4)
     return 0
 
 
@@ -408,6 +419,123 @@ def bench_targets(samples: int, fine_n: int, jobs, repeat: int) -> None:
     )
     end_load = os.getloadavg()
     print(f"  load average {end_load[0]:.2f} / {end_load[1]:.2f} at the end (this machine is shared)")
+
+
+class _PinBefore:
+    """Pinocchio as biped_hill.contact called it before this round: a stance sample's frame Jacobians
+    after a second pass (computeJointJacobiansTimeVariation) instead of the RNEA derivatives' own."""
+
+    def __getattr__(self, name):
+        return getattr(pin, name)
+
+    def computeRNEADerivatives(self, model, data, q, v, a):  # noqa: N802 (Pinocchio's name)
+        self._qv = (q, v)
+        return pin.computeRNEADerivatives(model, data, q, v, a)
+
+    def getFrameJacobian(self, model, data, frame_id, ref):  # noqa: N802
+        pin.computeJointJacobiansTimeVariation(model, data, *self._qv)
+        return pin.getFrameJacobian(model, data, frame_id, ref)
+
+
+class _before_round:
+    """The one-gait code path as it was before issue 26's round (the same numbers, bit for bit)."""
+
+    def __enter__(self):
+        import biped_hill.contact as contact
+        import biped_hill.template as template
+
+        class ScipyDense:  # scipy's OdeSolution, one call per segment
+            def __init__(self, solution):
+                self.solution = solution
+
+            def __call__(self, t):
+                return self.solution(t)
+
+        self.saved = (contact.pin, template._Dense)
+        contact.pin, template._Dense = _PinBefore(), ScipyDense
+        return self
+
+    def __exit__(self, *exc):
+        import biped_hill.contact as contact
+        import biped_hill.template as template
+
+        contact.pin, template._Dense = self.saved
+
+
+def _cpu_best(fn, repeat: int) -> float:
+    """Best CPU time of ``repeat`` calls, s (steadier than wall time on a shared machine)."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return min(times)
+
+
+def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None:
+    """(g) One gait with a new template and a new swing knee (nothing cached), stage by stage,
+    this code against the code path before this round in the same run (best CPU time of ``repeat``)."""
+    from dataclasses import replace
+
+    from biped_hill.dynamics import step_dynamics
+    from biped_hill.speed import at_speed
+
+    robot, base = load_robot(), GaitParams()
+    sampling = Sampling(samples=samples)
+    counter = itertools.count(1)
+
+    def new_gait():  # a template and a swing knee no run has seen (nothing remembered)
+        e = next(counter) * 1e-9
+        tp = replace(base.template, xd0=base.template.xd0 * (1 + e))
+        return replace(base, theta_knee=base.theta_knee + e, template=tp)
+
+    planned_base, plan_base = plan_gait(robot, base, sampling), plan_step(robot, base, sampling)
+    stages = {
+        "template ODE (solve_template, DOP853 rtol 1e-12)": lambda: solve_template(new_gait().template, robot.mass),
+        "plan_step (template, stance, impact map, flight)": lambda: plan_step(robot, new_gait(), sampling),
+        "step dynamics (Pinocchio, both phases)": lambda: step_dynamics(robot, plan_base),
+        "plan_gait (plan, dynamics, COT_PMB, COT_joint)": lambda: plan_gait(robot, new_gait(), sampling),
+        "muscle layer (sharing, Hill, costs, verdict)": lambda: muscle_layer(robot, planned_base),
+        "run_gait: one new gait end to end": lambda: run_gait(gait=new_gait(), sampling=sampling, robot=robot),
+    }
+    one = run_gait(gait=base, sampling=sampling, robot=robot).summary
+    with _before_round():
+        old = run_gait(gait=base, sampling=sampling, robot=robot).summary
+    assert (one.cot_fh, one.cot_f, one.cot_pmb) == (old.cot_fh, old.cot_f, old.cot_pmb), "the two paths differ"
+    print(
+        f"(g) issue 26's target: one gait with a new template and a new swing knee, {samples} samples per phase, "
+        f"best CPU time of {repeat} (load average {os.getloadavg()[0]:.2f}); the same bits as before this round"
+    )
+    print(f"  {'stage':<56s} {'now':>10s} {'before':>12s}   ratio")
+    for label, fn in stages.items():
+        fn()
+        now = _cpu_best(fn, repeat)
+        with _before_round():
+            fn()
+            before = _cpu_best(fn, repeat)
+        tail = ""
+        if label.startswith("run_gait"):
+            tail = f"   target <= {target * 1e3:g} ms: {'met' if now <= target else 'NOT met'} ({now / target:.1f}x it)"
+        print(f"  {label:<56s} {now * 1e3:7.2f} ms {before * 1e3:9.2f} ms   {before / now:5.2f}x{tail}")
+    # a population: P gaits of one template (different swing knees) against each its own template
+    P = 8
+    knees = [base.theta_knee + 0.01 * k for k in range(P)]
+
+    def shared():
+        tp = solve_template(new_gait().template, robot.mass)
+        return [plan_gait(robot, replace(base, theta_knee=k, template=tp.params), sampling, tp) for k in knees]
+
+    def own():
+        return [plan_gait(robot, replace(new_gait(), theta_knee=k), sampling) for k in knees]
+
+    t_shared, t_own = _cpu_best(shared, max(1, repeat // 4)), _cpu_best(own, max(1, repeat // 4))
+    print(
+        f"  {f'a population of {P} plans sharing one template':<56s} {t_shared / P * 1e3:7.2f} ms "
+        f"{t_own / P * 1e3:9.2f} ms   {t_own / t_shared:5.2f}x (per plan; 'before': each its own template)"
+    )
+    speeds = iter(np.linspace(2.5, 4.5, 10**4))
+    t_speed = _cpu_best(lambda: at_speed(float(next(speeds)), robot=robot), max(1, repeat // 4))
+    print(f"  {'at_speed (xd0 for an average speed, Brent on the template)':<56s} {t_speed * 1e3:7.2f} ms")
 
 
 if __name__ == "__main__":

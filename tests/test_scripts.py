@@ -30,6 +30,9 @@ def test_bench_quick_runs_and_prints_every_figure():
         "NumPy baseline against run_sweep",
         "the NumPy compute (target < 0.7x",
         "target < 5 s",
+        "(g) issue 26's target",
+        "run_gait: one new gait end to end",
+        "sharing one template",
     ):
         assert label in proc.stdout, label
 
