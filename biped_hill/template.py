@@ -210,20 +210,25 @@ def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> 
     )
     b = np.array([z0, zd0 / xd0, -g / xd0**2])
     coefficients = np.linalg.solve(a, b)
-    a2, a1, a0 = coefficients
+    # Python floats in the right-hand side: the same IEEE operations (and libm's pow) as NumPy's
+    # scalars, without their per-operation overhead (the ODE calls it some 400 times)
+    a2, a1, a0 = (float(c) for c in coefficients)
+    x0, g = float(x0), float(g)
+    array = np.array
 
     def rhs(_t, y):
-        x, xd = y
+        x, xd = y.tolist()
         f = a2 * x**4 + a1 * x**2 + a0
         f1 = 4 * a2 * x**3 + 2 * a1 * x
         f2 = 12 * a2 * x**2 + 2 * a1
-        return [xd, x * (f2 * xd * xd + g) / (f - x * f1)]
+        return array((xd, x * (f2 * xd * xd + g) / (f - x * f1)))
 
     def take_off(_t, y):
-        return y[0] + x0
+        return float(y[0]) + x0
 
     def ground(_t, y):
-        return a2 * y[0] ** 4 + a1 * y[0] ** 2 + a0
+        x = float(y[0])
+        return a2 * x**4 + a1 * x**2 + a0
 
     take_off.terminal = True
     take_off.direction = 1.0
