@@ -4,7 +4,8 @@ The template fixes a step's timing: stance ``t_stance``, flight ``t_flight = 2 |
 step length ``L = 2 |x0| + xd0 t_flight``. The average forward speed is ``L / (t_stance +
 t_flight)``. With the touch-down leg (r0, theta0) and the vertical touch-down speed zd0 fixed,
 it rises monotonically with the horizontal touch-down speed xd0, which :func:`at_speed` solves
-for (Brent's method on the template alone; no multibody plan is needed).
+for on the template alone (no multibody plan is needed): secant steps from a model of the stance
+time (about four templates), else Brent's method on a bracket.
 
 :func:`gait_timing` gives the numbers a locomotion researcher compares gaits by: speed, Froude
 number ``v^2 / (g l)`` with ``l`` the leg length (thigh + shank), duty factor (one foot's
@@ -101,12 +102,15 @@ class _SpeedOf:
     def gait(self, xd0: float) -> GaitParams:
         return replace(self.params, template=replace(self.params.template, xd0=float(xd0)))
 
-    def __call__(self, xd0: float) -> float | None:
+    def solve(self, xd0: float) -> Template | None:
         try:
-            template = solve_template(template_params(self.robot, self.gait(xd0)), self.robot.mass, self.rtol)
+            return solve_template(template_params(self.robot, self.gait(xd0)), self.robot.mass, self.rtol)
         except PlanError:
             return None
-        return mean_speed(template)
+
+    def __call__(self, xd0: float) -> float | None:
+        template = self.solve(xd0)
+        return None if template is None else mean_speed(template)
 
 
 def speed_range(robot: Robot | None = None, params: GaitParams | None = None, sampling: Sampling | None = None):
@@ -169,7 +173,12 @@ def at_speed(
     of = _SpeedOf(robot, params, sampling)
     lo_bound, hi_bound = XD0_RANGE
     x = params.template.xd0
-    v = of(x)
+    first = of.solve(x)
+    if first is not None:  # the fast route: a model of the stance time, then secant steps
+        xd0 = _secant(of, first, speed)
+        if xd0 is not None:
+            return of.gait(xd0)
+    v = None if first is None else mean_speed(first)
     if v is None:  # below the plannable interval of xd0 (the hip path reaches the ground)
         x = _lowest_plannable(of, x, hi_bound, rtol=1e-6)
         v = None if x is None else of(x)
@@ -207,6 +216,46 @@ def at_speed(
 
     xd0 = brentq(lambda x: _value(of, x) - speed, a, b, xtol=1e-14, rtol=4 * math.ulp(1.0), maxiter=200)
     return of.gait(xd0)
+
+
+#: The secant route's stopping tolerance on the speed (relative): the template's own error (its ODE at
+#: rtol 1e-12) is below it, and Brent's bracketed search takes over when the route does not reach it.
+SECANT_RTOL = 2e-13
+SECANT_STEPS = 8
+
+
+def _predicted_xd0(template: Template, speed: float) -> float:
+    """The xd0 that gives ``speed`` if the stance time scaled as 1 / xd0 from ``template``'s (the
+    step length's flight part is exact): the root of t_f x^2 + (2 |x0| - V t_f) x - V t_s xd0 = 0."""
+    tp = template.params
+    t_f, c, reach = template.t_flight, template.t_stance * tp.xd0, 2.0 * abs(tp.x0)
+    if t_f == 0.0:
+        return speed * c / reach
+    b = reach - speed * t_f
+    return (-b + math.sqrt(b * b + 4.0 * t_f * speed * c)) / (2.0 * t_f)
+
+
+def _secant(of: _SpeedOf, first: Template, speed: float) -> float | None:
+    """xd0 of ``speed`` by secant steps from ``first``'s xd0 and the model's prediction, to
+    SECANT_RTOL; None when a step leaves the plannable xd0 or the steps do not converge (the
+    caller then brackets and runs Brent's method)."""
+    lo, hi = XD0_RANGE
+    x_a, v_a = first.params.xd0, mean_speed(first)
+    if abs(v_a - speed) <= SECANT_RTOL * speed:
+        return x_a
+    x_b = _predicted_xd0(first, speed)
+    for _ in range(SECANT_STEPS):
+        if not (lo <= x_b <= hi) or x_b == x_a:
+            return None
+        v_b = of(x_b)
+        if v_b is None:
+            return None
+        if abs(v_b - speed) <= SECANT_RTOL * speed:
+            return x_b
+        if v_b == v_a:
+            return None
+        x_a, v_a, x_b = x_b, v_b, x_b + (speed - v_b) * (x_b - x_a) / (v_b - v_a)
+    return None
 
 
 def _lowest_plannable(of: _SpeedOf, bad: float, good: float, rtol: float = 1e-6) -> float | None:

@@ -188,3 +188,19 @@ def test_sweep_command_records_the_speed_and_resumes_it(capsys, tmp_path):
     folder.mkdir()
     (folder / "manifest.json").write_text(json.dumps(m))
     assert sweep_from_manifest(folder)["speed"] == 3.4
+
+
+@pytest.mark.parametrize("speed", [0.8, 2.5, 4.0, 7.0])
+def test_the_secant_route_and_brent_agree(robot, speed, monkeypatch):
+    """at_speed's fast route (secant steps from a stance-time model) against its bracketed Brent search."""
+    import biped_hill.speed as sp
+    from biped_hill.speed import at_speed, mean_speed
+    from biped_hill.template import solve_template
+
+    gait = GaitParams(template=TemplateParams(r0=0.8, theta0=0.4))
+    fast = at_speed(speed, robot=robot, params=gait).template
+    monkeypatch.setattr(sp, "_secant", lambda *a: None)
+    brent = at_speed(speed, robot=robot, params=gait).template
+    assert fast.xd0 == pytest.approx(brent.xd0, rel=1e-11), f"xd0 at {speed} m/s"
+    for tp in (fast, brent):
+        assert mean_speed(solve_template(tp, robot.mass)) == pytest.approx(speed, rel=1e-12)
