@@ -437,11 +437,55 @@ class _PinBefore:
         return pin.getFrameJacobian(model, data, frame_id, ref)
 
 
+def _solve_template_before(params, mass, rtol=1e-12):
+    """solve_template as it was before issue 26's round: its right-hand side on NumPy scalars."""
+    from scipy.integrate import solve_ivp
+
+    from biped_hill.template import Template
+
+    p = params
+    x0, z0, xd0, zd0, g = p.x0, p.z0, p.xd0, p.zd0, p.g
+    a = np.array([[x0**4, x0**2, 1.0], [4 * x0**3, 2 * x0, 0.0], [12 * x0**2, 2.0, 0.0]])
+    coefficients = np.linalg.solve(a, np.array([z0, zd0 / xd0, -g / xd0**2]))
+    a2, a1, a0 = coefficients
+
+    def rhs(_t, y):
+        x, xd = y
+        f = a2 * x**4 + a1 * x**2 + a0
+        f1 = 4 * a2 * x**3 + 2 * a1 * x
+        f2 = 12 * a2 * x**2 + 2 * a1
+        return [xd, x * (f2 * xd * xd + g) / (f - x * f1)]
+
+    def take_off(_t, y):
+        return y[0] + x0
+
+    def ground(_t, y):
+        return a2 * y[0] ** 4 + a1 * y[0] ** 2 + a0
+
+    take_off.terminal, take_off.direction, ground.terminal, ground.direction = True, 1.0, True, -1.0
+    horizon = 20.0 * abs(x0) / xd0 + 1.0
+    events = (take_off, ground)
+    sol = solve_ivp(rhs, (0.0, horizon), [x0, xd0], "DOP853", rtol=rtol, atol=rtol, dense_output=True, events=events)
+    assert sol.status == 1 and len(sol.t_events[0]) == 1, "the benchmark's gaits all plan"
+    t_flight = 2.0 * abs(zd0) / g
+    return Template(
+        params=p,
+        mass=float(mass),
+        coefficients=coefficients,
+        t_stance=float(sol.t_events[0][0]),
+        t_flight=t_flight,
+        step_length=2.0 * abs(x0) + xd0 * t_flight,
+        _solution=sol.sol,
+        rtol=float(rtol),
+    )
+
+
 class _before_round:
     """The one-gait code path as it was before issue 26's round (the same numbers, bit for bit)."""
 
     def __enter__(self):
         import biped_hill.contact as contact
+        import biped_hill.plan as plan
         import biped_hill.template as template
 
         class ScipyDense:  # scipy's OdeSolution, one call per segment
@@ -451,15 +495,16 @@ class _before_round:
             def __call__(self, t):
                 return self.solution(t)
 
-        self.saved = (contact.pin, template._Dense)
-        contact.pin, template._Dense = _PinBefore(), ScipyDense
+        self.saved = (contact.pin, template._Dense, plan.solve_template)
+        contact.pin, template._Dense, plan.solve_template = _PinBefore(), ScipyDense, _solve_template_before
         return self
 
     def __exit__(self, *exc):
         import biped_hill.contact as contact
+        import biped_hill.plan as plan
         import biped_hill.template as template
 
-        contact.pin, template._Dense = self.saved
+        contact.pin, template._Dense, plan.solve_template = self.saved
 
 
 def _cpu_best(fn, repeat: int) -> float:
@@ -477,6 +522,7 @@ def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None
     this code against the code path before this round in the same run (best CPU time of ``repeat``)."""
     from dataclasses import replace
 
+    import biped_hill.plan as plan_module
     from biped_hill.dynamics import step_dynamics
     from biped_hill.speed import at_speed
 
@@ -491,17 +537,20 @@ def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None
 
     planned_base, plan_base = plan_gait(robot, base, sampling), plan_step(robot, base, sampling)
     stages = {
-        "template ODE (solve_template, DOP853 rtol 1e-12)": lambda: solve_template(new_gait().template, robot.mass),
+        "template ODE (solve_template, DOP853 rtol 1e-12)": lambda: plan_module.solve_template(
+            new_gait().template, robot.mass
+        ),
         "plan_step (template, stance, impact map, flight)": lambda: plan_step(robot, new_gait(), sampling),
         "step dynamics (Pinocchio, both phases)": lambda: step_dynamics(robot, plan_base),
         "plan_gait (plan, dynamics, COT_PMB, COT_joint)": lambda: plan_gait(robot, new_gait(), sampling),
         "muscle layer (sharing, Hill, costs, verdict)": lambda: muscle_layer(robot, planned_base),
         "run_gait: one new gait end to end": lambda: run_gait(gait=new_gait(), sampling=sampling, robot=robot),
     }
-    one = run_gait(gait=base, sampling=sampling, robot=robot).summary
-    with _before_round():
-        old = run_gait(gait=base, sampling=sampling, robot=robot).summary
-    assert (one.cot_fh, one.cot_f, one.cot_pmb) == (old.cot_fh, old.cot_f, old.cot_pmb), "the two paths differ"
+    for gait in (base, new_gait()):
+        one = run_gait(gait=gait, sampling=sampling, robot=robot).summary
+        with _before_round():
+            old = run_gait(gait=gait, sampling=sampling, robot=robot).summary
+        assert (one.cot_fh, one.cot_f, one.cot_pmb) == (old.cot_fh, old.cot_f, old.cot_pmb), "the two paths differ"
     print(
         f"(g) issue 26's target: one gait with a new template and a new swing knee, {samples} samples per phase, "
         f"best CPU time of {repeat} (load average {os.getloadavg()[0]:.2f}); the same bits as before this round"
@@ -522,7 +571,7 @@ def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None
     knees = [base.theta_knee + 0.01 * k for k in range(P)]
 
     def shared():
-        tp = solve_template(new_gait().template, robot.mass)
+        tp = plan_module.solve_template(new_gait().template, robot.mass)
         return [plan_gait(robot, replace(base, theta_knee=k, template=tp.params), sampling, tp) for k in knees]
 
     def own():
