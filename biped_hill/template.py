@@ -101,7 +101,10 @@ class Template:
         return cache[key]
 
     def _stance_state(self, t: np.ndarray) -> tuple[jets.Jet, jets.Jet]:
-        x, xd = self._solution(t)
+        dense = self.memo.get("dense")
+        if dense is None:
+            dense = self.memo["dense"] = _Dense(self._solution)
+        x, xd = dense(t)
         x0 = jets.Jet([x, xd])
         xdd0 = self._xddot(jets.Jet([x]), jets.Jet([xd])).value
         # d/dt of x'' = F(x, x') with x' and x'' known: an order-1 jet of F
@@ -138,6 +141,43 @@ class Template:
         return absolute_work(t, power) / (self.mass * self.params.g * self.step_length)
 
 
+class _Dense:
+    """scipy's DOP853 dense output (an OdeSolution of Dop853DenseOutput segments) evaluated at many
+    times in one vectorized pass: each time's segment as OdeSolution picks it, then the segment's
+    polynomial by the same operations in the same order, elementwise (so the same bits as
+    ``OdeSolution(t)``, without a Python call per segment)."""
+
+    def __init__(self, solution):
+        segs = solution.interpolants
+        self.ts_sorted, self.side, self.n = solution.ts_sorted, solution.side, solution.n_segments
+        if not solution.ascending or any(type(s).__name__ != "Dop853DenseOutput" for s in segs):
+            self.solution = solution  # not the layout this pass reproduces: scipy's own evaluation
+            return
+        self.solution = None
+        self.t_old = np.array([s.t_old for s in segs])
+        self.h = np.array([s.h for s in segs])
+        self.y_old = np.stack([s.y_old for s in segs])  # (segments, 2)
+        self.F = np.stack([s.F for s in segs])  # (segments, 7, 2)
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """(x, xdot) at the times ``t`` (1-D), shape (2, n)."""
+        if self.solution is not None:
+            return self.solution(t)
+        seg = np.searchsorted(self.ts_sorted, t, side=self.side) - 1
+        np.clip(seg, 0, self.n - 1, out=seg)
+        x = ((t - self.t_old[seg]) / self.h[seg])[:, None]
+        F = self.F[seg]
+        y = np.zeros((len(t), self.y_old.shape[1]))
+        for i in range(F.shape[1]):
+            y += F[:, F.shape[1] - 1 - i]
+            if i % 2 == 0:
+                y *= x
+            else:
+                y *= 1 - x
+        y += self.y_old[seg]
+        return y.T
+
+
 def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> Template:
     """Fit the degree-4 path to the touch-down state and integrate the stance ODE.
 
@@ -170,20 +210,25 @@ def solve_template(params: TemplateParams, mass: float, rtol: float = 1e-12) -> 
     )
     b = np.array([z0, zd0 / xd0, -g / xd0**2])
     coefficients = np.linalg.solve(a, b)
-    a2, a1, a0 = coefficients
+    # Python floats in the right-hand side: the same IEEE operations (and libm's pow) as NumPy's
+    # scalars, without their per-operation overhead (the ODE calls it some 400 times)
+    a2, a1, a0 = (float(c) for c in coefficients)
+    x0, g = float(x0), float(g)
+    array = np.array
 
     def rhs(_t, y):
-        x, xd = y
+        x, xd = y.tolist()
         f = a2 * x**4 + a1 * x**2 + a0
         f1 = 4 * a2 * x**3 + 2 * a1 * x
         f2 = 12 * a2 * x**2 + 2 * a1
-        return [xd, x * (f2 * xd * xd + g) / (f - x * f1)]
+        return array((xd, x * (f2 * xd * xd + g) / (f - x * f1)))
 
     def take_off(_t, y):
-        return y[0] + x0
+        return float(y[0]) + x0
 
     def ground(_t, y):
-        return a2 * y[0] ** 4 + a1 * y[0] ** 2 + a0
+        x = float(y[0])
+        return a2 * x**4 + a1 * x**2 + a0
 
     take_off.terminal = True
     take_off.direction = 1.0
