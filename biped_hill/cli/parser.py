@@ -15,10 +15,10 @@ import math
 import re
 
 from .. import __version__
-from . import gait, optimize, replay, reproduce, sweep, verify
+from . import compare, gait, optimize, replay, reproduce, sweep, verify
 from .options import _common_options, _Parser
 
-COMMANDS = (gait, verify, sweep, reproduce, replay, optimize)  # in the order of ``biped-hill --help``
+COMMANDS = (gait, verify, sweep, reproduce, replay, optimize, compare)  # in the order of ``biped-hill --help``
 
 
 class _CommandParser(_Parser):

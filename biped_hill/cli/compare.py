@@ -1,0 +1,221 @@
+"""``biped-hill compare``: which actuation costs least at each running speed (gait and actuation
+parameters optimized together), to compare.nc / compare.csv / figures / report / optima."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+NAME = "compare"
+HELP = "which actuation costs least at each running speed (gait and actuation optimized together)"
+DESCRIPTION = (
+    "For every speed and actuation, find the cheapest feasible gait and actuation parameters together "
+    "(under the physical preset's strict rules) and compare them with human running."
+)
+CHECKPOINT = "checkpoint"
+
+
+def _speeds(text: str) -> list[float]:
+    from .options import _grid_values
+
+    return _grid_values(text)
+
+
+def _spec(args):
+    from dataclasses import replace
+
+    from ..compare.cooptimize import Setting
+    from ..compare.run import CompareSpec
+    from ..params import Sampling
+
+    setting = Setting()
+    setting = replace(setting, sampling=Sampling(samples=args.samples))
+    if args.max_strain is not None or args.max_fibre_strain is not None or args.mu is not None:
+        rules = setting.rules
+        rules = replace(
+            rules,
+            **{
+                k: v
+                for k, v in (
+                    ("mu", args.mu),
+                    ("max_strain", args.max_strain),
+                    ("max_fibre_strain", args.max_fibre_strain),
+                )
+                if v is not None
+            },
+        )
+        setting = replace(setting, rules=rules)
+    speeds = [v for chunk in args.speeds for v in chunk]
+    return CompareSpec(
+        speeds=tuple(speeds),
+        actuations=tuple(args.actuations),
+        cost=args.cost,
+        setting=setting,
+        seed=args.seed,
+        maxiter=args.maxiter,
+        popsize=args.popsize,
+        polish=args.polish,
+        verify=not args.no_verify,
+    )
+
+
+def _progress(args):
+    if args.quiet:
+        return None
+
+    def show(k, n, rec):
+        per = (rec.get("costs_per_kg_m") or {}).get(rec["cost_model"], {}).get(rec["level"])
+        what = f"{per:.3f} J/(kg m)" if rec["found"] and per is not None else "none found"
+        print(
+            f"compare: {k}/{n} {rec['actuation']} at {rec['speed']:g} m/s: {what} "
+            f"({rec['evaluations']} evaluations, {rec['seconds']:.1f} s)",
+            file=sys.stderr,
+        )
+
+    return show
+
+
+def write_outputs(spec, done: dict, out: Path, elapsed: float) -> dict:
+    """Every file of the comparison from its records; the files by name."""
+    import csv
+    import io
+
+    from ..compare.run import HUMAN_BAND, HUMAN_SOURCE, compare_dataset, ordered, record_rows, task_name
+    from ..figures.compare import fig_cost_speed
+    from ..files import atomic_write
+    from ..report.compare import compare_blocks, write_compare_report
+    from ..sweep import write_netcdf
+    from .output import _save_figure
+
+    files = {}
+    records = ordered(spec, done)
+    rows = record_rows(spec, done)
+    files["nc"] = write_netcdf(compare_dataset(spec, done), out / "compare.nc")
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    text = buf.getvalue()
+    files["csv"] = atomic_write(out / "compare.csv", lambda p: Path(p).write_text(text))
+    optima = out / "optima"
+    optima.mkdir(exist_ok=True)
+    for rec in records:
+        name = task_name(rec["index"], rec["actuation"])
+        body = json.dumps(rec, indent=1, allow_nan=False) + "\n"
+        atomic_write(optima / f"{name}.json", lambda p, b=body: Path(p).write_text(b))
+    figs = out / "figures"
+    figs.mkdir(exist_ok=True)
+    fig = fig_cost_speed(rows, HUMAN_BAND, HUMAN_SOURCE)
+    _save_figure(fig, figs / "cost_speed.png", 120)
+    files["figure"] = figs / "cost_speed.png"
+    md, page = write_compare_report(
+        out, compare_blocks(spec, rows, records, figs / "cost_speed.png", HUMAN_BAND, HUMAN_SOURCE)
+    )
+    files["report_md"], files["report_html"] = md, page
+    from .. import __version__
+
+    meta = {
+        "spec": spec.to_dict(),
+        "columns": list(rows[0]),
+        "units": {"speed": "m/s", "cost": "1 (COT)", "cost_per_kg_m": "J/(kg m)", "seconds": "s", "xd0": "m/s"},
+        "human_band_J_per_kg_m": list(HUMAN_BAND),
+        "human_source": HUMAN_SOURCE,
+        "optima": [f"optima/{task_name(r['index'], r['actuation'])}.json" for r in records],
+        "version": __version__,
+    }
+    body = json.dumps(meta, indent=1, allow_nan=False) + "\n"
+    files["json"] = atomic_write(out / "compare.json", lambda p: Path(p).write_text(body))
+    return {k: str(v) for k, v in files.items()}
+
+
+def _cmd_compare(args) -> int:
+    from ..compare.run import run_compare
+    from ..errors import BipedHillError
+    from ..files import check_output_dir
+    from .output import _configure_logging  # noqa: F401 (logging is set by main)
+
+    spec = _spec(args)  # bad options are refused before anything is created
+    out = check_output_dir(args.out, "--out")
+    if (out / "compare.nc").exists() and not (args.resume or args.force):
+        raise BipedHillError(f"{out / 'compare.nc'}: exists; pass --force to replace it or --resume to finish it")
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    try:
+        done = run_compare(
+            spec,
+            out / CHECKPOINT,
+            jobs=args.jobs or 1,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            progress=_progress(args),
+        )
+    except KeyboardInterrupt:
+        print(
+            f"biped-hill: interrupted; resume with: biped-hill compare --resume --out {out} (and the same options)",
+            file=sys.stderr,
+        )
+        return 130
+    files = write_outputs(spec, done, out, time.perf_counter() - t0)
+    if not args.quiet:
+        print(f"comparison written to {out} ({', '.join(Path(f).name for f in files.values())})")
+    return 0
+
+
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of ``biped-hill compare``."""
+    from ..compare.actuations import ACTUATIONS
+    from ..compare.cooptimize import DEFAULT_SAMPLES
+    from ..compare.run import CompareSpec
+    from ..costs import COST_MODELS
+
+    d = CompareSpec()
+    p.add_argument(
+        "--speeds",
+        nargs="+",
+        type=_speeds,
+        default=[list(d.speeds)],
+        metavar="M/S",
+        help="average running speeds, values or START:STOP:NUM (default: 2:5:7)",
+    )
+    p.add_argument("--out", metavar="DIR", required=True, help="output folder (created if missing)")
+    p.add_argument(
+        "--actuations",
+        nargs="+",
+        choices=list(ACTUATIONS),
+        default=list(d.actuations),
+        metavar="NAME",
+        help=f"actuations to compare (default: all: {', '.join(ACTUATIONS)})",
+    )
+    p.add_argument(
+        "--cost",
+        choices=list(COST_MODELS),
+        default=None,
+        help="the objective's cost model for every actuation (default: joule for the motors, margaria for the muscles)",
+    )
+    r = p.add_argument_group("rules (default: the physical preset: COM anchor, 2 cm clearance, strict rules)")
+    r.add_argument("--physical", action="store_true", help="the physical preset (the default; accepted for clarity)")
+    r.add_argument("--mu", type=float, default=None, help="friction coefficient of the strict rules (default 1)")
+    r.add_argument("--max-strain", type=float, default=None, help="largest tendon strain (default 0.1)")
+    r.add_argument("--max-fibre-strain", type=float, default=None, help="largest fibre strain (default 0.5)")
+    s = p.add_argument_group("search (seeded, deterministic)")
+    s.add_argument("--seed", type=int, default=d.seed, help=f"seed of the global stage (default {d.seed})")
+    s.add_argument(
+        "--maxiter", type=int, default=d.maxiter, help=f"generations of differential evolution (default {d.maxiter})"
+    )
+    s.add_argument("--popsize", type=int, default=d.popsize, help=f"population per variable (default {d.popsize})")
+    s.add_argument(
+        "--polish", type=int, default=d.polish, help=f"evaluations of the COBYLA polish (default {d.polish})"
+    )
+    s.add_argument(
+        "--samples", type=int, default=DEFAULT_SAMPLES, help=f"samples per phase (default {DEFAULT_SAMPLES})"
+    )
+    s.add_argument("--no-verify", action="store_true", help="do not verify each optimum by forward dynamics")
+    e = p.add_argument_group("engine")
+    e.add_argument("--jobs", type=int, default=None, help="worker processes (default 1)")
+    e.add_argument("--scheduler", metavar="ADDRESS", default=None, help="run on Dask: 'local' or a scheduler address")
+    e.add_argument("--resume", action="store_true", help="finish an interrupted comparison in --out (same options)")
+    e.add_argument("--force", action="store_true", help="replace an existing comparison in --out")
+    p.set_defaults(func=_cmd_compare)

@@ -1,0 +1,25 @@
+"""Which actuation costs least at each running speed, gait and actuation parameters optimized together.
+
+:mod:`~biped_hill.compare.actuations` names the actuations (data chosen by name) and judges a
+gait by the verdict's rules that concern each; :mod:`~biped_hill.compare.cooptimize` finds, for
+one (speed, actuation), the cheapest feasible gait and parameters together (:func:`co_optimize`);
+:mod:`~biped_hill.compare.run` runs every (speed, actuation) as a checkpointed task and writes
+``biped-hill compare``'s files.
+"""
+
+from .actuations import ACTUATIONS, Actuation, actuation, judged, violation
+from .cooptimize import CompareOptimum, Problem, Setting, co_optimize, grid_best, variables
+
+__all__ = [
+    "ACTUATIONS",
+    "Actuation",
+    "CompareOptimum",
+    "Problem",
+    "Setting",
+    "actuation",
+    "co_optimize",
+    "grid_best",
+    "judged",
+    "variables",
+    "violation",
+]

@@ -1,0 +1,378 @@
+"""One (speed, actuation) co-optimization: the cheapest gait and actuation parameters together.
+
+The variables (:func:`variables`): the template at the speed (touch-down leg angle theta0 and
+length r0, vertical touch-down speed zd0; the horizontal touch-down speed xd0 follows from
+:func:`~biped_hill.speed.at_speed`), the swing knee theta_knee, the geometry axes that move one
+of the actuation's sites, and for a Hill actuation the muscle parameters shared by its muscles
+(k1, log10 k2, c1, x_a0: x_a0 changes no cost under the slack rules "role" and "muscle" but
+moves the fibre strain, a strict rule). Bounds are those of :data:`biped_hill.space.AXES`. The
+search runs in the unit cube of those bounds.
+
+The objective is a cost model by name at the actuation's level; the constraint is the package's
+one verdict (:func:`~biped_hill.compare.actuations.judged`), as a constraint: its
+:func:`~biped_hill.compare.actuations.violation` must be 0. The search is seeded and
+deterministic: a global stage (scipy's differential evolution with the constraint, which ranks a
+feasible candidate above any infeasible one and infeasible ones by their violation, never a
+penalty), warm-started from the neighbouring speed's optimum when given, then a constrained local
+polish (COBYLA) from the best feasible point. The result is the cheapest feasible gait scored, or
+"none found" with the closest point (least violation) and its reasons.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import space as _space
+from ..costs import COST_MODELS, cost_model
+from ..errors import BipedHillError
+from ..params import PHYSICAL, PHYSICAL_SLACK, FeasibilityRules, GaitParams, HillParams, Sampling
+from ..runfile import GaitInputs
+from .actuations import Actuation, actuation, judged, violation
+
+TEMPLATE_VARIABLES = ("theta0", "r0", "zd0")
+HILL_VARIABLES = ("k1", "k2", "c1", "x_a0")
+UNPLANNED = 1.0e3  # the violation of a point whose gait cannot be planned (no template at the speed)
+DEFAULT_SAMPLES = 100  # samples per phase of a co-optimization (the default gait's 400 cost 4x)
+
+
+@dataclass(frozen=True)
+class CompareVariable:
+    """One search variable: an axis of :data:`biped_hill.space.AXES` (log10 for a log axis)."""
+
+    name: str
+    lower: float
+    upper: float
+    log: bool = False
+
+    def value(self, u: float) -> float:
+        """The axis value (SI) at the unit-cube coordinate ``u`` in [0, 1]."""
+        x = self.lower + float(u) * (self.upper - self.lower)
+        return 10.0**x if self.log else x
+
+    def unit(self, value: float) -> float:
+        """The unit-cube coordinate of an axis value (clipped to [0, 1])."""
+        x = math.log10(value) if self.log else value
+        return min(1.0, max(0.0, (x - self.lower) / (self.upper - self.lower)))
+
+
+def variables(act: Actuation) -> tuple[CompareVariable, ...]:
+    """The search variables of an actuation, in order: template, theta_knee, geometry, Hill."""
+    names = TEMPLATE_VARIABLES + ("theta_knee",) + tuple(act.geometry) + (HILL_VARIABLES if act.hill else ())
+    out = []
+    for n in names:
+        a = _space.axis(n)
+        lo, hi = a.bounds
+        log = a.scale == "log"
+        out.append(CompareVariable(n, math.log10(lo) if log else lo, math.log10(hi) if log else hi, log))
+    return tuple(out)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Setting:
+    """What every task of a comparison shares: the plan's and the verdict's choices.
+
+    Attributes
+    ----------
+    gait : GaitParams
+        Anchor, clearance, leg reference and the template's fields not searched (g); default the
+        physical preset's (COM anchor, 2 cm clearance).
+    hill : HillParams
+        The Hill parameters of the actuations without Hill (never priced) and the base of the
+        others (convention, slack rule; default the physical preset's slack "muscle").
+    rules : FeasibilityRules
+        Default: the strict rules.
+    sampling : Sampling
+        Default: DEFAULT_SAMPLES per phase.
+    """
+
+    gait: GaitParams = field(
+        default_factory=lambda: GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"])
+    )
+    hill: HillParams = field(default_factory=lambda: HillParams(slack=PHYSICAL_SLACK))
+    rules: FeasibilityRules = field(default_factory=lambda: FeasibilityRules(strict=PHYSICAL["strict"]))
+    sampling: Sampling = field(default_factory=lambda: Sampling(samples=DEFAULT_SAMPLES))
+
+
+@dataclass(frozen=True, kw_only=True)
+class Point:
+    """One scored point of a search.
+
+    Attributes
+    ----------
+    u : tuple of float
+        Its unit-cube coordinates.
+    inputs : GaitInputs or None
+        The gait's complete inputs (None: no template reaches the speed with these fields).
+    cost : float
+        The objective's COT (NaN when not scored).
+    violation : float
+        0: feasible by the verdict.
+    reasons : tuple of str
+        The judged verdict's reasons (or why it could not be planned).
+    result : GaitResult or None
+    """
+
+    u: tuple
+    inputs: GaitInputs | None
+    cost: float
+    violation: float
+    reasons: tuple
+    result: object = field(default=None, repr=False)
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation == 0.0 and math.isfinite(self.cost)
+
+
+class Problem:
+    """The objective and constraint of one (speed, actuation), with every point scored kept.
+
+    Parameters
+    ----------
+    robot : Robot
+    speed : float, m/s
+    act : Actuation or str
+    setting : Setting
+    cost : str or None
+        The objective's cost model (default the actuation's own) at the actuation's level.
+    """
+
+    def __init__(self, robot, speed: float, act, setting: Setting | None = None, cost: str | None = None):
+        self.robot, self.speed = robot, float(speed)
+        self.act = actuation(act)
+        self.setting = setting or Setting()
+        self.cost = cost_model(cost or self.act.cost).name
+        cost_model(self.cost).check(self.act.level, self.setting.hill.convention)
+        self.vars = variables(self.act)
+        self.points: dict = {}
+        self.evaluations = 0
+
+    def inputs(self, u) -> GaitInputs:
+        """The gait inputs at unit-cube point ``u`` (xd0 solved for the speed; ParameterError
+        when no template reaches it)."""
+        from ..speed import at_speed
+
+        values = {v.name: v.value(x) for v, x in zip(self.vars, u, strict=True)}
+        s = self.setting
+        gait, geometry, hill = _space.apply(values, s.gait, None, s.hill)
+        gait = at_speed(self.speed, robot=self.robot, params=gait, sampling=s.sampling)
+        return GaitInputs(
+            gait=gait,
+            geometry=geometry,
+            hill=hill,
+            sampling=s.sampling,
+            rules=s.rules,
+            arrangement=self.act.arrangement,
+            sharing=self.act.sharing,
+        )
+
+    def score(self, inputs: GaitInputs):
+        """(cost, violation, reasons, result) of one gait's inputs."""
+        from ..gait import gait_reasons, run_gait
+
+        result = run_gait(robot=self.robot, **inputs.run_kwargs())
+        v = judged(result.verdict, self.act)
+        cost = float(result.costs.cot(self.cost, self.act.level))
+        return cost, violation(v, result.summary, inputs.rules), tuple(gait_reasons(v, result.arrangement)), result
+
+    def point(self, u) -> Point:
+        """The scored point at ``u`` (each distinct point scored once)."""
+        key = tuple(float(x) for x in np.clip(u, 0.0, 1.0))
+        if key not in self.points:
+            self.evaluations += 1
+            try:
+                inputs = self.inputs(key)
+            except BipedHillError as exc:
+                self.points[key] = Point(u=key, inputs=None, cost=math.nan, violation=UNPLANNED, reasons=(str(exc),))
+                return self.points[key]
+            try:
+                with np.errstate(all="ignore"), warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    cost, viol, why, result = self.score(inputs)
+            except BipedHillError as exc:
+                cost, viol, why, result = math.nan, UNPLANNED, (str(exc),), None
+            if not math.isfinite(cost) and viol == 0.0:
+                viol, why = UNPLANNED, ("the cost is not finite",)
+            self.points[key] = Point(u=key, inputs=inputs, cost=cost, violation=viol, reasons=why, result=result)
+        return self.points[key]
+
+    def objective(self, u) -> float:
+        p = self.point(u)
+        return p.cost if math.isfinite(p.cost) else 1e6
+
+    def constraint(self, u) -> float:
+        return self.point(u).violation
+
+    def best(self) -> Point:
+        """The cheapest feasible point scored, else the one of least violation (then cost)."""
+        pts = list(self.points.values())
+        feasible = [p for p in pts if p.feasible]
+        if feasible:
+            return min(feasible, key=lambda p: (p.cost, p.u))
+        return min(pts, key=lambda p: (p.violation, p.cost if math.isfinite(p.cost) else math.inf, p.u))
+
+    def start(self) -> tuple:
+        """The unit-cube point of the setting's own gait and Hill parameters (the template's
+        defaults, the paper's knee and geometry), as a first candidate."""
+        s = self.setting
+        geometry = GaitInputs().geometry
+        return tuple(v.unit(_space.axis(v.name).of(s.gait, geometry, s.hill)) for v in self.vars)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompareOptimum:
+    """The result of :func:`co_optimize` for one (speed, actuation).
+
+    Attributes
+    ----------
+    speed : float, m/s;  actuation : str
+    found : bool
+        A feasible point was found (False: "none found"; ``inputs`` is the closest point).
+    inputs : GaitInputs or None
+        The optimum's complete inputs (None: no point could be planned).
+    cost_model, level : str
+        The objective.
+    cost : float
+        The objective's COT at the optimum.
+    variables : dict
+        The searched variables' values, SI (k2 in N/m).
+    unit : tuple
+        Their unit-cube coordinates (the neighbour's warm start).
+    violation : float;  reasons : tuple of str
+    evaluations : int;  seconds : float;  generations : int;  polish_evaluations : int
+    message : str
+    result : GaitResult or None (not serialized)
+    """
+
+    speed: float
+    actuation: str
+    found: bool
+    inputs: GaitInputs | None
+    cost_model: str
+    level: str
+    cost: float
+    variables: dict
+    unit: tuple
+    violation: float
+    reasons: tuple
+    evaluations: int
+    seconds: float
+    generations: int
+    polish_evaluations: int
+    message: str
+    result: object = field(default=None, repr=False, compare=False)
+
+
+def co_optimize(
+    robot,
+    speed: float,
+    act,
+    setting: Setting | None = None,
+    cost: str | None = None,
+    seed: int = 0,
+    maxiter: int = 2,
+    popsize: int = 2,
+    polish: int = 40,
+    warm: tuple | None = None,
+) -> CompareOptimum:
+    """The cheapest feasible gait and actuation parameters of ``act`` at ``speed`` (module docstring).
+
+    Parameters
+    ----------
+    robot : Robot
+    speed : float
+        Average forward speed, m/s.
+    act : str or Actuation
+    setting : Setting, optional
+    cost : str, optional
+        The objective's cost model (default the actuation's own).
+    seed : int
+        Seeds the global stage (deterministic).
+    maxiter, popsize : int
+        Differential evolution's generations and population (times the number of variables).
+    polish : int
+        Evaluations of the local polish (0: none).
+    warm : tuple, optional
+        A unit-cube point (the neighbouring speed's optimum) put in the first population.
+    """
+    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
+
+    t0 = time.perf_counter()
+    problem = Problem(robot, speed, act, setting, cost)
+    n = len(problem.vars)
+    x0 = np.asarray(warm if warm is not None and len(warm) == n else problem.start(), dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        de = differential_evolution(
+            problem.objective,
+            [(0.0, 1.0)] * n,
+            constraints=NonlinearConstraint(problem.constraint, -np.inf, 0.0),
+            seed=seed,
+            maxiter=maxiter,
+            popsize=popsize,
+            init="latinhypercube",
+            x0=x0,
+            polish=False,
+            tol=0.0,
+        )
+    global_evals = problem.evaluations
+    best = problem.best()
+    if polish > 0 and best.feasible:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            minimize(
+                problem.objective,
+                np.asarray(best.u),
+                method="COBYLA",
+                bounds=[(0.0, 1.0)] * n,
+                constraints=[{"type": "ineq", "fun": lambda u: -problem.constraint(u)}],
+                options={"maxiter": polish, "rhobeg": 0.05},
+            )
+        best = problem.best()
+    values = {v.name: v.value(x) for v, x in zip(problem.vars, best.u, strict=True)}
+    return CompareOptimum(
+        speed=problem.speed,
+        actuation=problem.act.name,
+        found=best.feasible,
+        inputs=best.inputs,
+        cost_model=problem.cost,
+        level=problem.act.level,
+        cost=best.cost,
+        variables=values,
+        unit=best.u,
+        violation=best.violation,
+        reasons=best.reasons,
+        evaluations=problem.evaluations,
+        seconds=time.perf_counter() - t0,
+        generations=int(de.nit),
+        polish_evaluations=problem.evaluations - global_evals,
+        message=str(de.message),
+        result=best.result,
+    )
+
+
+def grid_best(problem: Problem, levels: int = 2) -> Point:
+    """The best point of a coarse grid over the problem's variables (``levels`` values per
+    variable, in the unit cube's interior: 1/(2 levels), ...): the tests' reference."""
+    axes = [(np.arange(levels) + 0.5) / levels] * len(problem.vars)
+    for u in np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes)):
+        problem.point(u)
+    return problem.best()
+
+
+__all__ = [
+    "COST_MODELS",
+    "CompareOptimum",
+    "CompareVariable",
+    "Point",
+    "Problem",
+    "Setting",
+    "co_optimize",
+    "grid_best",
+    "variables",
+]

@@ -1,0 +1,515 @@
+"""Every (speed, actuation) of a comparison as a checkpointed task, and the comparison's records.
+
+:class:`CompareSpec` is what defines a comparison (speeds, actuations, objective, setting,
+search budget, seed): its manifest in the checkpoint folder, which ``--resume`` must match.
+:func:`run_task` co-optimizes one (speed, actuation) (warm-started from the optimum of the
+neighbouring lower speed of the same actuation) and returns its record: a JSON object with the
+optimum's complete inputs (:class:`~biped_hill.runfile.GaitInputs`), every cost model at every
+level, its energy budget, timing and its verification by forward dynamics. :func:`run_compare`
+runs the tasks in this process, a pool of processes or on Dask, each one as soon as its
+neighbour is done, saves each record as it finishes (``tasks/<actuation>-<i>.json``) and, given
+a checkpoint, runs only the missing ones: a resumed comparison writes the same records (up to
+the measured seconds of the tasks run again). :func:`compare_dataset` gathers the records into
+the xarray Dataset of ``compare.nc``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import space as _space
+from ..costs import COST_MODELS, LEVELS
+from ..errors import BipedHillError, CheckpointError, ParameterError
+from ..files import atomic_write
+from ..jsonio import to_jsonable
+from ..runfile import GaitInputs
+from .actuations import ACTUATIONS, actuation
+from .cooptimize import Setting, co_optimize, variables
+
+MANIFEST = "manifest.json"
+TASKS = "tasks"
+HUMAN_BAND = (
+    3.5,
+    4.2,
+)  # J/(kg m), net metabolic, human running 2-5 m/s (Margaria et al. 1963; di Prampero et al. 2005)
+HUMAN_SOURCE = "Margaria et al. 1963; di Prampero et al. 2005"
+DEFAULT_SPEEDS = (2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)  # --speeds 2:5:7
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompareSpec:
+    """What defines a comparison.
+
+    Attributes
+    ----------
+    speeds : tuple of float, m/s (increasing)
+    actuations : tuple of str
+        Names of :data:`~biped_hill.compare.ACTUATIONS`.
+    cost : str or None
+        The objective's cost model for every actuation (None: each actuation's own).
+    setting : Setting
+    seed, maxiter, popsize, polish : int
+        The search (:func:`~biped_hill.compare.co_optimize`).
+    verify : bool
+        Verify each optimum by forward dynamics.
+    """
+
+    speeds: tuple = DEFAULT_SPEEDS
+    actuations: tuple = tuple(ACTUATIONS)
+    cost: str | None = None
+    setting: Setting = field(default_factory=Setting)
+    seed: int = 0
+    maxiter: int = 1
+    popsize: int = 1
+    polish: int = 20
+    verify: bool = True
+
+    def __post_init__(self):
+        speeds = tuple(float(s) for s in self.speeds)
+        if not speeds or any(not math.isfinite(s) or s <= 0 for s in speeds) or list(speeds) != sorted(set(speeds)):
+            raise ParameterError("speeds", self.speeds, "must be positive, distinct and increasing (m/s)")
+        object.__setattr__(self, "speeds", speeds)
+        acts = tuple(actuation(a).name for a in self.actuations)
+        if not acts or len(set(acts)) != len(acts):
+            raise ParameterError("actuations", self.actuations, "must name distinct actuations")
+        object.__setattr__(self, "actuations", acts)
+        for a in acts:
+            if self.cost is not None:
+                from ..costs import cost_model
+
+                cost_model(self.cost).check(actuation(a).level, self.setting.hill.convention)
+        for name, lo in (("seed", 0), ("maxiter", 1), ("popsize", 1), ("polish", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ParameterError(name, v, f"must be an integer >= {lo}")
+
+    def to_dict(self) -> dict:
+        """The manifest's record (the setting as a gait-inputs object of its fields)."""
+        s = self.setting
+        base = GaitInputs(gait=s.gait, hill=s.hill, rules=s.rules, sampling=s.sampling).to_dict()
+        return to_jsonable(
+            {
+                "speeds": self.speeds,
+                "actuations": self.actuations,
+                "cost": self.cost,
+                "setting": {k: base[k] for k in ("gait", "hill", "rules", "sampling")},
+                "seed": self.seed,
+                "maxiter": self.maxiter,
+                "popsize": self.popsize,
+                "polish": self.polish,
+                "verify": self.verify,
+            }
+        )
+
+    def tasks(self) -> list[tuple[int, str]]:
+        """Every (speed index, actuation), by speed then actuation."""
+        return [(i, a) for i in range(len(self.speeds)) for a in self.actuations]
+
+
+def task_name(i: int, act: str) -> str:
+    """A task's checkpoint name: ``<actuation>-<speed index>``."""
+    return f"{act}-{i:03d}"
+
+
+# ---------------------------------------------------------------------------- one task
+_ROBOT = {}
+
+
+def _robot():
+    from ..model import load_robot
+
+    if "robot" not in _ROBOT:
+        _ROBOT["robot"] = load_robot()
+    return _ROBOT["robot"]
+
+
+def _verification(robot, result) -> dict:
+    """The optimum's forward check by forward dynamics at the muscle ends (the tensions of the
+    optimum's sharing drive the multibody model open loop: for the joint motors the paper's four
+    actuators, T = -tau / R, give the same joint torques). The contractile level, which also
+    integrates each Hill state, costs 10-15 s a gait (measured) and is left to ``biped-hill verify
+    --params``."""
+    from ..verify import verify_gait
+
+    try:
+        d = verify_gait(robot=robot, result=result, levels=("muscle-end",)).to_dict()
+    except BipedHillError as exc:
+        return {"level": "muscle-end", "passed": None, "error": str(exc)}
+    return {"level": "muscle-end", "passed": d["passed"], "lands_on_plan": d["lands_on_plan"], "check": d}
+
+
+def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
+    """The record of one (speed, actuation): its optimum (see the module docstring)."""
+    from ..speed import gait_timing, leg_length
+
+    robot = _robot()
+    a = actuation(act)
+    opt = co_optimize(
+        robot,
+        spec.speeds[i],
+        a,
+        spec.setting,
+        spec.cost,
+        seed=spec.seed,
+        maxiter=spec.maxiter,
+        popsize=spec.popsize,
+        polish=spec.polish,
+        warm=None if warm is None else tuple(warm),
+    )
+    rec = {
+        "speed": spec.speeds[i],
+        "index": i,
+        "actuation": a.name,
+        "label": a.label,
+        "arrangement": a.arrangement,
+        "sharing": a.sharing,
+        "found": opt.found,
+        "cost_model": opt.cost_model,
+        "level": opt.level,
+        "cost": opt.cost,
+        "variables": opt.variables,
+        "unit": list(opt.unit),
+        "violation": opt.violation,
+        "reasons": list(opt.reasons),
+        "evaluations": opt.evaluations,
+        "polish_evaluations": opt.polish_evaluations,
+        "generations": opt.generations,
+        "seconds": opt.seconds,
+        "message": opt.message,
+        "inputs": None if opt.inputs is None else opt.inputs.to_dict(),
+    }
+    r = opt.result
+    if r is not None:
+        rec["costs"] = r.costs.to_dict()
+        rec["costs_per_kg_m"] = r.costs.to_dict(per_kg_m=True)
+        rec["energy_budget"] = None if r.energy_budget is None else r.energy_budget.to_dict()
+        rec["timing"] = gait_timing(r.template, leg_length(robot)).to_dict()
+        rec["xd0"] = r.gait.template.xd0
+        rec["verification"] = _verification(robot, r) if spec.verify and opt.found else None
+    return to_jsonable(rec)
+
+
+# ---------------------------------------------------------------------------- the checkpoint
+def _save(folder: Path, name: str, rec: dict) -> None:
+    text = json.dumps(rec, indent=1, allow_nan=False) + "\n"
+    atomic_write(folder / TASKS / f"{name}.json", lambda p: Path(p).write_text(text))
+
+
+def open_checkpoint(folder: Path, spec: CompareSpec, resume: bool) -> dict:
+    """The records already done (resume) after checking the manifest; a new checkpoint otherwise."""
+    mpath = folder / MANIFEST
+    record = spec.to_dict()
+    if resume:
+        if not mpath.exists():
+            raise CheckpointError(f"{folder}: no comparison to resume (no {MANIFEST})")
+        try:
+            old = json.loads(mpath.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise CheckpointError(f"{mpath}: damaged ({exc})") from None
+        if old != record:
+            changed = sorted(k for k in record if old.get(k) != record[k])
+            raise CheckpointError(f"{folder}: --resume with other options than the comparison's ({', '.join(changed)})")
+    else:
+        (folder / TASKS).mkdir(parents=True, exist_ok=True)
+        for old in (folder / TASKS).glob("*.json"):
+            old.unlink()
+        atomic_write(mpath, lambda p: Path(p).write_text(json.dumps(record, indent=1) + "\n"))
+    (folder / TASKS).mkdir(parents=True, exist_ok=True)
+    done = {}
+    for i, a in spec.tasks():
+        p = folder / TASKS / f"{task_name(i, a)}.json"
+        if p.exists():
+            try:
+                done[(i, a)] = json.loads(p.read_text())
+            except json.JSONDecodeError:
+                p.unlink()  # a damaged record is computed again
+    return done
+
+
+# ---------------------------------------------------------------------------- the engine
+def _warm(done: dict, i: int, a: str):
+    """The warm start of (i, a): the unit-cube optimum of (i - 1, a) when it was found."""
+    prev = done.get((i - 1, a))
+    return prev["unit"] if prev is not None and prev["found"] else None
+
+
+def _ready(spec: CompareSpec, done: dict, running: set) -> list:
+    """The tasks whose neighbour is done and that are neither done nor running."""
+    out = []
+    for i, a in spec.tasks():
+        if (i, a) in done or (i, a) in running:
+            continue
+        if i == 0 or (i - 1, a) in done:
+            out.append((i, a))
+    return out
+
+
+def _pool_task(spec, i, a, warm):  # pragma: no cover - runs in worker processes
+    from ..signals import hold
+
+    hold("task")
+    return run_task(spec, i, a, warm)
+
+
+def _worker_init(parent):  # pragma: no cover - runs in worker processes
+    from ..signals import worker_signals
+
+    worker_signals(parent)
+
+
+def run_compare(
+    spec: CompareSpec,
+    folder,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress=None,
+    limit: int | None = None,
+) -> dict:
+    """Run the comparison's missing tasks; the records by (speed index, actuation).
+
+    Parameters
+    ----------
+    spec : CompareSpec
+    folder : path
+        The checkpoint folder (its manifest and ``tasks/``).
+    jobs : int
+        Processes (1: this process); with ``scheduler`` the local Dask cluster's workers.
+    scheduler : str, optional
+        "local" or a Dask scheduler's address.
+    resume : bool
+        Keep the records of a checkpoint of the same spec.
+    progress : callable, optional
+        ``progress(done, total, record)`` after each task.
+    limit : int, optional
+        Stop after this many new tasks (the tests' interruption).
+    """
+    from ..signals import sigterm_as_interrupt
+
+    folder = Path(folder)
+    done = open_checkpoint(folder, spec, resume)
+    total = len(spec.tasks())
+    count = [0]
+
+    def finished(key, rec):
+        _save(folder, task_name(*key), rec)
+        done[key] = rec
+        count[0] += 1
+        if progress is not None:
+            progress(len(done), total, rec)
+
+    with sigterm_as_interrupt():
+        if scheduler is not None:
+            _run_dask(spec, done, finished, scheduler, jobs, limit, count)
+        elif jobs <= 1:
+            while (ready := _ready(spec, done, set())) and (limit is None or count[0] < limit):
+                key = ready[0]
+                finished(key, run_task(spec, *key, _warm(done, *key)))
+        else:
+            _run_pool(spec, done, finished, jobs, limit, count)
+    return done
+
+
+def _run_pool(spec, done, finished, jobs, limit, count) -> None:
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    context = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),))
+    running: dict = {}
+    ok = False
+    try:
+        while True:
+            if limit is None or count[0] + len(running) < limit:
+                for key in _ready(spec, done, set(running.values())):
+                    if limit is not None and count[0] + len(running) >= limit:
+                        break
+                    running[pool.submit(_pool_task, spec, *key, _warm(done, *key))] = key
+            if not running:
+                break
+            finished_now, _ = wait(set(running), return_when=FIRST_COMPLETED)
+            for fut in sorted(finished_now, key=lambda f: running[f]):
+                finished(running.pop(fut), fut.result())
+        ok = True
+    finally:
+        if not ok:
+            for proc in mp.active_children():
+                proc.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_dask(spec, done, finished, scheduler, jobs, limit, count) -> None:
+    from ..sweep.engine import _dask_client
+
+    client, cluster = _dask_client(scheduler, jobs or 1)
+    running: dict = {}
+    try:
+        from distributed import wait
+
+        while True:
+            for key in _ready(spec, done, set(running.values())):
+                if limit is not None and count[0] + len(running) >= limit:
+                    break
+                running[client.submit(run_task, spec, *key, _warm(done, *key), pure=False)] = key
+            if not running:
+                break
+            result = wait(list(running), return_when="FIRST_COMPLETED")
+            for fut in sorted(result.done, key=lambda f: running[f]):
+                if fut.status == "error":
+                    raise BipedHillError(f"a Dask worker failed ({fut.exception()})")
+                finished(running.pop(fut), fut.result())
+    finally:
+        for fut in running:
+            fut.cancel()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+# ---------------------------------------------------------------------------- the records gathered
+def ordered(spec: CompareSpec, done: dict) -> list[dict]:
+    """The records by speed then actuation (every task must be done)."""
+    return [done[key] for key in spec.tasks()]
+
+
+def _variable_names(spec: CompareSpec) -> list[str]:
+    names = []
+    for a in spec.actuations:
+        for v in variables(actuation(a)):
+            if v.name not in names:
+                names.append(v.name)
+    return names
+
+
+SCALARS = (  # name, record key path, unit, long name
+    ("cost", ("cost",), "1", "the objective's cost of transport at the optimum"),
+    ("violation", ("violation",), "1", "the verdict's violation at the point (0: feasible)"),
+    ("evaluations", ("evaluations",), "1", "gaits scored by the search"),
+    ("polish_evaluations", ("polish_evaluations",), "1", "gaits scored by the local polish"),
+    ("generations", ("generations",), "1", "generations of differential evolution"),
+    ("seconds", ("seconds",), "s", "the task's search time (measured, not reproducible)"),
+    ("xd0", ("xd0",), "m/s", "touch-down forward speed solved for the speed"),
+    ("froude", ("timing", "froude"), "1", "Froude number v^2 / (g l)"),
+    ("duty_factor", ("timing", "duty_factor"), "1", "duty factor"),
+    ("step_frequency", ("timing", "step_frequency"), "Hz", "step frequency"),
+    ("flight_time", ("timing", "flight_time"), "s", "flight time"),
+    ("step_length", ("timing", "step_length"), "m", "step length"),
+)
+
+
+def _get(rec: dict, path):
+    for k in path:
+        if not isinstance(rec, dict) or rec.get(k) is None:
+            return math.nan
+        rec = rec[k]
+    return rec
+
+
+def record_rows(spec: CompareSpec, done: dict) -> list[dict]:
+    """One flat row per (speed, actuation): the CSV's."""
+    names = _variable_names(spec)
+    rows = []
+    for rec in ordered(spec, done):
+        row = {
+            "speed": rec["speed"],
+            "actuation": rec["actuation"],
+            "found": bool(rec["found"]),
+            "cost_model": rec["cost_model"],
+            "level": rec["level"],
+        }
+        for name, path, _, _ in SCALARS:
+            row[name] = _get(rec, path)
+        per = rec.get("costs_per_kg_m") or {}
+        row["cost_per_kg_m"] = _get(per, (rec["cost_model"], rec["level"]))
+        for n in names:
+            row[n] = rec["variables"].get(n, math.nan)
+        for model in COST_MODELS:
+            for level in LEVELS:
+                row[f"COT_{level}_{model}"] = _get(rec.get("costs") or {}, (model, level))
+        ver = rec.get("verification")
+        row["verified"] = "" if ver is None or ver.get("passed") is None else bool(ver["passed"])
+        row["reasons"] = "; ".join(rec["reasons"])
+        rows.append(row)
+    return rows
+
+
+def compare_dataset(spec: CompareSpec, done: dict):
+    """The Dataset of ``compare.nc``: dimensions speed and actuation (and model, level for the
+    costs): every cost model at every level, the objective, the optimum's variables, verdict,
+    evaluations and seconds, timing and verification."""
+    import xarray as xr
+
+    recs = {(r["index"], r["actuation"]): r for r in ordered(spec, done)}
+    ns, na = len(spec.speeds), len(spec.actuations)
+    models, levels = list(COST_MODELS), list(LEVELS)
+
+    def grid(fn, dtype=float):
+        out = np.empty((ns, na), dtype=dtype)
+        for i in range(ns):
+            for j, a in enumerate(spec.actuations):
+                out[i, j] = fn(recs[(i, a)])
+        return out
+
+    dims = ("speed", "actuation")
+    data = {}
+    for name, path, unit, long in SCALARS:
+        data[name] = (dims, grid(lambda r, p=path: float(_get(r, p))), {"units": unit, "long_name": long})
+    data["found"] = (dims, grid(lambda r: int(bool(r["found"])), np.int8), {"long_name": "a feasible optimum found"})
+    data["cost_model"] = (dims, grid(lambda r: r["cost_model"], object), {"long_name": "the objective's cost model"})
+    data["cost_level"] = (dims, grid(lambda r: r["level"], object), {"long_name": "the level it is priced at"})
+    data["reasons"] = (dims, grid(lambda r: "; ".join(r["reasons"]), object), {"long_name": "why infeasible"})
+    data["verified"] = (
+        dims,
+        grid(
+            lambda r: (
+                -1
+                if not r.get("verification") or r["verification"].get("passed") is None
+                else int(bool(r["verification"]["passed"]))
+            ),
+            np.int8,
+        ),
+        {"long_name": "forward dynamics tracks the plan until contact (1 yes, 0 no, -1 not verified)"},
+    )
+    for n in _variable_names(spec):
+        ax = _space.axis(n)
+        data[f"param_{n}"] = (
+            dims,
+            grid(lambda r, n=n: float(r["variables"].get(n, math.nan))),
+            {"units": ax.unit, "long_name": f"optimum's {ax.help} (NaN: not a variable of the actuation)"},
+        )
+    cot = np.full((ns, na, len(models), len(levels)), np.nan)
+    per = np.full_like(cot, np.nan)
+    for i in range(ns):
+        for j, a in enumerate(spec.actuations):
+            r = recs[(i, a)]
+            for k, m in enumerate(models):
+                for lv, level in enumerate(levels):
+                    cot[i, j, k, lv] = _get(r.get("costs") or {}, (m, level))
+                    per[i, j, k, lv] = _get(r.get("costs_per_kg_m") or {}, (m, level))
+    data["cot"] = (dims + ("model", "level"), cot, {"units": "1", "long_name": "cost of transport by model and level"})
+    data["cot_per_kg_m"] = (
+        dims + ("model", "level"),
+        per,
+        {"units": "J/(kg m)", "long_name": "cost per kg and metre (energy-per-distance models)"},
+    )
+    ds = xr.Dataset(
+        {k: xr.Variable(*v) for k, v in data.items()},
+        coords={
+            "speed": ("speed", np.asarray(spec.speeds), {"units": "m/s", "long_name": "average forward speed"}),
+            "actuation": ("actuation", np.asarray(spec.actuations, dtype=object)),
+            "model": ("model", np.asarray(models, dtype=object)),
+            "level": ("level", np.asarray(levels, dtype=object)),
+        },
+        attrs={
+            "spec": json.dumps(spec.to_dict()),
+            "human_band_J_per_kg_m": list(HUMAN_BAND),
+            "human_source": HUMAN_SOURCE,
+        },
+    )
+    return ds

@@ -1,0 +1,149 @@
+"""The comparison's report: which actuation costs least at each speed, answered first, with numbers.
+
+:func:`compare_blocks` builds the report's blocks from the records of
+:func:`~biped_hill.compare.run.run_compare`; :func:`write_compare_report` writes ``report.md``
+and a self-contained ``report.html``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..files import atomic_write
+from .blocks import Figure, Heading, Paragraph, Table, to_html, to_markdown
+
+BUDGET_KEYS = ("impact_loss", "dissipation", "tendon_change", "spring_change", "body_change", "residual")
+
+
+def _fmt(x, spec=".3f") -> str:
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
+
+
+def _cheapest(rows, speed):
+    found = [r for r in rows if r["speed"] == speed and r["found"] and math.isfinite(r["cost_per_kg_m"])]
+    return min(found, key=lambda r: r["cost_per_kg_m"]) if found else None
+
+
+def answer(rows: list[dict], band: tuple, source: str) -> str:
+    """The first paragraph: at each speed the cheapest actuation and its cost, the range of each
+    actuation's costs, beside the human band."""
+    speeds = sorted({r["speed"] for r in rows})
+    per_speed = []
+    for v in speeds:
+        c = _cheapest(rows, v)
+        per_speed.append(
+            f"{v:g} m/s: none found" if c is None else f"{v:g} m/s: {c['actuation']} {c['cost_per_kg_m']:.2f}"
+        )
+    acts = list(dict.fromkeys(r["actuation"] for r in rows))
+    ranges = []
+    for a in acts:
+        mine = [r for r in rows if r["actuation"] == a and r["found"] and math.isfinite(r["cost_per_kg_m"])]
+        n = sum(1 for r in rows if r["actuation"] == a)
+        if mine:
+            lo, hi = min(r["cost_per_kg_m"] for r in mine), max(r["cost_per_kg_m"] for r in mine)
+            kind = f"{mine[0]['cost_model']} at the {mine[0]['level'].replace('_', ' ')} level"
+            ranges.append(f"{a} {lo:.2f}-{hi:.2f} ({kind}; feasible at {len(mine)} of {n} speeds)")
+        else:
+            ranges.append(f"{a}: no feasible gait found at any speed")
+    wins = {}
+    for v in speeds:
+        c = _cheapest(rows, v)
+        if c is not None:
+            wins[c["actuation"]] = wins.get(c["actuation"], 0) + 1
+    lead = max(wins, key=wins.get) if wins else None
+    head = (
+        f"Cheapest at most speeds: {lead} ({wins[lead]} of {len(speeds)} speeds). "
+        if lead
+        else "No feasible gait was found. "
+    )
+    return (
+        head
+        + "The cheapest feasible actuation, cost in J/(kg m), by speed: "
+        + "; ".join(per_speed)
+        + ". Each actuation's optimum over the speeds: "
+        + "; ".join(ranges)
+        + f". Human running costs {band[0]:g}-{band[1]:g} J/(kg m) net metabolic ({source}). "
+        "The robots' costs are each actuation's own kind (the model and level named): the mechanical "
+        "ones are not metabolic, and a cost of different kind or level is not the same quantity."
+    )
+
+
+def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, band: tuple, source: str) -> list:
+    """The report's blocks."""
+    blocks = [Heading(1, "Which actuation costs least at each running speed"), Paragraph(answer(rows, band, source))]
+    s = spec.setting
+    blocks.append(
+        Paragraph(
+            f"Each (speed, actuation) is a co-optimization of the gait (template theta0, r0, zd0 at the speed, "
+            f"xd0 solved for it; the swing knee), the geometry that moves a site and the Hill parameters "
+            f"(k1, k2, c1, x_a0, shared by the muscles), under the verdict's rules (strict: {s.rules.strict}; "
+            f"anchor {s.gait.anchor}, clearance {s.gait.clearance} m, slack rule {s.hill.slack}) as a constraint. "
+            f"Search: differential evolution (seed {spec.seed}, maxiter {spec.maxiter}, popsize {spec.popsize}) "
+            f"then COBYLA ({spec.polish} evaluations), warm-started from the lower speed's optimum; "
+            f"{s.sampling.samples} samples per phase."
+        )
+    )
+    blocks.append(Figure(figure, "Cost of transport against speed, each actuation's cheapest feasible gait"))
+    header = ("speed [m/s]", "actuation", "found", "objective", "J/(kg m)", "COT", "evaluations", "seconds", "verified")
+    table = []
+    for r in rows:
+        table.append(
+            (
+                f"{r['speed']:g}",
+                r["actuation"],
+                "yes" if r["found"] else "none found",
+                f"{r['cost_model']} ({r['level']})",
+                _fmt(r["cost_per_kg_m"]),
+                _fmt(r["cost"], ".4f"),
+                r["evaluations"],
+                _fmt(r["seconds"], ".1f"),
+                {True: "yes", False: "NO", "": "-"}[r["verified"]],
+            )
+        )
+    blocks += [Heading(2, "Every optimum"), Table(header, tuple(table))]
+    blocks.append(Heading(2, "Energy budgets of the optima (J per step)"))
+    btab = []
+    for rec in records:
+        b = rec.get("energy_budget")
+        if not b:
+            continue
+        btab.append(
+            (f"{rec['speed']:g}", rec["actuation"])
+            + tuple(_fmt(b["work"][lv], ".1f") for lv in ("joint", "muscle_end", "contractile"))
+            + tuple(_fmt(b[k], ".2f") for k in BUDGET_KEYS)
+        )
+    blocks.append(
+        Table(
+            ("speed", "actuation", "work joint", "work muscle end", "work contractile", *BUDGET_KEYS),
+            tuple(btab),
+        )
+    )
+    missed = [r for r in records if not r["found"]]
+    if missed:
+        blocks.append(Heading(2, "None found: the closest points and why"))
+        blocks.append(
+            Table(
+                ("speed", "actuation", "violation", "reasons"),
+                tuple(
+                    (f"{r['speed']:g}", r["actuation"], _fmt(r["violation"], ".4g"), "; ".join(r["reasons"]))
+                    for r in missed
+                ),
+            )
+        )
+    blocks.append(
+        Paragraph(
+            "Every optimum's complete inputs are in optima/<actuation>-<speed index>.json; "
+            "`biped-hill gait --params FILE` (and verify, replay) re-runs it and gives its costs exactly."
+        )
+    )
+    return blocks
+
+
+def write_compare_report(out: Path, blocks) -> tuple[Path, Path]:
+    """Write ``out/report.md`` and the self-contained ``out/report.html``."""
+    md, page = out / "report.md", out / "report.html"
+    text_md, text_html = to_markdown(blocks, out), to_html(blocks)
+    atomic_write(md, lambda p: Path(p).write_text(text_md))
+    atomic_write(page, lambda p: Path(p).write_text(text_html))
+    return md, page

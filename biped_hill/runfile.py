@@ -1,0 +1,241 @@
+"""A gait's complete inputs as one JSON file, and the files of the package's optima read as such.
+
+:class:`GaitInputs` holds everything :func:`~biped_hill.gait.run_gait` needs to reproduce a
+gait: the gait (theta_knee, template, anchor, clearance, leg_reference), the geometry, the Hill
+parameters, the arrangement and sharing rule, the feasibility rules and the sampling.
+:meth:`GaitInputs.to_dict` writes it (angles in degrees by :func:`~biped_hill.units.degrees`,
+which convert back to the very radians computed with, so a gait re-run from the file is the same
+gait bit for bit); :func:`read_inputs` reads such a file (``biped-hill compare`` writes one per
+optimum) and the optimum files written before it: ``optimize --json`` and reproduce's
+``optimum.json``, whose missing fields (the rules and sampling, and for ``optimize --json`` the
+plan's anchor and template where not searched) are taken from ``base``, the command line's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import ParameterError
+from .jsonio import to_jsonable
+from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from .units import degrees
+
+KIND = "biped_hill.gait_inputs"  # the "kind" of a file of GaitInputs
+GAIT_ANGLES = ("theta_knee",)
+TEMPLATE_ANGLES = ("theta0",)
+GEOMETRY_ANGLES = ("theta_ex_knee", "theta_ex_hip")
+
+
+@dataclass(frozen=True, kw_only=True)
+class GaitInputs:
+    """Every input of one scored gait (the keyword arguments of :func:`~biped_hill.gait.run_gait`).
+
+    Attributes
+    ----------
+    gait : GaitParams;  geometry : Geometry;  hill : HillParams;  sampling : Sampling
+    rules : FeasibilityRules
+    arrangement : str
+        A name of :data:`~biped_hill.actuation.ARRANGEMENTS`.
+    sharing : str or None
+        A sharing rule's name (None: the arrangement's own).
+    """
+
+    gait: GaitParams = field(default_factory=GaitParams)
+    geometry: Geometry = field(default_factory=Geometry)
+    hill: HillParams = field(default_factory=HillParams)
+    sampling: Sampling = field(default_factory=Sampling)
+    rules: FeasibilityRules = field(default_factory=FeasibilityRules)
+    arrangement: str = "single"
+    sharing: str | None = None
+
+    def __post_init__(self):
+        for name, cls in (
+            ("gait", GaitParams),
+            ("geometry", Geometry),
+            ("hill", HillParams),
+            ("sampling", Sampling),
+            ("rules", FeasibilityRules),
+        ):
+            if not isinstance(getattr(self, name), cls):
+                raise ParameterError(name, getattr(self, name), f"must be a {cls.__name__}")
+        if not isinstance(self.arrangement, str):
+            raise ParameterError("arrangement", self.arrangement, "must be an arrangement's name")
+
+    def run_kwargs(self) -> dict:
+        """The keyword arguments of :func:`~biped_hill.gait.run_gait` (without ``robot``)."""
+        return dict(
+            gait=self.gait,
+            geometry=self.geometry,
+            hill=self.hill,
+            sampling=self.sampling,
+            rules=self.rules,
+            arrangement=self.arrangement,
+            sharing=self.sharing,
+        )
+
+    def to_dict(self) -> dict:
+        """The JSON object of the file (``kind`` :data:`KIND`; angles in degrees, ``_deg`` names)."""
+        tpl = _with_degrees(dataclasses.asdict(self.gait.template), TEMPLATE_ANGLES)
+        gait = {
+            "theta_knee_deg": degrees(self.gait.theta_knee),
+            "template": tpl,
+            "anchor": self.gait.anchor,
+            "clearance": self.gait.clearance,
+            "leg_reference": self.gait.leg_reference,
+        }
+        return to_jsonable(
+            {
+                "kind": KIND,
+                "gait": gait,
+                "geometry": _with_degrees(dataclasses.asdict(self.geometry), GEOMETRY_ANGLES),
+                "hill": {f.name: getattr(self.hill, f.name) for f in dataclasses.fields(self.hill)},
+                "arrangement": self.arrangement,
+                "sharing": self.sharing,
+                "rules": {f.name: getattr(self.rules, f.name) for f in dataclasses.fields(self.rules)},
+                "sampling": {f.name: getattr(self.sampling, f.name) for f in dataclasses.fields(self.sampling)},
+            }
+        )
+
+    @classmethod
+    def from_dict(cls, obj: dict) -> GaitInputs:
+        """The inputs of a :meth:`to_dict` object (ParameterError naming what is wrong)."""
+        try:
+            g = obj["gait"]
+            template = TemplateParams(**_from_degrees(g["template"], TEMPLATE_ANGLES))
+            gait = GaitParams(
+                theta_knee=math.radians(g["theta_knee_deg"]),
+                template=template,
+                anchor=g["anchor"],
+                clearance=g["clearance"],
+                leg_reference=g["leg_reference"],
+            )
+            hill = {k: tuple(v) if isinstance(v, list) else v for k, v in obj["hill"].items()}
+            return cls(
+                gait=gait,
+                geometry=Geometry(**_from_degrees(obj["geometry"], GEOMETRY_ANGLES)),
+                hill=HillParams(**hill),
+                sampling=Sampling(**obj["sampling"]),
+                rules=FeasibilityRules(**obj["rules"]),
+                arrangement=obj["arrangement"],
+                sharing=obj["sharing"],
+            )
+        except (KeyError, TypeError) as exc:
+            raise ParameterError("params", _short(obj), f"is not a complete gait-inputs object ({exc!r})") from None
+
+
+def _short(obj) -> str:
+    return str(obj.get("kind", "a JSON object")) if isinstance(obj, dict) else type(obj).__name__
+
+
+def _with_degrees(values: dict, angles) -> dict:
+    return {(k + "_deg" if k in angles else k): (degrees(v) if k in angles else v) for k, v in values.items()}
+
+
+def _from_degrees(values: dict, angles) -> dict:
+    out = {}
+    for k, v in values.items():
+        name = k[: -len("_deg")] if k.endswith("_deg") and k[: -len("_deg")] in angles else k
+        out[name] = math.radians(v) if name in angles and k.endswith("_deg") else v
+    return out
+
+
+def _per_muscle(value):
+    """A per-muscle list that is one shared value as that value, else a tuple."""
+    if isinstance(value, list):
+        return value[0] if len(set(value)) == 1 else tuple(value)
+    return value
+
+
+def _from_optimize(obj: dict, base: GaitInputs) -> GaitInputs:
+    """``optimize --json``: its Hill parameters (with the slack lengths it used), gait and geometry;
+    the template's fields it searched; the rest from ``base``."""
+    tpl = base.gait.template
+    searched = {k: obj[k] for k in ("xd0", "zd0", "r0") if k in obj}
+    if "theta0_deg" in obj:
+        searched["theta0"] = math.radians(obj["theta0_deg"])
+    gait = dataclasses.replace(
+        base.gait, theta_knee=math.radians(obj["theta_knee_deg"]), template=dataclasses.replace(tpl, **searched)
+    )
+    geometry = Geometry(obj["l_ex"], math.radians(obj["theta_ex_knee_deg"]), math.radians(obj["theta_ex_hip_deg"]))
+    hill = dataclasses.replace(
+        base.hill,
+        k1=_per_muscle(obj["k1"]),
+        k2=_per_muscle(obj["k2"]),
+        c1=_per_muscle(obj["c1"]),
+        x_a0=_per_muscle(obj["x_a0"]),
+        x_b0=tuple(obj["x_b0"]) if obj.get("x_b0") is not None and any(obj.get("slack_offset", [])) else base.hill.x_b0,
+    )
+    return dataclasses.replace(
+        base,
+        gait=gait,
+        geometry=geometry,
+        hill=hill,
+        arrangement=obj.get("arrangement", base.arrangement),
+        sharing=obj.get("sharing", base.sharing),
+    )
+
+
+def _from_reproduce(obj: dict, base: GaitInputs) -> GaitInputs:
+    """reproduce's (and sweep's) ``optimum.json``: the sweep's optimum, the rest from ``base``."""
+    o = obj["optimum"]
+    gait = dataclasses.replace(
+        base.gait,
+        theta_knee=math.radians(o["theta_knee"]),
+        template=TemplateParams(**o["template"]),
+        anchor=o["anchor"],
+        clearance=o["clearance"],
+    )
+    geometry = Geometry(o["l_ex"], math.radians(o["theta_ex_knee"]), math.radians(o["theta_ex_hip"]))
+    hill = dataclasses.replace(
+        base.hill, k1=o["k1"], k2=o["k2"], c1=o["c1"], x_a0=o["x_a0"], convention=o["hill_convention"]
+    )
+    return dataclasses.replace(
+        base, gait=gait, geometry=geometry, hill=hill, arrangement=o["arrangement"], sharing=o["sharing"]
+    )
+
+
+def inputs_from(obj: dict, base: GaitInputs | None = None) -> GaitInputs:
+    """The GaitInputs of a file's JSON object: a gait-inputs file, a compare optimum (its
+    ``inputs``), ``optimize --json``, or reproduce's ``optimum.json`` (missing fields from ``base``)."""
+    base = base or GaitInputs()
+    if not isinstance(obj, dict):
+        raise ParameterError("params", _short(obj), "must be a JSON object")
+    try:
+        if obj.get("kind") == KIND:
+            return GaitInputs.from_dict(obj)
+        if isinstance(obj.get("inputs"), dict) and obj["inputs"].get("kind") == KIND:
+            return GaitInputs.from_dict(obj["inputs"])
+        if isinstance(obj.get("optimum"), dict):
+            return _from_reproduce(obj, base)
+        if "theta_knee_deg" in obj and "k1" in obj and "l_ex" in obj:
+            return _from_optimize(obj, base)
+    except KeyError as exc:
+        raise ParameterError("params", _short(obj), f"lacks the field {exc}") from None
+    raise ParameterError(
+        "params", _short(obj), "is not a gait-inputs file, a compare optimum, optimize --json or an optimum.json"
+    )
+
+
+def read_inputs(path, base: GaitInputs | None = None) -> GaitInputs:
+    """The GaitInputs of the JSON file at ``path`` (see :func:`inputs_from`)."""
+    p = Path(path)
+    try:
+        obj = json.loads(p.read_text())
+    except OSError as exc:
+        raise ParameterError("params", str(p), f"cannot be read ({exc.strerror or exc})") from None
+    except json.JSONDecodeError as exc:
+        raise ParameterError("params", str(p), f"is not JSON ({exc.msg} at line {exc.lineno})") from None
+    return inputs_from(obj, base)
+
+
+def write_inputs(inputs: GaitInputs, path) -> Path:
+    """Write ``inputs`` as a gait-inputs JSON file (atomically); the path."""
+    from .files import atomic_write
+
+    text = json.dumps(inputs.to_dict(), indent=1, allow_nan=False) + "\n"
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+    return Path(path)
