@@ -3,9 +3,10 @@
 :class:`GaitInputs` holds everything :func:`~biped_hill.gait.run_gait` needs to reproduce a
 gait: the gait (theta_knee, template, anchor, clearance, leg_reference), the geometry, the Hill
 parameters, the arrangement and sharing rule, the feasibility rules and the sampling.
-:meth:`GaitInputs.to_dict` writes it (angles in degrees by :func:`~biped_hill.units.degrees`,
-which convert back to the very radians computed with, so a gait re-run from the file is the same
-gait bit for bit); :func:`read_inputs` reads such a file (``biped-hill compare`` writes one per
+:meth:`GaitInputs.to_dict` writes it (SI: angles in radians, as computed with, and every float
+written as the shortest decimal that reads back as the same float, so a gait re-run from the file
+is the same gait bit for bit; an angle made in radians has no decimal in degrees that converts
+back exactly); :func:`read_inputs` reads such a file (``biped-hill compare`` writes one per
 optimum) and the optimum files written before it: ``optimize --json`` and reproduce's
 ``optimum.json``, whose missing fields (the rules and sampling, and for ``optimize --json`` the
 plan's anchor and template where not searched) are taken from ``base``, the command line's.
@@ -22,12 +23,8 @@ from pathlib import Path
 from .errors import ParameterError
 from .jsonio import to_jsonable
 from .params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams
-from .units import degrees
 
 KIND = "biped_hill.gait_inputs"  # the "kind" of a file of GaitInputs
-GAIT_ANGLES = ("theta_knee",)
-TEMPLATE_ANGLES = ("theta0",)
-GEOMETRY_ANGLES = ("theta_ex_knee", "theta_ex_hip")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -78,11 +75,10 @@ class GaitInputs:
         )
 
     def to_dict(self) -> dict:
-        """The JSON object of the file (``kind`` :data:`KIND`; angles in degrees, ``_deg`` names)."""
-        tpl = _with_degrees(dataclasses.asdict(self.gait.template), TEMPLATE_ANGLES)
+        """The JSON object of the file (``kind`` :data:`KIND`; SI units, angles in radians)."""
         gait = {
-            "theta_knee_deg": degrees(self.gait.theta_knee),
-            "template": tpl,
+            "theta_knee": self.gait.theta_knee,
+            "template": dataclasses.asdict(self.gait.template),
             "anchor": self.gait.anchor,
             "clearance": self.gait.clearance,
             "leg_reference": self.gait.leg_reference,
@@ -91,7 +87,8 @@ class GaitInputs:
             {
                 "kind": KIND,
                 "gait": gait,
-                "geometry": _with_degrees(dataclasses.asdict(self.geometry), GEOMETRY_ANGLES),
+                "units": "SI (angles in rad)",
+                "geometry": dataclasses.asdict(self.geometry),
                 "hill": {f.name: getattr(self.hill, f.name) for f in dataclasses.fields(self.hill)},
                 "arrangement": self.arrangement,
                 "sharing": self.sharing,
@@ -105,9 +102,9 @@ class GaitInputs:
         """The inputs of a :meth:`to_dict` object (ParameterError naming what is wrong)."""
         try:
             g = obj["gait"]
-            template = TemplateParams(**_from_degrees(g["template"], TEMPLATE_ANGLES))
+            template = TemplateParams(**g["template"])
             gait = GaitParams(
-                theta_knee=math.radians(g["theta_knee_deg"]),
+                theta_knee=g["theta_knee"],
                 template=template,
                 anchor=g["anchor"],
                 clearance=g["clearance"],
@@ -116,7 +113,7 @@ class GaitInputs:
             hill = {k: tuple(v) if isinstance(v, list) else v for k, v in obj["hill"].items()}
             return cls(
                 gait=gait,
-                geometry=Geometry(**_from_degrees(obj["geometry"], GEOMETRY_ANGLES)),
+                geometry=Geometry(**obj["geometry"]),
                 hill=HillParams(**hill),
                 sampling=Sampling(**obj["sampling"]),
                 rules=FeasibilityRules(**obj["rules"]),
@@ -129,18 +126,6 @@ class GaitInputs:
 
 def _short(obj) -> str:
     return str(obj.get("kind", "a JSON object")) if isinstance(obj, dict) else type(obj).__name__
-
-
-def _with_degrees(values: dict, angles) -> dict:
-    return {(k + "_deg" if k in angles else k): (degrees(v) if k in angles else v) for k, v in values.items()}
-
-
-def _from_degrees(values: dict, angles) -> dict:
-    out = {}
-    for k, v in values.items():
-        name = k[: -len("_deg")] if k.endswith("_deg") and k[: -len("_deg")] in angles else k
-        out[name] = math.radians(v) if name in angles and k.endswith("_deg") else v
-    return out
 
 
 def _per_muscle(value):

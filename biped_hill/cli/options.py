@@ -247,6 +247,13 @@ def _add_gait_options(p: argparse.ArgumentParser) -> None:
     s = p.add_argument_group("numerics and model")
     _add_samples_options(s)
     _add_urdf_option(s)
+    p.add_argument(
+        "--params",
+        metavar="FILE",
+        default=None,
+        help="the gait's inputs from a file the package wrote (compare's optima/*.json, optimize --json, "
+        "optimum.json); they replace the options above (a file's missing fields keep the options')",
+    )
 
 
 # the Hill options: flag, HillParams field, metavar, help (read from the declaration)

@@ -36,8 +36,25 @@ def _gait_work(args) -> dict:
     from .options import _gait_inputs
 
     inputs = _gait_inputs(args)
+    if getattr(args, "params", None):
+        inputs = _params_inputs(args, inputs)
     check_gait_memory(inputs["sampling"].samples, 1, getattr(args, "arrangement", None) or "single")
     return inputs
+
+
+def _params_inputs(args, inputs: dict) -> dict:
+    """The gait's inputs from ``--params FILE`` (:func:`~biped_hill.runfile.read_inputs`; the options'
+    where the file has none); the file's arrangement and sharing rule become the options'."""
+    from ..paper import PAPER_ARRANGEMENT
+    from ..runfile import GaitInputs, read_inputs
+
+    arrangement = getattr(args, "arrangement", None) or PAPER_ARRANGEMENT
+    base = GaitInputs(**inputs, arrangement=arrangement, sharing=getattr(args, "sharing", None))
+    found = read_inputs(args.params, base)
+    args.arrangement, args.sharing = found.arrangement, found.sharing
+    out = found.run_kwargs()
+    del out["arrangement"], out["sharing"]
+    return out
 
 
 def _progress(args):

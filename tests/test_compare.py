@@ -1,0 +1,212 @@
+"""biped-hill compare: the co-optimization of gait and actuation, its tasks, files and re-runnable optima."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from biped_hill.cli import main
+from biped_hill.compare import ACTUATIONS, Problem, Setting, co_optimize, grid_best, judged, violation
+from biped_hill.compare.run import CompareSpec, compare_dataset, record_rows, run_compare, run_task
+from biped_hill.gait import run_gait
+from biped_hill.params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, TemplateParams
+from biped_hill.runfile import GaitInputs, inputs_from, read_inputs, write_inputs
+
+FAST = Setting(sampling=Sampling(samples=60))
+BUDGET = dict(maxiter=1, popsize=1, polish=4)
+
+
+def test_gait_inputs_round_trip_through_json_exactly(tmp_path):
+    inputs = GaitInputs(
+        gait=GaitParams(
+            theta_knee=1.2345678901234567,
+            template=TemplateParams(r0=0.8111111111111111, theta0=0.3141592653589793 / 1.7, xd0=3.0000000000000004),
+            anchor="com",
+            clearance=0.02,
+            leg_reference="hip",
+        ),
+        geometry=Geometry(0.1234, 2.9876543210987654, 2.7),
+        hill=HillParams(k1=(1.0, 2.0, 3.0, 4.0), k2=1e5, c1=0.5, x_a0=0.1, slack="muscle"),
+        sampling=Sampling(samples=77, pmb_samples=None),
+        rules=FeasibilityRules(strict=True, mu=0.7),
+        arrangement="antagonist",
+        sharing="min-work",
+    )
+    path = write_inputs(inputs, tmp_path / "inputs.json")
+    assert read_inputs(path) == inputs, "the gait inputs read back from their file"
+    assert GaitInputs.from_dict(json.loads(json.dumps(GaitInputs().to_dict()))) == GaitInputs()
+
+
+def test_a_file_that_is_no_gait_inputs_is_refused(tmp_path):
+    from biped_hill.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="params"):
+        inputs_from({"something": 1})
+    (tmp_path / "bad.json").write_text("{nope")
+    with pytest.raises(ParameterError, match="not JSON"):
+        read_inputs(tmp_path / "bad.json")
+
+
+def test_judged_verdict_keeps_only_the_rules_of_the_actuation(robot):
+    """The paper's default gait fails its Hill muscles' strict rules (tendon and fibre strain)
+    under --physical; the same gait is feasible for the motors, whose judge keeps only the plan's
+    rules, and its violation is 0 exactly when the judged verdict is feasible."""
+    rules = FeasibilityRules(strict=True)
+    r = run_gait(robot=robot, gait=FAST.gait, hill=FAST.hill, sampling=FAST.sampling, rules=rules)
+    assert not r.summary.feasible
+    for name, act in ACTUATIONS.items():
+        if act.arrangement != "single":
+            continue
+        v = judged(r.verdict, act)
+        viol = violation(v, r.summary, rules)
+        assert (viol == 0.0) == bool(v.feasible), f"{name}: violation {viol} vs verdict {bool(v.feasible)}"
+    assert bool(judged(r.verdict, ACTUATIONS["motors"]).feasible), "the motors are judged by the plan only"
+    assert not bool(judged(r.verdict, ACTUATIONS["hill"]).feasible), "the Hill muscles keep the strain rules"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(ACTUATIONS))
+def test_every_optimum_is_feasible_by_the_verdict_or_none_found(robot, name):
+    opt = co_optimize(robot, 3.0, name, FAST, **BUDGET)
+    assert opt.evaluations >= 5 and opt.seconds > 0
+    if opt.found:
+        again = run_gait(robot=robot, **opt.inputs.run_kwargs())
+        assert bool(judged(again.verdict, ACTUATIONS[name]).feasible), f"{name}: optimum infeasible on re-run"
+        assert again.costs.cot(opt.cost_model, opt.level) == opt.cost, f"{name}: the optimum's cost on re-run"
+        assert (
+            abs(again.plan.template.step_length / (again.plan.template.t_stance + again.plan.template.t_flight) - 3.0)
+            < 1e-9
+        )
+    else:
+        assert opt.violation > 0 and opt.reasons, f"{name}: none found must give its closest point's reasons"
+
+
+@pytest.mark.slow
+def test_no_optimum_worse_than_the_best_feasible_point_of_a_coarse_grid(robot):
+    """The motors at 3 m/s: 2 values of each of the 4 variables (16 gaits) against the search."""
+    grid = grid_best(Problem(robot, 3.0, "motors", FAST, cost="work"), levels=2)
+    assert grid.feasible, "the coarse grid has a feasible gait"
+    opt = co_optimize(robot, 3.0, "motors", FAST, cost="work", maxiter=3, popsize=3, polish=20)
+    assert opt.found and opt.cost <= grid.cost, f"optimum {opt.cost} worse than the grid's {grid.cost}"
+
+
+@pytest.mark.slow
+def test_under_work_the_push_pull_optimum_is_never_below_the_motors(robot):
+    """COT_F = COT_joint for every gait of the paper's single-joint actuators, and the motors'
+    rules are a subset of theirs: started from the push-pull optimum's gait, the motors' search
+    ends at or below it."""
+    pp = co_optimize(robot, 3.0, "push-pull", FAST, cost="work", **BUDGET)
+    assert pp.found
+    r = pp.result
+    assert math.isclose(r.summary.cot_f, r.summary.cot_joint, rel_tol=1e-12), "COT_F = COT_joint (single, exact)"
+    warm = pp.unit[:4]  # the template and the knee: the motors' variables
+    motors = co_optimize(robot, 3.0, "motors", FAST, cost="work", warm=warm, **BUDGET)
+    assert motors.found and motors.cost <= pp.cost * (1 + 1e-12), f"motors {motors.cost} above push-pull {pp.cost}"
+
+
+@pytest.mark.slow
+def test_a_compare_optimum_equals_gait_params_of_itself_bit_for_bit(tmp_path, capsys):
+    spec = CompareSpec(speeds=(3.0,), actuations=("hill",), setting=FAST, verify=False, **BUDGET)
+    rec = run_task(spec, 0, "hill")
+    path = tmp_path / "hill.json"
+    path.write_text(json.dumps(rec))
+    capsys.readouterr()
+    assert main(["gait", "--params", str(path), "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert got["costs"] == rec["costs"], "every cost model and level, bit for bit"
+    assert got["energy_budget"] == rec["energy_budget"]
+    assert main(["verify", "--params", str(path), "--json", "--level", "muscle-end"]) == 0
+
+
+def _files(out):
+    return {p.relative_to(out).as_posix(): p for p in sorted(out.rglob("*")) if p.is_file()}
+
+
+def _without_seconds(path):
+    """A file's content with the measured seconds left out."""
+    if path.suffix == ".nc":
+        import xarray as xr
+
+        with xr.open_dataset(path) as ds:
+            return ds.drop_vars("seconds").load()
+    if path.suffix == ".csv":
+        lines = path.read_text().splitlines()
+        col = lines[0].split(",").index("seconds")
+        return [",".join(c for k, c in enumerate(line.split(",")) if k != col) for line in lines]
+    if path.suffix == ".json":
+        obj = json.loads(path.read_text())
+        obj.pop("seconds", None)
+        return obj
+    return path.read_bytes()
+
+
+@pytest.mark.slow
+def test_a_resumed_comparison_writes_the_same_records(tmp_path):
+    spec = CompareSpec(speeds=(2.6, 3.0), actuations=("motors", "push-pull"), setting=FAST, verify=False, **BUDGET)
+    whole = run_compare(spec, tmp_path / "whole")
+    part = run_compare(spec, tmp_path / "part", limit=1)
+    assert len(part) == 1
+    first = json.loads(next((tmp_path / "part" / "tasks").glob("*.json")).read_text())
+    resumed = run_compare(spec, tmp_path / "part", resume=True, jobs=2)
+    assert set(resumed) == set(whole)
+    for key in whole:
+        a, b = dict(whole[key]), dict(resumed[key])
+        a.pop("seconds"), b.pop("seconds")
+        assert a == b, f"task {key}: resumed record differs"
+    kept = resumed[(first["index"], first["actuation"])]
+    assert kept == first, "a checkpointed task is not run again"
+    # the warm start: the second speed starts from the first's optimum
+    ds = compare_dataset(spec, resumed)
+    assert ds["cot"].dims == ("speed", "actuation", "model", "level")
+    assert set(r["actuation"] for r in record_rows(spec, resumed)) == {"motors", "push-pull"}
+    from biped_hill.errors import CheckpointError
+
+    with pytest.raises(CheckpointError, match="other options"):
+        run_compare(dataclasses.replace(spec, seed=1), tmp_path / "part", resume=True)
+
+
+@pytest.mark.slow
+def test_the_compare_command_writes_its_files_and_answers_first(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    argv = ["compare", "--speeds", "2.6", "3", "--actuations", "motors", "hill", "--out", str(out)]
+    argv += ["--maxiter", "1", "--popsize", "1", "--polish", "2", "--samples", "60", "-q"]
+    assert main(argv) == 0
+    files = _files(out)
+    for name in ("compare.nc", "compare.csv", "compare.json", "report.md", "report.html", "figures/cost_speed.png"):
+        assert name in files and files[name].stat().st_size > 100, name
+    assert "optima/hill-001.json" in files and "optima/motors-000.json" in files
+    md = files["report.md"].read_text()
+    first = md.split("\n\n")[1]
+    rows = list(csv_rows(files["compare.csv"]))
+    found = [r for r in rows if r["found"] == "True"]
+    assert found, "a feasible optimum at some speed"
+    best = min(found, key=lambda r: float(r["cost_per_kg_m"]))
+    assert f"{float(best['cost_per_kg_m']):.2f}" in first and "3.5-4.2 J/(kg m)" in first
+    assert "data:image/png;base64," in files["report.html"].read_text()
+    import xarray as xr
+
+    with xr.open_dataset(files["compare.nc"]) as ds:
+        assert ds.sizes["speed"] == 2 and ds.sizes["actuation"] == 2
+        hill = ds.sel(actuation="hill", speed=3.0)
+        rec = json.loads(files["optima/hill-001.json"].read_text())
+        assert float(hill["cot"].sel(model="work", level="contractile")) == rec["costs"]["work"]["contractile"]
+        assert np.isnan(float(ds["param_k1"].sel(actuation="motors", speed=3.0))), "the motors have no k1"
+    assert main(argv) == 2, "an existing comparison is not replaced without --force"
+    # --resume of a finished comparison computes nothing and writes the same files
+    before = {k: _without_seconds(p) for k, p in files.items() if not k.endswith(".png") and not k.startswith("report")}
+    assert main([*argv, "--resume"]) == 0
+    after = {k: _without_seconds(p) for k, p in _files(out).items() if k in before}
+    for k in before:
+        if k.endswith(".nc"):
+            assert before[k].identical(after[k]), k
+        elif k != "compare.json":
+            assert before[k] == after[k], k
+
+
+def csv_rows(path):
+    import csv
+
+    with open(path) as fh:
+        yield from csv.DictReader(fh)
