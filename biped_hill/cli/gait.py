@@ -55,13 +55,19 @@ def _summary_rows(result) -> list[tuple[str, str, float | None]]:
 def format_summary(result) -> str:
     """A readable summary of a :class:`~biped_hill.gait.GaitResult` with the paper's numbers beside ours."""
     s = result.summary
-    inp = result.to_dict()["inputs"]
+    inp = dict(result.to_dict()["inputs"])
+    for name in ("k1", "k2", "c1", "x_a0"):  # per-muscle values (a tendon rule's k2) shown as a range
+        if isinstance(inp[name], list):
+            lo, hi = min(inp[name]), max(inp[name])
+            inp[name] = f"{lo:g}" if lo == hi else f"{lo:g}..{hi:g}"
+        else:
+            inp[name] = f"{inp[name]:g}"
     rows = _summary_rows(result)
     width = max(len(r[0]) for r in rows)
     lines = [
         "biped-hill gait (anchor {anchor}): theta_knee {theta_knee_deg:g} deg, L_ex {l_ex:g} m, "
         "theta_ex_knee {theta_ex_knee_deg:g} deg, theta_ex_hip {theta_ex_hip_deg:g} deg; "
-        "k1 {k1:g} N/m, k2 {k2:g} N/m, c1 {c1:g} N s/m, x_a0 {x_a0:g} m, Hill convention {convention}; "
+        "k1 {k1} N/m, k2 {k2} N/m, c1 {c1} N s/m, x_a0 {x_a0} m, Hill convention {convention}; "
         "{samples} samples per phase".format(anchor=result.gait.anchor, **inp)
         + _physical_note(result),
         "",

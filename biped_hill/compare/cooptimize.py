@@ -4,8 +4,11 @@ The variables (:func:`variables`): the template at the speed (touch-down leg ang
 length r0, vertical touch-down speed zd0; the horizontal touch-down speed xd0 follows from
 :func:`~biped_hill.speed.at_speed`), the swing knee theta_knee, the geometry axes that move one
 of the actuation's sites, and for a Hill actuation the muscle parameters shared by its muscles
-(k1, log10 k2, c1, x_a0: x_a0 changes no cost under the slack rules "role" and "muscle" but
-moves the fibre strain, a strict rule). Bounds are those of :data:`biped_hill.space.AXES`. The
+(k1, log10 k2, c1) and the fibre fraction f: each muscle's x_a0 is f times its own length at
+the step's first instant (x_a0 changes no cost under the slack rules "role" and "muscle" but
+moves the tendon slack length and the fibre strain, strict rules; one x_a0 shared by muscles of
+different lengths leaves the short ones no tendon). Bounds are those of
+:data:`biped_hill.space.AXES` (f in FIBRE_FRACTION_BOUNDS). The
 search runs in the unit cube of those bounds.
 
 The objective is a cost model by name at the actuation's level; the constraint is the package's
@@ -23,7 +26,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -35,7 +38,12 @@ from ..runfile import GaitInputs
 from .actuations import Actuation, actuation, judged, violation
 
 TEMPLATE_VARIABLES = ("theta0", "r0", "zd0")
-HILL_VARIABLES = ("k1", "k2", "c1", "x_a0")
+HILL_VARIABLES = ("k1", "k2", "c1")
+# each muscle's x_a0 (the parallel spring's free length, the fibre's rest length) as this fraction
+# of its own length x_m at the step's first instant: one shared variable that fits muscles of any
+# length (a shared x_a0 longer than a short muscle leaves it no tendon)
+FIBRE_FRACTION = "fibre_fraction"
+FIBRE_FRACTION_BOUNDS = (0.1, 0.9)
 UNPLANNED = 1.0e3  # the violation of a point whose gait cannot be planned (no template at the speed)
 DEFAULT_SAMPLES = 100  # samples per phase of a co-optimization (the default gait's 400 cost 4x)
 
@@ -64,7 +72,10 @@ def variables(act: Actuation) -> tuple[CompareVariable, ...]:
     """The search variables of an actuation, in order: template, theta_knee, geometry, Hill."""
     names = TEMPLATE_VARIABLES + ("theta_knee",) + tuple(act.geometry) + (HILL_VARIABLES if act.hill else ())
     out = []
-    for n in names:
+    for n in names + ((FIBRE_FRACTION,) if act.hill else ()):
+        if n == FIBRE_FRACTION:
+            out.append(CompareVariable(n, *FIBRE_FRACTION_BOUNDS))
+            continue
         a = _space.axis(n)
         lo, hi = a.bounds
         log = a.scale == "log"
@@ -152,16 +163,26 @@ class Problem:
         self.points: dict = {}
         self.evaluations = 0
 
-    def inputs(self, u) -> GaitInputs:
-        """The gait inputs at unit-cube point ``u`` (xd0 solved for the speed; ParameterError
-        when no template reaches it)."""
+    def inputs(self, u):
+        """The gait inputs at unit-cube point ``u`` and the planned gait (xd0 solved for the speed;
+        ParameterError or PlanError when no template reaches it, or it cannot be planned). With
+        the fibre fraction f, muscle i's x_a0 is f times its length at the step's first instant."""
+        from ..gait import muscle_layer, plan_gait
         from ..speed import at_speed
 
         values = {v.name: v.value(x) for v, x in zip(self.vars, u, strict=True)}
+        fraction = values.pop(FIBRE_FRACTION, None)
         s = self.setting
         gait, geometry, hill = _space.apply(values, s.gait, None, s.hill)
         gait = at_speed(self.speed, robot=self.robot, params=gait, sampling=s.sampling)
-        return GaitInputs(
+        planned = plan_gait(self.robot, gait, s.sampling)
+        if fraction is not None:
+            first = muscle_layer(
+                self.robot, planned, geometry, hill, s.sampling, s.rules, self.act.arrangement, self.act.sharing
+            )
+            x_m0 = first.stance.forces.kinematics.x_m[0]
+            hill = replace(hill, x_a0=tuple(float(fraction * x) for x in x_m0))
+        inputs = GaitInputs(
             gait=gait,
             geometry=geometry,
             hill=hill,
@@ -170,12 +191,24 @@ class Problem:
             arrangement=self.act.arrangement,
             sharing=self.act.sharing,
         )
+        return inputs, planned
 
-    def score(self, inputs: GaitInputs):
-        """(cost, violation, reasons, result) of one gait's inputs."""
-        from ..gait import gait_reasons, run_gait
+    def score(self, inputs: GaitInputs, planned):
+        """(cost, violation, reasons, result) of one gait's inputs and its plan (the muscle layer of
+        :func:`~biped_hill.gait.run_gait`: the same numbers)."""
+        from ..gait import gait_reasons, muscle_layer
 
-        result = run_gait(robot=self.robot, **inputs.run_kwargs())
+        kw = inputs.run_kwargs()
+        result = muscle_layer(
+            self.robot,
+            planned,
+            kw["geometry"],
+            kw["hill"],
+            kw["sampling"],
+            kw["rules"],
+            kw["arrangement"],
+            kw["sharing"],
+        )
         v = judged(result.verdict, self.act)
         cost = float(result.costs.cot(self.cost, self.act.level))
         return cost, violation(v, result.summary, inputs.rules), tuple(gait_reasons(v, result.arrangement)), result
@@ -186,14 +219,16 @@ class Problem:
         if key not in self.points:
             self.evaluations += 1
             try:
-                inputs = self.inputs(key)
+                with np.errstate(all="ignore"), warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    inputs, planned = self.inputs(key)
             except BipedHillError as exc:
                 self.points[key] = Point(u=key, inputs=None, cost=math.nan, violation=UNPLANNED, reasons=(str(exc),))
                 return self.points[key]
             try:
                 with np.errstate(all="ignore"), warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    cost, viol, why, result = self.score(inputs)
+                    cost, viol, why, result = self.score(inputs, planned)
             except BipedHillError as exc:
                 cost, viol, why, result = math.nan, UNPLANNED, (str(exc),), None
             if not math.isfinite(cost) and viol == 0.0:
@@ -221,7 +256,10 @@ class Problem:
         defaults, the paper's knee and geometry), as a first candidate."""
         s = self.setting
         geometry = GaitInputs().geometry
-        return tuple(v.unit(_space.axis(v.name).of(s.gait, geometry, s.hill)) for v in self.vars)
+        return tuple(
+            v.unit(0.5) if v.name == FIBRE_FRACTION else v.unit(_space.axis(v.name).of(s.gait, geometry, s.hill))
+            for v in self.vars
+        )
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -30,7 +30,7 @@ from ..files import atomic_write
 from ..jsonio import to_jsonable
 from ..runfile import GaitInputs
 from .actuations import ACTUATIONS, actuation
-from .cooptimize import Setting, co_optimize, variables
+from .cooptimize import FIBRE_FRACTION, Setting, co_optimize, variables
 
 MANIFEST = "manifest.json"
 TASKS = "tasks"
@@ -439,6 +439,14 @@ def record_rows(spec: CompareSpec, done: dict) -> list[dict]:
     return rows
 
 
+def _variable_meta(name: str) -> tuple[str, str]:
+    """(unit, what) of a search variable."""
+    if name == FIBRE_FRACTION:
+        return "1", "x_a0 of each muscle over its length at the step's first instant"
+    a = _space.axis(name)
+    return a.unit, a.help
+
+
 def compare_dataset(spec: CompareSpec, done: dict):
     """The Dataset of ``compare.nc``: dimensions speed and actuation (and model, level for the
     costs): every cost model at every level, the objective, the optimum's variables, verdict,
@@ -477,11 +485,11 @@ def compare_dataset(spec: CompareSpec, done: dict):
         {"long_name": "forward dynamics tracks the plan until contact (1 yes, 0 no, -1 not verified)"},
     )
     for n in _variable_names(spec):
-        ax = _space.axis(n)
+        unit, what = _variable_meta(n)
         data[f"param_{n}"] = (
             dims,
             grid(lambda r, n=n: float(r["variables"].get(n, math.nan))),
-            {"units": ax.unit, "long_name": f"optimum's {ax.help} (NaN: not a variable of the actuation)"},
+            {"units": unit, "long_name": f"optimum's {what} (NaN: not a variable of the actuation)"},
         )
     cot = np.full((ns, na, len(models), len(levels)), np.nan)
     per = np.full_like(cot, np.nan)
