@@ -35,7 +35,7 @@ def legs_from_hip(
     """
     l = robot.link_length
     r = jets.sqrt(x * x + z * z)
-    too_long = max(float(np.max(r.value)), r0)
+    too_long = float(np.max(r.value))  # the hip's distance from the toe (r0 is the COM's with anchor "com")
     if too_long >= 2.0 * l:
         raise ParameterError(
             "r0",
@@ -59,6 +59,7 @@ NEWTON_MAX = 30
 BERNSTEIN_DEGREE = 16  # degree of the stance added flexion (a polynomial in t / t_s)
 END_ORDER = 3  # the addition vanishes with its first END_ORDER derivatives at both ends when it can
 CLEARANCE_ITERATIONS = 12
+START_REACH = 0.99  # Newton's first hip lies within this fraction of the legs' reach
 
 
 def com_anchored_hip(
@@ -97,8 +98,12 @@ def com_anchored_hip(
         return np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
 
     target = np.stack([px.value, pz.value], axis=-1)
-    cx, cz = com(jets.Jet([px.value]), jets.Jet([pz.value]))
-    e = target - (np.stack([cx.value, cz.value], -1) - target)  # start: shift by the COM offset at the path
+    # start: shift by the COM offset of the legs with the hip on the path (drawn within the legs'
+    # reach: with the hip as the leg's reference the COM's path can lie beyond it)
+    reach = np.linalg.norm(target, axis=-1, keepdims=True) / (START_REACH * 2.0 * robot.link_length)
+    guess = target / np.maximum(reach, 1.0)
+    cx, cz = com(jets.Jet([guess[:, 0]]), jets.Jet([guess[:, 1]]))
+    e = target - (np.stack([cx.value, cz.value], -1) - guess)
     if start is not None:
         e = np.array(start, dtype=float)
     for _ in range(NEWTON_MAX):

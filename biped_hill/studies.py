@@ -208,7 +208,7 @@ def fair_arrangement_study(robot, gaits: dict, sampling=None, budget=None, ratio
     from .analysis import FairRow
     from .gait import plan_gait
     from .optimize import InertVariableWarning, SearchSpace, optimize_muscles
-    from .params import PHYSICAL, PHYSICAL_SLACK, FeasibilityRules, HillParams
+    from .params import PHYSICAL, PHYSICAL_BODY, PHYSICAL_SLACK, FeasibilityRules, HillParams
 
     budget = budget or FairBudget()
     rules = FeasibilityRules(strict=PHYSICAL["strict"])
@@ -216,7 +216,7 @@ def fair_arrangement_study(robot, gaits: dict, sampling=None, budget=None, ratio
     space = SearchSpace(free_c1=True)
     rows = []
     for label, (gait, geometry) in gaits.items():
-        gait = replace(gait, anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"])
+        gait = replace(gait, anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"], **PHYSICAL_BODY)
         planned = plan_gait(robot, gait, sampling)
         for name in ARRANGEMENTS:
             arr = arrangement(name, robot, geometry)
