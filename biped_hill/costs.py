@@ -25,6 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .display import compact_repr
 from .errors import ParameterError
 from .params import check_convention
 from .quadrature import absolute_work, negative_work, positive_work, signed_work
@@ -470,6 +471,8 @@ class Costs:
         The model objects used (their normalization decides :meth:`cot`).
     """
 
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
+
     energy: Mapping[str, Mapping[str, float | np.ndarray]]
     mass: float
     g: float
@@ -607,6 +610,8 @@ class EnergyBudget:
         The body's mechanical energy (kinetic + potential) at the end minus the start of each
         phase, summed, when given to :func:`energy_budget` (it splits the residual).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     positive: Mapping[str, float | np.ndarray]
     negative: Mapping[str, float | np.ndarray]

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .contact import InverseDynamics, inverse_dynamics
+from .display import compact_repr
 from .model import N_BASE, Robot  # N_BASE: the configuration layout's, also importable from here
 from .plan import Plan
 
@@ -27,6 +28,8 @@ class StepDynamics:
     flight : InverseDynamics
         ``tau`` (n, 4); ``base_residual`` (n, 2) the unbalanced base force, N.
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     stance: InverseDynamics
     flight: InverseDynamics

@@ -136,7 +136,7 @@ class MuscleEvaluator:
         self.sampling = sampling or Sampling()
         self.rules = rules or FeasibilityRules()
         arrangement = arrangement or "single"
-        arr = build(arrangement, robot, geometry, sites)
+        arr = build(arrangement, robot=robot, geometry=geometry, sites=sites)
         self.arrangement, self.sites = arrangement, sites
         self.sharing = sharing_rule(arr.sharing if sharing is None else sharing).name
         self.names, self.tension_only = arr.names, arr.tension_only
@@ -161,7 +161,9 @@ class MuscleEvaluator:
             if len(self._plans) >= PLAN_CACHE:
                 self._plans.clear()
             gait = replace(self.gait, theta_knee=theta_knee, template=template)  # anchor, clearance kept
-            self._plans[key] = plan_gait(self.robot, gait, self.sampling, self._solved[template])
+            self._plans[key] = plan_gait(
+                robot=self.robot, gait=gait, sampling=self.sampling, template=self._solved[template]
+            )
         return self._plans[key]
 
     def _layer(self, theta_knee: float, geometry: Geometry, template=None) -> _Layer:
@@ -172,7 +174,7 @@ class MuscleEvaluator:
         if own and self._own is not None:
             return self._own
         planned = self._plan(theta_knee, template)
-        arr = arrangement(self.arrangement, self.robot, geometry, self.sites)
+        arr = arrangement(self.arrangement, robot=self.robot, geometry=geometry, sites=self.sites)
         layer = _Layer(planned, arr, *muscle_forces(self.robot, planned, arr, self.sharing))
         if own:
             self._own = layer
@@ -240,7 +242,15 @@ class MuscleEvaluator:
         planned = self._plan(self.gait.theta_knee if theta_knee is None else theta_knee, template)
         geometry = geometry or self.geometry
         return muscle_layer(
-            self.robot, planned, geometry, hill, self.sampling, self.rules, self.arrangement, self.sharing, self.sites
+            robot=self.robot,
+            planned=planned,
+            geometry=geometry,
+            hill=hill,
+            sampling=self.sampling,
+            rules=self.rules,
+            arrangement=self.arrangement,
+            sharing=self.sharing,
+            sites=self.sites,
         )
 
 

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .display import compact_repr
+
 GRF_TOL = 1e-9  # N: a vertical ground reaction above -GRF_TOL is zero to rounding (e.g. at touch-down)
 LOADED = 1e-6  # fraction of body weight below which the stance toe counts as unloaded
 SLACK_MAX = 10.0  # m: a tendon slack length beyond this (either sign) is no muscle of a biped
@@ -196,6 +198,8 @@ class Verdict:
     sharing_rule : str
         The sharing rule's name (the long reasons name it).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     moment_arm: np.ndarray
     arm_min: np.ndarray

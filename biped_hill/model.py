@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import jets
-from .errors import ModelError
+from .errors import ModelError, ParameterError
 
 JOINT_NAMES = ("base_x", "base_z", "hip_1", "knee_1", "hip_2", "knee_2")
 TOE_FRAMES = ("toe_1", "toe_2")
@@ -217,6 +217,14 @@ class Robot:
         Total mass M, kg.
     """
 
+    def __repr__(self) -> str:
+        """The source, mass and link length only (the Pinocchio model is in ``model``)."""
+        source = self.urdf_path.name if self.urdf_path is not None else f"model '{self.model.name}'"
+        return (
+            f"Robot({source}, nq={self.model.nq}, mass={self.mass:.6g} kg, link_length={self.link_length:.6g} m, "
+            f"visuals={self.visual_model is not None or self.urdf_path is not None})"
+        )
+
     model: pin.Model
     data: pin.Data
     urdf_path: Path
@@ -297,6 +305,19 @@ def _check_meshes(tree, path: Path) -> None:
         file = Path(name.removeprefix("file://"))
         file = file if file.is_absolute() else path.parent / file
         _require(file.is_file(), path, f"mesh file {name!r} not found (looked for {file})")
+
+
+def robot_or_shipped(robot) -> Robot:
+    """``robot`` if it is a Robot, the shipped biped5 (:func:`load_robot`) when None.
+
+    Every public function takes its model as the keyword ``robot=`` with this default; anything
+    else is one ParameterError naming ``robot``.
+    """
+    if robot is None:
+        return load_robot()
+    if not isinstance(robot, Robot):
+        raise ParameterError("robot", robot, f"must be a Robot (biped_hill.load_robot), not {type(robot).__name__}")
+    return robot
 
 
 def load_robot(source=None) -> Robot:

@@ -31,6 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .actuation import PathModel, single
+from .display import compact_repr
 from .errors import ParameterError
 from .model import HIP1, HIP2, KNEE1, KNEE2, Robot
 from .params import (
@@ -144,6 +145,8 @@ class MuscleForces:
     dtension : dT/dt, N/s (exact, from the torque rates)
     """
 
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
+
     kinematics: object  # PathKinematics
     tension: np.ndarray
     dtension: np.ndarray
@@ -160,6 +163,8 @@ class Contractile:
     f_h : contractile element force F_h, N, in the sign of the Hill convention's force
         (physical: positive pulls; paper: positive pushes, as the paper's F)
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     x_a: np.ndarray
     dx_a: np.ndarray

@@ -26,6 +26,7 @@ import numpy as np
 
 from . import space as _space
 from .costs import DEFAULT_OBJECTIVE, CostModel, cost_model
+from .display import short_repr, value_text
 from .errors import ParameterError
 from .evaluator import (
     Evaluation,
@@ -37,7 +38,7 @@ from .evaluator import (
 from .gait import Summary
 from .jsonio import to_jsonable
 from .limits import check_memory
-from .model import Robot
+from .model import Robot, robot_or_shipped
 from .params import (
     N_MUSCLES,
     FeasibilityRules,
@@ -127,6 +128,22 @@ class MuscleOptimum:
         candidate), each muscle's peak strain and the fraction of the step in which a
         tension-only muscle's contractile element would push.
     """
+
+    def __repr__(self) -> str:
+        """The optimum's Hill parameters and costs only (every field is an attribute)."""
+        h = self.hill
+        rows = [
+            ("k1", value_text(h.k1)),
+            ("k2", value_text(h.k2)),
+            ("cot_fh", f"{self.cot_fh:.4f}"),
+            ("cot_fh_table1", f"{self.cot_fh_table1:.4f}"),
+            ("cot_f", f"{self.cot_f:.4f}"),
+            ("feasible", value_text(None if self.summary is None else self.summary.feasible)),
+            ("arrangement", self.arrangement),
+            ("paper_claim_holds", str(self.paper_claim_holds)),
+            ("evaluations", str(self.evaluations)),
+        ]
+        return short_repr("MuscleOptimum", rows)
 
     variables: dict
     hill: HillParams
@@ -261,10 +278,11 @@ def inert_variables(space: SearchSpace, hill: HillParams, cost: str = "work") ->
 
 
 def optimize_muscles(
-    robot: Robot,
     gait: GaitParams | None = None,
     geometry: Geometry | None = None,
     hill: HillParams | None = None,
+    *,
+    robot: Robot | None = None,
     space: SearchSpace | None = None,
     sampling: Sampling | None = None,
     seed: int = 0,
@@ -287,8 +305,9 @@ def optimize_muscles(
     fractions of the step in which its tension-only contractile elements push. The optimum's own
     verdict is in ``summary`` (infeasible: no feasible candidate was found). A searched variable
     that cannot change COT_Fh (:func:`inert_variables`) is searched but flagged by an
-    :class:`InertVariableWarning`.
+    :class:`InertVariableWarning`. ``robot``: the model (default: the shipped biped5).
     """
+    robot = robot_or_shipped(robot)
     _check_inputs(robot, gait, geometry, hill, space, sampling, rules, seed, maxiter, popsize)
     gait, geometry, hill = gait or GaitParams(), geometry or Geometry(), hill or HillParams()
     space = space or SearchSpace()

@@ -185,10 +185,12 @@ class GaitParams:
             _set(self, "clearance", check_range("clearance", self.clearance, 0.0, 1.0, lo_open=False, unit="m"))
 
     @classmethod
-    def from_degrees(cls, theta_knee_deg: float = 84.0, **kwargs) -> GaitParams:
-        """Build from the paper's units (swing-knee flexion in degrees)."""
-        check_real("theta_knee", theta_knee_deg, "deg")
-        return cls(theta_knee=math.radians(theta_knee_deg), **kwargs)
+    def from_degrees(cls, theta_knee: float = 84.0, **kwargs) -> GaitParams:
+        """Build from the paper's units: ``theta_knee``, the swing-knee flexion, in degrees (by
+        position or by name, as :meth:`SweepGrid.from_degrees <biped_hill.sweep.SweepGrid.from_degrees>`
+        names it); every other field as in the constructor."""
+        check_real("theta_knee", theta_knee, "deg")
+        return cls(theta_knee=math.radians(theta_knee), **kwargs)
 
 
 @dataclass(frozen=True)
@@ -280,13 +282,12 @@ class Geometry:
             _set(self, name, check_range(name, getattr(self, name), 0.0, math.pi, hi_open=False, unit="rad"))
 
     @classmethod
-    def from_degrees(
-        cls, l_ex: float = 0.15, theta_ex_knee_deg: float = 175.0, theta_ex_hip_deg: float = 155.0
-    ) -> Geometry:
-        """Build from the paper's units (extension angles in degrees)."""
-        check_real("theta_ex_knee", theta_ex_knee_deg, "deg")
-        check_real("theta_ex_hip", theta_ex_hip_deg, "deg")
-        return cls(l_ex, math.radians(theta_ex_knee_deg), math.radians(theta_ex_hip_deg))
+    def from_degrees(cls, l_ex: float = 0.15, theta_ex_knee: float = 175.0, theta_ex_hip: float = 155.0) -> Geometry:
+        """Build from the paper's units: ``l_ex`` in m, the extension angles ``theta_ex_knee`` and
+        ``theta_ex_hip`` in degrees (by position or by the fields' names)."""
+        check_real("theta_ex_knee", theta_ex_knee, "deg")
+        check_real("theta_ex_hip", theta_ex_hip, "deg")
+        return cls(l_ex, math.radians(theta_ex_knee), math.radians(theta_ex_hip))
 
     @property
     def delta_k(self) -> float:
@@ -391,6 +392,10 @@ class HillParams:
         return out
 
 
+# s: how long a live replay waits for a browser to open its URL (biped_hill.replay's
+# ``wait_for_viewer`` and the command's --wait default; here so that the command line reads it
+# without importing the replay)
+WAIT_FOR_VIEWER = 30.0
 PMB_SAMPLES = 2001  # samples of the template stance for COT_PMB unless told otherwise
 
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from . import jets
 from .contact import com_state, inverse_impact_map
+from .display import compact_repr
 from .errors import ParameterError
 from .flight import flight_jet, flight_lift
 from .model import BASE, HIP1, HIP2, IX, IZ, JOINTS, KNEE1, KNEE2, Robot, com_jet, frame_jet, frame_jets
@@ -53,6 +54,12 @@ class Trajectory:
         Configuration, velocity, acceleration and jerk,
         layout ``[x_E, z_E, phi_th1, beta_1, phi_th2, beta_2]`` (m, rad and their rates).
     """
+
+    def __repr__(self) -> str:
+        """The samples and the time span only (the arrays are in the attributes)."""
+        n = len(self.t)
+        span = f"{self.t[0]:.6g}..{self.t[-1]:.6g} s" if n else "none"
+        return f"Trajectory(samples={n}, t={span}, q/v/a/j=({n}, {self.q.shape[-1] if self.q.ndim > 1 else 0}))"
 
     t: np.ndarray
     q: np.ndarray
@@ -132,6 +139,8 @@ class Plan:
         clearance, or when no lift can make the planned touch-down the first contact (a
         touch-down impulse that pulls brings the toe up through the ground).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     params: GaitParams
     template: Template

@@ -174,7 +174,9 @@ def _optimum_of(robot, sweep, anchor, clearance, sampling, rules, grid):
     if sweep.optimum is None:
         return None
     gait, geometry, hill = sweep.optimum.params()
-    planned = plan_gait(robot, GaitParams(gait.theta_knee, gait.template, anchor, clearance), sampling)
+    planned = plan_gait(
+        robot=robot, gait=GaitParams(gait.theta_knee, gait.template, anchor, clearance), sampling=sampling
+    )
     return optimum_layer(robot, planned, geometry, hill, sampling, grid.arrangement, grid.sharing, rules)
 
 
@@ -257,7 +259,7 @@ def _optimum_study(setup: _Setup, runs: dict, drawer: FigureDrawer, timed) -> _F
     with timed("figures"):
         drawer.draw(_gait_figures(best, s.robot, d, paper_muscle(muscle_names(result))))
     with timed("verification"):
-        verification = verify_gait(s.robot, result, settings=s.verify_settings)
+        verification = verify_gait(robot=s.robot, result=result, settings=s.verify_settings)
     with timed("figures"):
         drawer.draw([("verification", F.plot_verification, (result, verification), d / "verification.png")])
     muscles = None
@@ -265,10 +267,10 @@ def _optimum_study(setup: _Setup, runs: dict, drawer: FigureDrawer, timed) -> _F
         with timed("muscle optimization"):
             evaluator = MuscleEvaluator(s.robot, result.gait, result.geometry, s.sampling)
             muscles = optimize_muscles(
-                s.robot,
-                result.gait,
-                result.geometry,
-                result.hill,
+                robot=s.robot,
+                gait=result.gait,
+                geometry=result.geometry,
+                hill=result.hill,
                 sampling=s.sampling,
                 cost=s.cost[0],
                 cost_level=s.cost[1],
@@ -333,7 +335,9 @@ def _costs_inputs(setup: _Setup, best) -> tuple:
     theta_knee, l_ex, knee, hip = PAPER["optimum"]
     gait = GaitParams.from_degrees(theta_knee, anchor=setup.anchor, clearance=setup.clearance)
     hill = replace(best.plain.hill, x_b0=None)
-    paper = run_gait(gait, Geometry.from_degrees(l_ex, knee, hip), hill, setup.sampling, setup.robot, setup.rules)
+    paper = run_gait(
+        gait, Geometry.from_degrees(l_ex, knee, hip), hill, setup.sampling, robot=setup.robot, rules=setup.rules
+    )
     torso = float(setup.robot.model.inertias[N_BASE].mass)  # the body of the last base joint: the torso
     return paper, best.plain, torso
 

@@ -41,9 +41,22 @@ def optimum_layer(
     """One planned gait's muscle layer under ``arrangement`` and ``sharing`` (an :class:`OptimumGait`)."""
     from .gait import muscle_layer
 
-    plain = muscle_layer(robot, planned, geometry, hill, sampling, rules)
+    plain = muscle_layer(robot=robot, planned=planned, geometry=geometry, hill=hill, sampling=sampling, rules=rules)
     same = arrangement == plain.arrangement.name  # the paper's muscles have one solution: any rule gives it
-    result = plain if same else muscle_layer(robot, planned, geometry, hill, sampling, rules, arrangement, sharing)
+    result = (
+        plain
+        if same
+        else muscle_layer(
+            robot=robot,
+            planned=planned,
+            geometry=geometry,
+            hill=hill,
+            sampling=sampling,
+            rules=rules,
+            arrangement=arrangement,
+            sharing=sharing,
+        )
+    )
     return OptimumGait(result, plain, result.summary, geometry)
 
 
@@ -64,19 +77,21 @@ def convention_study(
     theta_knee, l_ex, knee, hip = PAPER["optimum"]
     gait = GaitParams.from_degrees(theta_knee, anchor=anchor, clearance=clearance)
     geometry = Geometry.from_degrees(l_ex, knee, hip)
-    planned = plan_gait(robot, gait, sampling)
+    planned = plan_gait(robot=robot, gait=gait, sampling=sampling)
     evaluator = MuscleEvaluator(robot, gait, geometry, sampling)
     facts, claims, at_optimum = {}, {}, {}
     for name in HILL_CONVENTIONS:
         hill = replace(HillParams(), convention=name)
-        facts[name] = hill_facts(muscle_layer(robot, planned, geometry, hill, sampling))
-        found = optimize_muscles(robot, gait, geometry, hill, sampling=sampling)
+        facts[name] = hill_facts(
+            muscle_layer(robot=robot, planned=planned, geometry=geometry, hill=hill, sampling=sampling)
+        )
+        found = optimize_muscles(robot=robot, gait=gait, geometry=geometry, hill=hill, sampling=sampling)
         claims[name] = stiffness_claim(sensitivity(evaluator, hill), found)
         best = (optima or {}).get(name)
         if best is not None:
             g, geo, h = best.params()
             g = replace(g, anchor=anchor, template=gait.template, clearance=gait.clearance)
-            planned_best = plan_gait(robot, g, sampling)
+            planned_best = plan_gait(robot=robot, gait=g, sampling=sampling)
             result = optimum_layer(robot, planned_best, geo, h, sampling, arrangement, sharing).result
             at_optimum[name] = hill_facts(result, paper_muscle(muscle_names(result)))
     return compare_conventions(facts, claims, dict(optima or {}), at_optimum)
@@ -107,9 +122,9 @@ def arrangement_study(robot, gaits: dict, sampling=None, hill=None, ratio: float
     hill = hill or HillParams()
     rows = []
     for label, (gait, geometry) in gaits.items():
-        planned = plan_gait(robot, gait, sampling)
+        planned = plan_gait(robot=robot, gait=gait, sampling=sampling)
         for name in ARRANGEMENTS:
-            arr = arrangement(name, robot, geometry)
+            arr = arrangement(name, robot=robot, geometry=geometry)
             own = hill
             if not arr.labels:  # the new arrangements' muscles: x_a0 from their own lengths (see above)
                 s0 = planned.plan.stance
@@ -120,6 +135,15 @@ def arrangement_study(robot, gaits: dict, sampling=None, hill=None, ratio: float
             per_sample = [r for r, rule in SHARING_RULES.items() if rule.can_fail and not rule.needs_hill]
             rules = [arr.sharing] if one else per_sample
             for rule in rules:
-                r = muscle_layer(robot, planned, geometry, own, sampling, None, name, rule)
+                r = muscle_layer(
+                    robot=robot,
+                    planned=planned,
+                    geometry=geometry,
+                    hill=own,
+                    sampling=sampling,
+                    rules=None,
+                    arrangement=name,
+                    sharing=rule,
+                )
                 rows.append(ArrangementRow(label, name, len(r.arrangement), rule, r.summary))
     return rows

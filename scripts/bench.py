@@ -80,7 +80,13 @@ def naive_gait(robot, gait, geometry, sampling):
         naive_inverse_dynamics(robot.model, robot.data, plan.stance, robot.toe_ids[0]),
         naive_inverse_dynamics(robot.model, robot.data, plan.flight, None),
     )
-    return muscle_layer(robot, PlannedGait.from_dynamics(plan, dyn), geometry, HillParams(), sampling)
+    return muscle_layer(
+        robot=robot,
+        planned=PlannedGait.from_dynamics(plan, dyn),
+        geometry=geometry,
+        hill=HillParams(),
+        sampling=sampling,
+    )
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -147,7 +153,10 @@ def main(argv=None) -> int:
     print("(a) one gait: plan + dynamics + muscles + energetics, the template shared")
     for n_a in sorted({args.samples, 2 * args.samples}):
         s_a = Sampling(samples=n_a)
-        fast = lambda s_a=s_a: muscle_layer(robot, plan_gait(robot, gait, s_a, template), geometry)  # noqa: E731
+
+        def fast(s_a=s_a):
+            return muscle_layer(plan_gait(gait, s_a, robot=robot, template=template), geometry, robot=robot)
+
         fast()
         t_a = best(fast, args.repeat * 4)
         t_a_naive = best(lambda s_a=s_a: naive_gait(robot, gait, geometry, s_a), args.repeat)
@@ -238,10 +247,10 @@ def main(argv=None) -> int:
     # (d) verification of one gait
     result = fast()
     settings = VerifySettings()
-    t_d = best(lambda: verify_gait(robot, result, settings=settings), max(1, args.repeat // 2))
+    t_d = best(lambda: verify_gait(robot=robot, result=result, settings=settings), max(1, args.repeat // 2))
     naive_settings = VerifySettings(method="RK45")
     t_d_naive = best(
-        lambda: verify_gait(robot, naive_gait(robot, gait, geometry, sampling), settings=naive_settings), 1
+        lambda: verify_gait(robot=robot, result=naive_gait(robot, gait, geometry, sampling), settings=naive_settings), 1
     )
     print("(d) forward verification of one gait, both levels")
     line("verify_gait (DOP853)", t_d, t_d_naive, 2.0)

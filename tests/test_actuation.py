@@ -25,7 +25,7 @@ SAMPLING = Sampling(samples=150)
 
 @pytest.fixture(scope="module")
 def planned(robot):
-    return plan_gait(robot, GaitParams(), SAMPLING)
+    return plan_gait(robot=robot, gait=GaitParams(), sampling=SAMPLING)
 
 
 def _phases(planned):
@@ -60,7 +60,7 @@ def closed_form(robot, geo, tr):
 def test_single_arrangement_is_the_closed_form(robot, planned):
     """Path kinematics of the sites equal the law of cosines of MODEL.md section 3."""
     geo = Geometry.from_degrees(0.12, 165.0, 160.0)
-    arr = arrangement("single", robot, geo)
+    arr = arrangement("single", robot=robot, geometry=geo)
     for tr, _ in _phases(planned):
         kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
         ref = closed_form(robot, geo, tr)
@@ -77,7 +77,7 @@ def test_single_arrangement_is_the_closed_form(robot, planned):
 
 def test_single_sharing_is_the_exact_solve(robot, planned):
     geo = Geometry()
-    arr = arrangement("single", robot, geo)
+    arr = arrangement("single", robot=robot, geometry=geo)
     for tr, inv in _phases(planned):
         kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
         t_ref = -inv.tau[:, MUSCLE_JOINT - 2] / closed_form(robot, geo, tr)["moment_arm"]
@@ -123,7 +123,7 @@ def pinocchio_moment_arms(robot, arr, q):
 
 @pytest.mark.parametrize("name", ["single", "antagonist", "biarticular"])
 def test_moment_arms_equal_pinocchio_frame_jacobians(robot, planned, name):
-    arr = arrangement(name, robot, Geometry())
+    arr = arrangement(name, robot=robot, geometry=Geometry())
     tr = planned.plan.stance
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     for k in (0, 40, 90, len(tr.t) - 1):
@@ -132,9 +132,9 @@ def test_moment_arms_equal_pinocchio_frame_jacobians(robot, planned, name):
 
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])
 def test_rates_agree_with_finite_differences(robot, name):
-    fine = plan_gait(robot, GaitParams(), Sampling(samples=2000))
+    fine = plan_gait(robot=robot, gait=GaitParams(), sampling=Sampling(samples=2000))
     tr, inv = fine.plan.stance, fine.dynamics.stance
-    arr = arrangement(name, robot, Geometry())
+    arr = arrangement(name, robot=robot, geometry=Geometry())
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     h = tr.t[1] - tr.t[0]
     assert_close(kin.dx_m[1:-1], (kin.x_m[2:] - kin.x_m[:-2]) / (2 * h), 1e-5, "dx_m/dt", tr.t[1:-1])
@@ -153,10 +153,10 @@ def test_rates_agree_with_finite_differences(robot, name):
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])
 def test_moment_arms_keep_one_sign_over_the_paper_grid(robot, name):
     geos = GeometryBatch(np.array([0.10, 0.15, 0.20]), np.radians(175.0), np.radians(155.0))
-    arr = arrangement(name, robot, geos)
+    arr = arrangement(name, robot=robot, geometry=geos)
     for anchor in ("hip", "com"):
         for tk in (30.0, 48.0, 66.0, 84.0):
-            p = plan_gait(robot, GaitParams.from_degrees(tk, anchor=anchor), Sampling(samples=100))
+            p = plan_gait(robot=robot, gait=GaitParams.from_degrees(tk, anchor=anchor), sampling=Sampling(samples=100))
             arms = np.concatenate(
                 [path_kinematics(robot, arr, tr.q, tr.v, tr.a).moment_arm for tr, _ in _phases(p)], axis=-3
             )
@@ -169,7 +169,7 @@ def test_moment_arms_keep_one_sign_over_the_paper_grid(robot, name):
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])
 @pytest.mark.parametrize("rule", ["min-tension2", "min-work"])
 def test_sharing_produces_the_torques_with_tensions_only(robot, planned, name, rule):
-    arr = arrangement(name, robot, Geometry())
+    arr = arrangement(name, robot=robot, geometry=Geometry())
     for tr, inv in _phases(planned):
         kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
         sh = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, rule)
@@ -182,7 +182,7 @@ def test_sharing_produces_the_torques_with_tensions_only(robot, planned, name, r
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])
 def test_min_tension2_meets_its_optimality_conditions(robot, planned, name):
     """KKT: T = max(0, R lambda) for some lambda (the multipliers of the torque constraints)."""
-    arr = arrangement(name, robot, Geometry())
+    arr = arrangement(name, robot=robot, geometry=Geometry())
     tr, inv = planned.plan.stance, planned.dynamics.stance
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     sh = share_forces(kin, inv.tau, inv.dtau, arr.tension_only)
@@ -195,7 +195,7 @@ def test_min_tension2_meets_its_optimality_conditions(robot, planned, name):
 
 
 def test_min_work_is_never_above_min_tension2(robot, planned):
-    arr = arrangement("biarticular", robot, Geometry())
+    arr = arrangement("biarticular", robot=robot, geometry=Geometry())
     tr, inv = planned.plan.stance, planned.dynamics.stance
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     power = {
@@ -209,7 +209,7 @@ def test_min_work_is_never_above_min_tension2(robot, planned):
 @pytest.mark.parametrize("rule", ["min-tension2", "min-work"])
 def test_antagonist_muscle_power_is_the_joint_power(robot, planned, rule):
     """Single-joint antagonists: one muscle of each pair carries the torque, so sum |T dx_m| = sum |tau qd|."""
-    arr = arrangement("antagonist", robot, Geometry())
+    arr = arrangement("antagonist", robot=robot, geometry=Geometry())
     for tr, inv in _phases(planned):
         kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
         sh = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, rule)
@@ -219,7 +219,7 @@ def test_antagonist_muscle_power_is_the_joint_power(robot, planned, rule):
 
 
 def test_no_tensions_for_a_torque_no_muscle_can_make_is_infeasible(robot, planned):
-    full = arrangement("antagonist", robot, Geometry())
+    full = arrangement("antagonist", robot=robot, geometry=Geometry())
     extensors = Arrangement("extensors", tuple(m for m in full.muscles if m.name.endswith("extensor")))
     tr, inv = planned.plan.stance, planned.dynamics.stance
     kin = path_kinematics(robot, extensors, tr.q, tr.v, tr.a)
@@ -233,10 +233,12 @@ def test_no_tensions_for_a_torque_no_muscle_can_make_is_infeasible(robot, planne
 
 def test_bad_names_are_parameter_errors(robot):
     with pytest.raises(ParameterError, match="arrangement"):
-        arrangement("triple", robot)
+        arrangement("triple", robot=robot)
     with pytest.raises(ParameterError, match="reach"):
         SiteParams(reach=-1.0)
-    kin = path_kinematics(robot, arrangement("single", robot), np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6)))
+    kin = path_kinematics(
+        robot, arrangement("single", robot=robot), np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6))
+    )
     with pytest.raises(ParameterError, match="sharing"):
         share_forces(kin, np.zeros((2, 4)), np.zeros((2, 4)), np.zeros(4, bool), "max-fun")
 
@@ -249,7 +251,7 @@ def test_arrangement_figure_draws_every_muscle_at_its_sites(robot):
     axes = fig_arrangements(robot, q=q).get_axes()
     assert len(axes) == 3
     for ax, name in zip(axes, ("single", "antagonist", "biarticular"), strict=True):
-        arr = arrangement(name, robot, Geometry())
+        arr = arrangement(name, robot=robot, geometry=Geometry())
         labels = [t.get_text() for t in ax.get_legend().get_texts()]
         assert set(arr.names) <= set(labels)
         lines = {ln.get_label(): ln for ln in ax.get_lines()}
@@ -289,9 +291,9 @@ def test_min_tension2_on_random_problems_agrees_with_an_lp_and_a_qp():
 
 
 def test_min_work_rates_agree_with_finite_differences_on_a_fixed_basis(robot):
-    fine = plan_gait(robot, GaitParams(), Sampling(samples=2000))
+    fine = plan_gait(robot=robot, gait=GaitParams(), sampling=Sampling(samples=2000))
     tr, inv = fine.plan.stance, fine.dynamics.stance
-    arr = arrangement("biarticular", robot, Geometry())
+    arr = arrangement("biarticular", robot=robot, geometry=Geometry())
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     sh = share_forces(kin, inv.tau, inv.dtau, arr.tension_only, "min-work")
     basis = sh.tension > 1e-6 * np.max(sh.tension)
@@ -311,7 +313,7 @@ def test_min_work_by_basis_enumeration_is_the_lp_optimum(robot, planned):
 
     from biped_hill.actuation import _min_work_bases, _min_work_highs
 
-    arr = arrangement("biarticular", robot, Geometry())
+    arr = arrangement("biarticular", robot=robot, geometry=Geometry())
     tr, inv = planned.plan.stance, planned.dynamics.stance
     kin = path_kinematics(robot, arr, tr.q, tr.v, tr.a)
     legs = [np.arange(6), np.arange(6, 12)]  # the two independent groups: each leg's muscles and joints

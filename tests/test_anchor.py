@@ -104,8 +104,8 @@ def test_closed_form_checks_hold_for_both_anchors(robot, anchor):
     s = r.summary
     assert s.cot_f == pytest.approx(s.cot_joint, rel=1e-9)
     stiff = muscle_layer(
-        robot,
-        plan_gait(robot, GaitParams(anchor=anchor), Sampling(samples=400)),
+        robot=robot,
+        planned=plan_gait(robot=robot, gait=GaitParams(anchor=anchor), sampling=Sampling(samples=400)),
         hill=HillParams(k1=0.0, c1=0.0, k2=1e9),
     )
     assert stiff.summary.cot_fh == pytest.approx(stiff.summary.cot_f, rel=1e-4)
@@ -129,7 +129,7 @@ def test_closed_form_checks_hold_for_both_anchors(robot, anchor):
 
 def test_com_anchored_gait_is_reproduced_by_forward_dynamics(robot):
     r = run_gait(GaitParams(anchor="com"), robot=robot)
-    v = verify_gait(robot, r)
+    v = verify_gait(robot=robot, result=r)
     for name, lv in v.levels.items():
         assert lv.passed, name
         assert lv.touchdown_kind == "tangential" and abs(lv.touchdown_time_error) < 1e-12

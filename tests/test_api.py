@@ -57,7 +57,7 @@ def test_results_have_a_short_repr_and_an_html_view(result, robot):
     assert f"{result.summary.cot_fh:.4f}" in text
     page = result._repr_html_()
     assert page.startswith("<table>") and "cot_fh" in page and len(page) < 2000
-    planned = biped_hill.plan_gait(robot, result.gait, result.sampling)
+    planned = biped_hill.plan_gait(robot=robot, gait=result.gait, sampling=result.sampling)
     assert len(repr(planned)) < 400 and "cot_pmb=" in repr(planned)
 
 
@@ -69,7 +69,7 @@ def test_sweep_and_verification_reprs_are_short(robot):
     assert repr(sweep).startswith("SweepResult(gaits=1, feasible=1") and len(repr(sweep)) < 400
     assert "<table>" in sweep._repr_html_()
     r = biped_hill.run_gait(sampling=biped_hill.Sampling(samples=60), robot=robot)
-    v = biped_hill.verify_gait(robot, r, levels=("muscle-end",))
+    v = biped_hill.verify_gait(robot=robot, result=r, levels=("muscle-end",))
     assert repr(v).startswith("Verification(passed=") and len(repr(v)) < 300
 
 

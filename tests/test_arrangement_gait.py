@@ -18,12 +18,14 @@ SAMPLING = Sampling(samples=150)
 
 @pytest.fixture(scope="module")
 def planned(robot):
-    return plan_gait(robot, GaitParams(), SAMPLING)
+    return plan_gait(robot=robot, gait=GaitParams(), sampling=SAMPLING)
 
 
 def layer(robot, planned, name="single", geometry=None, hill=None, sharing=None, rules=None):
     """The one muscle layer for the arrangement ``name`` (keywords as muscle_layer's)."""
-    return muscle_layer(robot, planned, geometry, hill, rules=rules, arrangement=name, sharing=sharing)
+    return muscle_layer(
+        robot=robot, planned=planned, geometry=geometry, hill=hill, rules=rules, arrangement=name, sharing=sharing
+    )
 
 
 def test_single_layer_against_the_law_of_cosines_and_every_sharing_rule(robot, planned):
@@ -76,7 +78,9 @@ def test_antagonist_cot_f_is_the_joint_cot(robot, planned, rule):
     assert s.sharing_feasible and len(s.peak_tension) == 8
     assert min(s.peak_tension) >= 0.0  # tension-only
     if rule == "min-tension2":
-        fine = layer(robot, plan_gait(robot, GaitParams(), Sampling(samples=600)), "antagonist").summary
+        fine = layer(
+            robot, plan_gait(robot=robot, gait=GaitParams(), sampling=Sampling(samples=600)), "antagonist"
+        ).summary
         assert abs(fine.cot_f - fine.cot_joint) < abs(s.cot_f - s.cot_joint) / 8
 
 
@@ -99,8 +103,8 @@ def test_stiff_tendon_limit_per_arrangement(robot, planned, name):
 
 def test_forward_simulation_of_the_biarticular_arrangement_reproduces_the_plan(robot):
     """The verification drives the skeleton with tau = -R(q_sim)^T T_plan of all twelve muscles."""
-    r = layer(robot, plan_gait(robot), "biarticular")
-    lv = verify_gait(robot, r, levels="muscle-end").levels["muscle-end"]
+    r = layer(robot, plan_gait(robot=robot), "biarticular")
+    lv = verify_gait(robot=robot, result=r, levels="muscle-end").levels["muscle-end"]
     assert lv.passed, (lv.max_angle_error_stance, lv.max_angle_error_flight)
     assert max(lv.max_angle_error_stance, lv.max_angle_error_flight) < 1e-6
 
@@ -162,7 +166,7 @@ def test_unusable_slack_lengths_sign_changes_and_strict_rules_are_reasons(robot,
     assert any("tendon strain" in r for r in strict.infeasible_reasons)
     # the paper's arrangement at a geometry whose knee moment arm changes sign: every rule, one verdict
     geo = Geometry.from_degrees(0.1, 155.0, 175.0)
-    p30 = plan_gait(robot, GaitParams.from_degrees(30.0), SAMPLING)
+    p30 = plan_gait(robot=robot, gait=GaitParams.from_degrees(30.0), sampling=SAMPLING)
     ref = layer(robot, p30, "single", geo).summary
     got = layer(robot, p30, "single", geo, sharing="min-tension2").summary
     assert not ref.feasible and not got.feasible
@@ -187,7 +191,7 @@ def test_a_sweep_of_an_arrangement_equals_its_gaits_one_by_one(robot, tmp_path, 
     assert ds.attrs["arrangement"] == "antagonist" and ds.sizes["muscle"] == 8
     assert list(ds.muscle.values)[:2] == ["hip_1_extensor", "hip_1_flexor"]
     for tk in grid.to_dict()["theta_knee"]:  # the Dataset's labels, deg
-        p = plan_gait(robot, GaitParams.from_degrees(tk), SAMPLING)
+        p = plan_gait(robot=robot, gait=GaitParams.from_degrees(tk), sampling=SAMPLING)
         for l_ex in grid.l_ex:
             s = layer(robot, p, "antagonist", Geometry.from_degrees(l_ex, 175.0, 155.0), HillParams(x_a0=0.1)).summary
             point = ds.sel(theta_knee=tk, L_ex=l_ex).isel(theta_ex_knee=0, theta_ex_hip=0, k1=0, k2=0, c1=0, x_a0=0)
@@ -211,5 +215,5 @@ def test_replay_draws_every_muscle_of_an_arrangement(robot, planned, tmp_path):
     assert frames.muscle_ends.shape[1:] == (12, 2, 2) and frames.tension.shape[1] == 12
     lengths = np.linalg.norm(frames.muscle_ends[0, :, 1] - frames.muscle_ends[0, :, 0], axis=-1)
     assert_close(lengths, r.stance.forces.kinematics.x_m[0], 1e-12, "muscle lengths drawn at the first frame")
-    path = export_html(r, tmp_path / "arr.html", robot)
+    path = export_html(r, tmp_path / "arr.html", robot=robot)
     assert path.stat().st_size > 10_000

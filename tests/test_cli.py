@@ -248,9 +248,13 @@ def test_verify_checks_the_arrangements_gait_and_names_it(capsys, robot):
     out = json.loads(capsys.readouterr().out)
     assert out["arrangement"] == "biarticular" and out["sharing"] == "min-tension2" and len(out["muscles"]) == 12
     # the library's verification of that arrangement's gait, number for number
-    result = muscle_layer(robot, plan_gait(robot, GaitParams(), Sampling(samples=16)), arrangement="biarticular")
+    result = muscle_layer(
+        robot=robot,
+        planned=plan_gait(robot=robot, gait=GaitParams(), sampling=Sampling(samples=16)),
+        arrangement="biarticular",
+    )
     settings = VerifySettings(rtol=1e-5, atol=1e-7, method="RK45")
-    verification = verify_gait(robot, result, ("muscle-end",), settings)
+    verification = verify_gait(robot=robot, result=result, levels=("muscle-end",), settings=settings)
     assert {k: v for k, v in out.items() if k not in ("arrangement", "sharing", "muscles", "version")} == (
         verification.to_dict()
     )

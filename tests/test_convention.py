@@ -94,10 +94,10 @@ def test_stiff_tendon_limit_is_the_bare_actuator_in_both_conventions(robot, conv
 def test_verification_follows_the_convention(robot, paper):
     """The contractile level simulates the muscle state of the chosen convention: it reproduces the
     paper-convention plan, and fails when the same inputs are read with the other convention."""
-    ok = verify_gait(robot, paper, levels="contractile")
+    ok = verify_gait(robot=robot, result=paper, levels="contractile")
     assert ok.passed, ok.levels["contractile"].max_angle_error_flight
     swapped = dataclasses.replace(paper, hill=dataclasses.replace(paper.hill, convention="physical"))
-    wrong = verify_gait(robot, swapped, levels="contractile").levels["contractile"]
+    wrong = verify_gait(robot=robot, result=swapped, levels="contractile").levels["contractile"]
     assert not wrong.passed
     assert max(wrong.max_angle_error_stance, wrong.max_angle_error_flight) > 0.01
 
@@ -135,7 +135,7 @@ def test_sweep_records_the_convention(robot):
         Geometry.from_degrees(0.15, 175.0, 165.0),
         HillParams(convention="paper"),
         sampling,
-        robot,
+        robot=robot,
     )
     got = float(pap.dataset.COT_Fh.sel(theta_ex_hip=165.0).values.ravel()[0])
     assert got == pytest.approx(single.summary.cot_fh, rel=1e-12)
@@ -216,7 +216,7 @@ def test_convention_study_names_the_convention_the_paper_matches(robot):
         Geometry.from_degrees(0.2, 165.0, 155.0),
         HillParams(convention="paper"),
         sampling,
-        robot,
+        robot=robot,
     )
     assert with_optimum.optimum_facts["paper"] == hill_facts(at)
 

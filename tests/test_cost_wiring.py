@@ -150,8 +150,8 @@ def test_paper_convention_refuses_undefined_models_before_any_work(tmp_path, cap
 
 def test_optimize_cost_margaria_does_not_cost_more_margaria_than_the_default(robot):
     kw = dict(sampling=SMALL, seed=1, maxiter=40, popsize=10)
-    default = optimize_muscles(robot, **kw)
-    margaria = optimize_muscles(robot, cost="margaria", **kw)
+    default = optimize_muscles(robot=robot, **kw)
+    margaria = optimize_muscles(robot=robot, cost="margaria", **kw)
     assert margaria.objective == ("margaria", "contractile") and default.cost == default.cot_fh
     ev = MuscleEvaluator(robot, GaitParams(), Geometry(), SMALL, cost="margaria")
     of = lambda opt: float(ev.evaluate(table1_batch(opt.hill)).cost[0])  # noqa: E731
@@ -164,13 +164,18 @@ def test_optimize_cost_margaria_does_not_cost_more_margaria_than_the_default(rob
 
 
 def test_evaluator_cost_is_vectorized_and_matches_the_gait_layer(robot):
-    planned = plan_gait(robot, GaitParams(), SMALL)
+    planned = plan_gait(robot=robot, gait=GaitParams(), sampling=SMALL)
     sets = [HillParams(k1=k1, k2=k2, x_a0=0.18) for k1, k2 in ((1000.0, 30000.0), (3000.0, 8000.0), (200.0, 90000.0))]
     for model in ("margaria", "minetti-alexander", "positive"):
         ev = MuscleEvaluator(robot, GaitParams(), Geometry(), SMALL, cost=model)
         batch = HillBatch(**{k: np.stack([h.arrays(4)[k] for h in sets]) for k in HILL_FIELDS})
         got = ev.evaluate(batch).cost
-        want = [muscle_layer(robot, planned, Geometry(), h, SMALL).costs.cot(model, "contractile") for h in sets]
+        want = [
+            muscle_layer(robot=robot, planned=planned, geometry=Geometry(), hill=h, sampling=SMALL).costs.cot(
+                model, "contractile"
+            )
+            for h in sets
+        ]
         assert got == pytest.approx(want, rel=1e-12), model
     assert cost_model("work").name == "work"
 

@@ -391,9 +391,9 @@ def test_budget_of_the_com_anchor(robot):
 
 @pytest.mark.parametrize("name", ["antagonist", "biarticular"])
 def test_budget_of_an_arrangement(robot, name):
-    planned = plan_gait(robot, GaitParams(), Sampling())
+    planned = plan_gait(robot=robot, gait=GaitParams(), sampling=Sampling())
     hill = HillParams(x_a0=0.05)
-    r = muscle_layer(robot, planned, hill=hill, arrangement=name)
+    r = muscle_layer(robot=robot, planned=planned, hill=hill, arrangement=name)
     b = budget_of(robot, r)
     _check_budget(b, name)
     if name == "antagonist":

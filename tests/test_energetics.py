@@ -57,10 +57,10 @@ def test_cot_f_equals_joint_level_cot(robot, knee):
 
 @pytest.mark.parametrize("knee", [30.0, 48.0, 66.0, 84.0])
 def test_cot_f_is_the_same_for_every_extension_geometry_of_the_grid(robot, knee):
-    planned = plan_gait(robot, GaitParams.from_degrees(knee))
-    cots = np.array([muscle_layer(robot, planned, g).summary.cot_f for g in GRID_GEOMETRIES])
+    planned = plan_gait(robot=robot, gait=GaitParams.from_degrees(knee))
+    cots = np.array([muscle_layer(robot=robot, planned=planned, geometry=g).summary.cot_f for g in GRID_GEOMETRIES])
     assert_close(cots, cots[0], 1e-9 * cots[0], f"COT_F across the 27 geometries at theta_knee {knee}")
-    fmax = np.array([muscle_layer(robot, planned, g).summary.f_max for g in GRID_GEOMETRIES])
+    fmax = np.array([muscle_layer(robot=robot, planned=planned, geometry=g).summary.f_max for g in GRID_GEOMETRIES])
     assert np.ptp(fmax) > 100.0, "the geometry does change the forces (so the invariance is not trivial)"
 
 

@@ -22,7 +22,7 @@ NUMBERS = ("arm_min", "arm_time", "sharing_count", "x_b0", "x_m0", "strain_max",
 
 @pytest.fixture(scope="module")
 def planned30(robot):
-    return plan_gait(robot, GaitParams.from_degrees(30.0), SAMPLING)
+    return plan_gait(robot=robot, gait=GaitParams.from_degrees(30.0), sampling=SAMPLING)
 
 
 GEOMETRIES = GeometryBatch(
@@ -57,7 +57,9 @@ def test_vectorized_verdict_equals_the_verdict_of_each_gait(robot, planned30, na
     assert sc.verdict.shape == (len(GEOMETRIES),)
     seen = set()
     for g in range(len(GEOMETRIES)):
-        one = muscle_layer(robot, planned30, GEOMETRIES.geometry(g), hill, rules=rules, arrangement=name)
+        one = muscle_layer(
+            robot=robot, planned=planned30, geometry=GEOMETRIES.geometry(g), hill=hill, rules=rules, arrangement=name
+        )
         v, w = sc.verdict.at(g), one.verdict
         for f in MASKS:
             assert np.array_equal(getattr(v, f), getattr(w, f)), (name, g, f)
@@ -81,7 +83,7 @@ def test_long_reasons_of_known_infeasible_gaits(robot, planned30):
         "muscle 2: fibre strain (x_a - x_a0) / x_a0 = -0.5378 beyond +-0.5 (at t = 0.3033 s)",
         "muscle 3: fibre strain (x_a - x_a0) / x_a0 = 0.5565 beyond +-0.5 (at t = 0.2941 s)",
     )
-    r = muscle_layer(robot, planned30, GEOMETRIES.geometry(1))
+    r = muscle_layer(robot=robot, planned=planned30, geometry=GEOMETRIES.geometry(1))
     assert [x.split(" (")[0] for x in r.summary.infeasible_reasons] == [
         f"muscle {i}: moment arm changes sign or vanishes" for i in (2, 3, 4)
     ]
@@ -95,7 +97,7 @@ def test_long_reasons_of_known_infeasible_gaits(robot, planned30):
 def test_short_reasons_of_a_sweep_row(robot, planned30):
     """The short form the sweep's CSV and NetCDF store (texts of the default sweep at 30 deg)."""
     sc = score_geometries(robot, planned30, GEOMETRIES, HillParams())
-    arr = arrangement("single", robot)
+    arr = arrangement("single", robot=robot)
     short = ["; ".join(gait_reasons(sc.verdict.at(g), arr, detail=False)) for g in range(len(GEOMETRIES))]
     assert short[1] == "; ".join(f"muscle {i}: moment arm changes sign or vanishes" for i in (2, 3, 4))
     assert short[2] == "muscle 2: moment arm changes sign or vanishes; muscle 3: moment arm changes sign or vanishes"
@@ -106,7 +108,9 @@ def test_short_reasons_of_a_sweep_row(robot, planned30):
 
 def test_a_verdict_of_hand_made_numbers_renders_each_rule(robot):
     """Every rule of the long and the short form from one verdict, in each form's order."""
-    one = muscle_layer(robot, plan_gait(robot, GaitParams(), SAMPLING), rules=STRICT).verdict
+    one = muscle_layer(
+        robot=robot, planned=plan_gait(robot=robot, gait=GaitParams(), sampling=SAMPLING), rules=STRICT
+    ).verdict
     values = {f: getattr(one, f) for f in Verdict.__dataclass_fields__}
     values.update(
         sharing=np.bool_(True),
@@ -154,7 +158,8 @@ def test_sharing_rules_are_a_registry_of_named_objects(robot):
     assert sharing_rule("exact") is SHARING_RULES["exact"] and not SHARING_RULES["exact"].can_fail
     assert all(SHARING_RULES[r].can_fail for r in ("min-tension2", "min-work"))
     assert (
-        arrangement("single", robot).sharing == "exact" and arrangement("antagonist", robot).sharing == "min-tension2"
+        arrangement("single", robot=robot).sharing == "exact"
+        and arrangement("antagonist", robot=robot).sharing == "min-tension2"
     )
     with pytest.raises(ParameterError, match="sharing = 'max-fun': must be one of exact, min-tension2, min-work"):
         sharing_rule("max-fun")
@@ -167,8 +172,8 @@ def test_optimize_physical_is_feasible_and_independent_of_the_sharing_rule(robot
 
     gait = GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"])
     kw = dict(gait=gait, sampling=SAMPLING, maxiter=4, popsize=4, rules=STRAIN_ONLY)
-    exact = optimize_muscles(robot, **kw)
-    qp = optimize_muscles(robot, sharing="min-tension2", **kw)
+    exact = optimize_muscles(robot=robot, **kw)
+    qp = optimize_muscles(robot=robot, sharing="min-tension2", **kw)
     assert exact.sharing == "exact" and qp.sharing == "min-tension2"
     assert exact.summary.feasible and qp.summary.feasible, exact.summary.infeasible_reasons
     assert max(exact.summary.peak_strain) <= STRICT.max_strain
@@ -177,6 +182,6 @@ def test_optimize_physical_is_feasible_and_independent_of_the_sharing_rule(robot
     np.testing.assert_allclose(exact.hill.arrays(4)["k2"], qp.hill.arrays(4)["k2"], rtol=1e-9)
     assert exact.cot_fh == pytest.approx(qp.cot_fh, rel=1e-9)
     # scored by cost alone (today's behaviour before the one verdict), the optimum breaks the strain limit
-    loose = optimize_muscles(robot, **{**kw, "rules": FeasibilityRules()})
+    loose = optimize_muscles(robot=robot, **{**kw, "rules": FeasibilityRules()})
     strained = run_gait(gait, hill=loose.gait_hill, sampling=SAMPLING, robot=robot, rules=STRAIN_ONLY).summary
     assert not strained.feasible and exact.cot_fh > loose.cot_fh

@@ -68,7 +68,9 @@ def test_touchdown_and_takeoff_grf_are_newtons_law_at_the_first_and_last_stance_
 
 def test_com_anchored_plan_touches_down_without_a_ground_reaction(robot):
     """The COM follows the template, which starts with acceleration (0, -g): zero leg force."""
-    r = muscle_layer(robot, plan_gait(robot, GaitParams(anchor="com"), SMALL), sampling=SMALL)
+    r = muscle_layer(
+        robot=robot, planned=plan_gait(robot=robot, gait=GaitParams(anchor="com"), sampling=SMALL), sampling=SMALL
+    )
     assert_close(r.summary.touchdown_grf, 0.0, 1e-9 * robot.mass * 9.81, "COM-anchored touch-down GRF")
     assert_close(r.summary.takeoff_grf, _newton_grf(robot, r.plan.stance, -1), 1e-6, "COM-anchored take-off GRF")
 
@@ -128,7 +130,7 @@ def aligned(robot):
     gait = GaitParams()
     geometry = Geometry(0.15, math.pi - gait.theta_knee, math.radians(155.0))
     assert geometry.delta_k == gait.theta_knee
-    return plan_gait(robot, gait, SMALL), geometry
+    return plan_gait(robot=robot, gait=gait, sampling=SMALL), geometry
 
 
 def test_extension_along_the_swing_shin_has_zero_moment_arm_by_pinocchio_geometry(robot, aligned):
@@ -165,7 +167,7 @@ def test_a_vanishing_moment_arm_that_never_changes_sign_makes_the_gait_infeasibl
     assert any(r.startswith("muscle 4: moment arm") and "|dx_m/dq| = 0 m/rad" in r for r in reasons), reasons
     # the muscle layer refuses the geometry outright (the tension there would be unbounded)
     with pytest.raises(ParameterError, match="theta_ex_knee = 96 deg.*muscle 4 exactly along its link"):
-        muscle_layer(robot, planned, geometry, sampling=SMALL)
+        muscle_layer(robot=robot, planned=planned, geometry=geometry, sampling=SMALL)
 
 
 def test_moment_arm_rule_on_hand_made_arms():

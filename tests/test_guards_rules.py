@@ -38,7 +38,9 @@ def test_zero_clearance_is_a_clearance_and_a_negative_one_is_refused():
 
 def test_eight_samples_per_phase_are_enough_and_seven_are_refused(robot):
     """Sampling: samples >= 8 (and pmb_samples >= 8); the smallest sampling plans a gait."""
-    r = muscle_layer(robot, plan_gait(robot, sampling=Sampling(samples=8)), sampling=Sampling(samples=8))
+    r = muscle_layer(
+        robot=robot, planned=plan_gait(robot=robot, sampling=Sampling(samples=8)), sampling=Sampling(samples=8)
+    )
     assert len(r.plan.stance.t) == len(r.plan.flight.t) == 8 and np.isfinite(r.summary.cot_fh)
     assert Sampling(pmb_samples=8).pmb_count == 8
     with pytest.raises(ParameterError, match="samples"):
@@ -52,11 +54,13 @@ def test_a_slack_length_beyond_the_bound_on_either_side_is_unphysical(robot):
     x_b0 = np.full((3, 4), 0.1)
     x_b0[1, 2], x_b0[2, 0] = SLACK_MAX * 1.5, -SLACK_MAX * 1.5
     assert unphysical(x_b0).tolist() == [False, True, True]
-    planned = plan_gait(robot, sampling=Sampling(samples=30))
+    planned = plan_gait(robot=robot, sampling=Sampling(samples=30))
     for x in (-50.0, 50.0):  # a tendon tens of metres long, pushed or pulled: no muscle of a biped
-        s = muscle_layer(robot, planned, hill=HillParams(x_b0=x), sampling=Sampling(samples=30)).summary
+        s = muscle_layer(robot=robot, planned=planned, hill=HillParams(x_b0=x), sampling=Sampling(samples=30)).summary
         assert not s.feasible and UNPHYSICAL_REASON in s.infeasible_reasons, x
-    assert muscle_layer(robot, planned, hill=HillParams(x_b0=0.1), sampling=Sampling(samples=30)).summary.feasible
+    assert muscle_layer(
+        robot=robot, planned=planned, hill=HillParams(x_b0=0.1), sampling=Sampling(samples=30)
+    ).summary.feasible
 
 
 # ---------------------------------------------------------------------------- friction at an unloaded toe

@@ -19,8 +19,11 @@ def pair(robot):
     """A two-gait sweep and the same two gaits from the gait pipeline."""
     grid = SweepGrid.from_degrees(theta_knee=(30.0,), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=HIPS)
     ds = run_sweep(grid, sampling=SMALL, jobs=1).dataset
-    planned = plan_gait(robot, GaitParams.from_degrees(30.0), SMALL)
-    gaits = [muscle_layer(robot, planned, Geometry.from_degrees(0.15, 175.0, h), sampling=SMALL) for h in HIPS]
+    planned = plan_gait(robot=robot, gait=GaitParams.from_degrees(30.0), sampling=SMALL)
+    gaits = [
+        muscle_layer(robot=robot, planned=planned, geometry=Geometry.from_degrees(0.15, 175.0, h), sampling=SMALL)
+        for h in HIPS
+    ]
     return ds, gaits
 
 

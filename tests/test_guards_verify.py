@@ -13,7 +13,9 @@ from biped_hill.verify import VerifySettings, verify_level
 def com_verified(robot):
     """The COM-anchored gait (impact-free, tangential touch-down) and its muscle-end verification."""
     sampling = Sampling(samples=60)
-    r = muscle_layer(robot, plan_gait(robot, GaitParams(anchor="com"), sampling), sampling=sampling)
+    r = muscle_layer(
+        robot=robot, planned=plan_gait(robot=robot, gait=GaitParams(anchor="com"), sampling=sampling), sampling=sampling
+    )
     return r, verify_level(robot, r, "muscle-end")
 
 

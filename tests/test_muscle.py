@@ -22,7 +22,9 @@ from conftest import assert_close
 
 def muscle_kinematics(robot, geometry, traj):
     """The paper's four muscles along a phase, each moment arm on the joint it spans ((n, 4) each)."""
-    return PathModel(robot, arrangement("single", robot, geometry)).pair_kinematics(traj.q, traj.v, traj.a)
+    return PathModel(robot, arrangement("single", robot=robot, geometry=geometry)).pair_kinematics(
+        traj.q, traj.v, traj.a
+    )
 
 
 GEOMETRIES = [Geometry.from_degrees(0.10, 155, 165), Geometry(), Geometry.from_degrees(0.20, 165, 175)]
@@ -79,7 +81,7 @@ def test_attachment_points_span_the_muscle_length(robot, result, geometry):
 def test_lengths_and_ends_are_pinocchio_frame_placements(robot, result, geometry):
     """x_m is the distance of the sites' Pinocchio frames (pin.updateFramePlacements on the model
     with a frame at each site) and the attachment points are those frames' positions."""
-    model, data, ids = pinocchio_sites(robot, arrangement("single", robot, geometry))
+    model, data, ids = pinocchio_sites(robot, arrangement("single", robot=robot, geometry=geometry))
     for traj in (result.plan.stance, result.plan.flight):
         kin = muscle_kinematics(robot, geometry, traj)
         pts = attachment_points(robot, geometry, traj.q)
@@ -143,8 +145,8 @@ def test_default_slack_length_puts_parallel_spring_at_free_length(result):
 
 
 def test_stiff_tendon_limit_makes_the_hill_muscle_a_force_source(robot):
-    planned = plan_gait(robot, sampling=Sampling(samples=400))
-    r = muscle_layer(robot, planned, hill=HillParams(k1=0.0, c1=0.0, k2=1e9))
+    planned = plan_gait(robot=robot, sampling=Sampling(samples=400))
+    r = muscle_layer(robot=robot, planned=planned, hill=HillParams(k1=0.0, c1=0.0, k2=1e9))
     for name in ("stance", "flight"):
         ph = getattr(r, name)
         assert_close(ph.contractile.f_h, ph.forces.tension, 1e-9, f"{name}: F_h - T")
@@ -153,9 +155,9 @@ def test_stiff_tendon_limit_makes_the_hill_muscle_a_force_source(robot):
 
 
 def test_explicit_slack_length_and_per_muscle_parameters(robot, result):
-    planned = plan_gait(robot)
+    planned = plan_gait(robot=robot)
     hill = HillParams(k2=(3e4, 4e4, 5e4, 6e4), x_b0=(0.1, 0.2, 0.3, 0.4))
-    r = muscle_layer(robot, planned, hill=hill)
+    r = muscle_layer(robot=robot, planned=planned, hill=hill)
     assert_close(r.x_b0, [0.1, 0.2, 0.3, 0.4], 0.0, "x_b0")
     c = hill_contractile(r.stance.forces, hill, r.x_b0)
     assert_close(

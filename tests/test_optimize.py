@@ -34,7 +34,7 @@ def evaluator(robot):
 
 @pytest.fixture(scope="module")
 def optimum(robot):
-    return optimize_muscles(robot, sampling=SAMPLING, seed=3, maxiter=120)
+    return optimize_muscles(robot=robot, sampling=SAMPLING, seed=3, maxiter=120)
 
 
 def _batch(*sets):
@@ -55,7 +55,7 @@ def test_box_optimizer_finds_the_known_minimum_of_an_analytic_objective():
 
 
 def test_fast_path_equals_the_full_gait_call(robot, evaluator):
-    planned = plan_gait(robot, GaitParams(), SAMPLING)
+    planned = plan_gait(robot=robot, gait=GaitParams(), sampling=SAMPLING)
     for hill in (
         HillParams(),
         HillParams(k1=0.0, k2=2e5, c1=3.0, x_a0=0.2),
@@ -63,7 +63,7 @@ def test_fast_path_equals_the_full_gait_call(robot, evaluator):
     ):
         arrays = hill.arrays()
         fast = evaluator.evaluate(_batch([arrays[k] for k in ("k1", "k2", "c1", "x_a0")]))
-        full = muscle_layer(robot, planned, Geometry(), hill, SAMPLING).summary
+        full = muscle_layer(robot=robot, planned=planned, geometry=Geometry(), hill=hill, sampling=SAMPLING).summary
         assert fast.cot_fh[0] == pytest.approx(full.cot_fh, rel=1e-12), hill
         assert fast.f_max_fh[0] == pytest.approx(max(abs(x) for x in full.peak_fh), rel=1e-12), hill
         assert fast.cot_f[0] == pytest.approx(full.cot_f, rel=1e-12)
@@ -100,7 +100,7 @@ def test_optimum_is_a_local_minimum(robot, optimum, evaluator):
 
 
 def test_same_seed_same_result(robot, optimum):
-    again = optimize_muscles(robot, sampling=SAMPLING, seed=3, maxiter=120)
+    again = optimize_muscles(robot=robot, sampling=SAMPLING, seed=3, maxiter=120)
     assert again.variables == optimum.variables and again.cot_fh == optimum.cot_fh
     assert again.evaluations == optimum.evaluations
 
@@ -122,11 +122,11 @@ def test_claim_rule():
 
 def test_per_muscle_search_and_a_force_bound(robot):
     r = optimize_muscles(
-        robot, space=SearchSpace(per_muscle=True), sampling=Sampling(samples=60), maxiter=25, popsize=8
+        robot=robot, space=SearchSpace(per_muscle=True), sampling=Sampling(samples=60), maxiter=25, popsize=8
     )
     assert len(r.variables) == 8 and len(r.hill.k1) == 4
     bound = 0.9 * r.f_max
-    b = optimize_muscles(robot, space=SearchSpace(fh_max=bound), sampling=Sampling(samples=60), maxiter=60)
+    b = optimize_muscles(robot=robot, space=SearchSpace(fh_max=bound), sampling=Sampling(samples=60), maxiter=60)
     assert b.f_max_fh <= bound * 1.01, (b.f_max_fh, bound)
 
 
@@ -135,13 +135,13 @@ def test_free_theta_knee_and_geometry_search_matches_a_fresh_gait_call(robot):
     (radians decoded, plan and geometry of that candidate), and no worse than Table 1 there."""
     sampling = Sampling(samples=40)
     space = SearchSpace(free_theta_knee=True, free_geometry=True)
-    r = optimize_muscles(robot, space=space, sampling=sampling, maxiter=3, popsize=4)
+    r = optimize_muscles(robot=robot, space=space, sampling=sampling, maxiter=3, popsize=4)
     assert r.theta_knee != GaitParams().theta_knee and r.geometry != Geometry()
     assert r.variables["theta_knee"] == r.theta_knee and r.variables["l_ex"] == r.geometry.l_ex
-    full = run_gait(GaitParams(theta_knee=r.theta_knee), r.geometry, r.hill, sampling, robot).summary
+    full = run_gait(GaitParams(theta_knee=r.theta_knee), r.geometry, r.hill, sampling, robot=robot).summary
     assert r.cot_fh == pytest.approx(full.cot_fh, rel=1e-9) and r.cot_f == pytest.approx(full.cot_f, rel=1e-9)
     assert r.f_max_fh == pytest.approx(max(abs(x) for x in full.peak_fh), rel=1e-9)
-    table1 = run_gait(GaitParams(theta_knee=r.theta_knee), r.geometry, HillParams(), sampling, robot).summary
+    table1 = run_gait(GaitParams(theta_knee=r.theta_knee), r.geometry, HillParams(), sampling, robot=robot).summary
     assert r.cot_fh_table1 == pytest.approx(table1.cot_fh, rel=1e-9)
     assert r.cot_fh <= table1.cot_fh
 
@@ -211,13 +211,15 @@ PHYSICAL_GAIT = GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["cleara
 
 @pytest.fixture(scope="module")
 def planned40(robot):
-    return plan_gait(robot, GaitParams(), ARR_SAMPLING)
+    return plan_gait(robot=robot, gait=GaitParams(), sampling=ARR_SAMPLING)
 
 
 @pytest.fixture(scope="module")
 def antagonist_optimum(robot):
     space = SearchSpace(free_x_a0=True)
-    return optimize_muscles(robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
+    return optimize_muscles(
+        robot=robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist"
+    )
 
 
 def test_variables_are_data_and_decoding_round_trips():
@@ -271,7 +273,7 @@ def test_arrangement_evaluation_is_the_gait_layer(robot, name, sharing):
     for sets the gait layer accepts and sets it rejects (x_b0 <= 0, tendon strain under strict rules)."""
     # the fibre and push rules (issue 24) off: the sets are chosen for the slack and strain rules
     rules = FeasibilityRules(strict=True, max_strain=0.5, max_fibre_strain=1e5, max_push_impulse=1e5)
-    planned = plan_gait(robot, PHYSICAL_GAIT, ARR_SAMPLING)
+    planned = plan_gait(robot=robot, gait=PHYSICAL_GAIT, sampling=ARR_SAMPLING)
     ev = MuscleEvaluator(robot, PHYSICAL_GAIT, Geometry(), ARR_SAMPLING, name, sharing, rules)
     sets = [HillParams(k1=0.0, k2=1e5, x_a0=0.1), HillParams(), HillParams(k1=10.0, k2=2e3, c1=1.0, x_a0=0.08)]
     m = ev.muscles
@@ -279,7 +281,16 @@ def test_arrangement_evaluation_is_the_gait_layer(robot, name, sharing):
     fast = ev.evaluate(batch)
     verdicts = []
     for i, hill in enumerate(sets):
-        full = muscle_layer(robot, planned, Geometry(), hill, None, rules, name, sharing).summary
+        full = muscle_layer(
+            robot=robot,
+            planned=planned,
+            geometry=Geometry(),
+            hill=hill,
+            sampling=None,
+            rules=rules,
+            arrangement=name,
+            sharing=sharing,
+        ).summary
         assert fast.cot_fh[i] == pytest.approx(full.cot_fh, rel=1e-12) and fast.cot_f[i] == pytest.approx(full.cot_f)
         assert fast.f_max_fh[i] == pytest.approx(np.max(np.abs(full.peak_fh)), rel=1e-12)
         assert fast.f_max[i] == pytest.approx(full.f_max, rel=1e-12)
@@ -291,14 +302,23 @@ def test_arrangement_evaluation_is_the_gait_layer(robot, name, sharing):
 def test_arrangement_optimum_is_the_gait_layer_at_its_parameters(robot, planned40, antagonist_optimum):
     opt = antagonist_optimum
     assert opt.arrangement == "antagonist" and opt.sharing == "min-tension2" and len(opt.muscles) == 8
-    full = muscle_layer(robot, planned40, Geometry(), opt.gait_hill, ARR_SAMPLING, None, "antagonist", "min-tension2")
+    full = muscle_layer(
+        robot=robot,
+        planned=planned40,
+        geometry=Geometry(),
+        hill=opt.gait_hill,
+        sampling=ARR_SAMPLING,
+        rules=None,
+        arrangement="antagonist",
+        sharing="min-tension2",
+    )
     full = full.summary
     assert opt.cot_fh == pytest.approx(full.cot_fh, rel=1e-12) and opt.cot_f == pytest.approx(full.cot_f, rel=1e-12)
     assert opt.f_max_fh == pytest.approx(np.max(np.abs(full.peak_fh)), rel=1e-12)
     assert opt.summary == full and full.feasible  # x_a0 searched: the optimizer found a feasible set
     assert opt.cot_fh <= opt.cot_fh_table1
     # Table 1's x_a0 = 0.25 m is longer than some antagonist muscles: every set infeasible, reported so
-    fixed = optimize_muscles(robot, sampling=ARR_SAMPLING, maxiter=2, popsize=3, arrangement="antagonist")
+    fixed = optimize_muscles(robot=robot, sampling=ARR_SAMPLING, maxiter=2, popsize=3, arrangement="antagonist")
     assert not fixed.summary.feasible and any("slack length" in r for r in fixed.summary.infeasible_reasons)
 
 
@@ -308,15 +328,17 @@ def test_infeasible_candidates_lose_to_feasible_ones(robot):
     space = SearchSpace(log10_k2=(3.0, 7.0), free_x_a0=True)
     kw = dict(gait=PHYSICAL_GAIT, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
     off = dict(max_fibre_strain=1e5, max_push_impulse=1e5)  # the fibre and push rules (issue 24) off
-    loose = optimize_muscles(robot, rules=FeasibilityRules(strict=True, max_strain=100.0, **off), **kw)
-    tight = optimize_muscles(robot, rules=FeasibilityRules(strict=True, max_strain=0.03, **off), **kw)
+    loose = optimize_muscles(robot=robot, rules=FeasibilityRules(strict=True, max_strain=100.0, **off), **kw)
+    tight = optimize_muscles(robot=robot, rules=FeasibilityRules(strict=True, max_strain=0.03, **off), **kw)
     assert loose.summary.feasible and max(loose.summary.peak_strain) > 0.03  # the limit binds
     assert tight.summary.feasible and max(tight.summary.peak_strain) <= 0.03 and tight.cot_fh > loose.cot_fh
 
 
 def test_arrangement_same_seed_same_result(robot, antagonist_optimum):
     space = SearchSpace(free_x_a0=True)
-    again = optimize_muscles(robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist")
+    again = optimize_muscles(
+        robot=robot, space=space, sampling=ARR_SAMPLING, maxiter=6, popsize=5, arrangement="antagonist"
+    )
     assert again.variables == antagonist_optimum.variables and again.cot_fh == antagonist_optimum.cot_fh
 
 
@@ -366,7 +388,7 @@ def test_pull_only_penalizes_contractile_elements_that_push(robot):
     assert np.array_equal(plain, scores.cot_fh)
     assert pull[0] == plain[0] and pull[1] == pytest.approx(plain[1] + INFEASIBLE_PENALTY * push[1])
     opt = optimize_muscles(
-        robot,
+        robot=robot,
         space=SearchSpace(free_x_a0=True, free_c1=True, pull_only=True),
         sampling=ARR_SAMPLING,
         maxiter=3,

@@ -250,7 +250,7 @@ def test_strain_rule_uses_the_tendon_strain_and_a_stiff_tendon_passes(robot, phy
 
 
 def test_sweep_scoring_applies_the_same_strict_rules(robot, physical):
-    planned = plan_gait(robot, physical.gait)
+    planned = plan_gait(robot=robot, gait=physical.gait)
     geos = [Geometry(), Geometry.from_degrees(0.2, 165.0, 165.0)]
     batch = GeometryBatch(*(np.array([getattr(g, n) for g in geos]) for n in ("l_ex", "theta_ex_knee", "theta_ex_hip")))
     for hill in (HillParams(), HillParams(k2=1e6)):
@@ -276,7 +276,7 @@ def test_physical_gait_json_meets_the_issue(capsys):
 
 
 def test_verification_of_the_physical_gait_lands_on_the_plan(robot, physical):
-    verification = verify_gait(robot, physical)
+    verification = verify_gait(robot=robot, result=physical)
     t_f_end = physical.plan.flight.t[-1]
     for lv in verification.levels.values():
         assert lv.touchdown_time is not None

@@ -17,7 +17,7 @@ from tests.conftest import assert_close
 
 def test_touchdown_flexion_is_the_two_link_closed_form(robot):
     """With the hip on the template the touch-down leg is r0 long: beta = 2 arccos(r0 / 2 l)."""
-    plan = plan_gait(robot, GaitParams()).plan
+    plan = plan_gait(robot=robot, gait=GaitParams()).plan
     p = posture(plan)
     r0, l = plan.params.template.r0, robot.link_length
     assert_close(p.touchdown_knee_flexion, 2 * math.acos(r0 / (2 * l)), 1e-12, "touch-down stance-knee flexion")
@@ -28,9 +28,9 @@ def test_touchdown_flexion_is_the_two_link_closed_form(robot):
 
 @pytest.mark.parametrize("clearance", [None, 0.02])
 def test_hip_leg_reference_puts_the_com_anchored_hip_where_the_hip_anchor_has_it(robot, clearance):
-    hip = posture(plan_gait(robot, GaitParams(clearance=clearance)).plan)
-    com = posture(plan_gait(robot, GaitParams(anchor="com", clearance=clearance)).plan)
-    upright = plan_gait(robot, GaitParams(anchor="com", clearance=clearance, leg_reference="hip")).plan
+    hip = posture(plan_gait(robot=robot, gait=GaitParams(clearance=clearance)).plan)
+    com = posture(plan_gait(robot=robot, gait=GaitParams(anchor="com", clearance=clearance)).plan)
+    upright = plan_gait(robot=robot, gait=GaitParams(anchor="com", clearance=clearance, leg_reference="hip")).plan
     up = posture(upright)
     assert round(math.degrees(com.touchdown_knee_flexion)) == 97 and round(math.degrees(com.max_knee_flexion)) >= 113
     assert_close(up.touchdown_knee_flexion, hip.touchdown_knee_flexion, 1e-9, "touch-down flexion, leg_reference hip")
@@ -44,15 +44,15 @@ def test_hip_leg_reference_puts_the_com_anchored_hip_where_the_hip_anchor_has_it
 def test_leg_reference_keeps_the_other_plans(robot):
     for gait in (GaitParams(), GaitParams(anchor="com")):
         assert template_params(robot, gait) is gait.template
-    a = plan_gait(robot, GaitParams(leg_reference="hip")).plan
-    b = plan_gait(robot, GaitParams()).plan
+    a = plan_gait(robot=robot, gait=GaitParams(leg_reference="hip")).plan
+    b = plan_gait(robot=robot, gait=GaitParams()).plan
     assert np.array_equal(a.stance.q, b.stance.q) and np.array_equal(a.flight.q, b.flight.q)
     with pytest.raises(ParameterError, match="leg_reference"):
         GaitParams(leg_reference="toe")
 
 
 def test_posture_reasons(robot):
-    p = posture(plan_gait(robot, GaitParams()).plan)
+    p = posture(plan_gait(robot=robot, gait=GaitParams()).plan)
     assert posture_reasons(FeasibilityRules(), p) == []
     (reason,) = posture_reasons(FeasibilityRules(strict=True), p)
     assert "86.5 deg" in reason and "69.2 deg" in reason and "60 deg" in reason

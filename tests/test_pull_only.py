@@ -69,8 +69,8 @@ def test_pull_only_tensions_do_not_jump(robot):
 
 
 def _tiny(robot, n=10):
-    planned = plan_gait(robot, GaitParams(), Sampling(samples=n))
-    arr = arrangement("biarticular", robot)
+    planned = plan_gait(robot=robot, gait=GaitParams(), sampling=Sampling(samples=n))
+    arr = arrangement("biarticular", robot=robot)
     kin = PathModel(robot, arr).kinematics(planned.plan.stance.q, planned.plan.stance.v, planned.plan.stance.a)
     return planned, arr, kin
 

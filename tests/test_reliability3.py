@@ -354,7 +354,7 @@ def test_a_movie_goes_through_the_atomic_writer(tmp_path, result, robot, monkeyp
 
     written, real = [], files.atomic_write
     monkeypatch.setattr(files, "atomic_write", lambda p, write, **kw: written.append(p) or real(p, write, **kw))
-    path = export_movie(result, tmp_path / "gait.gif", robot, fps=4)
+    path = export_movie(result, tmp_path / "gait.gif", robot=robot, fps=4)
     assert written == [path] and path.read_bytes()[:6] == b"GIF89a"
 
 

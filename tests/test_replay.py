@@ -361,7 +361,7 @@ def test_gif_export_has_one_frame_per_replay_frame_and_shows_the_muscles(tmp_pat
 
     from biped_hill.replay import export_movie, level_colour
 
-    path = export_movie(result, tmp_path / "gait.gif", robot, steps=2, fps=12)
+    path = export_movie(result, tmp_path / "gait.gif", robot=robot, steps=2, fps=12)
     n = len(replay_frames(result, robot, steps=2, fps=12).t)
     with Image.open(path) as im:
         assert im.format == "GIF" and im.n_frames == n
@@ -411,7 +411,7 @@ def test_a_urdf_with_a_mesh_is_displayed_through_pinocchios_visualizer(tmp_path,
     urdf = default_urdf_path().read_text().replace('<box size="0.12 0.2 0.5"/>', '<mesh filename="torso.stl"/>', 1)
     (tmp_path / "mesh.urdf").write_text(urdf)
     robot = load_robot(tmp_path / "mesh.urdf")
-    page = export_html(result, tmp_path / "mesh.html", robot)
+    page = export_html(result, tmp_path / "mesh.html", robot=robot)
     commands = _commands(page.read_text())
     torso = [c for c in commands if c.get("type") == "set_object" and c["path"].endswith("visuals/torso_0")]
     assert torso, "no torso object in the scene"
@@ -423,7 +423,7 @@ def test_a_urdf_with_a_mesh_is_displayed_through_pinocchios_visualizer(tmp_path,
 def test_mp4_export_with_ffmpeg(tmp_path, result, robot):
     from biped_hill.replay import export_movie
 
-    path = export_movie(result, tmp_path / "gait.mp4", robot, fps=12)
+    path = export_movie(result, tmp_path / "gait.mp4", robot=robot, fps=12)
     head = path.read_bytes()[:64]
     assert b"ftyp" in head and path.stat().st_size > 5_000
     probe = subprocess.run(

@@ -571,7 +571,7 @@ def test_a_population_too_big_for_memory_is_refused(robot):
     from biped_hill.optimize import optimize_muscles
 
     with pytest.raises(ParameterError, match="popsize = 1000000: a population of 2000000 candidates would need"):
-        optimize_muscles(robot, popsize=1_000_000)
+        optimize_muscles(robot=robot, popsize=1_000_000)
 
 
 @pytest.mark.parametrize("kw", [{"steps": 1_000_000}, {"speed": 1e-6}])
@@ -584,7 +584,7 @@ def test_a_replay_of_too_many_frames_is_refused_before_any_work(tmp_path, robot,
     with pytest.raises(ParameterError, match="frames at 60 fps; at most 200000 can be shown"):
         replay_frames(r, robot, **kw)
     with pytest.raises(ParameterError, match="at most 200000"):
-        export_html(r, tmp_path / "a.html", robot, **kw)
+        export_html(r, tmp_path / "a.html", robot=robot, **kw)
     assert not (tmp_path / "a.html").exists()
 
 
@@ -652,7 +652,7 @@ def test_a_non_finite_result_is_never_feasible(robot, monkeypatch):
     monkeypatch.setattr(scores, "phase_works", lambda *a: tuple(tuple(w * np.nan for w in p) for p in real(*a)))
     r = G.run_gait(sampling=Sampling(samples=60), robot=robot)
     assert not r.summary.feasible and any("not finite" in x for x in r.summary.infeasible_reasons)
-    planned = G.plan_gait(robot, sampling=Sampling(samples=60))
+    planned = G.plan_gait(robot=robot, sampling=Sampling(samples=60))
     assert not G.score_geometries(robot, planned, SweepGrid(l_ex=(0.15,)).geometry_batch()).feasible.any()
 
 
@@ -670,15 +670,15 @@ def test_wrong_types_at_the_public_functions_are_parameter_errors(robot, result,
         (lambda: run_gait(geometry=0.15, robot=robot), "geometry = 0.15: must be a Geometry"),
         (lambda: run_gait(hill={"k1": 1}, robot=robot), "hill = .*must be a HillParams, not dict"),
         (lambda: run_gait(robot="biped5.urdf"), "robot = 'biped5.urdf': must be a Robot"),
-        (lambda: plan_gait(robot, sampling=400), "sampling = 400: must be a Sampling"),
-        (lambda: muscle_layer(robot, result), "planned = .*must be a PlannedGait"),
+        (lambda: plan_gait(robot=robot, sampling=400), "sampling = 400: must be a Sampling"),
+        (lambda: muscle_layer(robot=robot, planned=result), "planned = .*must be a PlannedGait"),
         (lambda: SweepGrid.from_degrees(theta_knee=None), "theta_knee = None: must be a number or a sequence"),
         (lambda: SweepGrid(l_ex="0.15"), "l_ex = '0.15': must be a number or a sequence"),
         (lambda: SweepGrid(k1=(1e3, "x")), "k1 = 'x': must be a real number"),
         (lambda: run_sweep(grid=(84.0,)), "grid = .*must be a SweepGrid"),
-        (lambda: verify_gait(robot, result, levels=[]), "levels = \\[\\]: needs at least one"),
-        (lambda: verify_gait(robot, "result"), "result = 'result': must be a GaitResult"),
-        (lambda: optimize_muscles(robot, hill=3e4), "hill = 30000.0: must be a HillParams"),
+        (lambda: verify_gait(robot=robot, result=result, levels=[]), "levels = \\[\\]: needs at least one"),
+        (lambda: verify_gait(robot=robot, result="result"), "result = 'result': must be a GaitResult"),
+        (lambda: optimize_muscles(robot=robot, hill=3e4), "hill = 30000.0: must be a HillParams"),
         (lambda: replay_frames(result, robot, fps=0), "fps = 0: must be a positive integer"),
         (lambda: replay_frames("gait", robot), "result = 'gait': must be a GaitResult"),
         (lambda: HillParams(k1=(1.0, 2.0, 3.0, 1e13)), r"k1\[3\] = .*must lie in \[0, 1e\+12\]"),

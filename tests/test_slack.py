@@ -39,8 +39,8 @@ def _ends(r):
 def test_the_mirror_map_is_the_papers_and_the_legs(robot):
     from biped_hill.actuation import arrangement
 
-    assert arrangement("single", robot).mirror == (3, 2, 1, 0)
-    bi = arrangement("biarticular", robot)
+    assert arrangement("single", robot=robot).mirror == (3, 2, 1, 0)
+    bi = arrangement("biarticular", robot=robot)
     assert [bi.names[j] for j in bi.mirror] == [
         n.replace("_1", "#").replace("_2", "_1").replace("#", "_2") for n in bi.names
     ]

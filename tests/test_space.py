@@ -322,12 +322,12 @@ def test_an_optimum_over_the_template_is_the_gait_run_gait_gives(robot):
 
     sampling = Sampling(samples=40)
     search = SearchSpace(free_template=True)
-    opt = optimize_muscles(robot, space=search, sampling=sampling, maxiter=2, popsize=3)
+    opt = optimize_muscles(robot=robot, space=search, sampling=sampling, maxiter=2, popsize=3)
     assert list(opt.variables)[2:] == ["xd0", "zd0", "r0", "theta0"]
     assert opt.template != TemplateParams() and opt.template.xd0 == opt.variables["xd0"]
     out = opt.to_dict()
     assert out["xd0"] == opt.template.xd0 and math.radians(out["theta0_deg"]) == opt.template.theta0
-    assert "xd0" not in optimize_muscles(robot, sampling=sampling, maxiter=1, popsize=2).to_dict()
+    assert "xd0" not in optimize_muscles(robot=robot, sampling=sampling, maxiter=1, popsize=2).to_dict()
     gait = dataclasses.replace(GaitParams(), template=opt.template)
     s = run_gait(gait, opt.geometry, opt.gait_hill, sampling).summary
     assert s.cot_fh == pytest.approx(opt.cot_fh, rel=1e-9)

@@ -293,10 +293,12 @@ def test_scores_of_shuffled_geometries_with_shared_muscle_placements_equal_each_
     knee = np.radians(rng.choice([150.0, 160.0, 175.0], 14))
     hip = np.radians(rng.choice([145.0, 155.0, 170.0], 14))
     sampling = Sampling(samples=40)
-    planned = plan_gait(robot, GaitParams(), sampling)
+    planned = plan_gait(robot=robot, gait=GaitParams(), sampling=sampling)
     scores = score_geometries(robot, planned, GeometryBatch(l_ex, knee, hip), chunk=3)
     for g in range(14):
-        s = muscle_layer(robot, planned, Geometry(l_ex[g], knee[g], hip[g]), sampling=sampling).summary
+        s = muscle_layer(
+            robot=robot, planned=planned, geometry=Geometry(l_ex[g], knee[g], hip[g]), sampling=sampling
+        ).summary
         got = (scores.cot_f[g], scores.cot_fh[g], scores.f_max[g], tuple(scores.peak_fh[g]), scores.feasible[g])
         want = (s.cot_f, s.cot_fh, s.f_max, tuple(s.peak_fh), s.feasible)
         assert got == want, f"geometry {g} (L_ex {l_ex[g]}, {np.degrees(knee[g]):.0f}, {np.degrees(hip[g]):.0f})"

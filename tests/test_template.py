@@ -111,12 +111,12 @@ def test_cot_pmb_follows_samples_only_when_asked(robot):
     from biped_hill.params import PMB_SAMPLES, GaitParams, Sampling
 
     gait = GaitParams()
-    default = plan_gait(robot, gait, Sampling(samples=60))
+    default = plan_gait(robot=robot, gait=gait, sampling=Sampling(samples=60))
     assert PMB_SAMPLES == 2001 and Sampling(samples=60).pmb_count == 2001
     assert default.cot_pmb == default.plan.template.cot(2001)  # unchanged by --samples
-    tied = plan_gait(robot, gait, Sampling(samples=60, pmb_samples=None))
+    tied = plan_gait(robot=robot, gait=gait, sampling=Sampling(samples=60, pmb_samples=None))
     assert tied.cot_pmb == tied.plan.template.cot(60) and tied.cot_pmb != default.cot_pmb
-    assert plan_gait(robot, gait, Sampling(samples=60, pmb_samples=4001)).cot_pmb == pytest.approx(
+    assert plan_gait(robot=robot, gait=gait, sampling=Sampling(samples=60, pmb_samples=4001)).cot_pmb == pytest.approx(
         default.cot_pmb, rel=1e-6
     )
     from biped_hill.errors import ParameterError

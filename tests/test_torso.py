@@ -53,7 +53,7 @@ def held_torque_by_rnea(model, tr, grf=None):
 
 @pytest.fixture(scope="module", params=["hip", "com"])
 def planned(request, robot):
-    return plan_gait(robot, GaitParams(anchor=request.param))
+    return plan_gait(robot=robot, gait=GaitParams(anchor=request.param))
 
 
 def test_torso_torque_matches_a_pitch_joint(robot, planned):
@@ -84,7 +84,7 @@ def test_flight_impulse_is_the_change_of_h_com(robot, planned):
 
 
 def test_com_anchor_grf_passes_through_the_centre_of_mass(robot):
-    pg = plan_gait(robot, GaitParams(anchor="com"))
+    pg = plan_gait(robot=robot, gait=GaitParams(anchor="com"))
     load = torso_load(robot, pg.plan, pg.dynamics)
     assert_close(load.grf_moment, 0.0, 1e-8, "moment of the GRF about the COM (COM anchor)", pg.plan.stance.t)
     assert_close(load.touchdown_impulse, 0.0, 1e-9, "torso impulse at the impact-free touch-down")
@@ -93,11 +93,11 @@ def test_com_anchor_grf_passes_through_the_centre_of_mass(robot):
 def test_reference_numbers(robot):
     """MODEL.md section 11 and issue 25: 343 N m peak in flight, 2.93 N m s at the defaults; under
     --physical H_com from -3.35 to +3.12 in flight, peak 119 N m, 43 N m in stance, 6.5 N m s."""
-    pg = plan_gait(robot, GaitParams())
+    pg = plan_gait(robot=robot, gait=GaitParams())
     d = torso_load(robot, pg.plan, pg.dynamics)
     assert round(d.peak_flight) == 343 and d.peak == d.peak_flight
     assert round(abs(d.impulse_flight), 2) == 2.93
-    pg = plan_gait(robot, GaitParams(anchor="com", clearance=0.02))
+    pg = plan_gait(robot=robot, gait=GaitParams(anchor="com", clearance=0.02))
     p = torso_load(robot, pg.plan, pg.dynamics)
     assert round(p.h_com_flight[0], 2) == -3.35 and round(p.h_com_flight[-1], 2) == 3.12
     assert round(p.peak_flight) == 119 and round(p.peak_stance) == 43
@@ -105,7 +105,7 @@ def test_reference_numbers(robot):
 
 
 def test_torso_reasons(robot):
-    pg = plan_gait(robot, GaitParams())
+    pg = plan_gait(robot=robot, gait=GaitParams())
     load = torso_load(robot, pg.plan, pg.dynamics)
     assert torso_reasons(FeasibilityRules(), load) == []
     reasons = torso_reasons(FeasibilityRules(strict=True), load)

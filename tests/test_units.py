@@ -62,7 +62,7 @@ def test_a_grid_holds_radians_and_shows_the_degrees_it_was_given():
     )
     # its geometries are the GaitParams / Geometry of the same degrees
     batch = paper.geometry_batch()
-    assert batch.theta_ex_knee[0] == Geometry.from_degrees(theta_ex_knee_deg=155.0).theta_ex_knee
+    assert batch.theta_ex_knee[0] == Geometry.from_degrees(theta_ex_knee=155.0).theta_ex_knee
     assert set(ANGLES) == {"theta_knee", "theta_ex_knee", "theta_ex_hip", "theta0"}  # theta0: a template axis
 
 

@@ -19,7 +19,7 @@ TARGET = 1e-3
 
 @pytest.fixture(scope="module")
 def verification(robot, result):
-    return verify_gait(robot, result)
+    return verify_gait(robot=robot, result=result)
 
 
 def test_free_flight_with_zero_inputs_conserves_energy_and_com_is_ballistic(robot):
@@ -94,7 +94,7 @@ def test_continuous_parallel_group_cannot_follow_the_takeoff_jump(robot, result)
 def test_zero_damping_is_refused_before_anything_runs(robot):
     r = run_gait(hill=HillParams(c1=0.0), robot=robot)
     with pytest.raises(ParameterError, match="c1 = 0.0: must be > 0 for the contractile"):
-        verify_gait(robot, r)
+        verify_gait(robot=robot, result=r)
     # the muscle-end level needs no damping
     assert verify_level(robot, r, "muscle-end").passed
 
@@ -176,7 +176,7 @@ def test_early_touchdown_reason_names_the_plans_own_crossing(capsys, robot, thet
     assert c.down == pytest.approx(down, abs=1e-12) and (c.up is None) == (up is None)
     if up is not None:
         assert c.up == pytest.approx(up, abs=1e-12)
-    v = verify_gait(robot, r, levels="muscle-end")
+    v = verify_gait(robot=robot, result=r, levels="muscle-end")
     lv = v.levels["muscle-end"]
     assert v.planned_first_contact_time == c.down
     assert lv.touchdown_time == pytest.approx(c.down, abs=1e-6)

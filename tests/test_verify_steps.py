@@ -80,15 +80,15 @@ def test_perturbations_grow_and_shrink_as_the_multipliers_say(robot, result, hip
 
 
 def test_verification_separates_what_it_checked(robot, result, com_result):
-    hip = verify_gait(robot, result, ("muscle-end",), steps=2)
+    hip = verify_gait(robot=robot, result=result, levels=("muscle-end",), steps=2)
     assert hip.passed and hip.tracks_plan and not hip.lands_on_plan
     d = hip.to_dict()
     assert d["repeats"]["repeats"] is False and d["return_map"]["stable"] is False
     assert d["levels"]["muscle-end"]["lands_on_plan"] is False and d["levels"]["muscle-end"]["tracks_plan"]
-    com = verify_gait(robot, com_result, ("muscle-end",))
+    com = verify_gait(robot=robot, result=com_result, levels=("muscle-end",))
     assert com.lands_on_plan and "repeats" not in com.to_dict()
     with pytest.raises(ParameterError, match="steps"):
-        verify_gait(robot, result, ("muscle-end",), steps=0)
+        verify_gait(robot=robot, result=result, levels=("muscle-end",), steps=0)
 
 
 def test_verify_steps_on_the_command_line(capsys):

@@ -20,8 +20,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..display import compact_repr
 from ..errors import ParameterError
-from ..model import Robot
+from ..model import Robot, robot_or_shipped
 from ..params import Geometry, check_range
 
 JOINT_NAMES = ("hip_1", "knee_1", "hip_2", "knee_2")
@@ -89,6 +90,8 @@ class Arrangement:
 
     The mirror map of the stride, :attr:`mirror`, is the muscles' names' (their leg suffixes).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     name: str
     muscles: tuple
@@ -292,8 +295,12 @@ def biarticular(robot: Robot, geometry: Geometry, sites: SiteParams | None = Non
 ARRANGEMENTS = {"single": single, "antagonist": antagonist, "biarticular": biarticular}
 
 
-def arrangement(name: str, robot: Robot, geometry: Geometry | None = None, sites: SiteParams | None = None):
-    """The arrangement called ``name`` for a geometry (a Geometry or a GeometryBatch)."""
+def arrangement(
+    name: str, geometry: Geometry | None = None, sites: SiteParams | None = None, *, robot: Robot | None = None
+):
+    """The arrangement called ``name`` for a geometry (a Geometry or a GeometryBatch) on ``robot``
+    (default: the shipped biped5)."""
+    robot = robot_or_shipped(robot)
     if not isinstance(name, str) or name not in ARRANGEMENTS:
         raise ParameterError("arrangement", name, f"must be one of {', '.join(ARRANGEMENTS)}")
     geometry = Geometry() if geometry is None else geometry

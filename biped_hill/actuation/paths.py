@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import jets
+from ..display import compact_repr
 from ..model import Robot, joint_kinematics
 from .arrangements import BODIES, JOINT_NAMES, Arrangement, Muscle, Site
 
@@ -34,6 +35,8 @@ class PathKinematics:
     dmoment_arm : ndarray (..., n, m, k)
         dR/dt, m/(rad s).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     x_m: np.ndarray
     dx_m: np.ndarray

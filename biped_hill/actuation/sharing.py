@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..display import compact_repr
 from ..errors import ParameterError
 from .linalg import _solve
 from .min_tension2 import _min_tension2, _min_tension2_rates
@@ -38,6 +39,8 @@ class Sharing:
         The rule found tensions within the muscles' limits that produce the torques.
     rule : str
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     tension: np.ndarray
     dtension: np.ndarray

@@ -65,15 +65,15 @@ def _searched(robot, inputs, space, args, arrangement):
     from ..gait import plan_gait
     from ..optimize import optimize_muscles
 
-    plan_gait(robot, inputs["gait"], inputs["sampling"])
+    plan_gait(robot=robot, gait=inputs["gait"], sampling=inputs["sampling"])
     try:
         return optimize_muscles(
-            robot,
-            inputs["gait"],
-            inputs["geometry"],
-            inputs["hill"],
-            space,
-            inputs["sampling"],
+            robot=robot,
+            gait=inputs["gait"],
+            geometry=inputs["geometry"],
+            hill=inputs["hill"],
+            space=space,
+            sampling=inputs["sampling"],
             seed=args.seed,
             maxiter=args.maxiter,
             popsize=args.popsize,

@@ -50,19 +50,21 @@ def _cmd_replay(args) -> int:
     if movie:
         from ..replay import export_movie
 
-        path = export_movie(result, movie, robot, speed=args.speed, steps=args.steps)
+        path = export_movie(result, movie, robot=robot, speed=args.speed, steps=args.steps)
         print(f"stick-figure animation written to {path}")
         return 0
     if args.html:
-        path = export_html(result, args.html, robot, speed=args.speed, steps=args.steps, loop=True)
+        path = export_html(result, args.html, robot=robot, speed=args.speed, steps=args.steps, loop=True)
         print(f"self-contained animation written to {path}")
         return 0
-    replay(result, robot, speed=args.speed, loop=args.loop, steps=args.steps, wait_for_viewer=args.wait)
+    replay(result, robot=robot, speed=args.speed, loop=args.loop, steps=args.steps, wait_for_viewer=args.wait)
     return 0
 
 
 def add_options(p) -> None:
     """The options of ``biped-hill replay``."""
+    from ..params import WAIT_FOR_VIEWER  # one default for the library and the command
+
     _add_gait_options(p)
     _add_arrangement_options(p)
     p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (1 = real time)")
@@ -71,7 +73,7 @@ def add_options(p) -> None:
     p.add_argument(
         "--wait",
         type=float,
-        default=30.0,
+        default=WAIT_FOR_VIEWER,
         metavar="S",
         help="seconds to wait for a browser to open the URL before playing (0: do not wait)",
     )

@@ -101,7 +101,7 @@ def _cmd_verify(args) -> int:
     robot = load_robot(args.urdf)
     result = _scored_gait(robot, args, inputs)
     levels = LEVELS if args.level == "both" else (args.level,)
-    verification = verify_gait(robot, result, levels, settings, steps=args.steps)
+    verification = verify_gait(robot=robot, result=result, levels=levels, settings=settings, steps=args.steps)
     if args.plot:
         from ..figures import plot_verification
 

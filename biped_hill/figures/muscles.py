@@ -83,7 +83,7 @@ def fig_arrangements(robot, geometry=None, q=None, sites=None):
     fig, axes = plt.subplots(1, len(ARRANGEMENTS), figsize=(5.2 * len(ARRANGEMENTS), 5.4), constrained_layout=True)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, name in zip(axes, ARRANGEMENTS, strict=True):
-        arr = arrangement(name, robot, geometry, sites)
+        arr = arrangement(name, robot=robot, geometry=geometry, sites=sites)
         ends = site_positions(robot, arr, q)  # (m, 2 ends, 2)
         joints = site_positions(robot, None, q)
         for leg, color in ((1, "tab:blue"), (2, "tab:orange")):

@@ -20,13 +20,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..costs import COST_MODELS, Costs, EnergyBudget, body_energies, energy_budget
-from ..display import html_table, short_repr
+from ..display import compact_repr, html_table, short_repr
 from ..dynamics import StepDynamics
 from ..energetics import signed_peak
 from ..errors import ParameterError
 from ..feasibility import Verdict, reasons, verdict
 from ..jsonio import to_jsonable
-from ..model import Robot, load_robot
+from ..model import Robot, robot_or_shipped
 from ..muscle import GeometryBatch, MuscleForces, stride_jump
 from ..params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling, check_type
 from ..plan import Plan
@@ -99,6 +99,13 @@ class Summary:
     arrangement, sharing : str
         The arrangement's and the sharing rule's names.
     """
+
+    def __repr__(self) -> str:
+        """The headline numbers only (every field is an attribute)."""
+        return compact_repr(
+            self,
+            ("cot_f", "cot_joint", "cot_fh", "f_max", "t_stance", "t_flight", "feasible", "arrangement", "sharing"),
+        )
 
     cot_pmb: float
     cot_f: float
@@ -421,7 +428,7 @@ def score_geometries(
 
     hill = hill or HillParams()
     rules = rules or FeasibilityRules()
-    arr, where = distinct_sites(build(arrangement, robot, geometries, sites))
+    arr, where = distinct_sites(build(arrangement, robot=robot, geometry=geometries, sites=sites))
     n_sets = int(where.max()) + 1
     parts = []
     for start in range(0, n_sets, chunk):
@@ -434,11 +441,12 @@ def score_geometries(
 
 
 def muscle_layer(
-    robot: Robot,
     planned: PlannedGait,
     geometry: Geometry | None = None,
     hill: HillParams | None = None,
     sampling: Sampling | None = None,
+    *,
+    robot: Robot | None = None,
     rules: FeasibilityRules | None = None,
     arrangement: str = "single",
     sharing: str | None = None,
@@ -448,6 +456,14 @@ def muscle_layer(
 
     Parameters
     ----------
+    planned : PlannedGait
+        The plan and its inverse dynamics (:func:`~biped_hill.gait.plan_gait`).
+    geometry, hill, sampling : Geometry, HillParams, Sampling, optional
+        Bone extensions, muscle parameters, samples (defaults as :func:`run_gait`).
+    robot : Robot, optional
+        The model the plan was made with (default: the shipped biped5).
+    rules : FeasibilityRules, optional
+        Which rules make the gait infeasible (default: the paper's two).
     arrangement : str
         A name of :data:`~biped_hill.actuation.ARRANGEMENTS` (default the paper's four muscles).
     sharing : str, optional
@@ -467,7 +483,7 @@ def muscle_layer(
     from ..actuation import PathModel, sharing_rule
     from ..actuation import arrangement as build
 
-    check_type("robot", robot, Robot, optional=False)
+    robot = robot_or_shipped(robot)
     check_type("planned", planned, PlannedGait, optional=False)
     check_type("geometry", geometry, Geometry)
     check_type("hill", hill, HillParams)
@@ -477,7 +493,7 @@ def muscle_layer(
     hill = hill or HillParams()
     sampling = sampling or Sampling()
     rules = rules or FeasibilityRules()
-    arr = build(arrangement, robot, geometry, sites)
+    arr = build(arrangement, robot=robot, geometry=geometry, sites=sites)
     rule = sharing_rule(arr.sharing if sharing is None else sharing)
     forces, shares = muscle_forces(robot, planned, arr, rule, hill)
     if not rule.can_fail:
@@ -618,6 +634,7 @@ def run_gait(
     geometry: Geometry | None = None,
     hill: HillParams | None = None,
     sampling: Sampling | None = None,
+    *,
     robot: Robot | None = None,
     rules: FeasibilityRules | None = None,
     arrangement: str = "single",
@@ -655,13 +672,22 @@ def run_gait(
         ("geometry", geometry, Geometry),
         ("hill", hill, HillParams),
         ("sampling", sampling, Sampling),
-        ("robot", robot, Robot),
     ):  # before any work
         check_type(name, value, cls)
-    robot = robot or load_robot()
+    robot = robot_or_shipped(robot)
     sampling = sampling or Sampling()
-    arr = build(arrangement, robot, geometry or Geometry(), sites)
+    arr = build(arrangement, robot=robot, geometry=geometry or Geometry(), sites=sites)
     sharing_rule(arr.sharing if sharing is None else sharing)  # a known rule, before planning
     (hill or HillParams()).arrays(len(arr))  # per-muscle values for the arrangement's muscles, before planning
-    planned = plan_gait(robot, gait, sampling)
-    return muscle_layer(robot, planned, geometry, hill, sampling, rules, arrangement, sharing, sites)
+    planned = plan_gait(robot=robot, gait=gait, sampling=sampling)
+    return muscle_layer(
+        robot=robot,
+        planned=planned,
+        geometry=geometry,
+        hill=hill,
+        sampling=sampling,
+        rules=rules,
+        arrangement=arrangement,
+        sharing=sharing,
+        sites=sites,
+    )

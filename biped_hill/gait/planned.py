@@ -16,7 +16,7 @@ from ..display import html_table, short_repr
 from ..dynamics import StepDynamics, step_dynamics
 from ..energetics import cost_of_transport, joint_work
 from ..feasibility import friction_ratio, grf_negative, strict_plan_reasons
-from ..model import Robot
+from ..model import Robot, robot_or_shipped
 from ..params import PMB_SAMPLES, FeasibilityRules, GaitParams, Sampling, check_type
 from ..plan import Plan, plan_step
 from ..template import Template
@@ -114,10 +114,18 @@ class PlannedGait:
 
 
 def plan_gait(
-    robot: Robot, gait: GaitParams | None = None, sampling: Sampling | None = None, template: Template | None = None
+    gait: GaitParams | None = None,
+    sampling: Sampling | None = None,
+    *,
+    robot: Robot | None = None,
+    template: Template | None = None,
 ) -> PlannedGait:
-    """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
-    check_type("robot", robot, Robot, optional=False)
+    """Plan a step and solve its inverse dynamics (the muscle-independent half).
+
+    ``robot``: the model (default: the shipped biped5); ``template``: a solved template of
+    ``gait.template`` to reuse (default: solved here).
+    """
+    robot = robot_or_shipped(robot)
     check_type("gait", gait, GaitParams)
     check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..costs import CostModel, Costs, PhaseFlow, cost_model, cot_variable, step_costs  # noqa: F401
+from ..display import compact_repr
 from ..energetics import muscle_work, signed_peak
 from ..errors import ParameterError
 from ..feasibility import Verdict, join_verdicts
@@ -32,6 +33,8 @@ from .planned import PlannedGait
 @dataclass(frozen=True)
 class PhaseMuscles:
     """Muscle quantities along one phase (arrays of shape (n, m))."""
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     forces: MuscleForces
     contractile: Contractile

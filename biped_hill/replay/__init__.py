@@ -17,7 +17,8 @@ import logging
 import signal
 import time
 
-from ..model import Robot, load_robot
+from ..model import Robot, robot_or_shipped
+from ..params import WAIT_FOR_VIEWER
 from ..signals import sigterm_as_interrupt
 from .export import MOVIE_FPS, check_movie_path, export_html, export_movie
 from .frames import (
@@ -56,35 +57,38 @@ log = logging.getLogger(__name__)
 
 def replay(
     result,
+    *,
     robot: Robot | None = None,
     speed: float = 1.0,
     loop: bool = False,
     steps: int = 1,
-    wait_for_viewer: float = 60.0,
+    wait_for_viewer: float = WAIT_FOR_VIEWER,
     server: MeshcatServer | None = None,
 ):
     """Play a gait in a browser through a live Meshcat server.
 
-    Prints the URL, waits up to ``wait_for_viewer`` s for a browser to connect (0: do not
-    wait), plays the animation in real time (``speed`` times slower or faster) once, or
-    until Ctrl-C with ``loop``, and stops the server. Returns the ReplayFrames shown.
+    Prints the URL (``Meshcat viewer: http://127.0.0.1:PORT/static/``, on stdout), waits up to
+    ``wait_for_viewer`` s (:data:`biped_hill.params.WAIT_FOR_VIEWER`) for a browser to connect (0: do not wait),
+    plays the animation in real time (``speed`` times slower or faster) once, or until Ctrl-C
+    with ``loop``, and stops the server. Returns the ReplayFrames shown (None when interrupted).
+    ``robot``: the model the gait was planned with (default: the shipped biped5).
 
-    The URL and what happens are logged at INFO level on the ``biped_hill.replay`` logger
-    (``logging.basicConfig(level=logging.INFO)`` shows them; the CLI prints them).
+    What happens after the URL is logged at INFO level on the ``biped_hill.replay`` logger
+    (``logging.basicConfig(level=logging.INFO)`` shows it; the CLI prints it).
 
     ``biped_hill.replay`` is this function; it carries :func:`export_html` and
     :func:`export_movie` as attributes (``biped_hill.replay.export_movie(result, "gait.gif")``).
     """
     _check_playback(speed, steps)
     _check_frames(result, steps, speed)
-    robot = robot or load_robot()
+    robot = robot_or_shipped(robot)
     own = server is None
     server = server or MeshcatServer()
     try:
         if own:
             server.start()
         with sigterm_as_interrupt(signal.SIGINT) as received:
-            log.info("Meshcat viewer: %s", server.web_url)
+            print(f"Meshcat viewer: {server.web_url}", flush=True)
             if wait_for_viewer > 0:
                 log.info("waiting up to %g s for a browser to open it ...", wait_for_viewer)
                 if not _wait_for_viewer(server, wait_for_viewer):

@@ -9,24 +9,26 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ParameterError
-from ..model import Robot, load_robot
+from ..model import Robot, robot_or_shipped
 from .frames import GRF_SCALE, VIEW_AHEAD, _check_frames, _check_playback, level_colour, replay_frames, tension_levels
 from .scene import build_scene
 from .server import MeshcatServer
 
 
 def export_html(
-    result, path, robot: Robot | None = None, speed: float = 1.0, steps: int = 1, loop: bool = True
+    result, path, *, robot: Robot | None = None, speed: float = 1.0, steps: int = 1, loop: bool = True
 ) -> Path:
     """Write a self-contained HTML animation of the gait (Meshcat's static export).
 
     The page inlines three.js and every scene command; it needs no server or network.
+    ``robot``: the model the gait was planned with (default: the shipped biped5).
     """
     from ..files import atomic_write, check_output_file
 
     _check_playback(speed, steps)
     _check_frames(result, steps, speed)
     check_output_file(path, "path")
+    robot = robot_or_shipped(robot)
     with MeshcatServer() as server:
         build_scene(server.visualizer, result, robot, steps, speed, loop)
         page = server.visualizer.static_html()
@@ -63,7 +65,7 @@ def check_movie_path(path, what: str = "path") -> Path:
 
 
 def export_movie(
-    result, path, robot: Robot | None = None, speed: float = 1.0, steps: int = 1, fps: int = MOVIE_FPS, dpi: int = 80
+    result, path, *, robot: Robot | None = None, speed: float = 1.0, steps: int = 1, fps: int = MOVIE_FPS, dpi: int = 80
 ) -> Path:
     """Write the stick figure of the gait as an animated GIF (or an MP4 when ffmpeg is installed).
 
@@ -86,7 +88,7 @@ def export_movie(
     path = check_movie_path(path)
     if isinstance(fps, bool) or not isinstance(fps, int) or not 1 <= fps <= 120:
         raise ParameterError("fps", fps, "must be an integer in [1, 120]")
-    robot = robot or load_robot()
+    robot = robot_or_shipped(robot)
     frames = replay_frames(result, robot, steps, speed, fps)
     from ..figures import _pyplot
 

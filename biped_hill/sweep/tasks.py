@@ -81,7 +81,7 @@ def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, cl
 
     def make():
         gait = GaitParams(theta_knee=theta_knee, template=template, anchor=anchor, clearance=clearance)
-        return plan_gait(_robot(urdf), gait, sampling, solved)
+        return plan_gait(robot=_robot(urdf), gait=gait, sampling=sampling, template=solved)
 
     return CACHE.plan(key, make)
 
@@ -140,7 +140,7 @@ def muscle_names(grid: SweepGrid, urdf=None) -> list:
 def _arrangement(grid: SweepGrid, urdf=None):
     from ..actuation import arrangement
 
-    return arrangement(grid.arrangement, _robot(urdf), Geometry())
+    return arrangement(grid.arrangement, robot=_robot(urdf), geometry=Geometry())
 
 
 def _score(robot, planned, geos, hill, grid: SweepGrid, rules, costs=()):

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..gait import GaitResult
-from ..model import BASE, JOINTS, Robot
+from ..model import BASE, JOINTS, Robot, robot_or_shipped
 from ..params import check_type
 from .phases import FlightSimulation, simulate_flight_to_touchdown, simulate_stance, takeoff_state
 from .results import LevelVerification, Verification
@@ -108,16 +108,22 @@ def _compare(robot, result, level, settings, sol_s, grf, flight: FlightSimulatio
 
 
 def verify_gait(
-    robot: Robot, result: GaitResult, levels=LEVELS, settings: VerifySettings | None = None, steps: int | None = None
+    result: GaitResult,
+    *,
+    robot: Robot | None = None,
+    levels=LEVELS,
+    settings: VerifySettings | None = None,
+    steps: int | None = None,
 ) -> Verification:
-    """Run the forward check at each of ``levels`` (default both).
+    """Run the forward check of ``result`` (a GaitResult) at each of ``levels`` (default both),
+    on ``robot``, the model the gait was planned with (default: the shipped biped5).
 
     With ``steps`` = N also simulate N open-loop steps at the muscle-end level, legs swapped at
     each touch-down (:func:`~biped_hill.verify.steps.simulate_steps`: does it repeat?), and
     linearize the step-to-step map at the plan's start (:func:`~biped_hill.verify.steps.return_map`:
     its Floquet multipliers, stable or unstable).
     """
-    check_type("robot", robot, Robot, optional=False)
+    robot = robot_or_shipped(robot)
     check_type("result", result, GaitResult, optional=False)
     check_type("settings", settings, VerifySettings)
     settings = settings or VerifySettings()
