@@ -82,9 +82,9 @@ def test_trend_checks_count_real_pairs(study):
     assert trends["COT_F depends on theta_knee alone"].verdict == "holds"
     assert trends["F_max falls with L_ex"].held > 0
     for t in trends.values():
-        assert t.verdict in ("holds", "does not hold", "not testable")
+        assert t.verdict in ("holds", "mixed", "does not hold", "not testable")
         if t.verdict == "holds" and t.claim != "COT_F depends on theta_knee alone":
-            assert t.held > t.against, t
+            assert t.held > 0 and t.against == 0, t
         assert f"{t.rises} rise, {t.falls} fall, {t.flat} within 0.1 %" in t.detail or "spread" in t.detail
 
 
@@ -481,3 +481,86 @@ def test_what_running_costs_holds_the_computed_costs(study):
     assert f"{rep.optimum_result.energy_budget.residual:.4g}" in section, "the energy budget's residual"
     table2 = md.split("## Table 2", 1)[1].split("\n## ", 1)[0]
     assert "| kind of cost |" in table2 and "| Monopod I | 0.7 |  | mechanical |" in table2
+
+
+# ---------------------------------------------------------------------------- the answer first (issue 28 point 1)
+def test_report_answers_its_question_first_with_computed_numbers(study):
+    import xarray as xr
+
+    rep, out = study
+    md = (out / "report.md").read_text()
+    lines = md.splitlines()
+    assert lines[0].startswith("# ") and lines[2] == "## The answer: does the Hill muscle pay off?", lines[:3]
+    answer = lines[4]
+    stats = grid_statistics(rep.sweep.dataset)
+    pays = stats.whole.n_feasible - stats.whole.n_fh_above_f
+    assert f"pays off (COT_Fh <= COT_F) in {pays} of the {stats.whole.n_feasible} gaits" in answer, answer
+    for sl in stats.per_l_ex:
+        assert f"L_ex {sl.l_ex:g} m: {sl.n_feasible - sl.n_fh_above_f} of {sl.n_feasible}" in answer, sl
+    opt = rep.sweep.optimum
+    assert f"COT_Fh {opt.cot_fh:.3f} against COT_F {opt.cot_f:.3f}" in answer
+    s = rep.summary or rep.optimum_result.summary
+    assert f"swing toe {-100 * s.min_swing_toe_height:.1f} cm below the ground" in answer
+    with xr.open_dataset(out / "sweep_physical.nc") as phys:
+        n, total = int((phys.feasible.values & (phys.error.values == "")).sum()), phys.feasible.size
+    assert "the physical preset (--physical" in answer and f"finds {n} of {total} gaits feasible" in answer
+    assert "feasible under the paper's rules" in answer and "'Feasible' throughout means the paper's" in answer
+    opening = md[: md.index("## The paper's numbers")]
+    assert "{" not in opening and "feasible under the paper's rules" in lines[6], "the opening: words, not JSON"
+
+
+def test_report_cites_docs_model_md_by_anchors_that_exist(study):
+    import re
+    from pathlib import Path
+
+    from biped_hill.report.text import anchor
+
+    md = (study[1] / "report.md").read_text()
+    doc = Path(__file__).resolve().parents[1] / "docs" / "model.md"
+    anchors = {anchor(line.lstrip("#")) for line in doc.read_text().splitlines() if line.startswith("#")}
+    cited = re.findall(r"docs/model\.md#([\w-]+)", md)
+    assert len(cited) >= 3, cited
+    assert not [c for c in cited if c not in anchors], f"anchors not in docs/model.md: {set(cited) - anchors}"
+    assert "MODEL.md" not in md, "the report cites the specification users do not have"
+    # the slug is GitHub's: code marks and punctuation dropped, spaces to hyphens
+    assert anchor("Two sign conventions (`HillParams(convention=...)`, `--hill-convention`)") == (
+        "two-sign-conventions-hillparamsconvention---hill-convention"
+    )
+
+
+def test_a_trend_with_rises_and_falls_is_mixed(study):
+    from biped_hill.analysis.trends import _trend
+
+    assert _trend("x", -1, 1, 2, 0, "w").verdict == "mixed"
+    assert _trend("x", -1, 0, 2, 5, "w").verdict == "holds"
+    assert _trend("x", -1, 3, 0, 0, "w").verdict == "does not hold"
+    assert _trend("x", +1, 0, 0, 4, "w").verdict == "not testable"
+    md = (study[1] / "report.md").read_text()
+    for t in check_trends(study[0].sweep.dataset):
+        if t.counted and t.rises and t.falls:
+            way = "rise" if t.direction > 0 else "fall"
+            row = f"| {t.claim} | mixed ({t.held} of {t.rises + t.falls} changing pairs {way}) |"
+            assert row in md, row
+    assert "| COT_F falls with theta_knee | mixed (2 of 3 changing pairs fall) |" in md
+
+
+def test_the_convention_count_is_of_the_statements_that_tell_them_apart(study):
+    from biped_hill.report.comparisons import _convention_verdict
+
+    md = (study[1] / "report.md").read_text()
+    line = next(ln for ln in md.splitlines() if ln.startswith("The paper's Hill-muscle results are consistent"))
+    assert "closer on all 4 statements that tell the conventions apart" in line, line
+    assert "1 of the 5 statements holds under both conventions, which does not count" in line
+    assert "agreements:" not in md
+
+    class S:
+        def __init__(self, phys, paper, rule="same direction"):
+            self.consistent, self.rule = {"physical": phys, "paper": paper}, rule
+
+    class Cmp:
+        statements = [S(True, False), S(False, True), S(False, True, "nearest"), S(True, True)]
+        counts = {"physical": 2, "paper": 3}
+
+    text = _convention_verdict(Cmp())
+    assert "'paper' convention: it is closer on 2 of the 3 statements that tell the conventions apart" in text
+    assert "1 of the 3 ask which convention's value is nearer" in text

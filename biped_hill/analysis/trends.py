@@ -25,8 +25,9 @@ class Trend:
         Adjacent pairs (both gaits feasible) along the claim's parameter that rise, fall, or
         stay within FLAT_TOL (relative).
     verdict : str
-        "holds" when the claimed direction wins among the pairs that change, "does not hold"
-        when it does not, "not testable" when no pair changes.
+        "holds" when every pair that changes moves in the claimed direction, "does not hold" when
+        none does, "mixed" when some pairs rise and others fall (:attr:`held` of
+        :attr:`changed` say which way most go), "not testable" when no pair changes.
     detail : str
     """
 
@@ -52,6 +53,11 @@ class Trend:
     def unchanged(self) -> int:
         return self.flat
 
+    @property
+    def changed(self) -> int:
+        """Pairs that rise or fall (beyond FLAT_TOL)."""
+        return self.rises + self.falls
+
 
 def count_steps(values: np.ndarray, ok: np.ndarray | None = None, tol: float = FLAT_TOL, axis: int = 0):
     """Rises, falls and flat steps between neighbours along ``axis`` (both neighbours ``ok``).
@@ -75,8 +81,10 @@ def _trend(claim: str, direction: int, rises: int, falls: int, flat: int, what: 
     held, against = (rises, falls) if direction > 0 else (falls, rises)
     if held + against == 0:
         verdict = "not testable"
+    elif held and against:
+        verdict = "mixed"  # rises and falls both: the claim's direction is not the whole story
     else:
-        verdict = "holds" if held > against else "does not hold"
+        verdict = "holds" if held else "does not hold"
     detail = f"{what}: {rises} rise, {falls} fall, {flat} within {100 * FLAT_TOL:g} %"
     return Trend(claim=claim, direction=direction, rises=rises, falls=falls, flat=flat, verdict=verdict, detail=detail)
 

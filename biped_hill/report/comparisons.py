@@ -9,7 +9,7 @@ from __future__ import annotations
 from ..analysis import FREE_LENGTH_RATIO, largest_magnitude, tendon_energy
 from ..paper import PAPER
 from .blocks import Heading, Paragraph, Table
-from .text import fmt_best, fmt_point
+from .text import cite_model, fmt_best, fmt_point, trend_verdict
 
 _ANCHOR_TEXT = (
     "The paper plans the hip on the template path and treats it as the whole mass. The multibody centre of "
@@ -22,6 +22,8 @@ _ANCHOR_TEXT = (
     "and take-off). The hip sits lower under the COM, so the stance knee bends more and its peak force "
     "changes (F_max of each optimum below). "
 )
+
+CONVENTIONS_HEADING = "Two sign conventions (`HillParams(convention=...)`, `--hill-convention`)"  # of docs/model.md
 
 
 def anchor_section(runs) -> list:
@@ -76,7 +78,7 @@ def physical_section(cmp) -> list:
         "touch-down impulse, friction above mu and tendon strain above the limit. "
         + (f"Reasons for rejection on the grid: {why}." if why else "No gait of the grid is rejected.")
     )
-    trends = [(a.claim, a.verdict, b.verdict) for a, b in cmp.trends]
+    trends = [(a.claim, trend_verdict(a), trend_verdict(b)) for a, b in cmp.trends]
     return [
         Heading(2, "Under physical rules"),
         Paragraph(text),
@@ -240,7 +242,7 @@ def arrangement_section(rows: list) -> list:
         "F_max [N]",
         "Hill pays off",
         "largest tendon strain",
-        "feasible",
+        "feasible (the paper's rules)",
     )
     return [Heading(2, "Muscle arrangements"), Paragraph(text), Table(header, table)]
 
@@ -268,13 +270,36 @@ def _statements_table(cmp) -> Table:
 
 
 def _convention_verdict(cmp) -> str:
-    counts = ", ".join(f"{c} {n} of {len(cmp.statements)}" for c, n in cmp.counts.items())
-    if cmp.consistent is None:
-        return f"The statements do not single out one convention (agreements: {counts})."
-    return (
-        f"The paper's Hill-muscle results are consistent with the '{cmp.consistent}' convention: it agrees with "
-        f"more of the paper's statements than the other (agreements: {counts})."
+    """Which convention the paper's statements single out, counted on the statements that tell the
+    conventions apart (one agrees, the other does not); a statement both meet, or neither, does not count."""
+    apart = [s for s in cmp.statements if len(set(s.consistent.values())) > 1]
+    closer = {c: sum(bool(s.consistent[c]) for s in apart) for c in cmp.counts}
+    both = sum(all(s.consistent.values()) for s in cmp.statements)
+    neither = sum(not any(s.consistent.values()) for s in cmp.statements)
+    nearest = sum(s.rule.startswith("nearest") for s in apart)
+    rest = f"{both} of the {len(cmp.statements)} statements {'holds' if both == 1 else 'hold'} under both conventions"
+    rest += f" and {neither} under neither" if neither else ""
+    if not apart:
+        return f"No statement tells the conventions apart ({rest})."
+    best = max(closer.values())
+    winners = [c for c, n in closer.items() if n == best]
+    counts = ", ".join(f"{c} {n}" for c, n in closer.items())
+    if len(winners) > 1:
+        return (
+            f"The statements do not single out one convention (closer on the {len(apart)} that tell them apart: "
+            f"{counts}; {rest})."
+        )
+    how = f"all {len(apart)}" if best == len(apart) else f"{best} of the {len(apart)}"
+    text = (
+        f"The paper's Hill-muscle results are consistent with the '{winners[0]}' convention: it is closer on "
+        f"{how} statements that tell the conventions apart (closer: {counts}); {rest}, which does not count."
     )
+    if nearest:
+        text += (
+            f" {nearest} of the {len(apart)} ask which convention's value is nearer the paper's, a choice between the "
+            "two rather than an agreement of its own."
+        )
+    return text
 
 
 def _fig12_text(cmp) -> str:
@@ -298,7 +323,8 @@ def convention_section(cmp) -> list:
         "The paper mixes two sign conventions. Its eq. (2), Q = +F dx/dq, makes its muscle force F "
         f"compression-positive (it reports F_1 = -{PAPER['peak_t1']:g} N for a pulling knee muscle), while its Hill "
         "equations (7)-(9) are written for a tension-positive force. The 'physical' convention (this package's "
-        "default, MODEL.md section 4) feeds the tension T into eqs. (7)-(9); the 'paper' convention feeds F = -T, "
+        f"default, {cite_model(CONVENTIONS_HEADING)}) feeds the tension T into eqs. (7)-(9); the 'paper' "
+        "convention feeds F = -T, "
         "literally as printed, with the slack length by the same rule (x_b0 = x_m(0) - x_a0 - F(0)/k2). The muscle-end "
         "quantities (COT_F, F_max) do not depend on the convention; the contractile ones do. The table evaluates "
         f"each of the paper's Hill statements at the paper's optimum gait ({fmt_point(PAPER['optimum'])}, "
@@ -363,7 +389,9 @@ def costs_section(at_paper, at_study, torso_mass: float) -> list:
     )
     convention = at_study.hill.convention
     text = (
-        'Each cost model of biped_hill.costs (docs/model.md, "What a step costs") at the joints, the muscle ends '
+        "Each cost model of biped_hill.costs ("
+        + cite_model("What a step costs: cost models and the energy budget (`biped_hill.costs`)")
+        + ', "What a step costs") at the joints, the muscle ends '
         "and the contractile elements, divided by M g L (force-time: by M g t_step, a mean force per body weight; "
         "at the joints in metres), and as energy per body mass and distance, J/(kg m) = COT g. work is the paper's "
         "measure (COT_joint, COT_F, COT_Fh). work and positive are mechanical; margaria and minetti-alexander are "

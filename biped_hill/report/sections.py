@@ -21,6 +21,7 @@ from ..analysis import (
     rejection_reasons,
 )
 from ..paper import FH1_EXCESS, PAPER, PAPER_ARRANGEMENT, TABLE2, TABLE2_KINDS
+from .answer import answer_section, computed_text
 from .blocks import Figure, Heading, Paragraph, Table
 from .comparisons import (
     anchor_section,
@@ -32,17 +33,13 @@ from .comparisons import (
     muscle_section,
     physical_section,
 )
-from .text import fmt_gait, fmt_pct, fmt_point
+from .text import cite_model, fmt_gait, fmt_pct, fmt_point, trend_verdict
 
 
 def title_section(sweep) -> list:
-    """The title and what was computed."""
+    """The title and what was computed (:func:`build_blocks` puts the answer between them)."""
     ds = sweep.dataset
-    text = (
-        f"biped_hill {__version__}. Sweep of {sweep.n_gaits} gaits "
-        f"({sweep.n_feasible} feasible, {sweep.n_failed} failed) in {sweep.elapsed:.2f} s; "
-        f"{ds.attrs['sampling']} ; template {ds.attrs['template']}."
-    )
+    text = f"biped_hill {__version__}. {computed_text(sweep)}"
     arrangement = ds.attrs.get("arrangement", PAPER_ARRANGEMENT)
     if arrangement != PAPER_ARRANGEMENT:  # the paper's muscles need no introduction
         names = ", ".join(str(m) for m in ds["muscle"].values)
@@ -70,9 +67,9 @@ def _causes(mine, hill, whole, opt, single: bool = True) -> dict:
         "joint torques among the muscles (see 'Muscle arrangements' for the joint-level COT)."
     )
     return {
-        "cot_pmb": "Same template: our a_i, t_s, t_f and L match the sanity values of the specification (MODEL.md "
-        "section 5; the paper itself states none of them). W_PMB = int |F_r dr/dt| dt over stance; the paper does "
-        "not say how it integrated the template work.",
+        "cot_pmb": "Same template: our a_i, t_s, t_f and L match the sanity values of the specification "
+        f"({cite_model('The gait plan')}; the paper itself states none of them). W_PMB = int |F_r dr/dt| dt over "
+        "stance; the paper does not say how it integrated the template work.",
         "optimum": "The muscle geometry is a reconstruction (the paper's figures are missing); the COT_Fh "
         "landscape depends on it through the moment arms.",
         "cot_f": cot_f,
@@ -197,11 +194,13 @@ def trends_section(trends: list) -> list:
     """The paper's trends (a list of Trend), one by one."""
     text = (
         "For each claim, the adjacent pairs of feasible gaits along its parameter (all other parameters fixed) "
-        f"that rise, fall, or stay within {100 * FLAT_TOL:g} %. A claim holds when its direction wins among "
-        "the pairs that change."
+        f"that rise, fall, or stay within {100 * FLAT_TOL:g} %. A claim holds when every pair that changes moves "
+        "its way, does not hold when none does, and is mixed when some rise and others fall (with how many of "
+        "the changing pairs move its way)."
     )
     rows = [
-        (t.claim, t.verdict, *((t.rises, t.falls, t.flat) if t.counted else ("-", "-", "-")), t.detail) for t in trends
+        (t.claim, trend_verdict(t), *((t.rises, t.falls, t.flat) if t.counted else ("-", "-", "-")), t.detail)
+        for t in trends
     ]
     header = ("claim", "verdict", "rise", "fall", f"within {100 * FLAT_TOL:g} %", "evidence")
     return [Heading(2, "The paper's trends, checked one by one"), Paragraph(text), Table(header, rows)]
@@ -228,9 +227,14 @@ def optimum_section(s, names=None) -> list:
         ("minimum swing-toe height [m]", f"{s.min_swing_toe_height:.4f} at t = {s.min_swing_toe_height_time:.4f} s"),
         ("minimum stance GRF_z [N]; take-off GRF_z [N]", f"{s.min_grf_z:.2f}; {s.takeoff_grf[1]:.2f}"),
         ("max friction ratio |GRF_x|/GRF_z", f"{s.max_friction_ratio:.3f}"),
-        ("feasible", "yes" if s.feasible else "no: " + "; ".join(s.infeasible_reasons)),
+        ("feasible under the paper's rules", "yes" if s.feasible else "no: " + "; ".join(s.infeasible_reasons)),
     ]
-    return [Heading(2, "The optimum gait"), Table(("quantity", "value"), rows)]
+    text = (
+        "The paper's rules: every moment arm keeps its sign and the stance ground reaction pushes; the swing toe's "
+        "depth, the touch-down impulse's sign and the tendon strains above are reported, not judged (the physical "
+        "preset judges them: section 'Under physical rules')."
+    )
+    return [Heading(2, "The optimum gait"), Table(("quantity", "value"), rows), Paragraph(text)]
 
 
 def _none_or(value, fmt: str) -> str:
@@ -333,6 +337,7 @@ def build_blocks(
     single = bool(optimum_result.arrangement.labels)  # the paper's numbered muscles
     mine = our_numbers(sweep, s, optimum_result.hill, k)
     grids = grids or [grid_statistics(ds)]
+    blocks[1:1] = answer_section(sweep, s, mine, grids, muscles, physical)  # the answer first, after the title
     other = runs = None
     if alt is not None and alt[0].optimum is not None:
         alt_summary = alt[2] if len(alt) > 2 else alt[1].summary

@@ -26,3 +26,27 @@ def fmt_best(best) -> str:
 def fmt_pct(compared) -> str:
     """The difference of a :class:`~biped_hill.analysis.Compared` to the paper, in whole %."""
     return f"{compared.percent:+.0f} %"
+
+
+def trend_verdict(t) -> str:
+    """A Trend's verdict in words: "mixed" says how many of the changing pairs go the claim's way."""
+    if t.verdict != "mixed":
+        return t.verdict
+    way = "rise" if t.direction > 0 else "fall"
+    return f"mixed ({t.held} of {t.changed} changing pairs {way})"
+
+
+MODEL_DOC = "docs/model.md"  # the model's description, shipped with the package's source
+
+
+def anchor(heading: str) -> str:
+    """The anchor a Markdown renderer (GitHub's) gives a heading: lower case, code marks and
+    punctuation dropped (hyphens and underscores kept), each space a hyphen."""
+    text = heading.strip().lower().replace("`", "")
+    kept = "".join(c for c in text if c.isalnum() or c in " -_")
+    return kept.replace(" ", "-")
+
+
+def cite_model(heading: str) -> str:
+    """A citation of one section of docs/model.md by its heading: ``docs/model.md#the-gait-plan``."""
+    return f"{MODEL_DOC}#{anchor(heading)}"
