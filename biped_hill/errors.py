@@ -14,9 +14,13 @@ class ParameterError(BipedHillError):
 
     def __init__(self, name: str, value, requirement: str, shown: str | None = None):
         self.name = name
+        """The parameter's name (an argument, a field or a command-line option)."""
         self.value = value
+        """The value given."""
         self.requirement = requirement
+        """What the value must be."""
         self.shown = shown
+        """The value as the message shows it (None: its repr)."""
         super().__init__(f"{name} = {shown if shown is not None else repr(value)}: {requirement}")
 
 

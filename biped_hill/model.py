@@ -215,6 +215,9 @@ class Robot:
         Thigh and shin length l, m (equal for every link of the legs).
     mass : float
         Total mass M, kg.
+    visual_model : pin.GeometryModel or None
+        The visual geometry handed over with the model (a RobotWrapper's), else None (read from the
+        URDF when the replay needs it, :meth:`visuals`).
     """
 
     def __repr__(self) -> str:

@@ -122,6 +122,8 @@ class MuscleOptimum:
         What was minimized (default ``("work", "contractile")``: COT_Fh).
     cost : float
         The objective's cost at the optimum (``cot_fh`` for the default).
+    space : SearchSpace
+        What was searched.
     summary : Summary or None
         The full gait layer (:func:`~biped_hill.gait.muscle_layer`) at the optimum, with its
         feasibility verdict and reasons (``feasible`` False: the search found no feasible

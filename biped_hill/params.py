@@ -187,8 +187,8 @@ class GaitParams:
     @classmethod
     def from_degrees(cls, theta_knee: float = 84.0, **kwargs) -> GaitParams:
         """Build from the paper's units: ``theta_knee``, the swing-knee flexion, in degrees (by
-        position or by name, as :meth:`SweepGrid.from_degrees <biped_hill.sweep.SweepGrid.from_degrees>`
-        names it); every other field as in the constructor."""
+        position or by name, as :meth:`biped_hill.sweep.SweepGrid.from_degrees` names it); every
+        other field as in the constructor."""
         check_real("theta_knee", theta_knee, "deg")
         return cls(theta_knee=math.radians(theta_knee), **kwargs)
 

@@ -27,6 +27,7 @@ def test_reference_builds_documents_the_public_api_and_is_checked_in(tmp_path):
             assert f'id="{name}"' in index, f"{name} missing from the reference"
     gait = (built / "biped_hill" / "gait.html").read_text()
     assert "Parameters" in gait and "GaitResult" in gait  # numpydoc sections rendered
+    _check_pages(built, names)
 
     committed = ROOT / "docs" / "api"
     have = {p.relative_to(committed).as_posix() for p in committed.rglob("*.html")}
@@ -35,3 +36,33 @@ def test_reference_builds_documents_the_public_api_and_is_checked_in(tmp_path):
         f"docs/api is out of date (missing {sorted(names - have)}, extra {sorted(have - names)}, changed {stale}): "
         "run python scripts/build_docs.py and commit docs/api"
     )
+
+
+def _check_pages(built, names):
+    """The landing page lists every module (subpackages' too); no page shows Sphinx's ``~`` literally;
+    every attribute of the public API's page has a description (issue 28 point 6)."""
+    import pkgutil
+    import re
+
+    index = (built / "index.html").read_text()
+    every = ["biped_hill"] + [
+        m.name
+        for m in pkgutil.walk_packages(biped_hill.__path__, "biped_hill.")
+        if not any(p.startswith("_") for p in m.name.split(".")[1:])
+    ]
+    for name in every:
+        page = name.replace(".", "/") + ".html"
+        assert f'href="{page}"' in index, f"the landing page does not list {name}"
+        assert page in names, f"no page for {name}"
+    assert len(every) > 80
+    literal = sorted(n for n in names if "~biped_hill" in (built / n).read_text())
+    assert not literal, f"pages that render a literal ~biped_hill: {literal}"
+    public = (built / "biped_hill.html").read_text()
+    parts = re.split(r'<div id="([\w.]+)" class="classattr">', public)
+    empty = [
+        name
+        for name, body in zip(parts[1::2], parts[2::2], strict=True)
+        if 'class="attr variable"' in body.split('class="classattr"')[0]
+        and 'class="docstring"' not in body.split('class="classattr"')[0]
+    ]
+    assert not empty, f"attributes of the public API without a description: {empty}"

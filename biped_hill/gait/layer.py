@@ -199,14 +199,17 @@ class GaitResult:
 
     @property
     def plan(self) -> Plan:
+        """The planned step (``planned.plan``)."""
         return self.planned.plan
 
     @property
     def dynamics(self) -> StepDynamics:
+        """The step's inverse dynamics (``planned.dynamics``)."""
         return self.planned.dynamics
 
     @property
     def template(self) -> Template:
+        """The solved point-mass template (``plan.template``)."""
         return self.plan.template
 
     def _rows(self) -> list[tuple[str, str]]:

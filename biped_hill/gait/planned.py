@@ -62,18 +62,22 @@ class PlannedGait:
 
     @property
     def cot_joint(self) -> float:
+        """Cost of transport of the joints' absolute work (= COT_F of the paper's muscles), dimensionless."""
         return self.cot(self.work_joint)
 
     @property
     def min_grf_z(self) -> float:
+        """Smallest vertical ground reaction in stance, N (the paper's rule: it must not be negative)."""
         return float(np.min(self.dynamics.grf[:, 1]))
 
     @property
     def max_friction_ratio(self) -> float:
+        """Largest |GRF_x| / GRF_z in stance (a strict rule compares it with mu), dimensionless."""
         return float(np.max(friction_ratio(self.dynamics.grf, self.weight)))
 
     @property
     def max_flight_base_residual(self) -> float:
+        """Largest base wrench residual of the flight's inverse dynamics (zero for a ballistic flight)."""
         return float(np.max(np.abs(self.dynamics.flight.base_residual)))
 
     def strict_reasons(self, rules: FeasibilityRules) -> list[str]:

@@ -148,9 +148,13 @@ class SweepGrid(_GridAxes):
     """
 
     hill_convention: str = "physical"
+    """The Hill sign convention of every gait (not swept)."""
     arrangement: str = "single"
+    """The muscle arrangement of every gait (not swept)."""
     sharing: str = "min-tension2"
+    """The force-sharing rule of an arrangement with more muscles than joints (``single``: exact)."""
     given_degrees: dict | None = field(default=None, compare=False, repr=False)
+    """Angle field -> the degrees given to :meth:`from_degrees` (the grid's labels; not compared)."""
 
     def __post_init__(self):
         _check_size({name: getattr(self, name) for name in _SWEPT})  # before any work on the values
@@ -213,6 +217,7 @@ class SweepGrid(_GridAxes):
 
     @property
     def plan_shape(self) -> tuple[int, ...]:
+        """Values per plan axis (the axes that need a plan of their own), in the grid's order."""
         return tuple(len(getattr(self, a.name)) for a in self.plan_axes)
 
     def plan_points(self) -> list[dict]:
@@ -264,10 +269,12 @@ class SweepGrid(_GridAxes):
 
     @property
     def shape(self) -> tuple[int, ...]:
+        """Values per dimension of the sweep's Dataset."""
         return tuple(len(v) for v in self.coords().values())
 
     @property
     def size(self) -> int:
+        """Gaits in the grid."""
         return int(np.prod(self.shape))
 
     def hill_sets(self):

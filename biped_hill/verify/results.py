@@ -150,6 +150,7 @@ class Verification:
 
     @property
     def tracks_plan(self) -> bool:
+        """Every level tracks the plan until contact (``passed``)."""
         return self.passed
 
     @property
