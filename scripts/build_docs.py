@@ -159,9 +159,7 @@ def _landing_page(out: Path, names: list[str]) -> None:
         "</style>\n</head>\n<body>\n<h1>biped_hill API reference</h1>\n"
         f"<p>Every module of the package ({len(names)}), each package's modules below it; the public API "
         'is <a href="biped_hill.html">biped_hill</a> (its <code>__all__</code>).</p>\n'
-        '<ul style="list-style:none;padding:0">\n'
-        + "\n".join(rows)
-        + "\n</ul>\n</body>\n</html>\n"
+        '<ul style="list-style:none;padding:0">\n' + "\n".join(rows) + "\n</ul>\n</body>\n</html>\n"
     )
     (out / "index.html").write_text(page, encoding="utf-8")
 

@@ -564,3 +564,19 @@ def test_the_convention_count_is_of_the_statements_that_tell_them_apart(study):
     text = _convention_verdict(Cmp())
     assert "'paper' convention: it is closer on 2 of the 3 statements that tell the conventions apart" in text
     assert "1 of the 3 ask which convention's value is nearer" in text
+
+
+def test_fig9_has_no_empty_margin(result, robot):
+    # issue 28 point 4: the equal-aspect drawing filled a third of a 12 in wide figure; the figure
+    # is now as wide as the drawing plus its legend
+    fig = F.fig9_stick(result, robot)
+    fig.canvas.draw()
+    (ax,) = fig.get_axes()
+    width = fig.bbox.width
+    axes, legend = ax.get_window_extent(), ax.get_legend().get_window_extent()
+    assert axes.x0 / width < 0.15, f"Fig. 9: empty margin left of the axes ({axes.x0 / width:.2f} of the width)"
+    assert legend.x0 >= axes.x1 and legend.x1 <= width + 1, "Fig. 9: the legend beside the axes, inside the figure"
+    assert (width - legend.x1) / width < 0.05, f"Fig. 9: empty margin right of the legend ({1 - legend.x1 / width:.2f})"
+    x0, x1 = ax.get_xlim()
+    lines = np.concatenate([ln.get_xdata() for ln in ax.get_lines() if len(ln.get_xdata()) > 2])
+    assert x0 <= lines.min() and lines.max() <= x1 and (x1 - x0) < 1.2 * (lines.max() - lines.min())

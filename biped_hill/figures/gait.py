@@ -59,6 +59,11 @@ def _step_times(result):
     return p.stance.t, p.flight.t
 
 
+TORSO_DRAWN = 0.5  # m: the torso's line above the hip in Fig. 9
+STICK_HEIGHT = 4.5  # in: Fig. 9's height; its width follows the drawing's aspect
+LEGEND_WIDTH = 2.9  # in: room for Fig. 9's legend beside the axes
+
+
 # colour and legend label of a leg (0: leg 1, 1: leg 2, the swing leg) in stance (True) and flight
 _STICK_LEGS = {
     (0, True): ("tab:blue", "leg 1, stance"),
@@ -110,7 +115,7 @@ def _draw_stick_frame(ax, hip, knees, toes, extensions, muscles, stance: bool, l
         )
     for i in range(muscles.shape[0]):
         ax.plot(*muscles[i].T, color="tab:purple", lw=0.8, alpha=0.7, label=once("muscles 1-4"))
-    ax.plot([hip[0], hip[0]], [hip[1], hip[1] + 0.5], color="grey", lw=2, alpha=0.6, label=once("torso"))
+    ax.plot([hip[0], hip[0]], [hip[1], hip[1] + TORSO_DRAWN], color="grey", lw=2, alpha=0.6, label=once("torso"))
 
 
 def fig9_stick(result, robot, frames: int = 14):
@@ -124,7 +129,7 @@ def fig9_stick(result, robot, frames: int = 14):
     p = result.plan
     q_all = np.concatenate([p.stance.q, p.flight.q])
     t_all = np.concatenate([p.stance.t, p.flight.t])
-    fig, ax = plt.subplots(figsize=(12, 4.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(9.0, STICK_HEIGHT), constrained_layout=True)
     picks = np.unique(np.linspace(0, len(t_all) - 1, frames).astype(int))
     ends = attachment_points(robot, result.geometry, q_all[picks])  # (frames, 4 muscles, 2 ends, 2)
     # ends of the bone extensions: (base, tip) of K1->B, E->D, K2->P (see attachment_points' order)
@@ -152,7 +157,22 @@ def fig9_stick(result, robot, frames: int = 14):
     ax.set_ylabel("z [m]")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_title("Fig. 9  Stick diagram of the step with bone extensions and muscles", fontsize=10)
+    xs = np.concatenate([ends[..., 0].ravel(), q_all[picks, 0], np.ravel(cx.value)])
+    zs = np.concatenate([ends[..., 1].ravel(), q_all[picks, 1] + TORSO_DRAWN, np.ravel(cz.value), [0.0]])
+    _fit_to_drawing(fig, ax, (xs.min(), xs.max()), (zs.min(), zs.max()))
     return fig
+
+
+def _fit_to_drawing(fig, ax, x_range, z_range, pad: float = 0.04) -> None:
+    """Limits of an equal-aspect axes around the drawing (``pad`` of the larger extent on each side),
+    and a figure as wide as that drawing at :data:`STICK_HEIGHT` plus the legend: no empty margin."""
+    (x0, x1), (z0, z1) = x_range, z_range
+    margin = pad * max(x1 - x0, z1 - z0)
+    ax.set_xlim(x0 - margin, x1 + margin)
+    ax.set_ylim(z0 - margin, z1 + margin)
+    drawn = STICK_HEIGHT - 1.0  # in: the axes' height (title and x label take the rest)
+    width = drawn * (x1 - x0 + 2 * margin) / (z1 - z0 + 2 * margin)
+    fig.set_size_inches(width + 0.8 + LEGEND_WIDTH, STICK_HEIGHT)  # 0.8 in: the z label and ticks
 
 
 def _step_figure(result, curves, ylabel: str, title: str):
