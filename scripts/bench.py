@@ -84,7 +84,13 @@ def naive_gait(robot, gait, geometry, sampling):
         naive_inverse_dynamics(robot.model, robot.data, plan.stance, robot.toe_ids[0]),
         naive_inverse_dynamics(robot.model, robot.data, plan.flight, None),
     )
-    return muscle_layer(robot, PlannedGait.from_dynamics(plan, dyn), geometry, HillParams(), sampling)
+    return muscle_layer(
+        robot=robot,
+        planned=PlannedGait.from_dynamics(plan, dyn),
+        geometry=geometry,
+        hill=HillParams(),
+        sampling=sampling,
+    )
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -155,7 +161,10 @@ def main(argv=None) -> int:
     print("(a) one gait: plan + dynamics + muscles + energetics, the template shared")
     for n_a in sorted({args.samples, 2 * args.samples}):
         s_a = Sampling(samples=n_a)
-        fast = lambda s_a=s_a: muscle_layer(robot, plan_gait(robot, gait, s_a, template), geometry)  # noqa: E731
+
+        def fast(s_a=s_a):
+            return muscle_layer(plan_gait(gait, s_a, robot=robot, template=template), geometry, robot=robot)
+
         fast()
         t_a = best(fast, args.repeat * 4)
         t_a_naive = best(lambda s_a=s_a: naive_gait(robot, gait, geometry, s_a), args.repeat)
@@ -246,10 +255,10 @@ def main(argv=None) -> int:
     # (d) verification of one gait
     result = fast()
     settings = VerifySettings()
-    t_d = best(lambda: verify_gait(robot, result, settings=settings), max(1, args.repeat // 2))
+    t_d = best(lambda: verify_gait(robot=robot, result=result, settings=settings), max(1, args.repeat // 2))
     naive_settings = VerifySettings(method="RK45")
     t_d_naive = best(
-        lambda: verify_gait(robot, naive_gait(robot, gait, geometry, sampling), settings=naive_settings), 1
+        lambda: verify_gait(robot=robot, result=naive_gait(robot, gait, geometry, sampling), settings=naive_settings), 1
     )
     print("(d) forward verification of one gait, both levels")
     line("verify_gait (DOP853)", t_d, t_d_naive, 2.0)
@@ -535,15 +544,15 @@ def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None
         tp = replace(base.template, xd0=base.template.xd0 * (1 + e))
         return replace(base, theta_knee=base.theta_knee + e, template=tp)
 
-    planned_base, plan_base = plan_gait(robot, base, sampling), plan_step(robot, base, sampling)
+    planned_base, plan_base = plan_gait(base, sampling, robot=robot), plan_step(robot, base, sampling)
     stages = {
         "template ODE (solve_template, DOP853 rtol 1e-12)": lambda: plan_module.solve_template(
             new_gait().template, robot.mass
         ),
         "plan_step (template, stance, impact map, flight)": lambda: plan_step(robot, new_gait(), sampling),
         "step dynamics (Pinocchio, both phases)": lambda: step_dynamics(robot, plan_base),
-        "plan_gait (plan, dynamics, COT_PMB, COT_joint)": lambda: plan_gait(robot, new_gait(), sampling),
-        "muscle layer (sharing, Hill, costs, verdict)": lambda: muscle_layer(robot, planned_base),
+        "plan_gait (plan, dynamics, COT_PMB, COT_joint)": lambda: plan_gait(new_gait(), sampling, robot=robot),
+        "muscle layer (sharing, Hill, costs, verdict)": lambda: muscle_layer(planned_base, robot=robot),
         "run_gait: one new gait end to end": lambda: run_gait(gait=new_gait(), sampling=sampling, robot=robot),
     }
     for gait in (base, new_gait()):
@@ -572,10 +581,13 @@ def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None
 
     def shared():
         tp = plan_module.solve_template(new_gait().template, robot.mass)
-        return [plan_gait(robot, replace(base, theta_knee=k, template=tp.params), sampling, tp) for k in knees]
+        return [
+            plan_gait(replace(base, theta_knee=k, template=tp.params), sampling, robot=robot, template=tp)
+            for k in knees
+        ]
 
     def own():
-        return [plan_gait(robot, replace(new_gait(), theta_knee=k), sampling) for k in knees]
+        return [plan_gait(replace(new_gait(), theta_knee=k), sampling, robot=robot) for k in knees]
 
     t_shared, t_own = _cpu_best(shared, max(1, repeat // 4)), _cpu_best(own, max(1, repeat // 4))
     print(

@@ -39,7 +39,7 @@ def test_each_row_is_what_the_gait_layer_gives_for_its_parameters(robot, rows):
     )
     assert rows[0].summary.cot_fh == table1.summary.cot_fh, ("Table 1 COT_Fh", rows[0].summary.cot_fh)
     assert rows[0].feasible == table1.summary.feasible
-    planned = plan_gait(robot, GaitParams(**PRESET), SAMPLING)
+    planned = plan_gait(GaitParams(**PRESET), SAMPLING, robot=robot)
     for r in rows:
         again = muscle_layer(
             robot=robot,
@@ -62,7 +62,7 @@ def test_each_row_is_what_the_gait_layer_gives_for_its_parameters(robot, rows):
     for r in rows:
         if r.parameters != "equal joint stiffness":
             continue
-        arr = arrangement(r.arrangement, robot, Geometry())
+        arr = arrangement(r.arrangement, Geometry(), robot=robot)
         x_m0 = path_kinematics(robot, arr, s0.q[:1], s0.v[:1], s0.a[:1]).x_m[0]
         assert r.hill.x_a0 == pytest.approx(tuple(0.5 * x_m0), rel=1e-14), ("x_a0 of", r.arrangement)
         want = tendon_stiffness("equal-joint-stiffness", robot, r.arrangement, Geometry(), s0.q[0], HillParams())

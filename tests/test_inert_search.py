@@ -59,12 +59,12 @@ def test_the_search_warns_of_inert_extension_angles(robot):
     gait = GaitParams(theta_knee=math.radians(84.0))
     with pytest.warns(InertVariableWarning, match="theta_ex_hip cannot change anything under the antagonist"):
         optimize_muscles(
-            robot,
             gait,
             Geometry(),
             HillParams(x_a0=0.05),
-            space,
-            SAMPLING,
+            robot=robot,
+            space=space,
+            sampling=SAMPLING,
             maxiter=1,
             popsize=2,
             arrangement="antagonist",

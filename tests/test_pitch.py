@@ -25,7 +25,7 @@ PHYSICAL_BODY = dict(anchor="com", clearance=0.02, leg_reference="hip")
 
 @pytest.fixture(scope="module")
 def free_gait(robot):
-    return plan_gait(robot, GaitParams(torso="free", **PHYSICAL_BODY))
+    return plan_gait(GaitParams(torso="free", **PHYSICAL_BODY), robot=robot)
 
 
 @pytest.fixture(scope="module")
@@ -141,7 +141,7 @@ def test_free_gait_torques_are_the_free_models_and_no_torso_torque_is_left(free_
 
 def test_strict_rules_judge_the_torso_and_the_knee(robot, free_gait):
     strict = FeasibilityRules(strict=True)
-    held = plan_gait(robot, GaitParams(**PHYSICAL_BODY))
+    held = plan_gait(GaitParams(**PHYSICAL_BODY), robot=robot)
     held_why = held.strict_reasons(strict)
     assert any("held torso needs an external torque" in x for x in held_why)
     free_why = free_gait.strict_reasons(strict)
@@ -182,7 +182,7 @@ def test_the_free_urdf_locked_is_the_shipped_model(robot):
 def test_held_plans_are_untouched(robot):
     """torso 'held' (the default) is the plan of plan_step as it is: no pitch."""
     g = GaitParams(**PHYSICAL_BODY)
-    planned = plan_gait(robot, g)
+    planned = plan_gait(g, robot=robot)
     assert planned.plan.pitch is None
     assert np.array_equal(planned.plan.stance.q, plan_step(robot, g).stance.q)
 
@@ -216,7 +216,7 @@ def test_report_section_states_the_pitch_range(robot, free_gait):
     from biped_hill.report.torso import torso_section
 
     free = muscle_layer(robot=robot, planned=free_gait)
-    held = muscle_layer(robot=robot, planned=plan_gait(robot, GaitParams(**PHYSICAL_BODY)))
+    held = muscle_layer(robot=robot, planned=plan_gait(GaitParams(**PHYSICAL_BODY), robot=robot))
     blocks = torso_section(held, free)
     table = next(b for b in blocks if isinstance(b, Table))
     cells = {row[0]: row[1:] for row in table.rows}

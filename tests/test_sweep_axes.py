@@ -30,7 +30,7 @@ def test_inert_fields_are_those_whose_every_grid_value_builds_the_same_sites(rob
     grid = SweepGrid()
     got = set(inert_geometry_fields(name, robot))
     for field in ("l_ex", "theta_ex_knee", "theta_ex_hip"):
-        tables = [_sites(arrangement(name, robot, Geometry(**{field: v}))) for v in getattr(grid, field)]
+        tables = [_sites(arrangement(name, Geometry(**{field: v}), robot=robot)) for v in getattr(grid, field)]
         same = all(np.array_equal(t, tables[0]) for t in tables)
         assert (field in got) == same, f"{name}: {field} inert {field in got}, sites equal over the grid {same}"
     if name == "single":
@@ -54,13 +54,13 @@ def test_a_biarticular_sweep_collapses_the_extension_angles_and_keeps_each_gait(
     assert json.loads(ds.attrs["collapsed"]) == rec
     assert "2 distinct gaits computed instead of 12 (6 copies of each)" in collapse_text(rec)
     # every collapsed-away value gives the kept row's numbers, through the gait layer one by one
-    planned = plan_gait(robot, GaitParams.from_degrees(66.0), SAMPLING)
+    planned = plan_gait(GaitParams.from_degrees(66.0), SAMPLING, robot=robot)
     hill = HillParams(x_a0=0.05)
     for l_ex in grid.l_ex:
         row = ds.sel(L_ex=l_ex).isel(theta_knee=0, theta_ex_knee=0, theta_ex_hip=0, k1=0, k2=0, c1=0, x_a0=0)
         for knee, hip in ((165.0, 155.0), (175.0, 155.0), (175.0, 175.0)):
             geo = Geometry.from_degrees(l_ex, knee, hip)
-            s = muscle_layer(robot, planned, geo, hill, arrangement="biarticular", sharing="min-tension2").summary
+            s = muscle_layer(planned, geo, hill, robot=robot, arrangement="biarticular", sharing="min-tension2").summary
             for var, want in (("COT_F", s.cot_f), ("COT_Fh", s.cot_fh), ("F_max", s.f_max)):
                 got = float(row[var])
                 assert got == pytest.approx(want, rel=1e-12), (var, l_ex, knee, hip, got, want)
@@ -94,7 +94,7 @@ def test_a_sweep_under_the_strain_slack_rule_scores_each_gait_as_the_gait_comman
     assert o.slack == "strain" and o.to_dict()["slack"] == "strain"
     gait, geo, hill = o.params()
     assert hill.slack == "strain", hill
-    again = run_gait(gait, geo, hill, SAMPLING, robot).summary
+    again = run_gait(gait, geo, hill, SAMPLING, robot=robot).summary
     assert again.cot_fh == pytest.approx(o.cot_fh, rel=1e-12), ("COT_Fh", again.cot_fh, o.cot_fh)
     role = run_sweep(SweepGrid.from_degrees(theta_knee=(66.0, 84.0), l_ex=(0.15,), theta_ex_knee=(175.0,)), SAMPLING)
     assert "slack" not in role.optimum.to_dict() and "slack" not in json.loads(role.dataset.attrs["grid"])

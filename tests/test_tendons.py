@@ -20,12 +20,12 @@ H = 1e-6  # rad, the central difference's step
 @pytest.fixture(scope="module")
 def posture(robot):
     """The planned step's first instant: the rule's reference posture."""
-    return plan_gait(robot, GaitParams(), SAMPLING)
+    return plan_gait(GaitParams(), SAMPLING, robot=robot)
 
 
 def _arms_by_differences(robot, name, geometry, q0) -> np.ndarray:
     """(m, 4) dx_m/dq of the joint coordinates by central differences of the muscle lengths."""
-    arr = arrangement(name, robot, geometry)
+    arr = arrangement(name, geometry, robot=robot)
     cols = []
     for k in range(JOINTS.start, JOINTS.stop):
         qs = np.array([q0, q0])
@@ -46,7 +46,7 @@ def test_each_muscle_gives_its_joints_the_single_arrangements_rotational_stiffne
     Rs = _arms_by_differences(robot, "single", geo, q0)
     K = np.sum(np.asarray(hill.arrays(4)["k2"])[:, None] * Rs**2, axis=0)  # per joint, N m/rad
     R = _arms_by_differences(robot, name, geo, q0)
-    names = arrangement(name, robot, geo).names
+    names = arrangement(name, geo, robot=robot).names
     for i, muscle in enumerate(names):
         spans = np.abs(R[i]) > 1e-9
         norm2 = float(np.sum(R[i] ** 2))

@@ -17,7 +17,7 @@ NEAR_ZERO = Geometry.from_degrees(0.1, 155.0, 175.0)
 
 @pytest.fixture(scope="module")
 def planned372(robot):
-    return plan_gait(robot, GaitParams.from_degrees(37.2), SAMPLING)
+    return plan_gait(GaitParams.from_degrees(37.2), SAMPLING, robot=robot)
 
 
 def test_near_vanishing_moment_arm_is_infeasible_with_muscle_time_and_tension(robot, planned372):

@@ -45,7 +45,7 @@ def check_tendon_rule(name) -> str:
 def moment_arms(robot, name: str, geometry, q: np.ndarray) -> np.ndarray:
     """R = dx_m/dq of arrangement ``name`` at one configuration ``q`` (nq,), (m, 4) m/rad."""
     q = np.asarray(q, dtype=float)[None]
-    kin = path_kinematics(robot, arrangement(name, robot, geometry), q, np.zeros_like(q), np.zeros_like(q))
+    kin = path_kinematics(robot, arrangement(name, geometry, robot=robot), q, np.zeros_like(q), np.zeros_like(q))
     return np.asarray(kin.moment_arm)[0]
 
 
@@ -63,7 +63,7 @@ def tendon_stiffness(rule: str, robot, name: str, geometry, q: np.ndarray, hill)
     (m,) N/m; ``hill.k2`` is the reference: the paper's four muscles' k2 (one number or four) for
     ``equal-joint-stiffness``, every muscle's for ``table1``."""
     check_tendon_rule(rule)
-    arr = arrangement(name, robot, geometry)
+    arr = arrangement(name, geometry, robot=robot)
     if rule == "table1" or name == "single":
         return hill.arrays(len(arr))["k2"]
     ref = np.asarray(hill.k2, dtype=float)  # the paper's four muscles' k2: one number or four

@@ -147,7 +147,7 @@ def _scored_gait(robot, args, inputs: dict):
     from ..actuation import with_tendon_rule
     from ..gait import muscle_layer, plan_gait
 
-    planned = plan_gait(robot, inputs["gait"], inputs["sampling"])
+    planned = plan_gait(inputs["gait"], inputs["sampling"], robot=robot)
     hill = with_tendon_rule(
         tendon,
         robot=robot,

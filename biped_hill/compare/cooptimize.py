@@ -183,10 +183,17 @@ class Problem:
         s = self.setting
         gait, geometry, hill = _space.apply(values, s.gait, None, s.hill)
         gait = at_speed(self.speed, robot=self.robot, params=gait, sampling=s.sampling)
-        planned = plan_gait(self.robot, gait, s.sampling)
+        planned = plan_gait(gait, s.sampling, robot=self.robot)
         if fraction is not None:
             first = muscle_layer(
-                self.robot, planned, geometry, hill, s.sampling, s.rules, self.act.arrangement, self.act.sharing
+                planned,
+                geometry,
+                hill,
+                s.sampling,
+                robot=self.robot,
+                rules=s.rules,
+                arrangement=self.act.arrangement,
+                sharing=self.act.sharing,
             )
             x_m0 = first.stance.forces.kinematics.x_m[0]
             hill = replace(hill, x_a0=tuple(float(fraction * x) for x in x_m0))
@@ -208,14 +215,14 @@ class Problem:
 
         kw = inputs.run_kwargs()
         result = muscle_layer(
-            self.robot,
             planned,
             kw["geometry"],
             kw["hill"],
             kw["sampling"],
-            kw["rules"],
-            kw["arrangement"],
-            kw["sharing"],
+            robot=self.robot,
+            rules=kw["rules"],
+            arrangement=kw["arrangement"],
+            sharing=kw["sharing"],
         )
         v = judged(result.verdict, self.act)
         cost = float(result.costs.cot(self.cost, self.act.level))

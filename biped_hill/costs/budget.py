@@ -14,6 +14,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..display import compact_repr
 from ..errors import ParameterError
 from ..params import check_convention
 from ..quadrature import negative_work, positive_work, signed_work
@@ -63,6 +64,8 @@ class EnergyBudget:
         The body's mechanical energy (kinetic + potential) at the end minus the start of each
         phase, summed (from the states: :func:`body_energies`).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     positive: Mapping[str, float | np.ndarray]
     negative: Mapping[str, float | np.ndarray]

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..display import compact_repr
 from ..errors import ParameterError
 from ..params import check_convention
 from .flows import LEVELS, PhaseFlow, _plain, _scalar, check_level
@@ -38,6 +39,8 @@ class Costs:
     models : mapping name -> CostModel
         The model objects used (their normalization decides :meth:`cot`).
     """
+
+    __repr__ = compact_repr  # the shapes of the arrays, not their values
 
     energy: Mapping[str, Mapping[str, float | np.ndarray]]
     mass: float

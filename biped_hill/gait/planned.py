@@ -16,7 +16,7 @@ from ..display import html_table, short_repr
 from ..dynamics import StepDynamics, step_dynamics
 from ..energetics import cost_of_transport, joint_work
 from ..feasibility import friction_ratio, grf_negative, joint_limit_reasons, strict_plan_reasons
-from ..model import Robot
+from ..model import Robot, robot_or_shipped
 from ..params import PMB_SAMPLES, FeasibilityRules, GaitParams, Sampling, check_type
 from ..pitch import torso_plan
 from ..plan import Plan, plan_step
@@ -84,18 +84,22 @@ class PlannedGait:
 
     @property
     def cot_joint(self) -> float:
+        """Cost of transport of the joints' absolute work (= COT_F of the paper's muscles), dimensionless."""
         return self.cot(self.work_joint)
 
     @property
     def min_grf_z(self) -> float:
+        """Smallest vertical ground reaction in stance, N (the paper's rule: it must not be negative)."""
         return float(np.min(self.dynamics.grf[:, 1]))
 
     @property
     def max_friction_ratio(self) -> float:
+        """Largest |GRF_x| / GRF_z in stance (a strict rule compares it with mu), dimensionless."""
         return float(np.max(friction_ratio(self.dynamics.grf, self.weight)))
 
     @property
     def max_flight_base_residual(self) -> float:
+        """Largest base wrench residual of the flight's inverse dynamics (zero for a ballistic flight)."""
         return float(np.max(np.abs(self.dynamics.flight.base_residual)))
 
     def strict_reasons(self, rules: FeasibilityRules) -> list[str]:
@@ -142,10 +146,18 @@ class PlannedGait:
 
 
 def plan_gait(
-    robot: Robot, gait: GaitParams | None = None, sampling: Sampling | None = None, template: Template | None = None
+    gait: GaitParams | None = None,
+    sampling: Sampling | None = None,
+    *,
+    robot: Robot | None = None,
+    template: Template | None = None,
 ) -> PlannedGait:
-    """Plan a step and solve its inverse dynamics (the muscle-independent half)."""
-    check_type("robot", robot, Robot, optional=False)
+    """Plan a step and solve its inverse dynamics (the muscle-independent half).
+
+    ``robot``: the model (default: the shipped biped5); ``template``: a solved template of
+    ``gait.template`` to reuse (default: solved here).
+    """
+    robot = robot_or_shipped(robot)
     check_type("gait", gait, GaitParams)
     check_type("sampling", sampling, Sampling)
     sampling = sampling or Sampling()

@@ -154,11 +154,17 @@ class SweepGrid(_GridAxes):
     """
 
     hill_convention: str = "physical"
+    """The Hill sign convention of every gait (not swept)."""
     arrangement: str = "single"
+    """The muscle arrangement of every gait (not swept)."""
     sharing: str = "min-tension2"
+    """The force-sharing rule of an arrangement with more muscles than joints (``single``: exact)."""
     slack: str = field(default="role", metadata={OMIT_DEFAULT: True})
+    """The tendon slack rule of every muscle set (HillParams.slack; recorded only when not ``role``)."""
     tendon_strain: float = field(default=0.03, metadata={OMIT_DEFAULT: True})
+    """The tendon strain of the ``strain`` slack rule (HillParams.tendon_strain)."""
     given_degrees: dict | None = field(default=None, compare=False, repr=False)
+    """Angle field -> the degrees given to :meth:`from_degrees` (the grid's labels; not compared)."""
 
     def __post_init__(self):
         _check_size({name: getattr(self, name) for name in _SWEPT})  # before any work on the values
@@ -223,6 +229,7 @@ class SweepGrid(_GridAxes):
 
     @property
     def plan_shape(self) -> tuple[int, ...]:
+        """Values per plan axis (the axes that need a plan of their own), in the grid's order."""
         return tuple(len(getattr(self, a.name)) for a in self.plan_axes)
 
     def plan_points(self) -> list[dict]:
@@ -282,10 +289,12 @@ class SweepGrid(_GridAxes):
 
     @property
     def shape(self) -> tuple[int, ...]:
+        """Values per dimension of the sweep's Dataset."""
         return tuple(len(v) for v in self.coords().values())
 
     @property
     def size(self) -> int:
+        """Gaits in the grid."""
         return int(np.prod(self.shape))
 
     def hill_sets(self):
