@@ -226,6 +226,10 @@ class Robot:
     visual_model : pin.GeometryModel or None
         The visual geometry handed over with the model (a RobotWrapper's), else None (read from the
         URDF when the replay needs it, :meth:`visuals`).
+    pitch_model : pin.Model or None
+        The model with the torso's pitch free (a revolute ``base_pitch`` after ``base_z``) when the
+        loaded URDF has that joint (this robot's model then has it locked at 0), else None
+        (:meth:`free_torso_model` then reads the shipped variant or refuses).
     """
 
     def __repr__(self) -> str:
@@ -244,7 +248,7 @@ class Robot:
     link_length: float
     mass: float
     visual_model: pin.GeometryModel | None = None
-    pitch_model: pin.Model | None = None  # the model with the torso's pitch free (None: not given)
+    pitch_model: pin.Model | None = None
 
     def free_torso_model(self) -> pin.Model:
         """The model with the torso's pitch free (``base_pitch`` after ``base_z``), for ``--torso free``.

@@ -303,7 +303,7 @@ def inert_variables(
         )
     rule = sharing
     if rule is None and robot is not None:
-        rule = build(arrangement or "single", robot).sharing
+        rule = build(arrangement or "single", robot=robot).sharing
     reads_hill = rule is not None and SHARING_RULES[rule].needs_hill
     if cost_level == "joint" or (cost_level == "muscle_end" and not reads_hill):
         hill_vars = [p for p in MUSCLE_PARAMETERS if p in searched]

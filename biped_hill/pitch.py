@@ -53,6 +53,7 @@ PITCH = 2  # index of the pitch in the free model's q
 FREE_SWAP = np.array([0, 1, 2, 5, 6, 3, 4])  # exchange the legs in the free layout
 FIXED_POINT_TOL = 1e-14  # rad: the pitch iteration stops when no sample moves more
 FIXED_POINT_MAX = 60
+ANDERSON_DEPTH = 3  # passes the pitch iteration mixes (Anderson acceleration)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -230,16 +231,16 @@ def _solve_rates(config, free: FreeModel, p: np.ndarray, h_target: float):
     """p', p'' and p''' at pitch values p that meet H_com = h_target, dH/dt = 0, d^2H/dt^2 = 0.
 
     ``config(pjet)`` returns the free configuration jet (order 3) for a pitch jet. Each
-    condition is affine in the unknown rate it solves for, so two evaluations solve it exactly.
+    condition is affine in the unknown rate it solves for, with one coefficient: H_com = A p' + B
+    (A, B depending on the pitch and the legs), so the k-th time derivative of H_com is A p^(k+1)
+    plus terms of the lower rates. Two evaluations give A and p', one more each further rate.
     """
-    rates: list[np.ndarray] = []
-    targets = (h_target, 0.0, 0.0)
-    slope = None
-    for k in range(3):
+    h0 = free.h_com(config(_pitch_jet(p, np.zeros_like(p)))).d[0]
+    slope = free.h_com(config(_pitch_jet(p, np.ones_like(p)))).d[0] - h0
+    rates = [(h_target - h0) / slope]
+    for k in (1, 2):
         h0 = free.h_com(config(_pitch_jet(p, *rates, np.zeros_like(p)))).d[k]
-        h1 = free.h_com(config(_pitch_jet(p, *rates, np.ones_like(p)))).d[k]
-        rates.append((targets[k] - h0) / (h1 - h0))
-        slope = (h1 - h0) if slope is None else slope
+        rates.append(-h0 / slope)
     return rates, slope
 
 
@@ -248,13 +249,16 @@ def _stance_config(robot: Robot, free: FreeModel, plan: Plan):
     extra = None if plan.added_flexion is None else jets.Jet(plan.added_flexion)
 
     solved = {}  # the hip at each pitch already met (the probes of one pass share their values)
+    jacobians: dict = {}  # ... and dc/dE there
 
     def config(pjet: jets.Jet) -> jets.Jet:
         key = pjet.value.tobytes()
         start = solved.get(key, solved.get("last"))
-        x, z = com_anchored_hip(robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=start)
+        x, z = com_anchored_hip(
+            robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=start, jacobians=jacobians
+        )
         solved[key] = solved["last"] = np.stack([x.value, z.value], -1)
-        return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, template.params.r0, extra), pjet)
+        return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, None, extra), pjet)
 
     return config
 
@@ -305,7 +309,9 @@ def plan_pitch(robot: Robot, plan: Plan, free: FreeModel | None = None) -> Pitch
     ps, pf = np.zeros_like(ts), np.zeros_like(tf)
     # at the first pass, the constant H_com that makes p' zero at the start
     h_s = float(free.h_com(stance_config(_pitch_jet(ps))).d[0][0])
-    moved, passes = np.inf, 0
+    moved, passes, scale = np.inf, 0, None
+    history: list[tuple[np.ndarray, np.ndarray]] = []  # (x, G(x) - x) of the last passes
+    n_s = len(ts)
     while passes < FIXED_POINT_MAX:
         passes += 1
         step = _pass(robot, free, plan, stance_config, ps, pf, h_s)
@@ -316,11 +322,29 @@ def plan_pitch(robot: Robot, plan: Plan, free: FreeModel | None = None) -> Pitch
         gap = new_f[-1] - p0
         mean = np.trapezoid(np.concatenate([new_s, new_f]), t_all) / (t_all[-1] - t_all[0])
         moved = max(np.max(np.abs(new_s - ps)), np.max(np.abs(new_f - pf)), abs(gap))
-        ps, pf = new_s - mean, new_f - mean
-        h_s = h_s - gap / step.iterations  # (the pass's sensitivity d gap / d H_com)
+        scale = scale or step.iterations  # rad per N m s: H_com in the pitch's units
+        x = np.concatenate([ps, pf, [h_s * scale]])
+        g = np.concatenate([new_s - mean, new_f - mean, [(h_s - gap / step.iterations) * scale]])
         if moved <= FIXED_POINT_TOL:
+            ps, pf, h_s = g[:n_s], g[n_s:-1], g[-1] / scale
             return replace(_pass(robot, free, plan, stance_config, ps, pf, h_s), iterations=passes)
+        nxt = _anderson(history, x, g)
+        ps, pf, h_s = nxt[:n_s], nxt[n_s:-1], nxt[-1] / scale
     raise PlanError(f"free torso: the pitch did not converge (moved {moved:.3g} rad at the last iteration)")
+
+
+def _anderson(history: list, x: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """The next iterate of the fixed point x = G(x) by Anderson's mixing over the last
+    ANDERSON_DEPTH passes (``history`` of (x, G(x) - x), updated in place); plain G(x) at first."""
+    f = g - x
+    history.append((x, f))
+    del history[: max(0, len(history) - ANDERSON_DEPTH - 1)]
+    if len(history) < 2:
+        return g
+    dx = np.stack([b[0] - a[0] for a, b in zip(history, history[1:], strict=False)], -1)
+    df = np.stack([b[1] - a[1] for a, b in zip(history, history[1:], strict=False)], -1)
+    gamma = np.linalg.lstsq(df, f, rcond=None)[0]
+    return g - (dx + df) @ gamma
 
 
 def _pass(robot: Robot, free: FreeModel, plan: Plan, stance_config, ps, pf, h_s) -> PitchPlan:

@@ -25,21 +25,23 @@ from .template import Template
 
 
 def legs_from_hip(
-    robot: Robot, x: jets.Jet, z: jets.Jet, theta_knee: float, r0: float, extra: jets.Jet | None = None
+    robot: Robot, x: jets.Jet, z: jets.Jet, theta_knee: float, r0: float | None, extra: jets.Jet | None = None
 ) -> jets.Jet:
     """Stance configuration (as a jet) for a hip at (x, z) over the stance toe at the origin.
 
     Stance leg by two-link inverse kinematics with the knee forward; swing leg with knee
     flexion ``theta_knee`` (plus ``extra``, a jet of the same order as ``x``, when given)
-    whose hip->toe line mirrors the stance leg's about the vertical.
+    whose hip->toe line mirrors the stance leg's about the vertical. ``r0``: the hip's
+    touch-down distance from the toe (checked with the hip's distances against the legs' reach),
+    or None where the template's leg is the centre of mass's (anchor "com").
     """
     l = robot.link_length
     r = jets.sqrt(x * x + z * z)
-    too_long = float(np.max(r.value))  # the hip's distance from the toe (r0 is the COM's with anchor "com")
+    too_long = max(float(np.max(r.value)), r0 or 0.0)
     if too_long >= 2.0 * l:
         raise ParameterError(
             "r0",
-            r0,
+            too_long if r0 is None else r0,
             f"template leg reaches {too_long:.6g} m, as long as or longer than the leg can reach (2 l = {2 * l:.6g} m)",
         )
     psi1 = jets.arctan2(-x, z)  # hip->toe line, from the downward vertical, + toward +x
@@ -63,7 +65,14 @@ START_REACH = 0.99  # Newton's first hip lies within this fraction of the legs' 
 
 
 def com_anchored_hip(
-    robot: Robot, template: Template, theta_knee: float, t: np.ndarray, extra=None, shift=None, start=None
+    robot: Robot,
+    template: Template,
+    theta_knee: float,
+    t: np.ndarray,
+    extra=None,
+    shift=None,
+    start=None,
+    jacobians: dict | None = None,
 ):
     """The hip (x, z) jets, order 3, that put the multibody COM on the template path.
 
@@ -76,8 +85,10 @@ def com_anchored_hip(
     ``shift`` (two order-3 time jets or None): what the legs' centre of mass must leave out of
     the path, the offset a pitching torso adds to the centre of mass (:mod:`biped_hill.pitch`);
     ``start`` (n, 2) or None: Newton's first guess of the hip (a solution of a nearby path).
+    ``jacobians`` (a dict the caller keeps, or None): dc/dE at the hips already solved, reused
+    when Newton ends where a previous call did (the same path values, other derivatives).
     """
-    chain, r0 = robot.chain, template.params.r0
+    chain = robot.chain
     px, pz = template.stance_state(t)
     if shift is not None:
         px, pz = px - shift[0], pz - shift[1]
@@ -89,7 +100,7 @@ def com_anchored_hip(
             add = extra.truncate(ex.order)
         else:  # a value, or a direction in E: the added flexion does not move with E
             add = jets.Jet.constant(extra.value, ex.order)
-        return com_jet(chain, legs_from_hip(robot, ex, ez, theta_knee, r0, add))
+        return com_jet(chain, legs_from_hip(robot, ex, ez, theta_knee, None, add))
 
     def jacobian(ex0, ez0):
         one, zero = np.ones_like(ex0), np.zeros_like(ex0)
@@ -116,7 +127,12 @@ def com_anchored_hip(
         raise PlanError(
             f"COM-anchored stance: Newton's method did not converge (residual {np.max(np.abs(residual)):.3g} m)"
         )
-    jac = jacobian(e[:, 0], e[:, 1])
+    key = e.tobytes()
+    jac = None if jacobians is None else jacobians.get(key)
+    if jac is None:
+        jac = jacobian(e[:, 0], e[:, 1])
+        if jacobians is not None:
+            jacobians[key] = jac
     dx, dz = [e[:, 0]], [e[:, 1]]
     for k in range(1, 4):
         zero = np.zeros_like(e[:, 0])
@@ -148,6 +164,12 @@ def template_params(robot: Robot, params: GaitParams) -> TemplateParams:
     return replace(tp, r0=float(np.hypot(*c)), theta0=float(np.arctan2(-c[0], c[1])))
 
 
+def hip_r0(template: Template, params: GaitParams) -> float | None:
+    """The r0 :func:`legs_from_hip` checks: the template's with anchor "hip", None with "com"
+    (the template's leg is then the centre of mass's; the hip's own distances are checked)."""
+    return template.params.r0 if params.anchor == "hip" else None
+
+
 def stance_hip(robot: Robot, template: Template, params: GaitParams, t: np.ndarray, extra=None):
     """The stance hip (x, z) jets, order 3, for the plan's anchor."""
     if params.anchor == "hip":
@@ -160,7 +182,7 @@ def stance_jet(robot: Robot, template: Template, params: GaitParams, t: np.ndarr
     knee's added flexion (an order-3 jet, or None without a clearance)."""
     if params.clearance is None:
         x, z = stance_hip(robot, template, params, t)
-        return legs_from_hip(robot, x, z, params.theta_knee, template.params.r0), None
+        return legs_from_hip(robot, x, z, params.theta_knee, hip_r0(template, params)), None
     return cleared_stance(robot, template, params, t)
 
 
@@ -199,7 +221,7 @@ def cleared_stance(robot: Robot, template: Template, params: GaitParams, t: np.n
     are freed. With the COM anchor the hip depends on the legs, so need and hip are iterated
     until the bound holds at every sample.
     """
-    H, l, r0, t_s = params.clearance, robot.link_length, template.params.r0, template.t_stance
+    H, l, r0, t_s = params.clearance, robot.link_length, hip_r0(template, params), template.t_stance
     s = t / t_s
     basis = jets.bernstein_basis(BERNSTEIN_DEGREE, s)
     ends = np.zeros(BERNSTEIN_DEGREE + 1, dtype=bool)

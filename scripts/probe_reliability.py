@@ -399,7 +399,9 @@ class Probe:
 
         cases = [
             ["sweep", "--out", self.tmp / "never", "--samples", "1000000", "--jobs", "2"],
-            ["sweep", "--out", self.tmp / "never", "--samples", "200000", "--arrangement", "biarticular"],
+            # 10^6 samples: the biarticular sweep collapses its extension angles to 12 gaits (issue 24),
+            # so 2 x 10^5 samples fit in memory and run
+            ["sweep", "--out", self.tmp / "never", "--samples", "1000000", "--arrangement", "biarticular"],
         ]
         small = [["gait", "--samples", "1000000"], ["verify", "--samples", "1000000"], ["optimize", "--samples", "1e6"]]
         for argv in self.pick(cases):

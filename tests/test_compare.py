@@ -16,6 +16,9 @@ from biped_hill.params import FeasibilityRules, GaitParams, Geometry, HillParams
 from biped_hill.runfile import GaitInputs, inputs_from, read_inputs, write_inputs
 
 FAST = Setting(sampling=Sampling(samples=60))
+# the torso held (it plans in a tenth of the free torso's time): for checks of the records and files,
+# which do not need a feasible gait (the strict rules refuse every held torso)
+HELD = Setting(gait=replace(FAST.gait, torso="held"), sampling=FAST.sampling)
 BUDGET = dict(maxiter=1, popsize=1, polish=4)
 
 
@@ -149,7 +152,7 @@ def _without_seconds(path):
 
 @pytest.mark.slow
 def test_a_resumed_comparison_writes_the_same_records(tmp_path):
-    spec = CompareSpec(speeds=(2.6, 3.0), actuations=("motors", "push-pull"), setting=FAST, verify=False, **BUDGET)
+    spec = CompareSpec(speeds=(2.6, 3.0), actuations=("motors", "push-pull"), setting=HELD, verify=False, **BUDGET)
     whole = run_compare(spec, tmp_path / "whole")
     part = run_compare(spec, tmp_path / "part", limit=1)
     assert len(part) == 1

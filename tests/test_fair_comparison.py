@@ -7,14 +7,14 @@ from biped_hill.actuation import arrangement, path_kinematics, tendon_stiffness
 from biped_hill.analysis import FairRow
 from biped_hill.errors import ParameterError
 from biped_hill.gait import muscle_layer, plan_gait, run_gait
-from biped_hill.params import FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
+from biped_hill.params import PHYSICAL_BODY, FeasibilityRules, GaitParams, Geometry, HillParams, Sampling
 from biped_hill.report import to_markdown
 from biped_hill.report.comparisons import fair_arrangement_section
 from biped_hill.studies import FairBudget, fair_arrangement_study
 
 SAMPLING = Sampling(samples=50)
 BUDGET = FairBudget(maxiter=1, popsize=2)
-PRESET = dict(anchor="com", clearance=0.02)
+PRESET = dict(anchor="com", clearance=0.02, **PHYSICAL_BODY)  # the study plans the physical body
 STRICT = FeasibilityRules(strict=True)
 
 

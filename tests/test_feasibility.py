@@ -10,7 +10,15 @@ from biped_hill.errors import ParameterError
 from biped_hill.feasibility import Verdict, join_verdicts, reasons
 from biped_hill.gait import gait_reasons, muscle_layer, plan_gait, run_gait, score_geometries
 from biped_hill.muscle import GeometryBatch
-from biped_hill.params import PHYSICAL, FeasibilityRules, GaitParams, HillParams, Sampling
+from biped_hill.params import (
+    PHYSICAL,
+    PHYSICAL_BODY,
+    FeasibilityRules,
+    GaitParams,
+    HillParams,
+    Sampling,
+    TemplateParams,
+)
 
 SAMPLING = Sampling(samples=60)
 STRICT = FeasibilityRules(strict=True)
@@ -78,6 +86,9 @@ def test_long_reasons_of_known_infeasible_gaits(robot, planned30):
     """Today's texts, number for number (the golden outputs of gait --json hold them too)."""
     physical = run_gait(GaitParams(anchor="com", clearance=0.02), robot=robot, rules=STRICT)
     assert physical.summary.infeasible_reasons == (
+        "the held torso needs an external torque of up to 118.7 N m (in flight, flight angular impulse 6.471 N m s)"
+        " above 1 N m: the body does not keep its angular momentum",
+        "the stance knee flexes to 114.5 deg (touch-down 97.0 deg), beyond 60 deg: a crouched gait",
         "muscle 1: tendon strain 0.5326 > 0.1 (at t = 0.1080 s)",
         "muscle 3: tendon strain 0.1249 > 0.1 (at t = 0.2517 s)",
         "muscle 2: fibre strain (x_a - x_a0) / x_a0 = -0.5378 beyond +-0.5 (at t = 0.3033 s)",
@@ -166,11 +177,14 @@ def test_sharing_rules_are_a_registry_of_named_objects(robot):
 
 
 def test_optimize_physical_is_feasible_and_independent_of_the_sharing_rule(robot):
-    """The optimizer judges the paper's muscles by the gait layer's verdict: under the strict rules
-    its optimum is feasible, and the same as with min-tension2 sharing (one solution either way)."""
+    """The optimizer judges the paper's muscles by the gait layer's verdict: under the strict rules,
+    at a gait of the physical body whose plan meets them (torso free, knee flexed at most 60 deg in
+    stance), its optimum is feasible, and the same as with min-tension2 sharing (one solution
+    either way)."""
     from biped_hill.optimize import optimize_muscles
 
-    gait = GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"])
+    template = TemplateParams(r0=0.93, theta0=0.25)
+    gait = GaitParams(anchor=PHYSICAL["anchor"], clearance=PHYSICAL["clearance"], template=template, **PHYSICAL_BODY)
     kw = dict(gait=gait, sampling=SAMPLING, maxiter=4, popsize=4, rules=STRAIN_ONLY)
     exact = optimize_muscles(robot=robot, **kw)
     qp = optimize_muscles(robot=robot, sharing="min-tension2", **kw)

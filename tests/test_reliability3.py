@@ -410,10 +410,10 @@ def test_a_sweep_with_some_plannable_gaits_goes_on_and_records_the_others(monkey
 
     real = tasks.plan_gait
 
-    def first_fails(robot, gait, sampling, solved=None):
+    def first_fails(gait=None, sampling=None, *, robot=None, template=None):
         if abs(gait.theta_knee - 84.0 * 3.141592653589793 / 180) < 1e-9:
             raise PlanError("planted: theta_knee 84 cannot be planned")
-        return real(robot, gait, sampling, solved)
+        return real(gait, sampling, robot=robot, template=template)
 
     monkeypatch.setattr(tasks, "plan_gait", first_fails)
     tasks.clear_caches()

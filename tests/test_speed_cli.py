@@ -154,7 +154,8 @@ def test_a_sweep_at_a_speed_solves_each_template_point(robot):
     one = ds.isel(r0=1, theta0=0)
     from biped_hill.gait import run_gait
 
-    tp = TemplateParams(r0=float(one["r0"]), theta0=math.radians(float(one["theta0"])), xd0=float(one["touchdown_xd0"]))
+    xd0 = float(one["touchdown_xd0"].values.ravel()[0])
+    tp = TemplateParams(r0=float(one["r0"]), theta0=math.radians(float(one["theta0"])), xd0=xd0)
     r = run_gait(gait=GaitParams(template=tp), sampling=sampling, robot=robot)
     assert float(one["COT_Fh"].values.ravel()[0]) == pytest.approx(r.summary.cot_fh, rel=1e-12)
 

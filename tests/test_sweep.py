@@ -206,10 +206,10 @@ def test_a_plan_that_cannot_be_made_is_recorded_not_raised(monkeypatch):
 
     real = sw.plan_gait
 
-    def failing(robot, gait, *args):
+    def failing(gait=None, sampling=None, *, robot=None, template=None):
         if math.isclose(math.degrees(gait.theta_knee), 48.0):
             raise BipedHillError("planted failure for theta_knee 48")
-        return real(robot, gait, *args)
+        return real(gait, sampling, robot=robot, template=template)
 
     monkeypatch.setattr(sw, "plan_gait", failing)
     monkeypatch.setattr(sw, "CACHE", sw.WorkerCache())  # no plan cached from an earlier sweep

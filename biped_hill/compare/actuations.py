@@ -34,7 +34,7 @@ MUSCLE_MASKS = ("moment_arm", "sharing", "unphysical", "tension")
 GEOMETRY = ("l_ex", "theta_ex_knee", "theta_ex_hip")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Actuation:
     """One way to drive the joints.
 
@@ -96,42 +96,60 @@ class Actuation:
 ACTUATIONS = {
     a.name: a
     for a in (
-        Actuation("motors", "ideal joint torque motors", "single", "exact", "joint", False, False, (), "joule"),
         Actuation(
-            "push-pull",
-            "the paper's four push-pull actuators, no Hill",
-            "single",
-            "exact",
-            "muscle_end",
-            False,
-            True,
-            GEOMETRY,
-            "margaria",
+            name="motors",
+            label="ideal joint torque motors",
+            arrangement="single",
+            sharing="exact",
+            level="joint",
+            hill=False,
+            muscles=False,
+            geometry=(),
+            cost="joule",
         ),
         Actuation(
-            "hill", "the paper's four Hill muscles", "single", "exact", "contractile", True, True, GEOMETRY, "margaria"
+            name="push-pull",
+            label="the paper's four push-pull actuators, no Hill",
+            arrangement="single",
+            sharing="exact",
+            level="muscle_end",
+            hill=False,
+            muscles=True,
+            geometry=GEOMETRY,
+            cost="margaria",
         ),
         Actuation(
-            "antagonist",
-            "tension-only Hill antagonists (8)",
-            "antagonist",
-            "min-tension2",
-            "contractile",
-            True,
-            True,
-            ("l_ex",),
-            "margaria",
+            name="hill",
+            label="the paper's four Hill muscles",
+            arrangement="single",
+            sharing="exact",
+            level="contractile",
+            hill=True,
+            muscles=True,
+            geometry=GEOMETRY,
+            cost="margaria",
         ),
         Actuation(
-            "biarticular",
-            "tension-only Hill antagonists and bi-articular muscles (12)",
-            "biarticular",
-            "min-tension2",
-            "contractile",
-            True,
-            True,
-            ("l_ex",),
-            "margaria",
+            name="antagonist",
+            label="tension-only Hill antagonists (8)",
+            arrangement="antagonist",
+            sharing="min-tension2",
+            level="contractile",
+            hill=True,
+            muscles=True,
+            geometry=("l_ex",),
+            cost="margaria",
+        ),
+        Actuation(
+            name="biarticular",
+            label="tension-only Hill antagonists and bi-articular muscles (12)",
+            arrangement="biarticular",
+            sharing="min-tension2",
+            level="contractile",
+            hill=True,
+            muscles=True,
+            geometry=("l_ex",),
+            cost="margaria",
         ),
     )
 }
