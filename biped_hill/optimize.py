@@ -20,6 +20,7 @@ on the optimum found: k1 at its lower bound and k2 at its upper bound.
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 from dataclasses import dataclass, field, replace
 
@@ -60,6 +61,7 @@ from .search import (
     encode,
     minimize_box,
     paper_claim_holds,
+    search_evaluations,
 )
 from .units import degrees
 
@@ -342,6 +344,7 @@ def optimize_muscles(
     rules: FeasibilityRules | None = None,
     cost: str = "work",
     cost_level: str = "contractile",
+    progress: bool | None = False,
 ) -> MuscleOptimum:
     """Find the Hill parameters that minimize COT_Fh of a gait (see the module docstring), or the
     cost of the model ``cost`` at ``cost_level`` (:mod:`biped_hill.costs`; a model undefined
@@ -354,7 +357,10 @@ def optimize_muscles(
     fractions of the step in which its tension-only contractile elements push. The optimum's own
     verdict is in ``summary`` (infeasible: no feasible candidate was found). A searched variable
     that cannot change COT_Fh (:func:`inert_variables`) is searched but flagged by an
-    :class:`InertVariableWarning`. ``robot``: the model (default: the shipped biped5).
+    :class:`InertVariableWarning`. ``robot``: the model (default: the shipped biped5). The search
+    scores at most about twice :func:`~biped_hill.search.search_evaluations` candidates (``maxiter``
+    and ``popsize`` bound both stages); ``progress``: a tqdm bar of them on stderr (None: only
+    when stderr is a terminal; default False).
     """
     robot = robot_or_shipped(robot)
     _check_inputs(robot, gait, geometry, hill, space, sampling, rules, seed, maxiter, popsize)
@@ -371,7 +377,17 @@ def optimize_muscles(
     def objective(x):
         return objective_values(space, ev.evaluate_candidates(decode(variables, hill, x, m, geometry, gait.template)))
 
-    box = minimize_box(objective, [v.bounds for v in variables], seed, maxiter, popsize)
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=sum(search_evaluations(len(variables), maxiter, popsize)),
+        unit="candidate",
+        desc="optimize",
+        disable=(None if progress is None else not progress),
+        file=sys.stderr,
+    )
+    with bar:
+        box = minimize_box(objective, [v.bounds for v in variables], seed, maxiter, popsize, progress=bar.update)
     return _optimum(ev, space, variables, box, gait, geometry, hill, seed)
 
 

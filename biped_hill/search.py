@@ -389,15 +389,38 @@ class BoxResult:
     hit_maxiter: bool = False
 
 
-def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: int = 20, tol: float = 1e-8):
-    """Differential evolution (seeded; the population scored in one call) then L-BFGS-B.
+LOCAL_MAXITER = 200  # iterations of the L-BFGS-B polish
+
+
+class _PolishBudget(Exception):
+    """The polish has scored as many candidates as the global stage."""
+
+
+def search_evaluations(n: int, maxiter: int, popsize: int) -> tuple[int, int]:
+    """The most objective evaluations of :func:`minimize_box` over ``n`` variables: the global
+    stage's (scipy's population of popsize * n raised to a power of two, initial and ``maxiter``
+    generations) and the polish's (at most the global stage's count), so that ``maxiter`` and ``popsize`` bound the whole search."""
+    population = max(int(popsize) * int(n), 5)
+    population = 1 << (population - 1).bit_length()  # the Sobol initialization's power of two
+    first = population * (int(maxiter) + 1)
+    return first, first
+
+
+def minimize_box(
+    fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: int = 20, tol: float = 1e-8, progress=None
+):
+    """Differential evolution (seeded; the population scored in one call) then L-BFGS-B, which
+    scores at most as many candidates as the global stage did (:func:`search_evaluations`) and
+    then ends with the best it has seen.
 
     Parameters
     ----------
     fun_batch : callable, (n, S) array -> (S,) objective values
     bounds : list of (lo, hi)
+    progress : callable or None
+        Called with the number of candidates of each scored batch (a progress bar's ``update``).
     """
-    from scipy.optimize import differential_evolution, minimize
+    from scipy.optimize import OptimizeResult, differential_evolution, minimize
 
     lo, hi = np.array(bounds, dtype=float).T
     count = [0]
@@ -407,7 +430,10 @@ def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: 
         if x.ndim == 1:
             x = x[:, None]
         count[0] += x.shape[1]
-        return np.asarray(fun_batch(x), dtype=float)
+        values = np.asarray(fun_batch(x), dtype=float)
+        if progress is not None:
+            progress(x.shape[1])
+        return values
 
     de = differential_evolution(
         batch,
@@ -421,13 +447,23 @@ def minimize_box(fun_batch, bounds, seed: int = 0, maxiter: int = 200, popsize: 
         polish=False,
         init="sobol",
     )
-    local = minimize(
-        lambda x: float(batch(x[:, None])[0]),
-        de.x,
-        method="L-BFGS-B",
-        bounds=list(zip(lo, hi, strict=True)),
-        options={"maxiter": 200},
-    )
+    budget, spent = count[0], count[0]  # the polish scores at most as many candidates as the global stage
+    seen = {"x": np.asarray(de.x, dtype=float), "fun": float(de.fun)}
+
+    def one(x):
+        if count[0] - spent >= budget:
+            raise _PolishBudget
+        value = float(batch(x[:, None])[0])
+        if value < seen["fun"]:
+            seen["x"], seen["fun"] = np.array(x, dtype=float), value
+        return value
+
+    try:
+        local = minimize(
+            one, de.x, method="L-BFGS-B", bounds=list(zip(lo, hi, strict=True)), options={"maxiter": LOCAL_MAXITER}
+        )
+    except _PolishBudget:
+        local = OptimizeResult(x=seen["x"], fun=seen["fun"], message=f"stopped at its budget of {budget} evaluations")
     best = local if local.fun <= de.fun else de
     return BoxResult(
         np.clip(np.asarray(best.x, dtype=float), lo, hi),

@@ -49,6 +49,7 @@ from unittest import mock
 
 SMALL_GRID = ["--theta-knee", "84", "66", "--l-ex", "0.15", "--samples", "40", "--jobs", "1"]
 WORK_SECONDS = 20.0  # a refusal of unbounded work must come quickly
+BOUNDED_SECONDS = 120.0  # a search of the smallest budget must end (4.5 minutes before the polish was bounded)
 
 
 class Probe:
@@ -285,6 +286,13 @@ class Probe:
             took = time.perf_counter() - start
             if self.one_line_refusal(f"work {' '.join(map(str, argv))}", rc, err):
                 self.record(f"work {' '.join(map(str, argv))} quickly", took < WORK_SECONDS, f"{took:.1f} s")
+        # a search of every variable with the smallest budget ends: --maxiter and --popsize bound the polish too
+        many = ["--per-muscle", "--free-geometry", "--free-theta-knee", "--free-slack", "--free-c1", "--free-x-a0"]
+        argv = ["optimize", *many, "--arrangement", "biarticular", "--pull-only", "--maxiter", "1", "--popsize", "1"]
+        start = time.perf_counter()
+        rc, _, err = self.cli(*argv, "--samples", "40", "-q")
+        took = time.perf_counter() - start
+        self.record(f"work {' '.join(argv)} ends", rc == 0 and took < BOUNDED_SECONDS, f"exit {rc}, {took:.1f} s")
 
     def library(self):
         from biped_hill.errors import BipedHillError

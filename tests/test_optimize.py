@@ -427,3 +427,25 @@ def test_pull_only_penalizes_contractile_elements_that_push(robot):
         arrangement="antagonist",
     )
     assert opt.space.pull_only and opt.summary.feasible
+
+
+def test_the_search_is_bounded_by_maxiter_and_popsize():
+    """Issue 27 item 7: the polish stops near the global stage's count of evaluations, so a search
+    of many variables with a small --maxiter and --popsize ends, and the progress bar's total
+    (search_evaluations) is an upper bound of what it scores."""
+    from biped_hill.search import minimize_box, search_evaluations
+
+    n, seen = 40, []
+    target = np.linspace(0.1, 0.9, n)[:, None]
+    box = minimize_box(
+        lambda x: np.sum((x - target) ** 2 + 0.1 * np.sin(20 * x) ** 2, axis=0),
+        [(0.0, 1.0)] * n,
+        seed=0,
+        maxiter=2,
+        popsize=3,
+        progress=seen.append,
+    )
+    first, polish = search_evaluations(n, 2, 3)
+    assert sum(seen) == box.evaluations, "the progress callback sees every scored candidate"
+    assert box.evaluations <= first + polish, (box.evaluations, first, polish)
+    assert box.evaluations > first, "the polish ran"

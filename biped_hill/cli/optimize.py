@@ -11,7 +11,7 @@ from ..errors import BipedHillError, ParameterError
 from ..jsonio import dumps
 from ..units import degrees
 from .options import ALIASES, _add_arrangement_options, _add_cost_options, _add_gait_options, _cost_inputs
-from .output import _add_figure_options, _check_plot, _gait_work, _save_figure
+from .output import _add_figure_options, _check_plot, _gait_work, _progress, _save_figure
 
 # the subcommand as ``biped-hill --help`` lists it
 NAME = "optimize"
@@ -77,6 +77,7 @@ def _searched(robot, inputs, space, args, arrangement):
             seed=args.seed,
             maxiter=args.maxiter,
             popsize=args.popsize,
+            progress=_progress(args),
             **arrangement,
         )
     except RuntimeError as exc:
