@@ -399,7 +399,8 @@ class _PolishBudget(Exception):
 def search_evaluations(n: int, maxiter: int, popsize: int) -> tuple[int, int]:
     """The most objective evaluations of :func:`minimize_box` over ``n`` variables: the global
     stage's (scipy's population of popsize * n raised to a power of two, initial and ``maxiter``
-    generations) and the polish's (at most the global stage's count), so that ``maxiter`` and ``popsize`` bound the whole search."""
+    generations) and the polish's (at most the global stage's count), so that ``maxiter`` and
+    ``popsize`` bound the whole search."""
     population = max(int(popsize) * int(n), 5)
     population = 1 << (population - 1).bit_length()  # the Sobol initialization's power of two
     first = population * (int(maxiter) + 1)
