@@ -132,10 +132,14 @@ def main(argv=None) -> int:
     p.add_argument("--targets-fine", type=int, default=30, help="values per geometry axis in (f): 4 x N^3 gaits (30)")
     p.add_argument("--targets-only", action="store_true", help="run section (f), issue 15's targets, alone")
     p.add_argument("--gait-only", action="store_true", help="run section (g), issue 26's one-gait target, alone")
+    p.add_argument("--compare-only", action="store_true", help="run section (h), issue 26's co-optimization, alone")
     args = p.parse_args(argv)
     if args.quick:
         args.fine, args.repeat, args.samples = 4, 1, 40
         args.targets_fine = 4
+    if args.compare_only:
+        bench_co_optimize(40 if args.quick else None, ("motors",) if args.quick else None, args.quick)
+        return 0
     if args.gait_only:
         bench_new_template(args.samples if args.quick else Sampling().samples, args.repeat * 4)
         return 0
@@ -272,7 +276,47 @@ def main(argv=None) -> int:
 
     # (g) issue 26's target, at the command's default samples
     bench_new_template(args.samples if args.quick else Sampling().samples, args.repeat * 4)
+
+    # (h) issue 26's co-optimization, at compare's defaults
+    bench_co_optimize(40 if args.quick else None, ("motors",) if args.quick else None, args.quick)
     return 0
+
+
+def bench_co_optimize(samples=None, actuations=None, quick=False, speed: float = 3.0, target: float = 20.0) -> None:
+    """(h) One (speed, actuation) co-optimization of ``biped-hill compare`` at its default budget
+    and samples (CPU time, one run each), for the comparison's physical body (the torso free)
+    against the same search with the torso held (the plan the strict rules refuse, 10x cheaper:
+    the baseline of this run), and the default comparison's estimate on 2 cores (``quick``: a
+    polish of 2 evaluations, a smoke run)."""
+    from dataclasses import replace
+
+    from biped_hill.compare import ACTUATIONS, Setting, co_optimize
+    from biped_hill.compare.run import CompareSpec
+
+    robot, spec = load_robot(), CompareSpec()
+    setting = Setting() if samples is None else Setting(sampling=Sampling(samples=samples))
+    held = replace(setting, gait=replace(setting.gait, torso="held"))
+    names = actuations or tuple(ACTUATIONS)
+    budget = dict(maxiter=spec.maxiter, popsize=spec.popsize, polish=2 if quick else spec.polish)
+    print(
+        f"(h) one co-optimization at {speed:g} m/s, compare's budget {budget}, "
+        f"{setting.sampling.samples} samples per phase"
+    )
+    total = 0.0
+    for name in names:
+        t_free = _cpu_best(lambda name=name: co_optimize(robot, speed, name, setting, **budget), 1)
+        t_held = _cpu_best(lambda name=name: co_optimize(robot, speed, name, held, **budget), 1)
+        met = "met" if t_free <= target else "NOT met"
+        print(
+            f"  {name:<12s} torso free {t_free:8.2f} s   held {t_held:8.2f} s   "
+            f"free / held {t_free / t_held:6.1f}x   target <= {target:g} s: {met}"
+        )
+        total += t_free
+    n_speeds = len(spec.speeds)
+    print(
+        f"  the default comparison ({n_speeds} speeds x {len(names)} actuations) on 2 cores: about "
+        f"{n_speeds * total / 2 / 60:.1f} min (target 10 min)"
+    )
 
 
 def bench_reproduce(samples: int, jobs, repeat: int) -> None:
