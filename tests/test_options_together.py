@@ -23,6 +23,7 @@ def _run(capsys, *argv):
     return (rc, *capsys.readouterr())
 
 
+@pytest.mark.slow
 def test_a_paper_convention_reproduction_keeps_every_sweep_apart(tmp_path):
     """With the paper convention as the main one, the physical-convention sweeps and the physical
     preset's must not share a file (they did: sweep_physical)."""
@@ -50,6 +51,7 @@ def test_reproduce_resume_finds_any_sweeps_checkpoint_and_maps_it_to_the_main_st
     assert _recorded_reproduction(tmp_path)["anchor"] == "hip"  # the comparison ran the other anchor
 
 
+@pytest.mark.slow
 def test_a_reproduction_missing_one_file_is_not_complete(tmp_path, capsys):
     rc, _, err = _run(capsys, "reproduce", "--out", tmp_path, *SMALL)
     assert rc == 0, err

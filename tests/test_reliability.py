@@ -287,6 +287,7 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["result.csv"]
 
 
+@pytest.mark.slow
 def test_every_output_goes_through_a_temporary_name(tmp_path, monkeypatch):
     """Readers never see a half-written file: every file of reproduce is renamed into place."""
     from biped_hill.reproduce import reproduce

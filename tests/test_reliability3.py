@@ -472,6 +472,7 @@ def test_an_interrupted_dask_sweep_is_quiet_under_q(tmp_path):
     assert "sweep interrupted" in _one_line(err) and "distributed" not in err, err
 
 
+@pytest.mark.slow
 def test_a_sigint_swallowed_near_the_end_of_reproduce_still_ends_it_as_interrupted(tmp_path, capsys, monkeypatch):
     """A SIGINT whose KeyboardInterrupt is raised inside a __del__ (closing a file, freeing a
     figure) is swallowed by Python ("Exception ignored in ..."): the command must still end as

@@ -22,6 +22,7 @@ def study(tmp_path_factory):
     return reproduce(out, SweepGrid(), SAMPLING, jobs=2), out
 
 
+@pytest.mark.slow
 def test_every_file_is_written_and_non_empty(study):
     rep, out = study
     names = ["report.md", "report.html", "optimum.json"]
@@ -170,6 +171,7 @@ def test_sweep_command_bad_grid_exits_2(tmp_path, capsys):
     assert "theta_knee" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_reproduce_command_small(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path), "--theta-knee", "84", "--samples", "100", "--jobs", "1"]) == 0
     text = capsys.readouterr().out
@@ -297,6 +299,7 @@ def test_report_grid_counts_come_from_the_data(study):
     assert grid_statistics(ds2).whole.n_fh_above_f == len(ok)
 
 
+@pytest.mark.slow
 def test_paper_convention_report_compares_magnitudes(tmp_path):
     grid = SweepGrid.from_degrees(
         theta_knee=(66.0, 84.0),
@@ -384,6 +387,7 @@ def arranged(tmp_path_factory):
     return reproduce(out, ARRANGED, Sampling(samples=40), jobs=1, verify_settings=loose), out
 
 
+@pytest.mark.slow
 def test_a_reproduction_of_an_arrangement_reports_its_muscles(arranged):
     from biped_hill.sweep import read_netcdf
 

@@ -494,6 +494,7 @@ def _files(folder: Path) -> list[str]:
     return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stop_in", ["hip", "com"])
 def test_an_interrupted_reproduce_resumes_to_the_same_files(tmp_path, reproduced, capsys, monkeypatch, stop_in):
     import biped_hill.sweep.tasks as sw
@@ -757,6 +758,7 @@ def test_run_gait_checks_its_arguments_before_planning(robot, monkeypatch):
         G.run_gait(geometry=0.15, robot=robot)
 
 
+@pytest.mark.slow
 def test_reproduce_keeps_the_checkpoint_of_gaits_that_failed_for_the_machine(tmp_path, reproduced, capsys, monkeypatch):
     import biped_hill.sweep.tasks as sw
 

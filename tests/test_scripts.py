@@ -4,9 +4,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 
 
+@pytest.mark.slow
 def test_bench_quick_runs_and_prints_every_figure():
     proc = subprocess.run(
         [sys.executable, str(SCRIPTS / "bench.py"), "--quick", "--jobs", "2"],
@@ -63,6 +66,7 @@ def test_draw_arrangements_writes_the_figure(tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_probe_reliability_small_is_clean():
     """The adversarial probe of issue 13 at a small size: every case refuses or succeeds cleanly."""
     import importlib.util

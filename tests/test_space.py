@@ -351,6 +351,7 @@ def test_a_template_sweep_resumes_from_the_cli_and_refuses_another_template(tmp_
     assert read_csv(out / "sweep.csv")["xd0"].tolist() == [2.0, 3.0]
 
 
+@pytest.mark.slow
 def test_reproduce_over_a_template_axis_studies_the_optimum_template_point(tmp_path):
     from biped_hill.params import Sampling
     from biped_hill.reproduce import reproduce

@@ -18,7 +18,7 @@ from .. import __version__
 from . import compare, gait, optimize, replay, reproduce, sweep, verify
 from .options import _common_options, _Parser
 
-COMMANDS = (gait, verify, sweep, reproduce, replay, optimize, compare)  # in the order of ``biped-hill --help``
+_COMMANDS = (gait, verify, sweep, reproduce, replay, optimize, compare)  # in the order of ``biped-hill --help``
 
 
 class _CommandParser(_Parser):
@@ -36,7 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"biped-hill {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_CommandParser, metavar="COMMAND")
     common = _common_options()
-    for command in COMMANDS:
+    for command in _COMMANDS:
         p = sub.add_parser(command.NAME, parents=[common], help=command.HELP, description=command.DESCRIPTION)
         command.add_options(p)
     return parser
