@@ -358,8 +358,8 @@ def optimize_muscles(
     verdict is in ``summary`` (infeasible: no feasible candidate was found). A searched variable
     that cannot change COT_Fh (:func:`inert_variables`) is searched but flagged by an
     :class:`InertVariableWarning`. ``robot``: the model (default: the shipped biped5). The search
-    scores at most about twice :func:`~biped_hill.search.search_evaluations` candidates (``maxiter``
-    and ``popsize`` bound both stages); ``progress``: a tqdm bar of them on stderr (None: only
+    scores at most the two counts of :func:`~biped_hill.search.search_evaluations` candidates
+    (``maxiter`` and ``popsize`` bound both stages); ``progress``: a tqdm bar of them on stderr (None: only
     when stderr is a terminal; default False).
     """
     robot = robot_or_shipped(robot)
