@@ -8,8 +8,9 @@ of the actuation's sites, and for a Hill actuation the muscle parameters shared 
 the step's first instant (x_a0 changes no cost under the slack rules "role" and "muscle" but
 moves the tendon slack length and the fibre strain, strict rules; one x_a0 shared by muscles of
 different lengths leaves the short ones no tendon). Bounds are those of
-:data:`biped_hill.space.AXES` (f in FIBRE_FRACTION_BOUNDS). The
-search runs in the unit cube of those bounds.
+:data:`biped_hill.space.AXES` (f in FIBRE_FRACTION_BOUNDS; r0 in HIP_R0_BOUNDS where the gait
+reads it as the hip's, the physical body's default). The search runs in the unit cube of those
+bounds.
 
 The objective is a cost model by name at the actuation's level; the constraint is the package's
 one verdict (:func:`~biped_hill.compare.actuations.judged`), as a constraint: its
