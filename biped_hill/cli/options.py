@@ -20,10 +20,11 @@ from ..units import degrees
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
-    """Defaults from the parser itself, shown unless there is none (None) or it is a flag (False)."""
+    """Defaults from the parser itself, shown unless there is none (None), it is a flag (False) or
+    the help already states it ("default" in its text: once, in its own words)."""
 
     def _get_help_string(self, action):
-        if action.default is None or action.default is False:
+        if action.default is None or action.default is False or "default" in (action.help or ""):
             return action.help
         return super()._get_help_string(action)
 
