@@ -115,6 +115,58 @@ def test_under_work_the_push_pull_optimum_is_never_below_the_motors(robot):
 
 
 @pytest.mark.slow
+def test_at_the_default_speed_the_hill_optimum_is_no_worse_than_optimize_on_the_studys_gait(robot):
+    """The study's best gait (the default sweep's optimum: its swing knee and geometry), given the
+    physical body upright enough for the strict rules (r0 0.96 m, theta0 0.3 rad) at the default
+    template's speed: ``optimize`` searches its shared k1, k2 and c1 (each x_a0 half its muscle's
+    first length) under the comparison's rules and objective; the compare problem scores that same
+    point to the same cost, and the Hill co-optimization, which searches it and more, ends no
+    higher."""
+    from biped_hill import space
+    from biped_hill.compare.cooptimize import FIBRE_FRACTION
+    from biped_hill.gait import muscle_layer, plan_gait
+    from biped_hill.optimize import SearchSpace, optimize_muscles
+    from biped_hill.speed import at_speed, mean_speed
+    from biped_hill.sweep import SweepGrid, run_sweep
+
+    s = FAST
+    speed = mean_speed(plan_gait(GaitParams(), s.sampling, robot=robot).plan.template)
+    assert abs(speed - 2.92) < 5e-3, f"the default template's speed {speed} m/s"
+    theta_knee, l_ex, knee, hip = run_sweep(SweepGrid(), jobs=1).optimum.point
+    upright = replace(s.gait, template=replace(s.gait.template, r0=0.96, theta0=0.3))
+    gait = at_speed(speed, robot=robot, params=replace(upright, theta_knee=math.radians(theta_knee)), sampling=s.sampling)
+    geometry = Geometry.from_degrees(l_ex, knee, hip)
+    first = muscle_layer(plan_gait(gait, s.sampling, robot=robot), geometry, s.hill, s.sampling, robot=robot)
+    hill = replace(s.hill, x_a0=tuple(0.5 * float(x) for x in first.stance.forces.kinematics.x_m[0]))
+    best = optimize_muscles(
+        gait,
+        geometry,
+        hill,
+        robot=robot,
+        space=SearchSpace(free_c1=True),
+        sampling=s.sampling,
+        rules=s.rules,
+        cost="margaria",
+        cost_level="contractile",
+        maxiter=10,
+        popsize=6,
+    )
+    assert best.summary.feasible, f"optimize's optimum infeasible: {best.summary.infeasible_reasons}"
+    problem = Problem(robot, speed, "hill", s, cost="margaria")
+    values = {FIBRE_FRACTION: 0.5}
+    for v in problem.vars:
+        if v.name != FIBRE_FRACTION:
+            values[v.name] = space.axis(v.name).of(gait, geometry, best.hill)
+    u = tuple(v.unit(values[v.name]) for v in problem.vars)
+    same = problem.point(u)
+    assert same.feasible and math.isclose(same.cost, best.cost, rel_tol=1e-9), (
+        f"the compare problem scores optimize's optimum {same.cost} (violation {same.violation}), optimize {best.cost}"
+    )
+    opt = co_optimize(robot, speed, "hill", s, cost="margaria", warm=u, **BUDGET)
+    assert opt.found and opt.cost <= best.cost * (1 + 1e-9), f"co-optimized {opt.cost} above optimize's {best.cost}"
+
+
+@pytest.mark.slow
 def test_a_compare_optimum_equals_gait_params_of_itself_bit_for_bit(tmp_path, capsys):
     spec = CompareSpec(speeds=(3.0,), actuations=("hill",), setting=FAST, verify=False, **BUDGET)
     rec = run_task(spec, 0, "hill")
