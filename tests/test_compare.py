@@ -134,7 +134,9 @@ def test_at_the_default_speed_the_hill_optimum_is_no_worse_than_optimize_on_the_
     assert abs(speed - 2.92) < 5e-3, f"the default template's speed {speed} m/s"
     theta_knee, l_ex, knee, hip = run_sweep(SweepGrid(), jobs=1).optimum.point
     upright = replace(s.gait, template=replace(s.gait.template, r0=0.96, theta0=0.3))
-    gait = at_speed(speed, robot=robot, params=replace(upright, theta_knee=math.radians(theta_knee)), sampling=s.sampling)
+    gait = at_speed(
+        speed, robot=robot, params=replace(upright, theta_knee=math.radians(theta_knee)), sampling=s.sampling
+    )
     geometry = Geometry.from_degrees(l_ex, knee, hip)
     first = muscle_layer(plan_gait(gait, s.sampling, robot=robot), geometry, s.hill, s.sampling, robot=robot)
     hill = replace(s.hill, x_a0=tuple(0.5 * float(x) for x in first.stance.forces.kinematics.x_m[0]))
@@ -245,6 +247,7 @@ def test_the_compare_command_writes_its_files_and_answers_first(tmp_path, capsys
     best = min(found, key=lambda r: float(r["cost_per_kg_m"]))
     assert f"{float(best['cost_per_kg_m']):.2f}" in first and "3.5-4.2 J/(kg m)" in first
     assert "data:image/png;base64," in files["report.html"].read_text()
+    assert "## Continuity in speed" in md and "Between neighbouring speeds (2 steps over the actuations)" in first
     import xarray as xr
 
     with xr.open_dataset(files["compare.nc"]) as ds:
@@ -253,6 +256,8 @@ def test_the_compare_command_writes_its_files_and_answers_first(tmp_path, capsys
         rec = json.loads(files["optima/hill-001.json"].read_text())
         assert float(hill["cot"].sel(model="work", level="contractile")) == rec["costs"]["work"]["contractile"]
         assert np.isnan(float(ds["param_k1"].sel(actuation="motors", speed=3.0))), "the motors have no k1"
+        assert ds["jump_from_lower"].dims == ("speed", "actuation") and ds["search_missed"].dtype == np.int8
+        assert np.isnan(ds["change_from_lower"].sel(speed=2.6)).all(), "no lower neighbour at the lowest speed"
     assert main(argv) == 2, "an existing comparison is not replaced without --force"
     # --resume of a finished comparison computes nothing and writes the same files
     before = {k: _without_seconds(p) for k, p in files.items() if not k.endswith(".png") and not k.startswith("report")}
@@ -270,3 +275,71 @@ def csv_rows(path):
 
     with open(path) as fh:
         yield from csv.DictReader(fh)
+
+
+def _record(act, i, speed, cost, found=True, lower_here=None, here_lower=None):
+    """A task record with only what the continuity check reads."""
+    nb = None
+    if i > 0:
+        nb = {
+            "speed": None,
+            "lower_optimum_here": None if lower_here is None else {"cost": lower_here[0], "violation": lower_here[1]},
+            "here_at_lower": None if here_lower is None else {"cost": here_lower[0], "violation": here_lower[1]},
+        }
+    return {"actuation": act, "index": i, "speed": speed, "cost": cost, "found": found, "neighbour": nb}
+
+
+def test_speed_steps_find_jumps_missed_points_and_feasibility_changes():
+    from biped_hill.compare import speed_steps
+    from biped_hill.errors import ParameterError
+
+    recs = [
+        _record("a", 0, 2.0, 1.00),
+        _record("a", 1, 2.5, 1.10, lower_here=(1.12, 0.0), here_lower=(1.05, 0.0)),  # +10 %: continuous
+        _record("a", 2, 3.0, 0.50, lower_here=(1.2, 0.0), here_lower=(0.90, 0.0)),  # -120 %; 2.5 missed 0.90 < 1.10
+        _record("a", 3, 3.5, math.nan, found=False, lower_here=(0.6, 2.0), here_lower=None),  # none found at 3.5
+        _record("b", 0, 2.0, 2.0),
+        _record("b", 1, 2.5, 2.2, lower_here=(2.1, 0.0), here_lower=(2.3, 1.0)),  # 2.5 missed the 2.0 optimum's 2.1
+    ]
+    steps = {(s.actuation, s.lower): s for s in speed_steps(list(reversed(recs)))}
+    assert len(steps) == 4
+    s = steps[("a", 2.0)]
+    assert not s.flagged and math.isclose(s.change, 0.1) and s.describe() == "continuous"
+    s = steps[("a", 2.5)]
+    assert s.jump and math.isclose(s.change, (0.5 - 1.1) / 0.5) and s.missed_lower and not s.missed_upper
+    assert "jump of -120 %" in s.describe() and "missed a cheaper point" in s.describe()
+    s = steps[("a", 3.0)]
+    assert s.feasibility_changes and not s.jump and not s.missed_upper, "an infeasible neighbour point is not cheaper"
+    assert "feasible only at 3 m/s" in s.describe()
+    s = steps[("b", 2.0)]
+    assert s.missed_upper and not s.missed_lower and not s.jump, "an infeasible point (violation 1) is never cheaper"
+    loose = {(s.actuation, s.lower): s for s in speed_steps(recs, tolerance=2.0)}
+    assert not loose[("a", 2.5)].jump, "a change below the tolerance is no jump"
+    with pytest.raises(ParameterError, match="tolerance"):
+        speed_steps(recs, tolerance=0.0)
+
+
+@pytest.mark.slow
+def test_the_same_point_costs_about_the_same_at_neighbouring_speeds(robot, tmp_path):
+    """Push-pull under work at 3.0 and 3.05 m/s: the lower optimum scored at the upper speed (the
+    warm start) changes its cost by a few per cent at most (xd0 is solved continuously for the
+    speed), and the upper search ends no higher than that point; the records' continuity says so."""
+    from biped_hill.compare import speed_steps
+
+    spec = CompareSpec(speeds=(3.0, 3.05), actuations=("push-pull",), cost="work", setting=FAST, verify=False, **BUDGET)
+    done = run_compare(spec, tmp_path / "c")
+    lo, hi = done[(0, "push-pull")], done[(1, "push-pull")]
+    assert lo["found"] and hi["found"]
+    here = hi["neighbour"]["lower_optimum_here"]
+    assert here is not None and here["violation"] == 0.0, "the lower optimum is feasible at 3.05 m/s"
+    assert abs(here["cost"] - lo["cost"]) < 0.05 * lo["cost"], (
+        f"the same point: {lo['cost']} at 3.0, {here['cost']} at 3.05"
+    )
+    assert hi["cost"] <= here["cost"] * (1 + 1e-12), (
+        f"the upper search {hi['cost']} above its warm start {here['cost']}"
+    )
+    (step,) = speed_steps([lo, hi])
+    assert not step.missed_upper and not step.feasibility_changes
+    assert step.jump == (abs(hi["cost"] - lo["cost"]) > 0.25 * min(lo["cost"], hi["cost"]))
+    rows = record_rows(spec, done)
+    assert rows[1]["change_from_lower"] == step.change and rows[0]["change_from_lower"] != rows[0]["change_from_lower"]

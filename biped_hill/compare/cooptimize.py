@@ -300,6 +300,10 @@ class CompareOptimum:
     violation : float;  reasons : tuple of str
     evaluations : int;  seconds : float;  generations : int;  polish_evaluations : int
     message : str
+    warm_cost, warm_violation : float
+        The warm start (the neighbouring speed's optimum) scored at this speed: its objective and
+        violation (NaN without a warm start): a check of continuity in speed, not counted in
+        ``evaluations``.
     result : GaitResult or None (not serialized)
     """
 
@@ -319,6 +323,8 @@ class CompareOptimum:
     generations: int
     polish_evaluations: int
     message: str
+    warm_cost: float = math.nan
+    warm_violation: float = math.nan
     result: object = field(default=None, repr=False, compare=False)
 
 
@@ -388,6 +394,9 @@ def co_optimize(
                 options={"maxiter": polish, "rhobeg": 0.05},
             )
         best = problem.best()
+    evaluations = problem.evaluations
+    # the warm start itself at this speed (differential evolution's copy of it may differ by an ulp)
+    warm_point = problem.point(warm) if warm is not None and len(warm) == n else None
     values = {v.name: v.value(x) for v, x in zip(problem.vars, best.u, strict=True)}
     return CompareOptimum(
         speed=problem.speed,
@@ -401,11 +410,13 @@ def co_optimize(
         unit=best.u,
         violation=best.violation,
         reasons=best.reasons,
-        evaluations=problem.evaluations,
+        evaluations=evaluations,
         seconds=time.perf_counter() - t0,
         generations=int(de.nit),
-        polish_evaluations=problem.evaluations - global_evals,
+        polish_evaluations=evaluations - global_evals,
         message=str(de.message),
+        warm_cost=math.nan if warm_point is None else warm_point.cost,
+        warm_violation=math.nan if warm_point is None else warm_point.violation,
         result=best.result,
     )
 

@@ -30,6 +30,7 @@ from ..files import atomic_write
 from ..jsonio import to_jsonable
 from ..runfile import GaitInputs
 from .actuations import ACTUATIONS, actuation
+from .continuity import JUMP_TOLERANCE, TaskContinuity, by_task, speed_steps
 from .cooptimize import FIBRE_FRACTION, Setting, co_optimize, variables
 
 MANIFEST = "manifest.json"
@@ -144,6 +145,23 @@ def _verification(robot, result) -> dict:
     return {"level": "muscle-end", "passed": d["passed"], "lands_on_plan": d["lands_on_plan"], "check": d}
 
 
+def _neighbour(spec: CompareSpec, robot, i: int, a, opt) -> dict | None:
+    """The lower neighbouring speed's optimum scored at this speed (the warm start, when it was
+    found) and this optimum scored at the lower speed: the same gait-and-actuation point at both
+    speeds, for :func:`~biped_hill.compare.continuity.speed_steps` (None at the lowest speed)."""
+    if i == 0:
+        return None
+    out = {"speed": spec.speeds[i - 1], "lower_optimum_here": None, "here_at_lower": None}
+    if math.isfinite(opt.warm_violation):
+        out["lower_optimum_here"] = {"cost": opt.warm_cost, "violation": opt.warm_violation}
+    if opt.inputs is not None:
+        from .cooptimize import Problem
+
+        p = Problem(robot, spec.speeds[i - 1], a, spec.setting, spec.cost).point(opt.unit)
+        out["here_at_lower"] = {"cost": p.cost, "violation": p.violation}
+    return out
+
+
 def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
     """The record of one (speed, actuation): its optimum (see the module docstring)."""
     from ..speed import gait_timing, leg_length
@@ -183,6 +201,7 @@ def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
         "seconds": opt.seconds,
         "message": opt.message,
         "inputs": None if opt.inputs is None else opt.inputs.to_dict(),
+        "neighbour": _neighbour(spec, robot, i, a, opt),
     }
     r = opt.result
     if r is not None:
@@ -411,10 +430,16 @@ def _get(rec: dict, path):
     return rec
 
 
+def _continuity(spec: CompareSpec, done: dict) -> dict:
+    """(actuation, speed) -> TaskContinuity of the comparison's records."""
+    return by_task(speed_steps(ordered(spec, done)))
+
+
 def record_rows(spec: CompareSpec, done: dict) -> list[dict]:
     """One flat row per (speed, actuation): the CSV's."""
     names = _variable_names(spec)
     rows = []
+    cont = _continuity(spec, done)
     for rec in ordered(spec, done):
         row = {
             "speed": rec["speed"],
@@ -434,6 +459,10 @@ def record_rows(spec: CompareSpec, done: dict) -> list[dict]:
                 row[f"COT_{level}_{model}"] = _get(rec.get("costs") or {}, (model, level))
         ver = rec.get("verification")
         row["verified"] = "" if ver is None or ver.get("passed") is None else bool(ver["passed"])
+        c = cont.get((rec["actuation"], rec["speed"]), TaskContinuity())
+        row["change_from_lower"] = c.change_from_lower
+        row["jump_from_lower"] = c.jump_from_lower
+        row["search_missed"] = c.missed
         row["reasons"] = "; ".join(rec["reasons"])
         rows.append(row)
     return rows
@@ -483,6 +512,26 @@ def compare_dataset(spec: CompareSpec, done: dict):
             np.int8,
         ),
         {"long_name": "forward dynamics tracks the plan until contact (1 yes, 0 no, -1 not verified)"},
+    )
+    cont = _continuity(spec, done)
+
+    def continuity(name):
+        return lambda r: getattr(cont.get((r["actuation"], r["speed"]), TaskContinuity()), name)
+
+    data["change_from_lower"] = (
+        dims,
+        grid(continuity("change_from_lower")),
+        {"units": "1", "long_name": "relative change of the objective from the lower speed's optimum"},
+    )
+    data["jump_from_lower"] = (
+        dims,
+        grid(continuity("jump_from_lower"), np.int8),
+        {"long_name": f"the change from the lower speed exceeds {JUMP_TOLERANCE:g} of the smaller cost"},
+    )
+    data["search_missed"] = (
+        dims,
+        grid(continuity("missed"), np.int8),
+        {"long_name": "a neighbouring speed's optimum is feasible and cheaper at this speed"},
     )
     for n in _variable_names(spec):
         unit, what = _variable_meta(n)

@@ -69,9 +69,77 @@ def answer(rows: list[dict], band: tuple, source: str) -> str:
     )
 
 
+def continuity_summary(steps) -> str:
+    """One sentence: how many neighbouring steps jump, miss a cheaper point or change feasibility."""
+    if not steps:
+        return "With one speed there is no continuity in speed to check."
+    tol = steps[0].tolerance
+    jumps = sum(st.jump for st in steps)
+    missed = sum(st.missed_lower + st.missed_upper for st in steps)
+    changes = sum(st.feasibility_changes for st in steps)
+    return (
+        f"Between neighbouring speeds ({len(steps)} steps over the actuations): {jumps} jumps of the "
+        f"objective by more than {100 * tol:.0f} %, {missed} searches that missed a cheaper feasible point "
+        f"(a neighbour's optimum scored at their speed) and {changes} changes of feasibility "
+        "(section Continuity in speed)."
+    )
+
+
+def continuity_blocks(steps) -> list:
+    """The section "Continuity in speed": every neighbouring step of every actuation."""
+    blocks = [
+        Heading(2, "Continuity in speed"),
+        Paragraph(
+            "Each actuation's optimum at neighbouring speeds, and the same point (gait and actuation "
+            "parameters) scored at both speeds: the lower speed's optimum at the upper speed (the upper "
+            "search's warm start) and the upper speed's optimum at the lower speed. A jump is a change of "
+            "the objective by more than the tolerance of the smaller cost; where the same point costs about "
+            "the same at both speeds, a jump is the search's (its optimum moved to another region), not the "
+            "cost of running's. A missed point is a neighbour's optimum that is feasible and cheaper at this "
+            "speed than this speed's own optimum. " + continuity_summary(steps)
+        ),
+    ]
+    if steps:
+        header = (
+            "actuation",
+            "speeds [m/s]",
+            "COT lower",
+            "COT upper",
+            "change",
+            "lower optimum at upper",
+            "upper optimum at lower",
+            "finding",
+        )
+
+        def scored(x, ok):
+            return _fmt(x, ".4f") + ("" if ok or not math.isfinite(x) else " (infeasible)")
+
+        table = tuple(
+            (
+                st.actuation,
+                f"{st.lower:g} -> {st.upper:g}",
+                _fmt(st.cost_lower, ".4f"),
+                _fmt(st.cost_upper, ".4f"),
+                "-" if not math.isfinite(st.change) else f"{100 * st.change:+.1f} %",
+                scored(st.lower_optimum_at_upper, st.lower_optimum_feasible_at_upper),
+                scored(st.upper_optimum_at_lower, st.upper_optimum_feasible_at_lower),
+                st.describe(),
+            )
+            for st in steps
+        )
+        blocks.append(Table(header, table))
+    return blocks
+
+
 def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, band: tuple, source: str) -> list:
     """The report's blocks."""
-    blocks = [Heading(1, "Which actuation costs least at each running speed"), Paragraph(answer(rows, band, source))]
+    from ..compare.continuity import speed_steps
+
+    steps = speed_steps(records)
+    blocks = [
+        Heading(1, "Which actuation costs least at each running speed"),
+        Paragraph(answer(rows, band, source) + " " + continuity_summary(steps)),
+    ]
     s = spec.setting
     blocks.append(
         Paragraph(
@@ -102,6 +170,7 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
             )
         )
     blocks += [Heading(2, "Every optimum"), Table(header, tuple(table))]
+    blocks += continuity_blocks(steps)
     blocks.append(Heading(2, "Energy budgets of the optima (J per step)"))
     btab = []
     for rec in records:
