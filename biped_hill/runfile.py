@@ -162,6 +162,8 @@ def _from_reproduce(obj: dict, base: GaitInputs) -> GaitInputs:
         template=TemplateParams(**o["template"]),
         anchor=o["anchor"],
         clearance=o["clearance"],
+        leg_reference=o.get("leg_reference", "anchor"),  # absent: the paper's body (the fields' defaults)
+        torso=o.get("torso", "held"),
     )
     geometry = Geometry(o["l_ex"], math.radians(o["theta_ex_knee"]), math.radians(o["theta_ex_hip"]))
     hill = dataclasses.replace(

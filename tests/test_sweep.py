@@ -267,6 +267,49 @@ def test_optimum_params_keep_the_sweeps_anchor_and_template():
     assert again.summary.cot_fh == pytest.approx(sweep.optimum.cot_fh, rel=1e-12)
 
 
+def test_a_sweep_of_the_physical_body_plans_the_free_torso_and_scores_each_gait_as_run_gait(tmp_path):
+    """The physical body (r0 the hip's, the torso's pitch free), upright enough for the strict
+    rules: every gait of the sweep equals run_gait's, some are feasible by the strict rules, the
+    optimum's params() are that body, and a resumed checkpoint keeps it."""
+    import dataclasses
+
+    from biped_hill.params import PHYSICAL_BODY, FeasibilityRules, TemplateParams
+
+    template = dataclasses.replace(TemplateParams(), r0=0.96, theta0=0.3)
+    grid = SweepGrid.from_degrees(
+        theta_knee=(30.0, 66.0), l_ex=(0.15,), theta_ex_knee=(165.0, 175.0), theta_ex_hip=(155.0,), k2=(1e6,)
+    )
+    rules = FeasibilityRules(strict=True)
+    kw = dict(template=template, anchor="com", clearance=0.02, rules=rules, **PHYSICAL_BODY)
+    sweep = run_sweep(grid, SAMPLING, jobs=1, checkpoint=tmp_path / "part", **kw)
+    ds = sweep.dataset
+    assert json.loads(ds.attrs["body"]) == PHYSICAL_BODY
+    assert sweep.n_feasible > 0, "the strict rules accept a gait of the upright physical body"
+    for tk in (30.0, 66.0):
+        for knee in (165.0, 175.0):
+            gait = GaitParams.from_degrees(tk, template=template, anchor="com", clearance=0.02, **PHYSICAL_BODY)
+            hill = HillParams(k2=1e6)
+            r = run_gait(gait, Geometry.from_degrees(0.15, knee, 155.0), hill, SAMPLING, rules=rules)
+            row = ds.sel(theta_knee=tk, L_ex=0.15, theta_ex_knee=knee, theta_ex_hip=155.0, k2=1e6).squeeze()
+            assert r.plan.pitch is not None, "the free torso's pitch is planned"
+            for name, value in (("COT_F", r.summary.cot_f), ("COT_Fh", r.summary.cot_fh)):
+                assert float(row[name]) == pytest.approx(value, rel=1e-12), f"{name} at {tk} deg, knee {knee} deg"
+            assert bool(row["feasible"]) == r.summary.feasible, f"feasible at {tk} deg, knee {knee} deg"
+    gait, geometry, hill = sweep.optimum.params()
+    assert (gait.leg_reference, gait.torso) == (PHYSICAL_BODY["leg_reference"], PHYSICAL_BODY["torso"])
+    assert run_gait(gait, geometry, hill, SAMPLING, rules=rules).summary.cot_fh == pytest.approx(
+        sweep.optimum.cot_fh, rel=1e-12
+    )
+    assert sweep.optimum.to_dict()["torso"] == "free"
+    from biped_hill.sweep.checkpoint import sweep_from_manifest
+
+    recorded = sweep_from_manifest(tmp_path / "part")
+    assert (recorded["leg_reference"], recorded["torso"]) == ("hip", "free"), "the checkpoint keeps the body"
+    held = run_sweep(grid, SAMPLING, jobs=1, template=template, anchor="com", clearance=0.02, rules=rules)
+    assert "body" not in held.dataset.attrs, "the paper's body adds no attribute"
+    assert held.n_feasible == 0 and held.optimum is None, "a held torso needs an external torque: strict refuses it"
+
+
 def test_importing_the_sweep_package_loads_neither_pinocchio_nor_scipy_nor_xarray():
     """The grid, the tables and the readers are importable without the gait pipeline; running
     a sweep imports what it needs when it needs it."""

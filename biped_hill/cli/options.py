@@ -330,7 +330,8 @@ def _add_physical_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help=f"preset: --anchor {PHYSICAL['anchor']} --clearance {PHYSICAL['clearance']:g} --strict "
         f"(and --slack {PHYSICAL_SLACK} where the command takes it; a given --clearance or --slack is kept; "
-        "for one gait also --leg-reference hip, and --torso free where the command runs it)",
+        "for gait, optimize and sweep also --leg-reference hip and --torso free, for verify and replay "
+        "--leg-reference hip; reproduce's sweeps plan the paper's body)",
     )
 
 

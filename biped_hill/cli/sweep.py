@@ -17,7 +17,10 @@ from .options import (
     _add_arrangement_options,
     _add_cost_options,
     _add_grid_options,
+    _add_leg_reference_option,
+    _add_torso_option,
     _add_urdf_option,
+    _body_inputs,
     _check_speed,
     _cost_inputs,
     _grid_from,
@@ -52,10 +55,12 @@ SWEEP_DEFINING = (
     "cost_level",
     "costs",
     "speed",
+    "leg_reference",
+    "torso",
 )
 
 
-def _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed=None, **costs) -> dict:
+def _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed=None, body=None, **costs) -> dict:
     """Each sweep-defining option's value (and the model's), to compare a resumed sweep's with."""
     return {
         **{attr: grid.to_dict().get(field_name) for _, attr, field_name, _, _ in GRID_OPTIONS},  # as given: deg
@@ -75,6 +80,7 @@ def _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed=None,
         "physical": (anchor, clearance, rules),
         "urdf": urdf,
         "speed": speed,
+        **(body or {"leg_reference": "anchor", "torso": "held"}),
         **costs,
     }
 
@@ -117,7 +123,8 @@ def _check_resume_options(args, recorded: dict) -> None:
         "costs": tuple(recorded.get("costs", ())),
     }
     speed = getattr(args, "speed", None)
-    asked = _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed, **asked_costs)
+    body = _body_inputs(args) if hasattr(args, "leg_reference") else None  # reproduce plans the paper's body
+    asked = _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed, body, **asked_costs)
     had = _defining_values(
         recorded["grid"],
         recorded["sampling"],
@@ -126,6 +133,7 @@ def _check_resume_options(args, recorded: dict) -> None:
         recorded.get("rules") or FeasibilityRules(),
         recorded["urdf"],
         recorded.get("speed"),
+        {"leg_reference": recorded.get("leg_reference", "anchor"), "torso": recorded.get("torso", "held")},
         **had_costs,
     )
     for dest in sorted(given):
@@ -237,6 +245,7 @@ def _start(args):
         clearance=clearance,
         rules=rules,
         speed=speed,
+        **_body_inputs(args),
         **costs,
     )
     return out, result
@@ -294,6 +303,9 @@ def _cmd_sweep(args) -> int:
 def add_options(p) -> None:
     """The options of ``biped-hill sweep``."""
     _add_grid_options(p)
+    body = p.add_argument_group("body (default: the paper's; --physical: the upright posture and the free torso)")
+    _add_leg_reference_option(body)
+    _add_torso_option(body, True)
     _add_arrangement_options(p)
     _add_urdf_option(p)
     _add_cost_options(p, "whose least cost among feasible gaits is the optimum")

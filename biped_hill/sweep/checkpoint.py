@@ -48,7 +48,18 @@ def urdf_sha256(urdf) -> str | None:
 
 
 def _manifest(
-    grid, sampling, template, urdf, chunk, anchor, clearance=None, rules=None, costs=(), objective=None, speed=None
+    grid,
+    sampling,
+    template,
+    urdf,
+    chunk,
+    anchor,
+    clearance=None,
+    rules=None,
+    costs=(),
+    objective=None,
+    speed=None,
+    body=(),
 ) -> dict:
     out = {
         "biped_hill_version": __version__,
@@ -72,6 +83,8 @@ def _manifest(
         out["cost"], out["cost_level"] = objective
     if speed is not None:  # the template is the one given; each plan point's xd0 is solved for it
         out["speed"] = speed
+    if body:  # the body's non-default fields (leg_reference, torso)
+        out["body"] = dict(body)
     return out
 
 
@@ -227,6 +240,7 @@ def sweep_from_manifest(folder) -> dict:
             cost=m.get("cost", "work"),
             cost_level=m.get("cost_level", "contractile"),
             speed=m.get("speed"),
+            **m.get("body", {}),
         )
     except (TypeError, ValueError) as exc:
         raise _damaged(mpath, error_line(exc)) from None
@@ -282,6 +296,8 @@ def task_identity(task: _Task) -> str:
         "rules": asdict(task.rules),
         "costs": [list(c) for c in task.costs],
     }
+    if task.body:  # only when set: the paper's body keeps its task identities
+        settings["body"] = dict(task.body)
     digest = hashlib.sha256(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()
     return json.dumps({"task": task.name, "k": task.k, "g0": task.g0, "g1": task.g1, "settings": digest})
 

@@ -377,11 +377,19 @@ class Optimum(_OptimumAxes):
     cost: float | None = None  # its COT at the optimum (None for the default, cot_fh)
     slack: str = field(default="role", metadata={OMIT_DEFAULT: True})  # the sweep's slack rule
     tendon_strain: float = field(default=0.03, metadata={OMIT_DEFAULT: True})
+    leg_reference: str = field(default="anchor", metadata={OMIT_DEFAULT: True})  # the sweep's body
+    torso: str = field(default="held", metadata={OMIT_DEFAULT: True})
 
     def params(self) -> tuple[GaitParams, Geometry, HillParams]:
-        """The gait (with the sweep's anchor, template and clearance), geometry and muscle of the optimum."""
+        """The gait (with the sweep's anchor, template, clearance and body), geometry and muscle of the optimum."""
         point = {a.name: getattr(self, a.name) for a in space.AXES if a.swept}
-        gait = GaitParams(template=self.template, anchor=self.anchor, clearance=self.clearance)
+        gait = GaitParams(
+            template=self.template,
+            anchor=self.anchor,
+            clearance=self.clearance,
+            leg_reference=self.leg_reference,
+            torso=self.torso,
+        )
         hill = HillParams(convention=self.hill_convention, slack=self.slack, tendon_strain=self.tendon_strain)
         return space.apply(point, gait, Geometry(), hill)
 
@@ -531,6 +539,7 @@ def find_optimum(ds, grid: SweepGrid | None = None, objective=None) -> Optimum |
         objective=None if default else tuple(objective),
         cost=None if default else float(ds[name].values[idx]),
         **rule,
+        **(json.loads(ds.attrs["body"]) if "body" in ds.attrs else {}),
     )
 
 

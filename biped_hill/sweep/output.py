@@ -50,6 +50,7 @@ def _attrs(
     objective=None,
     collapsed=None,
     speed=None,
+    body=(),
 ) -> dict:
     """The Dataset's attributes; ``costs`` (the (model, level) pairs computed) and a non-default
     ``objective`` (model, level) add ``costs`` and change ``optimum_rule`` (the default's stay as they were);
@@ -63,6 +64,8 @@ def _attrs(
         extra["collapsed"] = dumps(collapsed)
     if speed is not None:
         extra["speed"] = float(speed)
+    if body:  # the body's non-default GaitParams fields (leg_reference, torso)
+        extra["body"] = dumps(dict(body))
     out = {
         "title": "biped_hill parameter sweep",
         "biped_hill_version": __version__,
@@ -213,8 +216,8 @@ def metadata(ds) -> dict:
     and in the JSON sidecar of the CSV (as JSON objects).
     """
     keys = ("biped_hill_version", "anchor", "hill_convention", "clearance", "rules", "grid", "sampling", "template")
-    meta = {k: ds.attrs[k] for k in (*keys, "urdf", "collapsed") if k in ds.attrs}
-    for k in ("clearance", "rules", "grid", "sampling", "template", "collapsed"):
+    meta = {k: ds.attrs[k] for k in (*keys, "urdf", "collapsed", "body") if k in ds.attrs}
+    for k in ("clearance", "rules", "grid", "sampling", "template", "collapsed", "body"):
         if k in meta:
             meta[k] = json.loads(meta[k])
     return meta

@@ -17,7 +17,7 @@ from .checkpoint import MANIFEST, _manifest, kept_gaits, open_checkpoint, sweep_
 from .engine import _Stopped, execute, worker_count
 from .grid import SweepGrid, SweepResult, find_optimum
 from .output import _assemble, _attrs
-from .tasks import DEFAULT_CHUNK, _planned, _robot, _tasks
+from .tasks import DEFAULT_CHUNK, _planned, _robot, _tasks, body_of
 
 
 def _check_counts(jobs, chunk) -> None:
@@ -44,6 +44,8 @@ def run_sweep(
     cost: str = "work",
     cost_level: str = "contractile",
     speed: float | None = None,
+    leg_reference: str = "anchor",
+    torso: str = "held",
 ) -> SweepResult:
     """Run a sweep.
 
@@ -92,6 +94,11 @@ def run_sweep(
         template point of the swept template axes (zd0, r0, theta0) solves its own xd0, recorded
         per plan point as ``touchdown_xd0``; the ``template`` attribute is the solved one and the
         ``speed`` attribute the speed. None (the default): xd0 as given.
+    leg_reference, torso : str
+        The body of every plan (see GaitParams): what r0 and theta0 measure ("anchor", the
+        default, or "hip") and the torso held level (the default) or its pitch free (planned once
+        per theta_knee, so a grid of geometries and muscles costs no more plans). Recorded, when
+        not the defaults, in the checkpoint, the Dataset's ``body`` attribute and the optimum.
 
     A gait that raises is recorded in the ``error`` variable with its message, and the
     sweep goes on; ``n_failed`` counts them.
@@ -112,7 +119,8 @@ def run_sweep(
     sampling = sampling or Sampling()
     template = template or TemplateParams()
     _check_counts(jobs, chunk)
-    GaitParams(anchor=anchor, clearance=clearance)  # validates them
+    GaitParams(anchor=anchor, clearance=clearance, leg_reference=leg_reference, torso=torso)  # validates them
+    body = body_of(leg_reference, torso)
     rules = rules or FeasibilityRules()
     objective = (cost_model(cost).name, check_level(cost_level))
     costs = tuple(cost_model(c).name for c in costs)
@@ -122,19 +130,19 @@ def run_sweep(
         urdf = str(Path(urdf).absolute())
     given = template  # the manifest's: a resumed sweep solves its speed again, bit for bit
     if speed is not None:
-        template = _template_at_speed(speed, grid, template, sampling, urdf, anchor, clearance)
+        template = _template_at_speed(speed, grid, template, sampling, urdf, anchor, clearance, body)
     solved = _shared_template(template, sampling, urdf)
     given_grid = grid  # the checkpoint records the grid as given: a resume collapses it again
     grid, collapsed = grid.collapsed(inert_geometry_fields(grid.arrangement, _robot(urdf)))
-    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules, pairs, speed)
+    tasks = _tasks(grid, sampling, template, urdf, chunk, anchor, solved, clearance, rules, pairs, speed, body)
     # before the checkpoint is written: too much memory, or nothing that can be planned
     per_process = _check_memory(tasks, sampling, grid, jobs, scheduler)
-    _check_plannable(grid, sampling, template, urdf, anchor, solved, clearance)
+    _check_plannable(grid, sampling, template, urdf, anchor, solved, clearance, body)
     folder = None if checkpoint is None else Path(checkpoint)
     done = []
     if folder is not None:
         manifest = _manifest(
-            given_grid, sampling, given, urdf, chunk, anchor, clearance, rules, costs, objective, speed
+            given_grid, sampling, given, urdf, chunk, anchor, clearance, rules, costs, objective, speed, body
         )
         done = open_checkpoint(folder, manifest, tasks)
     remaining = [t for t in tasks if not any(t is d for d, _ in done)]
@@ -142,7 +150,18 @@ def run_sweep(
     results = done + _execute_tasks(grid, tasks, done, remaining, workers, folder, scheduler, progress, anchor)
     results.sort(key=lambda r: (r[0].k, r[0].g0))
     attrs = _attrs(
-        grid, sampling, template, urdf, anchor, clearance, rules, pairs, objective, collapsed=collapsed, speed=speed
+        grid,
+        sampling,
+        template,
+        urdf,
+        anchor,
+        clearance,
+        rules,
+        pairs,
+        objective,
+        collapsed=collapsed,
+        speed=speed,
+        body=body,
     )
     ds = _assemble(grid, results, attrs, urdf)
     return SweepResult(
@@ -169,7 +188,7 @@ def _check_memory(tasks, sampling: Sampling, grid: SweepGrid, jobs, scheduler) -
     return per_process
 
 
-def _check_plannable(grid: SweepGrid, sampling, template, urdf, anchor, solved, clearance) -> None:
+def _check_plannable(grid: SweepGrid, sampling, template, urdf, anchor, solved, clearance, body=()) -> None:
     """Refuse (the plan's own error, one line) a sweep none of whose gaits can be planned, as
     ``gait`` refuses one of them, instead of failing every gait.
 
@@ -182,7 +201,7 @@ def _check_plannable(grid: SweepGrid, sampling, template, urdf, anchor, solved, 
     first = None
     for theta_knee in grid.theta_knee:
         try:
-            _planned(theta_knee, sampling, template, urdf, anchor, solved, clearance)
+            _planned(theta_knee, sampling, template, urdf, anchor, solved, clearance, body)
             return
         except BipedHillError as exc:
             first = first or exc
@@ -193,14 +212,14 @@ def _check_plannable(grid: SweepGrid, sampling, template, urdf, anchor, solved, 
     raise PlanError(f"{first} (at {where}: no gait of the sweep can be planned)") from None
 
 
-def _template_at_speed(speed, grid: SweepGrid, template, sampling, urdf, anchor, clearance) -> TemplateParams:
+def _template_at_speed(speed, grid: SweepGrid, template, sampling, urdf, anchor, clearance, body=()) -> TemplateParams:
     """The sweep's template with the xd0 of the running ``speed`` (ParameterError in one line when
     unreachable, or when the grid sweeps xd0 itself)."""
     from ..speed import at_speed
 
     if grid.xd0 is not None:
         raise ParameterError("speed", speed, "sets xd0: it cannot be combined with an xd0 axis")
-    gait = GaitParams(template=template, anchor=anchor, clearance=clearance)
+    gait = GaitParams(template=template, anchor=anchor, clearance=clearance, **dict(body))
     return at_speed(speed, robot=_robot(urdf), params=gait, sampling=sampling).template
 
 

@@ -74,13 +74,25 @@ def _robot(urdf):
     return CACHE.robot(urdf)
 
 
-def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None):
+def body_of(leg_reference: str = "anchor", torso: str = "held") -> tuple:
+    """The sweep's body as its record: the (field, value) pairs of GaitParams' ``leg_reference``
+    and ``torso`` that are not their defaults (empty for the paper's body, so that its records
+    stay as they were)."""
+    defaults = GaitParams()
+    return tuple(
+        (name, value)
+        for name, value in (("leg_reference", leg_reference), ("torso", torso))
+        if value != getattr(defaults, name)
+    )
+
+
+def _planned(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None, body=()):
     """The plan of one theta_knee (rad) and template (remembered under both); ``solved`` is the
-    sweep's shared template, used only when it is ``template``'s."""
-    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor, clearance)
+    sweep's shared template, used only when it is ``template``'s; ``body`` is :func:`body_of`'s."""
+    key = (theta_knee, sampling, template, None if urdf is None else str(urdf), anchor, clearance, body)
 
     def make():
-        gait = GaitParams(theta_knee=theta_knee, template=template, anchor=anchor, clearance=clearance)
+        gait = GaitParams(theta_knee=theta_knee, template=template, anchor=anchor, clearance=clearance, **dict(body))
         return plan_gait(robot=_robot(urdf), gait=gait, sampling=sampling, template=solved)
 
     return CACHE.plan(key, make)
@@ -101,6 +113,7 @@ class _Task:
     rules: FeasibilityRules = field(default_factory=FeasibilityRules)
     costs: tuple = ()  # (model, level) pairs to add as COT_<level>_<model> (biped_hill.costs.cost_pairs)
     speed: float | None = None  # a running speed, m/s: each template point's xd0 solved for it
+    body: tuple = ()  # the body's non-default GaitParams fields (body_of)
 
     @property
     def name(self) -> str:
@@ -222,7 +235,9 @@ def _run_task(task: _Task) -> dict:
         if task.speed is not None and template != task.template:  # its own xd0 for the speed
             template = _at_speed(robot, task, template)
         solved = task.solved if template == task.template else None  # a template point solves its own
-        planned = _planned(point["theta_knee"], task.sampling, template, task.urdf, task.anchor, solved, task.clearance)
+        planned = _planned(
+            point["theta_knee"], task.sampling, template, task.urdf, task.anchor, solved, task.clearance, task.body
+        )
     except Exception as exc:  # recorded for every gait of the task; the sweep goes on
         out["error"][:] = error_line(exc)
         out["environment"] = isinstance(exc, ENVIRONMENT_ERRORS)
@@ -242,16 +257,27 @@ def _at_speed(robot, task: _Task, template: TemplateParams) -> TemplateParams:
     its other fields fixed (:func:`biped_hill.speed.at_speed`; ParameterError when unreachable)."""
     from ..speed import at_speed
 
-    gait = GaitParams(template=template, anchor=task.anchor, clearance=task.clearance)
+    gait = GaitParams(template=template, anchor=task.anchor, clearance=task.clearance, **dict(task.body))
     return at_speed(task.speed, robot=robot, params=gait, sampling=task.sampling).template
 
 
 def _tasks(
-    grid, sampling, template, urdf, chunk, anchor, solved=None, clearance=None, rules=None, costs=(), speed=None
+    grid,
+    sampling,
+    template,
+    urdf,
+    chunk,
+    anchor,
+    solved=None,
+    clearance=None,
+    rules=None,
+    costs=(),
+    speed=None,
+    body=(),
 ) -> list[_Task]:
     n_geo = len(grid.l_ex) * len(grid.theta_ex_knee) * len(grid.theta_ex_hip)
     rules = rules or FeasibilityRules()
-    common = (grid, sampling, template, urdf, anchor, solved, clearance, rules, costs, speed)
+    common = (grid, sampling, template, urdf, anchor, solved, clearance, rules, costs, speed, body)
     return [
         _Task(k, g0, min(g0 + chunk, n_geo), *common)
         for k in range(len(grid.plan_points()))
