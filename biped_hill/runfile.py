@@ -166,8 +166,16 @@ def _from_reproduce(obj: dict, base: GaitInputs) -> GaitInputs:
         torso=o.get("torso", "held"),
     )
     geometry = Geometry(o["l_ex"], math.radians(o["theta_ex_knee"]), math.radians(o["theta_ex_hip"]))
+    defaults = HillParams()  # the sweep records its slack rule only when it is not the default
     hill = dataclasses.replace(
-        base.hill, k1=o["k1"], k2=o["k2"], c1=o["c1"], x_a0=o["x_a0"], convention=o["hill_convention"]
+        base.hill,
+        k1=o["k1"],
+        k2=o["k2"],
+        c1=o["c1"],
+        x_a0=o["x_a0"],
+        convention=o["hill_convention"],
+        slack=o.get("slack", defaults.slack),
+        tendon_strain=o.get("tendon_strain", defaults.tendon_strain),
     )
     return dataclasses.replace(
         base, gait=gait, geometry=geometry, hill=hill, arrangement=o["arrangement"], sharing=o["sharing"]

@@ -345,3 +345,26 @@ def test_scores_of_shuffled_geometries_with_shared_muscle_placements_equal_each_
         got = (scores.cot_f[g], scores.cot_fh[g], scores.f_max[g], tuple(scores.peak_fh[g]), scores.feasible[g])
         want = (s.cot_f, s.cot_fh, s.f_max, tuple(s.peak_fh), s.feasible)
         assert got == want, f"geometry {g} (L_ex {l_ex[g]}, {np.degrees(knee[g]):.0f}, {np.degrees(hip[g]):.0f})"
+
+
+def test_the_sweep_command_runs_the_physical_body_and_gait_params_reruns_its_optimum(tmp_path, capsys):
+    """sweep --physical plans the upright posture and the free torso; gait --params of its --json
+    optimum (with the same rules) gives the optimum's COT_Fh; a free torso with the hip anchor is
+    refused in one line."""
+    from biped_hill.cli import main
+
+    grid = ["--theta-knee", "30", "--l-ex", "0.15", "--theta-ex-knee", "175", "--theta-ex-hip", "155", "--k2", "1e6"]
+    argv = ["sweep", "--physical", "--r0", "0.96", "--theta0", "17.19", *grid, "--samples", "100", "--json"]
+    assert main([*argv, "--out", str(tmp_path / "s")]) == 0
+    out = json.loads(capsys.readouterr().out)
+    opt = out["optimum"]
+    assert opt is not None and (opt["leg_reference"], opt["torso"]) == ("hip", "free"), opt
+    path = tmp_path / "optimum.json"
+    path.write_text(json.dumps(out))
+    assert main(["gait", "--params", str(path), "--physical", "--samples", "100", "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["cot_fh"] == pytest.approx(opt["cot_fh"], rel=1e-12) and again["feasible"]
+    assert again["torso_mode"] == "free"
+    assert main(["sweep", "--torso", "free", *grid, "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "torso" in err[0], err
