@@ -48,10 +48,11 @@ def _spec(args):
             },
         )
         setting = replace(setting, rules=rules)
-    speeds = [v for chunk in args.speeds for v in chunk]
+    defaults = CompareSpec()
+    speeds = defaults.speeds if args.speeds is None else tuple(v for chunk in args.speeds for v in chunk)
     return CompareSpec(
-        speeds=tuple(speeds),
-        actuations=tuple(args.actuations),
+        speeds=speeds,
+        actuations=defaults.actuations if args.actuations is None else tuple(args.actuations),
         cost=args.cost,
         setting=setting,
         seed=args.seed,
@@ -172,11 +173,12 @@ def add_options(p: argparse.ArgumentParser) -> None:
     from ..costs import COST_MODELS
 
     d = CompareSpec()
+    rules = d.setting.rules  # the strict rules' defaults, as the comparison uses them
     p.add_argument(
         "--speeds",
         nargs="+",
         type=_speeds,
-        default=[list(d.speeds)],
+        default=None,  # None: CompareSpec's (2:5:7), shown in its own words
         metavar="M/S",
         help="average running speeds, values or START:STOP:NUM (default: 2:5:7)",
     )
@@ -185,7 +187,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
         "--actuations",
         nargs="+",
         choices=list(ACTUATIONS),
-        default=list(d.actuations),
+        default=None,  # None: every actuation
         metavar="NAME",
         help=f"actuations to compare (default: all: {', '.join(ACTUATIONS)})",
     )
@@ -197,21 +199,24 @@ def add_options(p: argparse.ArgumentParser) -> None:
     )
     r = p.add_argument_group("rules (default: the physical preset: COM anchor, 2 cm clearance, strict rules)")
     r.add_argument("--physical", action="store_true", help="the physical preset (the default; accepted for clarity)")
-    r.add_argument("--mu", type=float, default=None, help="friction coefficient of the strict rules (default 1)")
-    r.add_argument("--max-strain", type=float, default=None, help="largest tendon strain (default 0.1)")
-    r.add_argument("--max-fibre-strain", type=float, default=None, help="largest fibre strain (default 0.5)")
+    r.add_argument(
+        "--mu", type=float, default=None, help=f"friction coefficient of the strict rules (default {rules.mu:g})"
+    )
+    r.add_argument(
+        "--max-strain", type=float, default=None, help=f"largest tendon strain (default {rules.max_strain:g})"
+    )
+    r.add_argument(
+        "--max-fibre-strain",
+        type=float,
+        default=None,
+        help=f"largest fibre strain (default {rules.max_fibre_strain:g})",
+    )
     s = p.add_argument_group("search (seeded, deterministic)")
-    s.add_argument("--seed", type=int, default=d.seed, help=f"seed of the global stage (default {d.seed})")
-    s.add_argument(
-        "--maxiter", type=int, default=d.maxiter, help=f"generations of differential evolution (default {d.maxiter})"
-    )
-    s.add_argument("--popsize", type=int, default=d.popsize, help=f"population per variable (default {d.popsize})")
-    s.add_argument(
-        "--polish", type=int, default=d.polish, help=f"evaluations of the COBYLA polish (default {d.polish})"
-    )
-    s.add_argument(
-        "--samples", type=int, default=DEFAULT_SAMPLES, help=f"samples per phase (default {DEFAULT_SAMPLES})"
-    )
+    s.add_argument("--seed", type=int, default=d.seed, help="seed of the global stage")
+    s.add_argument("--maxiter", type=int, default=d.maxiter, help="generations of differential evolution")
+    s.add_argument("--popsize", type=int, default=d.popsize, help="population per variable")
+    s.add_argument("--polish", type=int, default=d.polish, help="evaluations of the COBYLA polish")
+    s.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, help="samples per phase")
     s.add_argument("--no-verify", action="store_true", help="do not verify each optimum by forward dynamics")
     e = p.add_argument_group("engine")
     e.add_argument("--jobs", type=int, default=None, help="worker processes (default 1)")
