@@ -74,6 +74,22 @@ def test_judged_verdict_keeps_only_the_rules_of_the_actuation(robot):
     assert not bool(judged(r.verdict, ACTUATIONS["hill"]).feasible), "the Hill muscles keep the strain rules"
 
 
+def test_the_search_starts_from_a_gait_every_actuation_can_run(robot):
+    """Without a warm start the first candidate is the upright touch-down with the bare force
+    actuator in series with a stiff tendon (START): feasible by each actuation's verdict at 3 m/s,
+    so a small search has a feasible point to improve on."""
+    from biped_hill.compare.cooptimize import START
+
+    for name in ACTUATIONS:
+        problem = Problem(robot, 3.0, name, FAST)
+        p = problem.point(problem.start())
+        assert p.feasible, f"{name}: the start is infeasible: {p.reasons}"
+        values = {v.name: v.value(u) for v, u in zip(problem.vars, p.u, strict=True)}
+        for k, want in START.items():
+            if k in values:
+                assert math.isclose(values[k], want, rel_tol=1e-12, abs_tol=1e-12), f"{name}: start {k} {values[k]}"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(ACTUATIONS))
 def test_every_optimum_is_feasible_by_the_verdict_or_none_found(robot, name):

@@ -48,6 +48,16 @@ FIBRE_FRACTION_BOUNDS = (0.1, 0.9)
 # r0 as the hip's distance from the toe at touch-down, m: from a crouched touch-down (knee flexed
 # 74 deg) to a nearly straight leg (28 deg; the legs reach 2 l = 1 m)
 HIP_R0_BOUNDS = (0.80, 0.97)
+# The search's first candidate (without a warm start): an upright touch-down (r0 the top of
+# HIP_R0_BOUNDS, theta0 0.25 rad, for the hip-referenced body: its stance knee stays within the
+# strict rules' 60 deg at 2-5 m/s) and, for the Hill actuations, the bare force actuator in
+# series with a stiff tendon: k1 = c1 = 0 makes F_h = T, which a tension-only element never
+# pushes; k2 = 1e7 N/m keeps the tendon strain T / (k2 x_b0) near 1e-3; x_a0 0.8 of each
+# muscle's length keeps its fibre strain within 0.5. Every actuation's start is feasible by the
+# strict rules at 3 m/s (a test), the Hill muscles' also at 2 and 5 m/s (measured); Table 1's
+# muscles on the template's crouched default (knee 70 deg at touch-down) were feasible nowhere.
+START = {"r0": 0.97, "theta0": 0.25, "k1": 0.0, "c1": 0.0, "k2": 1.0e7, FIBRE_FRACTION: 0.8}
+START_UPRIGHT = ("r0", "theta0")  # START's values for the hip-referenced body only
 UNPLANNED = 1.0e3  # the violation of a point whose gait cannot be planned (no template at the speed)
 DEFAULT_SAMPLES = 100  # samples per phase of a co-optimization (the default gait's 400 cost 4x)
 
@@ -268,14 +278,19 @@ class Problem:
         return min(pts, key=lambda p: (p.violation, p.cost if math.isfinite(p.cost) else math.inf, p.u))
 
     def start(self) -> tuple:
-        """The unit-cube point of the setting's own gait and Hill parameters (the template's
-        defaults, the paper's knee and geometry), as a first candidate."""
+        """The first candidate without a warm start, in the unit cube: the setting's own gait
+        (the template's other fields, the paper's knee and geometry) with :data:`START`'s values
+        (the upright touch-down only where r0 is the hip's)."""
         s = self.setting
         geometry = GaitInputs().geometry
-        return tuple(
-            v.unit(0.5) if v.name == FIBRE_FRACTION else v.unit(_space.axis(v.name).of(s.gait, geometry, s.hill))
-            for v in self.vars
-        )
+        upright = s.gait.leg_reference == "hip"
+        out = []
+        for v in self.vars:
+            if v.name in START and (upright or v.name not in START_UPRIGHT):
+                out.append(v.unit(START[v.name]))
+            else:
+                out.append(v.unit(_space.axis(v.name).of(s.gait, geometry, s.hill)))
+        return tuple(out)
 
 
 @dataclass(frozen=True, kw_only=True)
