@@ -247,17 +247,14 @@ def _solve_rates(config, free: FreeModel, p: np.ndarray, h_target: float):
 def _stance_config(robot: Robot, free: FreeModel, plan: Plan):
     template, params, t = plan.template, plan.params, plan.stance.t
     extra = None if plan.added_flexion is None else jets.Jet(plan.added_flexion)
-
-    solved = {}  # the hip at each pitch already met (the probes of one pass share their values)
-    jacobians: dict = {}  # ... and dc/dE there
+    memo: dict = {}  # what the hip solves met, order by order (the probes of one pass share orders)
+    last = [None]  # the last hip solved: Newton's start for the next pitch
 
     def config(pjet: jets.Jet) -> jets.Jet:
-        key = pjet.value.tobytes()
-        start = solved.get(key, solved.get("last"))
         x, z = com_anchored_hip(
-            robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=start, jacobians=jacobians
+            robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=last[0], memo=memo
         )
-        solved[key] = solved["last"] = np.stack([x.value, z.value], -1)
+        last[0] = np.stack([x.value, z.value], -1)
         return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, None, extra), pjet)
 
     return config

@@ -72,9 +72,10 @@ def com_anchored_hip(
     extra=None,
     shift=None,
     start=None,
-    jacobians: dict | None = None,
+    memo: dict | None = None,
 ):
-    """The hip (x, z) jets, order 3, that put the multibody COM on the template path.
+    """The hip (x, z) jets that put the multibody COM on the template path (order 3, or the
+    order of ``shift``).
 
     The COM is c(E) = E + offset(legs(E)), the legs following from the hip by the stance
     rules. The value solves c(E) = p(t) by Newton's method with the exact 2x2 Jacobian
@@ -82,16 +83,19 @@ def com_anchored_hip(
     order by order: the k-th derivative of c(E(t)) is J E^(k) plus terms of the lower
     derivatives only, so E^(k) = J^-1 (p^(k) - [c^(k) with E^(k) = 0]). ``extra`` (an order-3
     time jet or None) is the swing knee's added flexion; it does not depend on the hip.
-    ``shift`` (two order-3 time jets or None): what the legs' centre of mass must leave out of
-    the path, the offset a pitching torso adds to the centre of mass (:mod:`biped_hill.pitch`);
-    ``start`` (n, 2) or None: Newton's first guess of the hip (a solution of a nearby path).
-    ``jacobians`` (a dict the caller keeps, or None): dc/dE at the hips already solved, reused
-    when Newton ends where a previous call did (the same path values, other derivatives).
+    ``shift`` (two time jets of order <= 3, or None): what the legs' centre of mass must leave
+    out of the path, the offset a pitching torso adds to the centre of mass
+    (:mod:`biped_hill.pitch`); the hip comes to its order. ``start`` (n, 2) or None: Newton's
+    first guess of the hip (a solution of a nearby path). ``memo`` (a dict the caller keeps, or
+    None): what earlier calls solved, order by order, keyed by the path's derivatives up to that
+    order (E^(k) depends on no others): the hip with dc/dE there (order 0) and each E^(k); a
+    call on a path already met to some order takes those orders from it.
     """
     chain = robot.chain
     px, pz = template.stance_state(t)
     if shift is not None:
         px, pz = px - shift[0], pz - shift[1]
+    memo = {} if memo is None else memo
 
     def com(ex: jets.Jet, ez: jets.Jet, time_jet: bool = False):
         if extra is None:
@@ -108,14 +112,39 @@ def com_anchored_hip(
         cx_z, cz_z = com(jets.Jet([ex0, zero]), jets.Jet([ez0, one]))
         return np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
 
+    def key(k: int) -> bytes:  # the path's derivatives up to order k
+        return np.stack([px.d[: k + 1], pz.d[: k + 1]]).tobytes()
+
     target = np.stack([px.value, pz.value], axis=-1)
-    # start: shift by the COM offset of the legs with the hip on the path (drawn within the legs'
-    # reach: with the hip as the leg's reference the COM's path can lie beyond it)
-    reach = np.linalg.norm(target, axis=-1, keepdims=True) / (START_REACH * 2.0 * robot.link_length)
-    guess = target / np.maximum(reach, 1.0)
-    cx, cz = com(jets.Jet([guess[:, 0]]), jets.Jet([guess[:, 1]]))
-    e = target - (np.stack([cx.value, cz.value], -1) - guess)
-    if start is not None:
+    solved = memo.get(key(0))
+    if solved is None:
+        solved = _newton_hip(robot, target, start, com, jacobian)
+        memo[key(0)] = solved
+    e, jac = solved
+    dx, dz = [e[:, 0]], [e[:, 1]]
+    for k in range(1, px.order + 1):
+        step = memo.get(key(k))
+        if step is None:
+            zero = np.zeros_like(e[:, 0])
+            cx, cz = com(jets.Jet(dx + [zero]), jets.Jet(dz + [zero]), time_jet=True)
+            rhs = np.stack([px.d[k] - cx.d[k], pz.d[k] - cz.d[k]], -1)
+            step = memo[key(k)] = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        dx.append(step[:, 0])
+        dz.append(step[:, 1])
+    return jets.Jet(dx), jets.Jet(dz)
+
+
+def _newton_hip(robot: Robot, target: np.ndarray, start, com, jacobian) -> tuple[np.ndarray, np.ndarray]:
+    """The hip (n, 2) whose COM ``com`` puts at ``target`` (n, 2) by Newton's method from
+    ``start`` (or, when None, the target shifted by the legs' COM offset), and dc/dE there."""
+    if start is None:
+        # shift by the COM offset of the legs with the hip on the path (drawn within the legs'
+        # reach: with the hip as the leg's reference the COM's path can lie beyond it)
+        reach = np.linalg.norm(target, axis=-1, keepdims=True) / (START_REACH * 2.0 * robot.link_length)
+        guess = target / np.maximum(reach, 1.0)
+        cx, cz = com(jets.Jet([guess[:, 0]]), jets.Jet([guess[:, 1]]))
+        e = target - (np.stack([cx.value, cz.value], -1) - guess)
+    else:
         e = np.array(start, dtype=float)
     for _ in range(NEWTON_MAX):
         cx, cz = com(jets.Jet([e[:, 0]]), jets.Jet([e[:, 1]]))
@@ -127,21 +156,7 @@ def com_anchored_hip(
         raise PlanError(
             f"COM-anchored stance: Newton's method did not converge (residual {np.max(np.abs(residual)):.3g} m)"
         )
-    key = e.tobytes()
-    jac = None if jacobians is None else jacobians.get(key)
-    if jac is None:
-        jac = jacobian(e[:, 0], e[:, 1])
-        if jacobians is not None:
-            jacobians[key] = jac
-    dx, dz = [e[:, 0]], [e[:, 1]]
-    for k in range(1, 4):
-        zero = np.zeros_like(e[:, 0])
-        cx, cz = com(jets.Jet(dx + [zero]), jets.Jet(dz + [zero]), time_jet=True)
-        rhs = np.stack([px.d[k] - cx.d[k], pz.d[k] - cz.d[k]], -1)
-        step = np.linalg.solve(jac, rhs[..., None])[..., 0]
-        dx.append(step[:, 0])
-        dz.append(step[:, 1])
-    return jets.Jet(dx), jets.Jet(dz)
+    return e, jacobian(e[:, 0], e[:, 1])
 
 
 def template_params(robot: Robot, params: GaitParams) -> TemplateParams:
