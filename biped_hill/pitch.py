@@ -218,9 +218,9 @@ def _hermite(t: np.ndarray, f: np.ndarray, df: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
-def _pitch_jet(p, *rates) -> jets.Jet:
-    """An order-3 jet of the pitch with the given value and rates (the missing ones zero)."""
-    d = np.zeros((4,) + np.shape(p))
+def _pitch_jet(p, *rates, order: int = 3) -> jets.Jet:
+    """A jet of the pitch, order 3 unless told, with the given value and rates (the missing ones zero)."""
+    d = np.zeros((order + 1,) + np.shape(p))
     d[0] = p
     for k, r in enumerate(rates, start=1):
         d[k] = r
@@ -230,13 +230,14 @@ def _pitch_jet(p, *rates) -> jets.Jet:
 def _solve_rates(config, free: FreeModel, p: np.ndarray, h_target: float):
     """p', p'' and p''' at pitch values p that meet H_com = h_target, dH/dt = 0, d^2H/dt^2 = 0.
 
-    ``config(pjet)`` returns the free configuration jet (order 3) for a pitch jet. Each
-    condition is affine in the unknown rate it solves for, with one coefficient: H_com = A p' + B
-    (A, B depending on the pitch and the legs), so the k-th time derivative of H_com is A p^(k+1)
-    plus terms of the lower rates. Two evaluations give A and p', one more each further rate.
+    ``config(pjet)`` returns the free configuration jet, of the pitch jet's order, for a pitch
+    jet. Each condition is affine in the unknown rate it solves for, with one coefficient:
+    H_com = A p' + B (A, B depending on the pitch and the legs), so the k-th time derivative of
+    H_com is A p^(k+1) plus terms of the lower rates. Two evaluations give A and p' (order 1
+    jets: H_com's value needs no more), one more each further rate.
     """
-    h0 = free.h_com(config(_pitch_jet(p, np.zeros_like(p)))).d[0]
-    slope = free.h_com(config(_pitch_jet(p, np.ones_like(p)))).d[0] - h0
+    h0 = free.h_com(config(_pitch_jet(p, np.zeros_like(p), order=1))).d[0]
+    slope = free.h_com(config(_pitch_jet(p, np.ones_like(p), order=1))).d[0] - h0
     rates = [(h_target - h0) / slope]
     for k in (1, 2):
         h0 = free.h_com(config(_pitch_jet(p, *rates, np.zeros_like(p)))).d[k]
@@ -255,7 +256,8 @@ def _stance_config(robot: Robot, free: FreeModel, plan: Plan):
             robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=last[0], memo=memo
         )
         last[0] = np.stack([x.value, z.value], -1)
-        return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, None, extra), pjet)
+        add = None if extra is None else extra.truncate(pjet.order)
+        return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, None, add), pjet)
 
     return config
 
@@ -280,7 +282,7 @@ def _flight_config(robot: Robot, free: FreeModel, plan: Plan, start: np.ndarray,
     def config(pjet: jets.Jet) -> jets.Jet:
         sx, sz = free.shift(pjet)
         hx, hz = px - cx - sx, pz - cz - sz
-        q_abs = jets.Jet(np.concatenate([np.stack([hx.d, hz.d], axis=-1), angles.d], axis=-1))
+        q_abs = jets.Jet(np.concatenate([np.stack([hx.d, hz.d], axis=-1), angles.d[: pjet.order + 1]], axis=-1))
         return free_configuration(q_abs, pjet)
 
     return config
@@ -305,7 +307,7 @@ def plan_pitch(robot: Robot, plan: Plan, free: FreeModel | None = None) -> Pitch
     stance_config = _stance_config(robot, free, plan)
     ps, pf = np.zeros_like(ts), np.zeros_like(tf)
     # at the first pass, the constant H_com that makes p' zero at the start
-    h_s = float(free.h_com(stance_config(_pitch_jet(ps))).d[0][0])
+    h_s = float(free.h_com(stance_config(_pitch_jet(ps, order=1))).d[0][0])
     moved, passes, scale = np.inf, 0, None
     history: list[tuple[np.ndarray, np.ndarray]] = []  # (x, G(x) - x) of the last passes
     n_s = len(ts)
