@@ -89,7 +89,8 @@ def com_anchored_hip(
     first guess of the hip (a solution of a nearby path). ``memo`` (a dict the caller keeps, or
     None): what earlier calls solved, order by order, keyed by the path's derivatives up to that
     order (E^(k) depends on no others): the hip with dc/dE there (order 0) and each E^(k); a
-    call on a path already met to some order takes those orders from it.
+    call on a path already met to some order takes those orders from it, and Newton's method
+    reuses dc/dE at a start solved before (``memo["dc/dE"]``, keyed by the hip).
     """
     chain = robot.chain
     px, pz = template.stance_state(t)
@@ -106,11 +107,14 @@ def com_anchored_hip(
             add = jets.Jet.constant(extra.value, ex.order)
         return com_jet(chain, legs_from_hip(robot, ex, ez, theta_knee, None, add))
 
-    def jacobian(ex0, ez0):
+    def com_and_jacobian(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """c(E) (n, 2) and dc/dE (n, 2, 2) at hips ``e`` (n, 2), from two directional jets."""
+        ex0, ez0 = e[:, 0], e[:, 1]
         one, zero = np.ones_like(ex0), np.zeros_like(ex0)
         cx_x, cz_x = com(jets.Jet([ex0, one]), jets.Jet([ez0, zero]))
         cx_z, cz_z = com(jets.Jet([ex0, zero]), jets.Jet([ez0, one]))
-        return np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
+        jac = np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
+        return np.stack([cx_x.value, cz_x.value], -1), jac
 
     def key(k: int) -> bytes:  # the path's derivatives up to order k
         return np.stack([px.d[: k + 1], pz.d[: k + 1]]).tobytes()
@@ -118,7 +122,7 @@ def com_anchored_hip(
     target = np.stack([px.value, pz.value], axis=-1)
     solved = memo.get(key(0))
     if solved is None:
-        solved = _newton_hip(robot, target, start, com, jacobian)
+        solved = _newton_hip(robot, target, start, com, com_and_jacobian, memo.setdefault("dc/dE", {}))
         memo[key(0)] = solved
     e, jac = solved
     dx, dz = [e[:, 0]], [e[:, 1]]
@@ -134,9 +138,14 @@ def com_anchored_hip(
     return jets.Jet(dx), jets.Jet(dz)
 
 
-def _newton_hip(robot: Robot, target: np.ndarray, start, com, jacobian) -> tuple[np.ndarray, np.ndarray]:
+def _newton_hip(
+    robot: Robot, target: np.ndarray, start, com, com_and_jacobian, jacobians: dict
+) -> tuple[np.ndarray, np.ndarray]:
     """The hip (n, 2) whose COM ``com`` puts at ``target`` (n, 2) by Newton's method from
-    ``start`` (or, when None, the target shifted by the legs' COM offset), and dc/dE there."""
+    ``start`` (or, when None, the target shifted by the legs' COM offset), and dc/dE there.
+
+    Each iterate's COM comes with dc/dE (``com_and_jacobian``) unless ``jacobians`` (keyed by
+    the hip's bytes, updated in place) already holds it; the last one's is the answer's."""
     if start is None:
         # shift by the COM offset of the legs with the hip on the path (drawn within the legs'
         # reach: with the hip as the leg's reference the COM's path can lie beyond it)
@@ -147,16 +156,22 @@ def _newton_hip(robot: Robot, target: np.ndarray, start, com, jacobian) -> tuple
     else:
         e = np.array(start, dtype=float)
     for _ in range(NEWTON_MAX):
-        cx, cz = com(jets.Jet([e[:, 0]]), jets.Jet([e[:, 1]]))
-        residual = np.stack([cx.value, cz.value], -1) - target
+        jac = jacobians.get(e.tobytes())
+        if jac is None:
+            c, jac = com_and_jacobian(e)
+            jacobians[e.tobytes()] = jac
+        else:
+            cx, cz = com(jets.Jet([e[:, 0]]), jets.Jet([e[:, 1]]))
+            c = np.stack([cx.value, cz.value], -1)
+        residual = c - target
         if np.max(np.abs(residual)) <= NEWTON_TOL:
             break
-        e = e - np.linalg.solve(jacobian(e[:, 0], e[:, 1]), residual[..., None])[..., 0]
+        e = e - np.linalg.solve(jac, residual[..., None])[..., 0]
     else:
         raise PlanError(
             f"COM-anchored stance: Newton's method did not converge (residual {np.max(np.abs(residual)):.3g} m)"
         )
-    return e, jacobian(e[:, 0], e[:, 1])
+    return e, jac
 
 
 def template_params(robot: Robot, params: GaitParams) -> TemplateParams:
