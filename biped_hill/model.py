@@ -175,17 +175,37 @@ def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
     return pos, phi, trig
 
 
-def com_jet(chain: PlanarChain, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
-    """Centre of mass (x, z) of the whole model with its time derivatives, m."""
+def link_coms(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
+    """Each massive link's centre of mass (x, z) with its time derivatives, m, and every joint
+    frame's angle (:func:`joint_kinematics`' ``phi``), from one kinematics pass.
+
+    Returns
+    -------
+    coms : list of (int, Jet, Jet), (joint id, x, z) of each link of non-zero mass
+    phi : list of Jet or float
+    """
     pos, phi, trig = joint_kinematics(chain, q)
-    cx = cz = 0.0
+    coms = []
     for i in range(1, len(chain.parent)):
         if chain.mass[i] == 0.0:
             continue
         dx, dz = _rotate(phi[i], chain.lever[i], trig[i])
-        cx = cx + (pos[i][0] + dx) * chain.mass[i]
-        cz = cz + (pos[i][1] + dz) * chain.mass[i]
+        coms.append((i, pos[i][0] + dx, pos[i][1] + dz))
+    return coms, phi
+
+
+def links_com(chain: PlanarChain, coms: list) -> tuple[jets.Jet, jets.Jet]:
+    """Centre of mass (x, z) of the whole model from :func:`link_coms`' ``coms``, m."""
+    cx = cz = 0.0
+    for i, x, z in coms:
+        cx = cx + x * chain.mass[i]
+        cz = cz + z * chain.mass[i]
     return cx / chain.total_mass, cz / chain.total_mass
+
+
+def com_jet(chain: PlanarChain, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
+    """Centre of mass (x, z) of the whole model with its time derivatives, m."""
+    return links_com(chain, link_coms(chain, q)[0])
 
 
 def frame_jets(model: pin.Model, chain: PlanarChain, frame_ids, q: jets.Jet) -> list[tuple[jets.Jet, jets.Jet]]:

@@ -44,7 +44,7 @@ from . import jets
 from .contact import com_state, inverse_impact_map
 from .errors import ParameterError, PlanError
 from .flight import FLIGHT_BUMP, LEG_FOLD, quintic_coefficients
-from .model import HIP1, HIP2, JOINTS, KNEE1, KNEE2, PlanarChain, Robot, com_jet, joint_kinematics
+from .model import HIP1, HIP2, JOINTS, KNEE1, KNEE2, PlanarChain, Robot, com_jet, link_coms, links_com
 from .plan import Plan, Trajectory, _residuals
 from .stance import com_anchored_hip, legs_from_hip
 
@@ -109,16 +109,10 @@ class FreeModel:
         """H_com, kg m^2/s (about -y), with its time derivatives: a jet one order below ``q``'s
         (free layout, d shape (order + 1, n, 7)), from the planar chain."""
         chain = self.chain
-        pos, phi, trig = joint_kinematics(chain, q)
-        cx, cz = com_jet(chain, q)
+        coms, phi = link_coms(chain, q)
+        cx, cz = links_com(chain, coms)
         h = 0.0
-        for i in range(1, len(chain.parent)):
-            if chain.mass[i] == 0.0:
-                continue
-            bx, bz = chain.lever[i]
-            s, c = trig[i]
-            x = pos[i][0] + (c * bx - s * bz)
-            z = pos[i][1] + (s * bx + c * bz)
+        for i, x, z in coms:
             rx, rz = x - cx, z - cz
             h = h + (rx.truncate(q.order - 1) * z.rate() - rz.truncate(q.order - 1) * x.rate()) * chain.mass[i]
             if isinstance(phi[i], jets.Jet):
