@@ -30,9 +30,11 @@ class Jet:
     __array_priority__ = 1000  # so that ndarray op Jet defers to Jet
 
     def __init__(self, derivs):
-        self.d = np.asarray(derivs, dtype=float)
-        if self.d.ndim == 0:
+        # an array of floats as it is (the arithmetic's results; asarray would return it too)
+        d = derivs if type(derivs) is np.ndarray and derivs.dtype is _FLOAT else np.asarray(derivs, dtype=float)
+        if d.ndim == 0:
             raise ValueError("a Jet needs at least its value: derivs must have a leading axis")
+        self.d = d
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -49,7 +51,7 @@ class Jet:
         value = np.asarray(value, dtype=float)
         if rate is None:
             return cls(value[None, ...])
-        shape = np.broadcast_shapes(value.shape, rate.d.shape[1:])
+        shape = _broadcast(value.shape, rate.d.shape[1:])
         d = np.empty((rate.order + 2,) + shape)
         d[0] = value
         d[1:] = rate.d
@@ -87,6 +89,8 @@ class Jet:
         """Both operands' derivative arrays at the lower of their orders, sample axes aligned."""
         other = self._coerce(other, self.order)
         a, b = self.d, other.d
+        if a.shape == b.shape:
+            return a, b
         if a.shape[0] != b.shape[0]:
             n = min(a.shape[0], b.shape[0])
             a, b = a[:n], b[:n]
@@ -124,17 +128,16 @@ class Jet:
             return Jet(self.d * np.asarray(other, dtype=float)[None, ...])
         a, b = self._common(other)
         n = a.shape[0] - 1
-        if n == 3:  # the common case, written out (Leibniz rule)
-            return Jet(
-                np.stack(
-                    [
-                        a[0] * b[0],
-                        a[1] * b[0] + a[0] * b[1],
-                        a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2],
-                        a[3] * b[0] + 3.0 * (a[2] * b[1] + a[1] * b[2]) + a[0] * b[3],
-                    ]
-                )
-            )
+        if n == 3:  # the common case, written out (Leibniz rule) from every product a[i] b[j] at once
+            ab = a[:, None] * b[None, :]
+            out = np.empty((4,) + ab.shape[2:])
+            out[0] = ab[0, 0]
+            np.add(ab[1, 0], ab[0, 1], out=out[1])
+            np.add(ab[2, 0], 2.0 * ab[1, 1], out=out[2])  # 2 (a1 b1) = (2 a1) b1: a power of two
+            out[2] += ab[0, 2]
+            np.add(ab[3, 0], 3.0 * (ab[2, 1] + ab[1, 2]), out=out[3])
+            out[3] += ab[0, 3]
+            return Jet(out)
         shape = np.broadcast_shapes(a.shape[1:], b.shape[1:])
         out = np.zeros((n + 1,) + shape)
         for k in range(n + 1):
@@ -168,6 +171,14 @@ class Jet:
         return out
 
 
+_FLOAT = np.dtype(float)
+
+
+def _broadcast(a: tuple, b: tuple) -> tuple:
+    """np.broadcast_shapes of two shapes (at once when they are equal)."""
+    return a if a == b else np.broadcast_shapes(a, b)
+
+
 def _lower(u: Jet) -> Jet:
     """``u`` at one order less (the order a derivative jet is built at)."""
     return u.truncate(u.order - 1)
@@ -185,7 +196,7 @@ def compose(u: Jet, f: list) -> Jet:
     if n > 3:
         raise ValueError("compose supports jets up to order 3")
     d = u.d
-    out = np.empty((n + 1,) + np.broadcast_shapes(d.shape[1:], np.shape(f[0])))
+    out = np.empty((n + 1,) + _broadcast(d.shape[1:], np.shape(f[0])))
     out[0] = f[0]
     if n >= 1:
         out[1] = f[1] * d[1]
