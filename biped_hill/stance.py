@@ -98,23 +98,26 @@ def com_anchored_hip(
         px, pz = px - shift[0], pz - shift[1]
     memo = {} if memo is None else memo
 
-    def com(ex: jets.Jet, ez: jets.Jet, time_jet: bool = False):
+    def com(ex: jets.Jet, ez: jets.Jet, time_jet: bool = False, copies: int = 1):
+        """c(E) as jets; ``copies``: the samples of ``ex``, ``ez`` are that many copies of t's."""
         if extra is None:
             add = None
         elif time_jet:  # derivatives in time, to the order of ex
             add = extra.truncate(ex.order)
         else:  # a value, or a direction in E: the added flexion does not move with E
-            add = jets.Jet.constant(extra.value, ex.order)
+            add = jets.Jet.constant(np.tile(extra.value, copies), ex.order)
         return com_jet(chain, legs_from_hip(robot, ex, ez, theta_knee, None, add))
 
     def com_and_jacobian(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """c(E) (n, 2) and dc/dE (n, 2, 2) at hips ``e`` (n, 2), from two directional jets."""
-        ex0, ez0 = e[:, 0], e[:, 1]
-        one, zero = np.ones_like(ex0), np.zeros_like(ex0)
-        cx_x, cz_x = com(jets.Jet([ex0, one]), jets.Jet([ez0, zero]))
-        cx_z, cz_z = com(jets.Jet([ex0, zero]), jets.Jet([ez0, one]))
-        jac = np.stack([np.stack([cx_x.d[1], cx_z.d[1]], -1), np.stack([cz_x.d[1], cz_z.d[1]], -1)], -2)
-        return np.stack([cx_x.value, cz_x.value], -1), jac
+        """c(E) (n, 2) and dc/dE (n, 2, 2) at hips ``e`` (n, 2), from the directional jets along
+        x and z (one evaluation of both: the samples twice)."""
+        n = len(e)
+        ex0, ez0 = np.tile(e[:, 0], 2), np.tile(e[:, 1], 2)
+        along_x = np.repeat([1.0, 0.0], n)
+        cx, cz = com(jets.Jet([ex0, along_x]), jets.Jet([ez0, 1.0 - along_x]), copies=2)
+        rate_x, rate_z = cx.d[1].reshape(2, n), cz.d[1].reshape(2, n)  # (along x, along z)
+        jac = np.stack([rate_x.T, rate_z.T], -2)
+        return np.stack([cx.value[:n], cz.value[:n]], -1), jac
 
     def key(k: int) -> bytes:  # the path's derivatives up to order k
         return np.stack([px.d[: k + 1], pz.d[: k + 1]]).tobytes()
