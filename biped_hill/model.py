@@ -129,7 +129,8 @@ class PlanarChain:
 def _rotate(phi, b: np.ndarray, sc=None) -> tuple:
     """A vector ``b = (x, z)`` fixed in a link at angle ``phi``, expressed in the world.
 
-    ``sc`` = (sin phi, cos phi) when already known.
+    ``sc`` = (sin phi, cos phi) when already known. A zero component of ``b`` is left out (the
+    products it would add are exact zeros).
     """
     if sc is not None:
         s, c = sc
@@ -137,7 +138,12 @@ def _rotate(phi, b: np.ndarray, sc=None) -> tuple:
         s, c = math.sin(phi), math.cos(phi)
     else:
         s, c = jets.sincos(phi)
-    return c * b[0] - s * b[1], s * b[0] + c * b[1]
+    bx, bz = b
+    if bx == 0.0:
+        return s * -bz, c * bz
+    if bz == 0.0:
+        return c * bx, s * bx
+    return c * bx - s * bz, s * bx + c * bz
 
 
 def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
@@ -159,8 +165,11 @@ def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
     trig: list = [(0.0, 1.0)]  # (sin, cos) of each frame's angle, computed once
     for i in range(1, len(chain.parent)):
         p = chain.parent[i]
-        dx, dz = _rotate(phi[p], chain.placement[i], trig[p])
-        x, z = pos[p][0] + dx, pos[p][1] + dz
+        if np.any(chain.placement[i]):
+            dx, dz = _rotate(phi[p], chain.placement[i], trig[p])
+            x, z = pos[p][0] + dx, pos[p][1] + dz
+        else:  # a joint at its parent's origin
+            x, z = pos[p]
         qi = q[:, chain.idx_q[i]]
         angle, sc = phi[p], trig[p]
         if chain.kind[i] in ("px", "pz"):
