@@ -124,6 +124,8 @@ class Jet:
         return Jet(-self.d)
 
     def __mul__(self, other):
+        if type(other) in _SCALARS:  # a number scales every derivative
+            return Jet(self.d * other)
         if not isinstance(other, Jet):
             return Jet(self.d * np.asarray(other, dtype=float)[None, ...])
         a, b = self._common(other)
@@ -172,6 +174,7 @@ class Jet:
 
 
 _FLOAT = np.dtype(float)
+_SCALARS = (float, np.float64)
 
 
 def _broadcast(a: tuple, b: tuple) -> tuple:
