@@ -260,8 +260,8 @@ def cleared_stance(robot: Robot, template: Template, params: GaitParams, t: np.n
     ends = np.zeros(BERNSTEIN_DEGREE + 1, dtype=bool)
     ends[: END_ORDER + 1] = ends[-(END_ORDER + 1) :] = True
     extra, target = None, H
+    x, z = stance_hip(robot, template, params, t, extra)  # then the hip of the last addition
     for _ in range(CLEARANCE_ITERATIONS):
-        x, z = stance_hip(robot, template, params, t, extra)
         xv, zv = x.value, z.value
         if np.any(zv <= target):
             k = int(np.argmin(zv))
