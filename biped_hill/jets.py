@@ -140,7 +140,7 @@ class Jet:
             np.add(ab[3, 0], 3.0 * (ab[2, 1] + ab[1, 2]), out=out[3])
             out[3] += ab[0, 3]
             return Jet(out)
-        shape = np.broadcast_shapes(a.shape[1:], b.shape[1:])
+        shape = _broadcast(a.shape[1:], b.shape[1:])
         out = np.zeros((n + 1,) + shape)
         for k in range(n + 1):
             for i in range(k + 1):

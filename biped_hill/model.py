@@ -165,7 +165,8 @@ def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
     trig: list = [(0.0, 1.0)]  # (sin, cos) of each frame's angle, computed once
     for i in range(1, len(chain.parent)):
         p = chain.parent[i]
-        if np.any(chain.placement[i]):
+        bx, bz = chain.placement[i]
+        if bx or bz:
             dx, dz = _rotate(phi[p], chain.placement[i], trig[p])
             x, z = pos[p][0] + dx, pos[p][1] + dz
         else:  # a joint at its parent's origin
