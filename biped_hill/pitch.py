@@ -227,14 +227,15 @@ def _solve_rates(config, free: FreeModel, p: np.ndarray, h_target: float):
     ``config(pjet)`` returns the free configuration jet, of the pitch jet's order, for a pitch
     jet. Each condition is affine in the unknown rate it solves for, with one coefficient:
     H_com = A p' + B (A, B depending on the pitch and the legs), so the k-th time derivative of
-    H_com is A p^(k+1) plus terms of the lower rates. Two evaluations give A and p' (order 1
-    jets: H_com's value needs no more), one more each further rate.
+    H_com is A p^(k+1) plus terms of the lower rates. Two evaluations give A and p', one more
+    each further rate; each is planned to the order it reads (the k-th derivative of H_com needs
+    the configuration to order k + 1).
     """
     h0 = free.h_com(config(_pitch_jet(p, np.zeros_like(p), order=1))).d[0]
     slope = free.h_com(config(_pitch_jet(p, np.ones_like(p), order=1))).d[0] - h0
     rates = [(h_target - h0) / slope]
     for k in (1, 2):
-        h0 = free.h_com(config(_pitch_jet(p, *rates, np.zeros_like(p)))).d[k]
+        h0 = free.h_com(config(_pitch_jet(p, *rates, np.zeros_like(p), order=k + 1))).d[k]
         rates.append(-h0 / slope)
     return rates, slope
 
