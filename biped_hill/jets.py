@@ -68,11 +68,11 @@ class Jet:
 
     def truncate(self, order: int) -> Jet:
         """The same quantity with derivatives only up to ``order``."""
-        return Jet(self.d[: order + 1])
+        return _jet(self.d[: order + 1])
 
     def rate(self) -> Jet | None:
         """The derivative as a jet of one order less (None for an order-0 jet)."""
-        return Jet(self.d[1:]) if self.order > 0 else None
+        return _jet(self.d[1:]) if self.order > 0 else None
 
     def __getitem__(self, index) -> Jet:
         """Index the sample axes: ``jet[i]`` indexes every derivative alike."""
@@ -102,44 +102,54 @@ class Jet:
         return a, b
 
     def __add__(self, other):
+        if type(other) is Jet and self.d.shape == other.d.shape:  # the common case, at once
+            return _jet(self.d + other.d)
         if not isinstance(other, Jet):  # a constant changes the value only
             d = self.d.copy()
             d[0] = d[0] + other
             return Jet(d)
         a, b = self._common(other)
-        return Jet(a + b)
+        return _jet(a + b)
 
     __radd__ = __add__
 
     def __sub__(self, other):
+        if type(other) is Jet and self.d.shape == other.d.shape:
+            return _jet(self.d - other.d)
         if not isinstance(other, Jet):
             return self + (-np.asarray(other, dtype=float))
         a, b = self._common(other)
-        return Jet(a - b)
+        return _jet(a - b)
 
     def __rsub__(self, other):
         return (-self) + other
 
     def __neg__(self):
-        return Jet(-self.d)
+        return _jet(-self.d)
 
     def __mul__(self, other):
         if type(other) in _SCALARS:  # a number scales every derivative
-            return Jet(self.d * other)
+            return _jet(self.d * other)
         if not isinstance(other, Jet):
             return Jet(self.d * np.asarray(other, dtype=float)[None, ...])
         a, b = self._common(other)
         n = a.shape[0] - 1
-        if n == 3:  # the common case, written out (Leibniz rule) from every product a[i] b[j] at once
+        if n <= 3:  # the Leibniz rule written out, from every product a[i] b[j] at once
             ab = a[:, None] * b[None, :]
-            out = np.empty((4,) + ab.shape[2:])
+            out = np.empty((n + 1,) + ab.shape[2:])
             out[0] = ab[0, 0]
-            np.add(ab[1, 0], ab[0, 1], out=out[1])
-            np.add(ab[2, 0], 2.0 * ab[1, 1], out=out[2])  # 2 (a1 b1) = (2 a1) b1: a power of two
-            out[2] += ab[0, 2]
-            np.add(ab[3, 0], 3.0 * (ab[2, 1] + ab[1, 2]), out=out[3])
-            out[3] += ab[0, 3]
-            return Jet(out)
+            if n == 3:
+                np.add(ab[1, 0], ab[0, 1], out=out[1])
+                np.add(ab[2, 0], 2.0 * ab[1, 1], out=out[2])  # 2 (a1 b1) = (2 a1) b1: a power of two
+                out[2] += ab[0, 2]
+                np.add(ab[3, 0], 3.0 * (ab[2, 1] + ab[1, 2]), out=out[3])
+                out[3] += ab[0, 3]
+            elif n >= 1:  # the terms summed in the order of the general rule below
+                np.add(ab[0, 1], ab[1, 0], out=out[1])
+                if n == 2:
+                    np.add(ab[0, 2], 2.0 * ab[1, 1], out=out[2])
+                    out[2] += ab[2, 0]
+            return _jet(out)
         shape = _broadcast(a.shape[1:], b.shape[1:])
         out = np.zeros((n + 1,) + shape)
         for k in range(n + 1):
@@ -174,6 +184,15 @@ class Jet:
 
 
 _FLOAT = np.dtype(float)
+
+
+def _jet(d: np.ndarray) -> Jet:
+    """A Jet of ``d``, an array of floats with a leading axis (the arithmetic's results, unchecked)."""
+    jet = object.__new__(Jet)
+    jet.d = d
+    return jet
+
+
 _SCALARS = (float, np.float64)
 
 
