@@ -129,7 +129,8 @@ class PlanarChain:
 def _rotate(phi, b: np.ndarray, sc=None) -> tuple:
     """A vector ``b = (x, z)`` fixed in a link at angle ``phi``, expressed in the world.
 
-    ``sc`` = (sin phi, cos phi) when already known.
+    ``sc`` = (sin phi, cos phi) when already known. A zero component of ``b`` is left out (the
+    products it would add are exact zeros).
     """
     if sc is not None:
         s, c = sc
@@ -137,7 +138,12 @@ def _rotate(phi, b: np.ndarray, sc=None) -> tuple:
         s, c = math.sin(phi), math.cos(phi)
     else:
         s, c = jets.sincos(phi)
-    return c * b[0] - s * b[1], s * b[0] + c * b[1]
+    bx, bz = b
+    if bx == 0.0:
+        return s * -bz, c * bz
+    if bz == 0.0:
+        return c * bx, s * bx
+    return c * bx - s * bz, s * bx + c * bz
 
 
 def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
@@ -159,8 +165,12 @@ def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
     trig: list = [(0.0, 1.0)]  # (sin, cos) of each frame's angle, computed once
     for i in range(1, len(chain.parent)):
         p = chain.parent[i]
-        dx, dz = _rotate(phi[p], chain.placement[i], trig[p])
-        x, z = pos[p][0] + dx, pos[p][1] + dz
+        bx, bz = chain.placement[i]
+        if bx or bz:
+            dx, dz = _rotate(phi[p], chain.placement[i], trig[p])
+            x, z = pos[p][0] + dx, pos[p][1] + dz
+        else:  # a joint at its parent's origin
+            x, z = pos[p]
         qi = q[:, chain.idx_q[i]]
         angle, sc = phi[p], trig[p]
         if chain.kind[i] in ("px", "pz"):
@@ -175,17 +185,37 @@ def joint_kinematics(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
     return pos, phi, trig
 
 
-def com_jet(chain: PlanarChain, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
-    """Centre of mass (x, z) of the whole model with its time derivatives, m."""
+def link_coms(chain: PlanarChain, q: jets.Jet) -> tuple[list, list]:
+    """Each massive link's centre of mass (x, z) with its time derivatives, m, and every joint
+    frame's angle (:func:`joint_kinematics`' ``phi``), from one kinematics pass.
+
+    Returns
+    -------
+    coms : list of (int, Jet, Jet), (joint id, x, z) of each link of non-zero mass
+    phi : list of Jet or float
+    """
     pos, phi, trig = joint_kinematics(chain, q)
-    cx = cz = 0.0
+    coms = []
     for i in range(1, len(chain.parent)):
         if chain.mass[i] == 0.0:
             continue
         dx, dz = _rotate(phi[i], chain.lever[i], trig[i])
-        cx = cx + (pos[i][0] + dx) * chain.mass[i]
-        cz = cz + (pos[i][1] + dz) * chain.mass[i]
+        coms.append((i, pos[i][0] + dx, pos[i][1] + dz))
+    return coms, phi
+
+
+def links_com(chain: PlanarChain, coms: list) -> tuple[jets.Jet, jets.Jet]:
+    """Centre of mass (x, z) of the whole model from :func:`link_coms`' ``coms``, m."""
+    cx = cz = 0.0
+    for i, x, z in coms:
+        cx = cx + x * chain.mass[i]
+        cz = cz + z * chain.mass[i]
     return cx / chain.total_mass, cz / chain.total_mass
+
+
+def com_jet(chain: PlanarChain, q: jets.Jet) -> tuple[jets.Jet, jets.Jet]:
+    """Centre of mass (x, z) of the whole model with its time derivatives, m."""
+    return links_com(chain, link_coms(chain, q)[0])
 
 
 def frame_jets(model: pin.Model, chain: PlanarChain, frame_ids, q: jets.Jet) -> list[tuple[jets.Jet, jets.Jet]]:

@@ -44,7 +44,7 @@ from . import jets
 from .contact import com_state, inverse_impact_map
 from .errors import ParameterError, PlanError
 from .flight import FLIGHT_BUMP, LEG_FOLD, quintic_coefficients
-from .model import HIP1, HIP2, JOINTS, KNEE1, KNEE2, PlanarChain, Robot, com_jet, joint_kinematics
+from .model import HIP1, HIP2, JOINTS, KNEE1, KNEE2, PlanarChain, Robot, com_jet, link_coms, links_com
 from .plan import Plan, Trajectory, _residuals
 from .stance import com_anchored_hip, legs_from_hip
 
@@ -109,16 +109,10 @@ class FreeModel:
         """H_com, kg m^2/s (about -y), with its time derivatives: a jet one order below ``q``'s
         (free layout, d shape (order + 1, n, 7)), from the planar chain."""
         chain = self.chain
-        pos, phi, trig = joint_kinematics(chain, q)
-        cx, cz = com_jet(chain, q)
+        coms, phi = link_coms(chain, q)
+        cx, cz = links_com(chain, coms)
         h = 0.0
-        for i in range(1, len(chain.parent)):
-            if chain.mass[i] == 0.0:
-                continue
-            bx, bz = chain.lever[i]
-            s, c = trig[i]
-            x = pos[i][0] + (c * bx - s * bz)
-            z = pos[i][1] + (s * bx + c * bz)
+        for i, x, z in coms:
             rx, rz = x - cx, z - cz
             h = h + (rx.truncate(q.order - 1) * z.rate() - rz.truncate(q.order - 1) * x.rate()) * chain.mass[i]
             if isinstance(phi[i], jets.Jet):
@@ -218,9 +212,9 @@ def _hermite(t: np.ndarray, f: np.ndarray, df: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
-def _pitch_jet(p, *rates) -> jets.Jet:
-    """An order-3 jet of the pitch with the given value and rates (the missing ones zero)."""
-    d = np.zeros((4,) + np.shape(p))
+def _pitch_jet(p, *rates, order: int = 3) -> jets.Jet:
+    """A jet of the pitch, order 3 unless told, with the given value and rates (the missing ones zero)."""
+    d = np.zeros((order + 1,) + np.shape(p))
     d[0] = p
     for k, r in enumerate(rates, start=1):
         d[k] = r
@@ -230,16 +224,18 @@ def _pitch_jet(p, *rates) -> jets.Jet:
 def _solve_rates(config, free: FreeModel, p: np.ndarray, h_target: float):
     """p', p'' and p''' at pitch values p that meet H_com = h_target, dH/dt = 0, d^2H/dt^2 = 0.
 
-    ``config(pjet)`` returns the free configuration jet (order 3) for a pitch jet. Each
-    condition is affine in the unknown rate it solves for, with one coefficient: H_com = A p' + B
-    (A, B depending on the pitch and the legs), so the k-th time derivative of H_com is A p^(k+1)
-    plus terms of the lower rates. Two evaluations give A and p', one more each further rate.
+    ``config(pjet)`` returns the free configuration jet, of the pitch jet's order, for a pitch
+    jet. Each condition is affine in the unknown rate it solves for, with one coefficient:
+    H_com = A p' + B (A, B depending on the pitch and the legs), so the k-th time derivative of
+    H_com is A p^(k+1) plus terms of the lower rates. Two evaluations give A and p', one more
+    each further rate; each is planned to the order it reads (the k-th derivative of H_com needs
+    the configuration to order k + 1).
     """
-    h0 = free.h_com(config(_pitch_jet(p, np.zeros_like(p)))).d[0]
-    slope = free.h_com(config(_pitch_jet(p, np.ones_like(p)))).d[0] - h0
+    h0 = free.h_com(config(_pitch_jet(p, np.zeros_like(p), order=1))).d[0]
+    slope = free.h_com(config(_pitch_jet(p, np.ones_like(p), order=1))).d[0] - h0
     rates = [(h_target - h0) / slope]
     for k in (1, 2):
-        h0 = free.h_com(config(_pitch_jet(p, *rates, np.zeros_like(p)))).d[k]
+        h0 = free.h_com(config(_pitch_jet(p, *rates, np.zeros_like(p), order=k + 1))).d[k]
         rates.append(-h0 / slope)
     return rates, slope
 
@@ -247,18 +243,16 @@ def _solve_rates(config, free: FreeModel, p: np.ndarray, h_target: float):
 def _stance_config(robot: Robot, free: FreeModel, plan: Plan):
     template, params, t = plan.template, plan.params, plan.stance.t
     extra = None if plan.added_flexion is None else jets.Jet(plan.added_flexion)
-
-    solved = {}  # the hip at each pitch already met (the probes of one pass share their values)
-    jacobians: dict = {}  # ... and dc/dE there
+    memo: dict = {}  # what the hip solves met, order by order (the probes of one pass share orders)
+    last = [None]  # the last hip solved: Newton's start for the next pitch
 
     def config(pjet: jets.Jet) -> jets.Jet:
-        key = pjet.value.tobytes()
-        start = solved.get(key, solved.get("last"))
         x, z = com_anchored_hip(
-            robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=start, jacobians=jacobians
+            robot, template, params.theta_knee, t, extra, shift=free.shift(pjet), start=last[0], memo=memo
         )
-        solved[key] = solved["last"] = np.stack([x.value, z.value], -1)
-        return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, None, extra), pjet)
+        last[0] = np.stack([x.value, z.value], -1)
+        add = None if extra is None else extra.truncate(pjet.order)
+        return free_configuration(legs_from_hip(robot, x, z, params.theta_knee, None, add), pjet)
 
     return config
 
@@ -283,7 +277,7 @@ def _flight_config(robot: Robot, free: FreeModel, plan: Plan, start: np.ndarray,
     def config(pjet: jets.Jet) -> jets.Jet:
         sx, sz = free.shift(pjet)
         hx, hz = px - cx - sx, pz - cz - sz
-        q_abs = jets.Jet(np.concatenate([np.stack([hx.d, hz.d], axis=-1), angles.d], axis=-1))
+        q_abs = jets.Jet(np.concatenate([np.stack([hx.d, hz.d], axis=-1), angles.d[: pjet.order + 1]], axis=-1))
         return free_configuration(q_abs, pjet)
 
     return config
@@ -308,7 +302,7 @@ def plan_pitch(robot: Robot, plan: Plan, free: FreeModel | None = None) -> Pitch
     stance_config = _stance_config(robot, free, plan)
     ps, pf = np.zeros_like(ts), np.zeros_like(tf)
     # at the first pass, the constant H_com that makes p' zero at the start
-    h_s = float(free.h_com(stance_config(_pitch_jet(ps))).d[0][0])
+    h_s = float(free.h_com(stance_config(_pitch_jet(ps, order=1))).d[0][0])
     moved, passes, scale = np.inf, 0, None
     history: list[tuple[np.ndarray, np.ndarray]] = []  # (x, G(x) - x) of the last passes
     n_s = len(ts)
