@@ -154,7 +154,9 @@ def _from_optimize(obj: dict, base: GaitInputs) -> GaitInputs:
 
 
 def _from_reproduce(obj: dict, base: GaitInputs) -> GaitInputs:
-    """reproduce's (and sweep's) ``optimum.json``: the sweep's optimum, the rest from ``base``."""
+    """reproduce's (and sweep's) ``optimum.json``: the sweep's optimum, the rest from ``base``; the
+    body (leg_reference, torso), slack rule and tendon strain, which the optimum records only when
+    they are not the defaults, are the defaults when absent (not ``base``'s)."""
     o = obj["optimum"]
     gait = dataclasses.replace(
         base.gait,

@@ -368,3 +368,37 @@ def test_the_sweep_command_runs_the_physical_body_and_gait_params_reruns_its_opt
     assert main(["sweep", "--torso", "free", *grid, "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "torso" in err[0], err
+
+
+@pytest.mark.parametrize("body", ["paper", "physical"])
+def test_a_sweep_at_a_speed_runs_every_plan_point_and_its_optimum_at_that_speed(body):
+    """At a running speed each plan point solves its own xd0 (a template axis moves it, and so does
+    theta_knee for the physical body, whose template starts from the stance configuration): every
+    point's recorded touchdown_xd0 gives the speed, and the optimum's params() re-run it."""
+    import dataclasses
+
+    from biped_hill.params import PHYSICAL_BODY, TemplateParams
+    from biped_hill.speed import mean_speed
+
+    s = Sampling(samples=60)
+    if body == "paper":
+        kw, template, axes = {}, TemplateParams(), {"r0": (0.8, 0.84)}
+    else:
+        kw = dict(anchor="com", clearance=0.02, **PHYSICAL_BODY)
+        template, axes = dataclasses.replace(TemplateParams(), r0=0.96, theta0=0.3), {}
+    grid = SweepGrid.from_degrees(
+        theta_knee=(48.0, 84.0), l_ex=(0.15,), theta_ex_knee=(175.0,), theta_ex_hip=(155.0,), **axes
+    )
+    sweep = run_sweep(grid, s, template=template, jobs=1, speed=3.0, **kw)
+    xd0 = sweep.dataset["touchdown_xd0"]
+    for tk in (48.0, 84.0):
+        for r0 in axes.get("r0", (template.r0,)):
+            point = {"theta_knee": tk} | ({"r0": r0} if axes else {})
+            tp = dataclasses.replace(template, r0=r0, xd0=float(xd0.sel(point)))
+            gait = GaitParams.from_degrees(tk, template=tp, **kw)
+            v = mean_speed(run_gait(gait, sampling=s).plan.template)
+            assert abs(v - 3.0) < 1e-9, f"{body}: the plan point {point} runs at {v} m/s"
+    gait, geometry, hill = sweep.optimum.params()
+    again = run_gait(gait, geometry, hill, s)
+    assert abs(mean_speed(again.plan.template) - 3.0) < 1e-9, "the optimum re-run at the sweep's speed"
+    assert again.summary.cot_fh == pytest.approx(sweep.optimum.cot_fh, rel=1e-12)

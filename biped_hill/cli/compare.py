@@ -180,7 +180,8 @@ def add_options(p: argparse.ArgumentParser) -> None:
         type=_speeds,
         default=None,  # None: CompareSpec's (2:5:7), shown in its own words
         metavar="M/S",
-        help="average running speeds, values or START:STOP:NUM (default: 2:5:7)",
+        help="average running speeds, values or START:STOP:NUM "
+        f"(default: {d.speeds[0]:g}:{d.speeds[-1]:g}:{len(d.speeds)})",
     )
     p.add_argument("--out", metavar="DIR", required=True, help="output folder (created if missing)")
     p.add_argument(

@@ -20,11 +20,10 @@ from ..units import degrees
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
-    """Defaults from the parser itself, shown unless there is none (None), it is a flag (False) or
-    the help already states it ("default" in its text: once, in its own words)."""
+    """Defaults from the parser itself, shown unless there is none (None) or it is a flag (False)."""
 
     def _get_help_string(self, action):
-        if action.default is None or action.default is False or "default" in (action.help or ""):
+        if action.default is None or action.default is False:
             return action.help
         return super()._get_help_string(action)
 
@@ -275,7 +274,9 @@ def _add_gait_options(p: argparse.ArgumentParser, free_torso: bool = True) -> No
         metavar="FILE",
         default=None,
         help="the gait's inputs from a file the package wrote (compare's optima/*.json, optimize --json, "
-        "optimum.json); they replace the options above (a file's missing fields keep the options')",
+        "optimum.json); they replace the options above (a file's missing fields keep the options', but "
+        "a sweep's optimum.json records its body and slack rule only when not the defaults: there an "
+        "absent one is the default)",
     )
 
 
@@ -329,7 +330,7 @@ def _add_physical_options(p: argparse.ArgumentParser) -> None:
         "--physical",
         action="store_true",
         help=f"preset: --anchor {PHYSICAL['anchor']} --clearance {PHYSICAL['clearance']:g} --strict "
-        f"(and --slack {PHYSICAL_SLACK} where the command takes it; a given --clearance or --slack is kept; "
+        f"(and --slack {PHYSICAL_SLACK} on the commands of one gait; a given --clearance or --slack is kept; "
         "for gait, optimize and sweep also --leg-reference hip and --torso free, for verify and replay "
         "--leg-reference hip; reproduce's sweeps plan the paper's body)",
     )

@@ -109,6 +109,8 @@ def _shown(value, spec: str = "g") -> str:
 def _check_resume_options(args, recorded: dict) -> None:
     """Refuse sweep-defining options that differ from the recorded sweep's (they would be ignored)."""
     given = args.given & (set(SWEEP_DEFINING) | {"urdf"})
+    if "physical" in given:  # --physical also implies the body (sweep plans it)
+        given |= {"leg_reference", "torso"}
     if not given:
         return
     from ..params import FeasibilityRules

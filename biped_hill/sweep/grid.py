@@ -520,6 +520,10 @@ def find_optimum(ds, grid: SweepGrid | None = None, objective=None) -> Optimum |
             value = getattr(grid, a.name)[i] if grid is not None else math.radians(value)
         point[a.name] = value
     base = TemplateParams(**json.loads(ds.attrs["template"])) if "template" in ds.attrs else TemplateParams()
+    template = space.template_of(point, base)
+    if "touchdown_xd0" in ds:  # a sweep at a running speed: the xd0 its optimum's plan point solved
+        at = dict(zip(dims, idx, strict=True))
+        template = replace(template, xd0=float(ds["touchdown_xd0"].isel({d: at[d] for d in ds["touchdown_xd0"].dims})))
     swept_template = tuple(a.name for a in axes if a.owner == "template")
     recorded = json.loads(ds.attrs["grid"]) if "grid" in ds.attrs else {}
     rule = {k: recorded[k] for k in ("slack", "tendon_strain") if k in recorded}
@@ -530,7 +534,7 @@ def find_optimum(ds, grid: SweepGrid | None = None, objective=None) -> Optimum |
         cot_fh=float(ds["COT_Fh"].values[idx]),
         hill_convention=ds.attrs.get("hill_convention", "physical"),
         anchor=ds.attrs.get("anchor", "hip"),
-        template=space.template_of(point, base),
+        template=template,
         clearance=json.loads(ds.attrs["clearance"]) if "clearance" in ds.attrs else None,
         arrangement=ds.attrs.get("arrangement", "single"),
         sharing=ds.attrs.get("sharing", "min-tension2"),

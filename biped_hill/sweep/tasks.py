@@ -232,8 +232,8 @@ def _run_task(task: _Task) -> dict:
     try:
         point = grid.plan_points()[task.k]
         template = space.template_of(point, task.template)
-        if task.speed is not None and template != task.template:  # its own xd0 for the speed
-            template = _at_speed(robot, task, template)
+        if task.speed is not None and (template != task.template or _knee_shapes_template(task)):
+            template = _at_speed(robot, task, template, point["theta_knee"])  # its own xd0 for the speed
         solved = task.solved if template == task.template else None  # a template point solves its own
         planned = _planned(
             point["theta_knee"], task.sampling, template, task.urdf, task.anchor, solved, task.clearance, task.body
@@ -252,12 +252,21 @@ def _run_task(task: _Task) -> dict:
     return out
 
 
-def _at_speed(robot, task: _Task, template: TemplateParams) -> TemplateParams:
-    """``template`` (a template point of the sweep) with the xd0 that gives the task's running speed,
-    its other fields fixed (:func:`biped_hill.speed.at_speed`; ParameterError when unreachable)."""
+def _knee_shapes_template(task: _Task) -> bool:
+    """Whether the plan's template depends on theta_knee (anchor "com" with r0 read as the hip's:
+    :func:`~biped_hill.stance.template_params`), so that each theta_knee solves its own xd0."""
+    return task.anchor == "com" and dict(task.body).get("leg_reference") == "hip"
+
+
+def _at_speed(robot, task: _Task, template: TemplateParams, theta_knee: float) -> TemplateParams:
+    """``template`` (a template point of the sweep) with the xd0 that gives the task's running speed
+    at ``theta_knee`` (rad), its other fields fixed (:func:`biped_hill.speed.at_speed`;
+    ParameterError when unreachable)."""
     from ..speed import at_speed
 
-    gait = GaitParams(template=template, anchor=task.anchor, clearance=task.clearance, **dict(task.body))
+    gait = GaitParams(
+        theta_knee=theta_knee, template=template, anchor=task.anchor, clearance=task.clearance, **dict(task.body)
+    )
     return at_speed(task.speed, robot=robot, params=gait, sampling=task.sampling).template
 
 
