@@ -359,3 +359,19 @@ def test_the_same_point_costs_about_the_same_at_neighbouring_speeds(robot, tmp_p
     assert step.jump == (abs(hi["cost"] - lo["cost"]) > 0.25 * min(lo["cost"], hi["cost"]))
     rows = record_rows(spec, done)
     assert rows[1]["change_from_lower"] == step.change and rows[0]["change_from_lower"] != rows[0]["change_from_lower"]
+
+
+def test_a_checkpoint_of_another_records_format_is_not_resumed(tmp_path):
+    """A comparison checkpointed before the records' format (no "format" in its manifest) would mix
+    its records with today's: --resume refuses it, naming the difference."""
+    from biped_hill.compare.run import MANIFEST, open_checkpoint
+    from biped_hill.errors import CheckpointError
+
+    spec = CompareSpec(speeds=(3.0,), actuations=("motors",), setting=HELD, verify=False, **BUDGET)
+    open_checkpoint(tmp_path, spec, resume=False)
+    assert open_checkpoint(tmp_path, spec, resume=True) == {}, "the same format resumes"
+    old = json.loads((tmp_path / MANIFEST).read_text())
+    del old["format"]
+    (tmp_path / MANIFEST).write_text(json.dumps(old))
+    with pytest.raises(CheckpointError, match="format"):
+        open_checkpoint(tmp_path, spec, resume=True)

@@ -301,10 +301,17 @@ def test_a_sweep_of_the_physical_body_plans_the_free_torso_and_scores_each_gait_
         sweep.optimum.cot_fh, rel=1e-12
     )
     assert sweep.optimum.to_dict()["torso"] == "free"
+    from biped_hill.sweep import resume_sweep
     from biped_hill.sweep.checkpoint import sweep_from_manifest
 
     recorded = sweep_from_manifest(tmp_path / "part")
     assert (recorded["leg_reference"], recorded["torso"]) == ("hip", "free"), "the checkpoint keeps the body"
+    tasks = sorted((tmp_path / "part").rglob("task-*"))
+    assert len(tasks) == 2
+    tasks[-1].unlink()  # one task lost: the resumed sweep plans it again, with the recorded body
+    resumed = resume_sweep(tmp_path / "part", jobs=1)
+    assert json.loads(resumed.dataset.attrs["body"]) == PHYSICAL_BODY
+    np.testing.assert_array_equal(resumed.dataset["COT_Fh"].values, ds["COT_Fh"].values, "COT_Fh after a resume")
     held = run_sweep(grid, SAMPLING, jobs=1, template=template, anchor="com", clearance=0.02, rules=rules)
     assert "body" not in held.dataset.attrs, "the paper's body adds no attribute"
     assert held.n_feasible == 0 and held.optimum is None, "a held torso needs an external torque: strict refuses it"

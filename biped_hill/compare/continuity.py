@@ -10,7 +10,10 @@ lower speed's optimum at this speed (the warm start) and this optimum at the low
 - a *jump*: both speeds found a feasible optimum and the objective changes by more than
   ``tolerance`` of the smaller of the two;
 - a *missed point*: the other speed's optimum, scored at this speed, is feasible and cheaper than
-  this speed's optimum (or this speed found none): this speed's search did not find its least cost;
+  this speed's optimum (or this speed found none): this speed's search did not find its least cost.
+  The informative one is the lower speed's (``missed_lower``): the upper speed's search starts
+  from the lower optimum and keeps the cheapest point it scored, so ``missed_upper`` fires only if
+  that warm start was lost (a check of the engine, not of the costs);
 - a *feasibility change*: one speed found a feasible optimum and the other did not.
 
 Nothing here plans a gait: the numbers are the records'.
@@ -62,7 +65,8 @@ class SpeedStep:
     jump : bool
         ``|change| > tolerance``.
     missed_lower, missed_upper : bool
-        That speed's search missed a cheaper feasible point (the other speed's optimum).
+        That speed's search missed a cheaper feasible point (the other speed's optimum);
+        ``missed_upper`` only if the upper search lost its warm start (module docstring).
     feasibility_changes : bool
     tolerance : float
     """

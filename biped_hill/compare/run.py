@@ -34,6 +34,9 @@ from .continuity import JUMP_TOLERANCE, TaskContinuity, by_task, speed_steps
 from .cooptimize import FIBRE_FRACTION, Setting, co_optimize, variables
 
 MANIFEST = "manifest.json"
+# the records' format: 2 adds each record's "neighbour" (the continuity check) and the search's
+# START; a checkpoint of another format is not resumed (its records would mix with these)
+FORMAT = 2
 TASKS = "tasks"
 HUMAN_BAND = (
     3.5,
@@ -96,6 +99,7 @@ class CompareSpec:
         base = GaitInputs(gait=s.gait, hill=s.hill, rules=s.rules, sampling=s.sampling).to_dict()
         return to_jsonable(
             {
+                "format": FORMAT,
                 "speeds": self.speeds,
                 "actuations": self.actuations,
                 "cost": self.cost,
@@ -531,7 +535,10 @@ def compare_dataset(spec: CompareSpec, done: dict):
     data["search_missed"] = (
         dims,
         grid(continuity("missed"), np.int8),
-        {"long_name": "a neighbouring speed's optimum is feasible and cheaper at this speed"},
+        {
+            "long_name": "the upper neighbour's optimum is feasible and cheaper at this speed "
+            "(or the warm start was lost)"
+        },
     )
     for n in _variable_names(spec):
         unit, what = _variable_meta(n)

@@ -95,8 +95,10 @@ def continuity_blocks(steps) -> list:
             "search's warm start) and the upper speed's optimum at the lower speed. A jump is a change of "
             "the objective by more than the tolerance of the smaller cost; where the same point costs about "
             "the same at both speeds, a jump is the search's (its optimum moved to another region), not the "
-            "cost of running's. A missed point is a neighbour's optimum that is feasible and cheaper at this "
-            "speed than this speed's own optimum. " + continuity_summary(steps)
+            "cost of running's. A missed point is the upper speed's optimum that is feasible and cheaper at "
+            "the lower speed than the lower speed's own optimum (the reverse would mean a lost warm start: the "
+            "upper search starts from the lower optimum and keeps the cheapest point it scores). "
+            + continuity_summary(steps)
         ),
     ]
     if steps:
