@@ -375,3 +375,36 @@ def test_a_checkpoint_of_another_records_format_is_not_resumed(tmp_path):
     (tmp_path / MANIFEST).write_text(json.dumps(old))
     with pytest.raises(CheckpointError, match="format"):
         open_checkpoint(tmp_path, spec, resume=True)
+
+
+@pytest.mark.slow
+def test_the_backward_pass_gives_a_speed_its_upper_neighbours_cheaper_optimum(robot, tmp_path):
+    """Push-pull under work at 3.0 and 3.2 m/s. With the lower search made to have found nothing,
+    the backward pass gives 3.0 m/s the 3.2 m/s optimum, planned at 3.0 m/s: the point the forward
+    task scored there, re-run by run_gait to the same costs; after the pass on the real records no
+    lower speed misses its upper neighbour's cheaper optimum."""
+    from biped_hill.compare import speed_steps
+    from biped_hill.compare.run import backward_pass
+    from biped_hill.errors import ParameterError
+    from biped_hill.speed import mean_speed
+
+    a = "push-pull"
+    spec = CompareSpec(
+        speeds=(3.0, 3.2), actuations=(a,), cost="work", setting=FAST, verify=False, backward=False, **BUDGET
+    )
+    forward = run_compare(spec, tmp_path / "c")
+    lo, hi = forward[(0, a)], forward[(1, a)]
+    assert lo["found"] and hi["found"] and "backward" not in lo
+    poor = {**forward, (0, a): {**lo, "found": False, "cost": None}}
+    final = backward_pass(spec, poor, robot)
+    got = final[(0, a)]
+    assert got["found"] and got["backward"] == {"from_speed": 3.2, "forward_cost": None}
+    assert got["unit"] == hi["unit"], "the upper optimum's point"
+    assert got["cost"] == hi["neighbour"]["here_at_lower"]["cost"], "as the forward task scored it at 3.0 m/s"
+    again = run_gait(robot=robot, **GaitInputs.from_dict(got["inputs"]).run_kwargs())
+    assert again.costs.cot("work", "muscle_end") == got["cost"] and abs(mean_speed(again.plan.template) - 3.0) < 1e-9
+    assert final[(1, a)]["neighbour"]["lower_optimum_here"]["cost"] == hi["cost"], "the same point at 3.2 m/s"
+    for st in speed_steps(list(backward_pass(spec, forward, robot).values())):
+        assert not st.missed_lower and not st.missed_upper, st.describe()
+    with pytest.raises(ParameterError, match="backward"):
+        CompareSpec(backward="yes")

@@ -60,6 +60,7 @@ def _spec(args):
         popsize=args.popsize,
         polish=args.polish,
         verify=not args.no_verify,
+        backward=not args.no_backward,
     )
 
 
@@ -219,6 +220,12 @@ def add_options(p: argparse.ArgumentParser) -> None:
     s.add_argument("--polish", type=int, default=d.polish, help="evaluations of the COBYLA polish")
     s.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, help="samples per phase")
     s.add_argument("--no-verify", action="store_true", help="do not verify each optimum by forward dynamics")
+    s.add_argument(
+        "--no-backward",
+        action="store_true",
+        help="no backward pass (by default each speed then takes its upper neighbour's optimum where that "
+        "is feasible and cheaper there)",
+    )
     e = p.add_argument_group("engine")
     e.add_argument("--jobs", type=int, default=None, help="worker processes (default 1)")
     e.add_argument("--scheduler", metavar="ADDRESS", default=None, help="run on Dask: 'local' or a scheduler address")

@@ -42,6 +42,12 @@ def _scored(d: dict | None) -> tuple[float, bool]:
     return float(d["cost"]), float(d["violation"]) == 0.0 and math.isfinite(float(d["cost"]))
 
 
+def _forward_cost(rec: dict) -> float:
+    """The forward optimum's cost of a record the backward pass changed (NaN otherwise)."""
+    b = rec.get("backward") or {}
+    return math.nan if b.get("forward_cost") is None else float(b["forward_cost"])
+
+
 def _cheaper(other: float, feasible: bool, mine: float) -> bool:
     return feasible and (math.isnan(mine) or other < mine * (1.0 - CHEAPER))
 
@@ -68,6 +74,11 @@ class SpeedStep:
         That speed's search missed a cheaper feasible point (the other speed's optimum);
         ``missed_upper`` only if the upper search lost its warm start (module docstring).
     feasibility_changes : bool
+    adopted : bool
+        The lower speed's optimum is its upper neighbour's, given by the backward pass
+        (:func:`~biped_hill.compare.run.backward_pass`; its forward optimum cost ``forward_cost``).
+    forward_cost : float
+        The lower speed's forward optimum's cost when adopted (NaN: none found, or not adopted).
     tolerance : float
     """
 
@@ -86,6 +97,8 @@ class SpeedStep:
     missed_upper: bool
     feasibility_changes: bool
     tolerance: float
+    adopted: bool = False
+    forward_cost: float = math.nan
 
     @property
     def flagged(self) -> bool:
@@ -106,6 +119,9 @@ class SpeedStep:
                 f"the search at {self.lower:g} m/s missed a cheaper point: the {self.upper:g} m/s optimum costs "
                 f"{self.upper_optimum_at_lower:.4g} there"
             )
+        if self.adopted:
+            was = "none found" if math.isnan(self.forward_cost) else f"{self.forward_cost:.4g}"
+            out.append(f"the {self.lower:g} m/s optimum is the {self.upper:g} m/s one (backward pass; forward: {was})")
         if self.missed_upper:
             out.append(
                 f"the search at {self.upper:g} m/s missed a cheaper point: the {self.lower:g} m/s optimum costs "
@@ -160,6 +176,8 @@ def speed_steps(records: list[dict], tolerance: float = JUMP_TOLERANCE) -> list[
                     missed_upper=_cheaper(at_hi, ok_hi, c_hi),
                     feasibility_changes=math.isfinite(c_lo) != math.isfinite(c_hi),
                     tolerance=tolerance,
+                    adopted=lo.get("backward") is not None,
+                    forward_cost=_forward_cost(lo),
                 )
             )
     return steps

@@ -62,6 +62,9 @@ class CompareSpec:
         The search (:func:`~biped_hill.compare.co_optimize`).
     verify : bool
         Verify each optimum by forward dynamics.
+    backward : bool
+        Run :func:`backward_pass` once every task is done (default True): each speed takes its
+        upper neighbour's optimum where that is cheaper there.
     """
 
     speeds: tuple = DEFAULT_SPEEDS
@@ -73,6 +76,7 @@ class CompareSpec:
     popsize: int = 1
     polish: int = 20
     verify: bool = True
+    backward: bool = True
 
     def __post_init__(self):
         speeds = tuple(float(s) for s in self.speeds)
@@ -88,6 +92,9 @@ class CompareSpec:
                 from ..costs import cost_model
 
                 cost_model(self.cost).check(actuation(a).level, self.setting.hill.convention)
+        for name in ("verify", "backward"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(name, getattr(self, name), "must be True or False")
         for name, lo in (("seed", 0), ("maxiter", 1), ("popsize", 1), ("polish", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < lo:
@@ -109,6 +116,7 @@ class CompareSpec:
                 "popsize": self.popsize,
                 "polish": self.polish,
                 "verify": self.verify,
+                "backward": self.backward,
             }
         )
 
@@ -149,6 +157,13 @@ def _verification(robot, result) -> dict:
     return {"level": "muscle-end", "passed": d["passed"], "lands_on_plan": d["lands_on_plan"], "check": d}
 
 
+def _scored_at(spec: CompareSpec, robot, i: int, a, unit):
+    """The point ``unit`` (an optimum's unit-cube coordinates) scored at speed index ``i``."""
+    from .cooptimize import Problem
+
+    return Problem(robot, spec.speeds[i], a, spec.setting, spec.cost).point(tuple(unit))
+
+
 def _neighbour(spec: CompareSpec, robot, i: int, a, opt) -> dict | None:
     """The lower neighbouring speed's optimum scored at this speed (the warm start, when it was
     found) and this optimum scored at the lower speed: the same gait-and-actuation point at both
@@ -159,17 +174,13 @@ def _neighbour(spec: CompareSpec, robot, i: int, a, opt) -> dict | None:
     if math.isfinite(opt.warm_violation):
         out["lower_optimum_here"] = {"cost": opt.warm_cost, "violation": opt.warm_violation}
     if opt.inputs is not None:
-        from .cooptimize import Problem
-
-        p = Problem(robot, spec.speeds[i - 1], a, spec.setting, spec.cost).point(opt.unit)
+        p = _scored_at(spec, robot, i - 1, a, opt.unit)
         out["here_at_lower"] = {"cost": p.cost, "violation": p.violation}
     return out
 
 
 def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
     """The record of one (speed, actuation): its optimum (see the module docstring)."""
-    from ..speed import gait_timing, leg_length
-
     robot = _robot()
     a = actuation(act)
     opt = co_optimize(
@@ -184,6 +195,13 @@ def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
         polish=spec.polish,
         warm=None if warm is None else tuple(warm),
     )
+    return _record(spec, robot, i, a, opt, _neighbour(spec, robot, i, a, opt))
+
+
+def _record(spec: CompareSpec, robot, i: int, a, opt, neighbour) -> dict:
+    """The JSON record of an optimum (a CompareOptimum) of speed index ``i``."""
+    from ..speed import gait_timing, leg_length
+
     rec = {
         "speed": spec.speeds[i],
         "index": i,
@@ -205,7 +223,7 @@ def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
         "seconds": opt.seconds,
         "message": opt.message,
         "inputs": None if opt.inputs is None else opt.inputs.to_dict(),
-        "neighbour": _neighbour(spec, robot, i, a, opt),
+        "neighbour": neighbour,
     }
     r = opt.result
     if r is not None:
@@ -216,6 +234,77 @@ def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
         rec["xd0"] = r.gait.template.xd0
         rec["verification"] = _verification(robot, r) if spec.verify and opt.found else None
     return to_jsonable(rec)
+
+
+# ---------------------------------------------------------------------------- the backward pass
+def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
+    """The records after the backward pass: from the highest speed down, each speed's optimum is
+    replaced by its upper neighbour's (the same unit-cube point, planned and scored at this speed)
+    when that point is feasible here and cheaper than this speed's own optimum, or this speed found
+    none. The forward pass warm-starts each speed from the lower one, so the upper search never
+    ends above the lower optimum; this pass gives the lower speed the upper's in return (a record it
+    changes has ``backward``: the upper speed and the forward optimum's cost). The neighbours'
+    scores (``neighbour``) of the records it changes and of those above them are scored again.
+    Deterministic: the same records give the same result (a resumed comparison runs it again).
+
+    Parameters
+    ----------
+    spec : CompareSpec
+    done : dict
+        Every task's record by (speed index, actuation) (:func:`run_compare`'s forward records).
+    robot : Robot, optional
+    """
+    from .continuity import CHEAPER
+    from .cooptimize import CompareOptimum
+
+    robot = robot or _robot()
+    final, changed = dict(done), set()
+    for a in spec.actuations:
+        act = actuation(a)
+        for i in range(len(spec.speeds) - 2, -1, -1):
+            upper, rec = final[(i + 1, a)], final[(i, a)]
+            if not upper["found"]:
+                continue
+            p = _scored_at(spec, robot, i, act, upper["unit"])
+            if not p.feasible or (rec["found"] and not p.cost < rec["cost"] * (1.0 - CHEAPER)):
+                continue
+            problem_vars = variables(act, spec.setting.gait.leg_reference)
+            opt = CompareOptimum(
+                speed=spec.speeds[i],
+                actuation=act.name,
+                found=True,
+                inputs=p.inputs,
+                cost_model=rec["cost_model"],
+                level=rec["level"],
+                cost=p.cost,
+                variables={v.name: v.value(x) for v, x in zip(problem_vars, p.u, strict=True)},
+                unit=p.u,
+                violation=0.0,
+                reasons=(),
+                evaluations=rec["evaluations"],
+                seconds=rec["seconds"],
+                generations=rec["generations"],
+                polish_evaluations=rec["polish_evaluations"],
+                message=rec["message"],
+                result=p.result,
+            )
+            new = _record(spec, robot, i, act, opt, rec["neighbour"])
+            new["backward"] = to_jsonable({"from_speed": spec.speeds[i + 1], "forward_cost": rec["cost"]})
+            final[(i, a)] = new
+            changed.add((i, a))
+    for i, a in sorted(changed | {(i + 1, a) for i, a in changed if i + 1 < len(spec.speeds)}):
+        if i == 0:
+            continue
+        lower, rec = final[(i - 1, a)], final[(i, a)]
+        out = {"speed": spec.speeds[i - 1], "lower_optimum_here": None, "here_at_lower": None}
+        if lower["found"]:
+            p = _scored_at(spec, robot, i, actuation(a), lower["unit"])
+            out["lower_optimum_here"] = {"cost": p.cost, "violation": p.violation}
+        if rec["inputs"] is not None:
+            p = _scored_at(spec, robot, i - 1, actuation(a), rec["unit"])
+            out["here_at_lower"] = {"cost": p.cost, "violation": p.violation}
+        final[(i, a)] = {**rec, "neighbour": to_jsonable(out)}
+    return final
 
 
 # ---------------------------------------------------------------------------- the checkpoint
@@ -312,6 +401,9 @@ def run_compare(
         ``progress(done, total, record)`` after each task.
     limit : int, optional
         Stop after this many new tasks (the tests' interruption).
+
+    Returns the records after :func:`backward_pass` once every task is done (with
+    ``spec.backward``); the checkpoint keeps the forward records, from which a resume runs it again.
     """
     from ..signals import sigterm_as_interrupt
 
@@ -336,6 +428,8 @@ def run_compare(
                 finished(key, run_task(spec, *key, _warm(done, *key)))
         else:
             _run_pool(spec, done, finished, jobs, limit, count)
+    if spec.backward and all(key in done for key in spec.tasks()):
+        return backward_pass(spec, done)
     return done
 
 

@@ -75,13 +75,14 @@ def continuity_summary(steps) -> str:
         return "With one speed there is no continuity in speed to check."
     tol = steps[0].tolerance
     jumps = sum(st.jump for st in steps)
+    adopted = sum(1 for st in steps if st.adopted)
     missed = sum(st.missed_lower + st.missed_upper for st in steps)
     changes = sum(st.feasibility_changes for st in steps)
     return (
         f"Between neighbouring speeds ({len(steps)} steps over the actuations): {jumps} jumps of the "
         f"objective by more than {100 * tol:.0f} %, {missed} searches that missed a cheaper feasible point "
-        f"(a neighbour's optimum scored at their speed) and {changes} changes of feasibility "
-        "(section Continuity in speed)."
+        f"(a neighbour's optimum scored at their speed) and {changes} changes of feasibility, after the "
+        f"backward pass gave {adopted} speeds their upper neighbour's cheaper optimum (section Continuity in speed)."
     )
 
 
