@@ -151,8 +151,15 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
             f"(k1, k2, c1, x_a0, shared by the muscles), under the verdict's rules (strict: {s.rules.strict}; "
             f"anchor {s.gait.anchor}, clearance {s.gait.clearance} m, slack rule {s.hill.slack}) as a constraint. "
             f"Search: differential evolution (seed {spec.seed}, maxiter {spec.maxiter}, popsize {spec.popsize}) "
-            f"then COBYLA ({spec.polish} evaluations), warm-started from the lower speed's optimum; "
-            f"{s.sampling.samples} samples per phase."
+            f"then COBYLA ({spec.polish} evaluations), warm-started from the lower speed's optimum "
+            "(without one: an upright touch-down with the bare force actuator in series with a stiff tendon); "
+            + (
+                "then a backward pass gives each speed its upper neighbour's optimum where that is feasible "
+                "and cheaper there; "
+                if spec.backward
+                else "no backward pass; "
+            )
+            + f"{s.sampling.samples} samples per phase."
         )
     )
     blocks.append(Figure(figure, "Cost of transport against speed, each actuation's cheapest feasible gait"))
