@@ -395,7 +395,7 @@ def test_the_backward_pass_gives_a_speed_its_upper_neighbours_cheaper_optimum(ro
     forward = run_compare(spec, tmp_path / "c")
     lo, hi = forward[(0, a)], forward[(1, a)]
     assert lo["found"] and hi["found"] and "backward" not in lo
-    poor = {**forward, (0, a): {**lo, "found": False, "cost": None}}
+    poor = {**forward, (0, a): {**lo, "found": False, "cost": 1e-3}}  # none found: the cost is its closest point's
     final = backward_pass(spec, poor, robot)
     got = final[(0, a)]
     assert got["found"] and got["backward"] == {"from_speed": 3.2, "forward_cost": None}

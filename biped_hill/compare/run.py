@@ -289,7 +289,8 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
                 result=p.result,
             )
             new = _record(spec, robot, i, act, opt, rec["neighbour"])
-            new["backward"] = to_jsonable({"from_speed": spec.speeds[i + 1], "forward_cost": rec["cost"]})
+            forward = rec["cost"] if rec["found"] else None  # a "none found" record's cost is its closest point's
+            new["backward"] = to_jsonable({"from_speed": spec.speeds[i + 1], "forward_cost": forward})
             final[(i, a)] = new
             changed.add((i, a))
     for i, a in sorted(changed | {(i + 1, a) for i, a in changed if i + 1 < len(spec.speeds)}):
