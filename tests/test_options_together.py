@@ -64,19 +64,21 @@ def test_a_reproduction_missing_one_file_is_not_complete(tmp_path, capsys):
 
 
 def test_resume_refuses_a_different_convention_or_physical_option(tmp_path, capsys):
-    from biped_hill.params import FeasibilityRules
+    from biped_hill.params import PHYSICAL_BODY, FeasibilityRules
 
     # the checkpoint `sweep --hill-convention paper --physical` leaves when interrupted after a task
+    # (--physical: the COM anchor, 2 cm clearance, strict rules and the physical body)
     folder = tmp_path / PARTIAL
     grid = replace(SweepGrid.from_degrees(theta_knee=(84.0, 66.0), l_ex=(0.15,)), hill_convention="paper")
     rules = FeasibilityRules(strict=True)
-    run_sweep(grid, SAMPLING, jobs=1, checkpoint=folder, anchor="com", clearance=0.02, rules=rules)
+    run_sweep(grid, SAMPLING, jobs=1, checkpoint=folder, anchor="com", clearance=0.02, rules=rules, **PHYSICAL_BODY)
     sorted(folder.glob("task-*.npz"))[0].unlink()
     for option in (
         ["--hill-convention", "physical"],
         ["--clearance", "0.05"],
         ["--mu", "0.5"],
         ["--pmb-samples", "99"],
+        ["--torso", "held"],
     ):
         rc, _, err = _run(capsys, "sweep", "--resume", tmp_path, *option)
         assert rc == 2 and "differs from the resumed sweep" in err, (option, err)
