@@ -109,8 +109,8 @@ def _shown(value, spec: str = "g") -> str:
 def _check_resume_options(args, recorded: dict) -> None:
     """Refuse sweep-defining options that differ from the recorded sweep's (they would be ignored)."""
     given = args.given & (set(SWEEP_DEFINING) | {"urdf"})
-    if "physical" in given:  # --physical also implies the body (sweep plans it)
-        given |= {"leg_reference", "torso"}
+    # --physical also implies the body (sweep plans it): checked after the options given
+    implied = {"leg_reference", "torso"} - given if "physical" in given else set()
     if not given:
         return
     from ..params import FeasibilityRules
@@ -138,9 +138,9 @@ def _check_resume_options(args, recorded: dict) -> None:
         {"leg_reference": recorded.get("leg_reference", "anchor"), "torso": recorded.get("torso", "held")},
         **had_costs,
     )
-    for dest in sorted(given):
+    for dest in sorted(given) + sorted(implied):
         if asked[dest] != had[dest]:
-            flag = "--" + dest.replace("_", "-")
+            flag = ("--physical's " if dest in implied else "") + "--" + dest.replace("_", "-")
             shown = [_shown(asked[dest]), _shown(had[dest])]
             if shown[0] == shown[1]:  # apart only beyond 6 digits: every digit
                 shown = [_shown(asked[dest], "r"), _shown(had[dest], "r")]

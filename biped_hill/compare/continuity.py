@@ -16,7 +16,9 @@ lower speed's optimum at this speed (the warm start) and this optimum at the low
   that warm start was lost (a check of the engine, not of the costs);
 - a *feasibility change*: one speed found a feasible optimum and the other did not.
 
-Nothing here plans a gait: the numbers are the records'.
+After :func:`~biped_hill.compare.run.backward_pass` no missed point of a lower speed remains (the
+pass gives that speed the cheaper point); ``adopted`` marks the speeds it changed. Nothing here
+plans a gait: the numbers are the records'.
 """
 
 from __future__ import annotations

@@ -9,8 +9,10 @@ level, its energy budget, timing and its verification by forward dynamics. :func
 runs the tasks in this process, a pool of processes or on Dask, each one as soon as its
 neighbour is done, saves each record as it finishes (``tasks/<actuation>-<i>.json``) and, given
 a checkpoint, runs only the missing ones: a resumed comparison writes the same records (up to
-the measured seconds of the tasks run again). :func:`compare_dataset` gathers the records into
-the xarray Dataset of ``compare.nc``.
+the measured seconds of the tasks run again). Once every task is done, :func:`backward_pass`
+gives each speed its upper neighbour's optimum where that is feasible and cheaper there (the
+checkpoint keeps the forward records). :func:`compare_dataset` gathers the records into the
+xarray Dataset of ``compare.nc``.
 """
 
 from __future__ import annotations
@@ -242,7 +244,8 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
     replaced by its upper neighbour's (the same unit-cube point, planned and scored at this speed)
     when that point is feasible here and cheaper than this speed's own optimum, or this speed found
     none. The forward pass warm-starts each speed from the lower one, so the upper search never
-    ends above the lower optimum; this pass gives the lower speed the upper's in return (a record it
+    ends above the lower optimum's cost at the upper speed; this pass gives the lower speed the
+    upper's optimum in return (a record it
     changes has ``backward``: the upper speed and the forward optimum's cost). The neighbours'
     scores (``neighbour``) of the records it changes and of those above them are scored again.
     Deterministic: the same records give the same result (a resumed comparison runs it again).
