@@ -764,10 +764,10 @@ def test_reproduce_keeps_the_checkpoint_of_gaits_that_failed_for_the_machine(tmp
 
     real = sw._planned
 
-    def no_memory(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None):
+    def no_memory(theta_knee, sampling, template, urdf, anchor="hip", solved=None, clearance=None, body=()):
         if anchor == "com":
             raise MemoryError("planted")
-        return real(theta_knee, sampling, template, urdf, anchor, solved, clearance)
+        return real(theta_knee, sampling, template, urdf, anchor, solved, clearance, body)
 
     monkeypatch.setattr(sw, "_planned", no_memory)
     rc, out, err = _run("reproduce", "--out", tmp_path, *REPRO, capsys=capsys)
