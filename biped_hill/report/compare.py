@@ -69,8 +69,9 @@ def answer(rows: list[dict], band: tuple, source: str) -> str:
     )
 
 
-def continuity_summary(steps) -> str:
-    """One sentence: how many neighbouring steps jump, miss a cheaper point or change feasibility."""
+def continuity_summary(steps, backward: bool = True) -> str:
+    """One sentence: how many neighbouring steps jump, miss a cheaper point or change feasibility
+    (``backward``: whether the comparison ran its backward pass)."""
     if not steps:
         return "With one speed there is no continuity in speed to check."
     tol = steps[0].tolerance
@@ -81,12 +82,17 @@ def continuity_summary(steps) -> str:
     return (
         f"Between neighbouring speeds ({len(steps)} steps over the actuations): {jumps} jumps of the "
         f"objective by more than {100 * tol:.0f} %, {missed} searches that missed a cheaper feasible point "
-        f"(a neighbour's optimum scored at their speed) and {changes} changes of feasibility, after the "
-        f"backward pass gave {adopted} speeds their upper neighbour's cheaper optimum (section Continuity in speed)."
+        f"(a neighbour's optimum scored at their speed) and {changes} changes of feasibility"
+        + (
+            f", after the backward pass gave {adopted} speeds their upper neighbour's cheaper optimum"
+            if backward
+            else ", with no backward pass"
+        )
+        + " (section Continuity in speed)."
     )
 
 
-def continuity_blocks(steps) -> list:
+def continuity_blocks(steps, backward: bool = True) -> list:
     """The section "Continuity in speed": every neighbouring step of every actuation."""
     blocks = [
         Heading(2, "Continuity in speed"),
@@ -99,7 +105,7 @@ def continuity_blocks(steps) -> list:
             "cost of running's. A missed point is the upper speed's optimum that is feasible and cheaper at "
             "the lower speed than the lower speed's own optimum (the reverse would mean a lost warm start: the "
             "upper search starts from the lower optimum and keeps the cheapest point it scores). "
-            + continuity_summary(steps)
+            + continuity_summary(steps, backward)
         ),
     ]
     if steps:
@@ -141,7 +147,7 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
     steps = speed_steps(records)
     blocks = [
         Heading(1, "Which actuation costs least at each running speed"),
-        Paragraph(answer(rows, band, source) + " " + continuity_summary(steps)),
+        Paragraph(answer(rows, band, source) + " " + continuity_summary(steps, spec.backward)),
     ]
     s = spec.setting
     blocks.append(
@@ -180,7 +186,7 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
             )
         )
     blocks += [Heading(2, "Every optimum"), Table(header, tuple(table))]
-    blocks += continuity_blocks(steps)
+    blocks += continuity_blocks(steps, spec.backward)
     blocks.append(Heading(2, "Energy budgets of the optima (J per step)"))
     btab = []
     for rec in records:
