@@ -333,6 +333,14 @@ def test_speed_steps_find_jumps_missed_points_and_feasibility_changes():
     assert not loose[("a", 2.5)].jump, "a change below the tolerance is no jump"
     with pytest.raises(ParameterError, match="tolerance"):
         speed_steps(recs, tolerance=0.0)
+    from biped_hill.report.compare import continuity_summary
+
+    said = continuity_summary(speed_steps(recs))
+    assert "1 jumps of the objective by more than 25 %" in said and "2 searches that missed" in said, said
+    assert "1 changes of feasibility, after the backward pass gave 0 speeds" in said, said
+    assert continuity_summary(speed_steps(recs), backward=False).endswith(
+        "with no backward pass (section Continuity in speed)."
+    )
 
 
 @pytest.mark.slow
