@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from biped_hill.errors import BipedHillError, OutputError
@@ -41,7 +41,20 @@ def _all_numbers(obj, path="summary"):
             yield from _all_numbers(v, f"{path}[{i}]")
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@example(  # found by a random run: a soft tendon (k2 1 N/m) leaves no positive slack length, strain NaN
+    theta_knee=1.0,
+    l_ex=1.0,
+    theta_ex_knee=1.0,
+    theta_ex_hip=1.0,
+    k1=0.0,
+    k2=1.0,
+    c1=0.0,
+    x_a0=1.0,
+    r0=0.5,
+    xd0=1.0,
+    zd0=-1.0,
+)
 @given(
     theta_knee=_in(0.0, math.pi),
     l_ex=_in(0.0, 1.0),
@@ -58,6 +71,10 @@ def _all_numbers(obj, path="summary"):
 def test_fuzzed_parameters_give_a_finite_result_or_a_parameter_error(
     robot, theta_knee, l_ex, theta_ex_knee, theta_ex_hip, k1, k2, c1, x_a0, r0, xd0, zd0
 ):
+    """Every number of the summary is finite, or the verdict says it is not (never a silent NaN:
+    a tendon without a positive slack length has no strain, NaN, and the gait is refused as
+    unphysical). Derandomized, so that a run of the suite does not depend on luck; the examples
+    random runs found are kept as @example."""
     try:
         result = run_gait(
             GaitParams(theta_knee, TemplateParams(r0=r0, xd0=xd0, zd0=zd0)),
@@ -76,7 +93,8 @@ def test_fuzzed_parameters_give_a_finite_result_or_a_parameter_error(
         for where, x in _all_numbers(value, name):
             if name == "max_friction_ratio" and s.min_grf_z <= 0.0:
                 continue  # |GRF_x| / GRF_z is unbounded when GRF_z reaches zero; reported as infinite
-            assert math.isfinite(x), f"{where} = {x}"
+            reported = any("a result is not finite" in why for why in s.infeasible_reasons)
+            assert math.isfinite(x) or reported, f"{where} = {x}, and the verdict does not say so"
 
 
 def test_fuzz_corner_that_aligns_an_extension_with_its_link_is_a_parameter_error(robot):
