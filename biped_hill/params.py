@@ -200,6 +200,13 @@ class GaitParams:
             # a clearance above the hip's height could never be met; 1 m bounds it generously
             _set(self, "clearance", check_range("clearance", self.clearance, 0.0, 1.0, lo_open=False, unit="m"))
 
+    @property
+    def template_from_hip(self) -> bool:
+        """The template's leg is read as the hip's with the COM anchor, so the template the plan
+        solves starts at the centre of mass of the touch-down configuration, which depends on
+        ``theta_knee`` (:func:`biped_hill.stance.template_params`)."""
+        return self.anchor == "com" and self.leg_reference == "hip"
+
     @classmethod
     def from_degrees(cls, theta_knee: float = 84.0, **kwargs) -> GaitParams:
         """Build from the paper's units: ``theta_knee``, the swing-knee flexion, in degrees (by

@@ -189,7 +189,7 @@ def template_params(robot: Robot, params: GaitParams) -> TemplateParams:
     hip-anchored plan has it.
     """
     tp = params.template
-    if params.anchor != "com" or params.leg_reference != "hip":
+    if not params.template_from_hip:
         return tp
     x, z = jets.Jet([np.array([tp.x0])]), jets.Jet([np.array([tp.z0])])
     cx, cz = com_jet(robot.chain, legs_from_hip(robot, x, z, params.theta_knee, tp.r0))

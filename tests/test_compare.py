@@ -412,6 +412,8 @@ def test_the_backward_pass_gives_a_speed_its_upper_neighbours_cheaper_optimum(ro
     again = run_gait(robot=robot, **GaitInputs.from_dict(got["inputs"]).run_kwargs())
     assert again.costs.cot("work", "muscle_end") == got["cost"] and abs(mean_speed(again.plan.template) - 3.0) < 1e-9
     assert final[(1, a)]["neighbour"]["lower_optimum_here"]["cost"] == hi["cost"], "the same point at 3.2 m/s"
+    again_here = Problem(robot, 3.2, a, FAST, cost="work").point(tuple(got["unit"]))
+    assert again_here.feasible and again_here.cost == hi["cost"], "scored anew at 3.2 m/s: the record's cost"
     for st in speed_steps(list(backward_pass(spec, forward, robot).values())):
         assert not st.missed_lower and not st.missed_upper, st.describe()
     with pytest.raises(ParameterError, match="backward"):

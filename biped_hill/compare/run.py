@@ -166,19 +166,22 @@ def _scored_at(spec: CompareSpec, robot, i: int, a, unit):
     return Problem(robot, spec.speeds[i], a, spec.setting, spec.cost).point(tuple(unit))
 
 
-def _neighbour(spec: CompareSpec, robot, i: int, a, opt) -> dict | None:
-    """The lower neighbouring speed's optimum scored at this speed (the warm start, when it was
-    found) and this optimum scored at the lower speed: the same gait-and-actuation point at both
-    speeds, for :func:`~biped_hill.compare.continuity.speed_steps` (None at the lowest speed)."""
+def _neighbour(spec: CompareSpec, i: int, lower_here, here_at_lower) -> dict | None:
+    """The record's ``neighbour``: the lower neighbouring speed's optimum scored at this speed and
+    this optimum scored at the lower speed, each a (cost, violation) pair or None (not scored): the
+    same gait-and-actuation point at both speeds, for
+    :func:`~biped_hill.compare.continuity.speed_steps` (None at the lowest speed)."""
     if i == 0:
         return None
-    out = {"speed": spec.speeds[i - 1], "lower_optimum_here": None, "here_at_lower": None}
-    if math.isfinite(opt.warm_violation):
-        out["lower_optimum_here"] = {"cost": opt.warm_cost, "violation": opt.warm_violation}
-    if opt.inputs is not None:
-        p = _scored_at(spec, robot, i - 1, a, opt.unit)
-        out["here_at_lower"] = {"cost": p.cost, "violation": p.violation}
-    return out
+
+    def scores(pair):
+        return None if pair is None else {"cost": pair[0], "violation": pair[1]}
+
+    return {
+        "speed": spec.speeds[i - 1],
+        "lower_optimum_here": scores(lower_here),
+        "here_at_lower": scores(here_at_lower),
+    }
 
 
 def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
@@ -197,7 +200,12 @@ def run_task(spec: CompareSpec, i: int, act: str, warm=None) -> dict:
         polish=spec.polish,
         warm=None if warm is None else tuple(warm),
     )
-    return _record(spec, robot, i, a, opt, _neighbour(spec, robot, i, a, opt))
+    lower_here = (opt.warm_cost, opt.warm_violation) if math.isfinite(opt.warm_violation) else None
+    here_at_lower = None
+    if i > 0 and opt.inputs is not None:
+        p = _scored_at(spec, robot, i - 1, a, opt.unit)
+        here_at_lower = (p.cost, p.violation)
+    return _record(spec, robot, i, a, opt, _neighbour(spec, i, lower_here, here_at_lower))
 
 
 def _record(spec: CompareSpec, robot, i: int, a, opt, neighbour) -> dict:
@@ -247,7 +255,8 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
     ends above the lower optimum's cost at the upper speed; this pass gives the lower speed the
     upper's optimum in return (a record it
     changes has ``backward``: the upper speed and the forward optimum's cost). The neighbours'
-    scores (``neighbour``) of the records it changes and of those above them are scored again.
+    scores (``neighbour``) of the records it changes and of those above them are redone: each
+    point planned at most once per speed, a record's own optimum at its speed being its cost.
     Deterministic: the same records give the same result (a resumed comparison runs it again).
 
     Parameters
@@ -261,17 +270,31 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
     from .cooptimize import CompareOptimum
 
     robot = robot or _robot()
-    final, changed = dict(done), set()
+    final, changed, points = dict(done), set(), {}
+
+    def scored(i, act, unit):  # each point at each speed planned once
+        key = (i, act.name, tuple(unit))
+        if key not in points:
+            points[key] = _scored_at(spec, robot, i, act, unit)
+        return points[key]
+
+    def pair(i, act, unit):  # (cost, violation); a record's own optimum is its cost, feasible
+        rec = final[(i, act.name)]
+        if rec["found"] and list(unit) == rec["unit"]:
+            return rec["cost"], 0.0
+        p = scored(i, act, unit)
+        return p.cost, p.violation
+
     for a in spec.actuations:
         act = actuation(a)
+        names = variables(act, spec.setting.gait.leg_reference)
         for i in range(len(spec.speeds) - 2, -1, -1):
             upper, rec = final[(i + 1, a)], final[(i, a)]
             if not upper["found"]:
                 continue
-            p = _scored_at(spec, robot, i, act, upper["unit"])
+            p = scored(i, act, upper["unit"])
             if not p.feasible or (rec["found"] and not p.cost < rec["cost"] * (1.0 - CHEAPER)):
                 continue
-            problem_vars = variables(act, spec.setting.gait.leg_reference)
             opt = CompareOptimum(
                 speed=spec.speeds[i],
                 actuation=act.name,
@@ -280,7 +303,7 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
                 cost_model=rec["cost_model"],
                 level=rec["level"],
                 cost=p.cost,
-                variables={v.name: v.value(x) for v, x in zip(problem_vars, p.u, strict=True)},
+                variables={v.name: v.value(x) for v, x in zip(names, p.u, strict=True)},
                 unit=p.u,
                 violation=0.0,
                 reasons=(),
@@ -299,15 +322,10 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
     for i, a in sorted(changed | {(i + 1, a) for i, a in changed if i + 1 < len(spec.speeds)}):
         if i == 0:
             continue
-        lower, rec = final[(i - 1, a)], final[(i, a)]
-        out = {"speed": spec.speeds[i - 1], "lower_optimum_here": None, "here_at_lower": None}
-        if lower["found"]:
-            p = _scored_at(spec, robot, i, actuation(a), lower["unit"])
-            out["lower_optimum_here"] = {"cost": p.cost, "violation": p.violation}
-        if rec["inputs"] is not None:
-            p = _scored_at(spec, robot, i - 1, actuation(a), rec["unit"])
-            out["here_at_lower"] = {"cost": p.cost, "violation": p.violation}
-        final[(i, a)] = {**rec, "neighbour": to_jsonable(out)}
+        act, lower, rec = actuation(a), final[(i - 1, a)], final[(i, a)]
+        lower_here = pair(i, act, lower["unit"]) if lower["found"] else None
+        here_at_lower = pair(i - 1, act, rec["unit"]) if rec["inputs"] is not None else None
+        final[(i, a)] = {**rec, "neighbour": to_jsonable(_neighbour(spec, i, lower_here, here_at_lower))}
     return final
 
 

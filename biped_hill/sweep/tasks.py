@@ -253,9 +253,9 @@ def _run_task(task: _Task) -> dict:
 
 
 def _knee_shapes_template(task: _Task) -> bool:
-    """Whether the plan's template depends on theta_knee (anchor "com" with r0 read as the hip's:
-    :func:`~biped_hill.stance.template_params`), so that each theta_knee solves its own xd0."""
-    return task.anchor == "com" and dict(task.body).get("leg_reference") == "hip"
+    """Whether each theta_knee solves its own xd0: the plan's template depends on it
+    (:attr:`~biped_hill.params.GaitParams.template_from_hip`)."""
+    return GaitParams(anchor=task.anchor, **dict(task.body)).template_from_hip
 
 
 def _at_speed(robot, task: _Task, template: TemplateParams, theta_knee: float) -> TemplateParams:
