@@ -52,13 +52,16 @@ def centroidal(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, model=
     ``model``: (pin.Model, pin.Data) to use instead of the robot's (the free torso's model)."""
     m, d = model or (robot.model, robot.data)
     n = len(q)
-    com, h, dh = np.empty((n, 2)), np.empty(n), np.empty(n)
+    # one Pinocchio call per sample into preallocated rows; the components are picked out
+    # afterwards for all samples at once (indexing each sample's small vectors costs more
+    # than the call itself)
+    com, hg, dhg = np.empty((n, 3)), np.empty((n, 6)), np.empty((n, 6))
+    com_vector, momentum = d.com, d.hg  # references into d, updated by every call
     for i in range(n):
-        pin.computeCentroidalMomentumTimeVariation(m, d, q[i], v[i], a[i])
-        com[i] = d.com[0][[0, 2]]
-        h[i] = AXIS * d.hg.angular[1]
-        dh[i] = AXIS * d.dhg.angular[1]
-    return com, h, dh
+        dhg[i] = pin.computeCentroidalMomentumTimeVariation(m, d, q[i], v[i], a[i]).np
+        com[i] = com_vector[0]
+        hg[i] = momentum.np
+    return com[:, [0, 2]], AXIS * hg[:, 4], AXIS * dhg[:, 4]
 
 
 def angular_momentum(robot: Robot, q: np.ndarray, v: np.ndarray, model=None) -> float:
