@@ -105,10 +105,12 @@ def inverse_dynamics(
         dtau_dv = np.empty((n, nv, nv))
         mass = np.empty((n, nv, nv))
         djac = np.empty((n, 6, nv))
+    tau_view = data.tau  # a view of data's torques, updated by every call (reading data.tau makes a new view)
     for i in range(n):
         if with_rate:
+            # the three returned matrices are views of data's, overwritten by the next call
             dtau_dq[i], dtau_dv[i], mass[i] = pin.computeRNEADerivatives(model, data, q[i], v[i], a[i])
-            b[i] = data.tau
+            b[i] = tau_view
             if frame_id is not None:  # the RNEA derivatives' forward pass has set data.J and data.dJ
                 jac[i] = pin.getFrameJacobian(model, data, frame_id, LWA)
                 djac[i] = pin.getFrameJacobianTimeVariation(model, data, frame_id, LWA)

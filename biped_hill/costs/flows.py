@@ -8,10 +8,12 @@ power is positive when the actuator does work on the body (MODEL.md section 11).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ..errors import ParameterError
+from ..quadrature import absolute_work, negative_work, positive_work, signed_work
 
 LEVELS = ("joint", "muscle_end", "contractile")  # today's COT_joint, COT_F, COT_Fh
 COT_NAMES = {"joint": "cot_joint", "muscle_end": "cot_f", "contractile": "cot_fh"}
@@ -82,10 +84,32 @@ class PhaseFlow:
         parallel-group length rates dx_a/dt (..., n, m) m/s."""
         return cls(t, f_h, -np.asarray(dx_a, dtype=float))
 
-    @property
+    @cached_property
     def power(self) -> np.ndarray:
         """force * velocity, W (or N m rad/s at a joint), shape (..., n, m)."""
         return self.force * self.velocity
+
+    # the integrals several cost models share, computed once per flow (the flow is frozen):
+    # each (..., m), J per actuator over the phase (quadrature's rules, exact at sign changes)
+    @cached_property
+    def absolute_work(self) -> np.ndarray:
+        """int |P| dt per actuator, J, shape (..., m)."""
+        return absolute_work(self.t, self.power, axis=-2)
+
+    @cached_property
+    def positive_work(self) -> np.ndarray:
+        """int max(P, 0) dt per actuator, J, shape (..., m)."""
+        return positive_work(self.t, self.power, axis=-2)
+
+    @cached_property
+    def negative_work(self) -> np.ndarray:
+        """int max(-P, 0) dt per actuator (a magnitude, >= 0), J, shape (..., m)."""
+        return negative_work(self.t, self.power, axis=-2)
+
+    @cached_property
+    def signed_work(self) -> np.ndarray:
+        """int P dt per actuator (trapezoidal rule), J, shape (..., m)."""
+        return signed_work(self.t, self.power, axis=-2)
 
     @property
     def duration(self) -> float:

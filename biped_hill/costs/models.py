@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import check_convention
-from ..quadrature import absolute_work, negative_work, positive_work, signed_work
+from ..quadrature import absolute_work, signed_work
 from .flows import CONVENTIONS, LEVELS, CostUndefinedError, PhaseFlow, check_level
 
 
@@ -91,7 +91,7 @@ class Work(CostModel):
     conventions: ClassVar[tuple[str, ...]] = CONVENTIONS
 
     def energy(self, flow: PhaseFlow) -> np.ndarray:
-        return absolute_work(flow.t, flow.power, axis=-2)
+        return flow.absolute_work
 
 
 @dataclass(frozen=True)
@@ -101,7 +101,7 @@ class Positive(CostModel):
     name: ClassVar[str] = "positive"
 
     def energy(self, flow: PhaseFlow) -> np.ndarray:
-        return positive_work(flow.t, flow.power, axis=-2)
+        return flow.positive_work
 
 
 @dataclass(frozen=True)
@@ -125,11 +125,7 @@ class Margaria(CostModel):
                 raise ParameterError(name, value, "must be a finite number > 0")
 
     def energy(self, flow: PhaseFlow) -> np.ndarray:
-        p = flow.power
-        return (
-            positive_work(flow.t, p, axis=-2) / self.efficiency_positive
-            + negative_work(flow.t, p, axis=-2) / self.efficiency_negative
-        )
+        return flow.positive_work / self.efficiency_positive + flow.negative_work / self.efficiency_negative
 
 
 def _per_actuator(name: str, value, m: int) -> np.ndarray:
@@ -274,8 +270,7 @@ class Joule(CostModel):
         return signed_work(flow.t, (flow.force / (g * self.motor_constant)) ** 2, axis=-2)
 
     def energy(self, flow: PhaseFlow) -> np.ndarray:
-        p = flow.power
-        mech = signed_work(flow.t, p, axis=-2) if self.regen else positive_work(flow.t, p, axis=-2)
+        mech = flow.signed_work if self.regen else flow.positive_work
         return mech + self.heat(flow)
 
 
