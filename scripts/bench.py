@@ -12,8 +12,9 @@ compute of the same 108 gaits (scripts/numpy_sweep.py, checked against run_sweep
 run), and 10^5 gaits through run_sweep on 2 cores (``--targets-only`` runs this section alone),
 (g) issue 26's target: one gait with a new template and a new swing knee at the default samples,
 stage by stage, against the same code path as it was before this round (scipy's dense output per
-segment, a second Jacobian pass per stance sample) measured in the same run, and a population of
-gaits sharing one template against each its own, and ``at_speed`` (``--gait-only`` runs it alone).
+segment, a second Jacobian pass per stance sample) measured in the same run, the floor under it
+(the Pinocchio calls one gait makes, alone, and with the template ODE), a population of gaits
+sharing one template against each its own, and ``at_speed`` (``--gait-only`` runs it alone).
 
 The naive baseline is what the code looked like before it was made fast: every gait from
 scratch (its own template), the inverse dynamics as a plain Python loop over time
@@ -619,6 +620,29 @@ def bench_new_template(samples: int, repeat: int, target: float = 10e-3) -> None
         if label.startswith("run_gait"):
             tail = f"   target <= {target * 1e3:g} ms: {'met' if now <= target else 'NOT met'} ({now / target:.1f}x it)"
         print(f"  {label:<56s} {now * 1e3:7.2f} ms {before * 1e3:9.2f} ms   {before / now:5.2f}x{tail}")
+    # the floor under the target: only the Pinocchio calls one gait makes, one per sample through
+    # Python (pin 4.1 has no batched RNEA derivatives or frame Jacobians), nothing stored or used
+    m, d, toe = robot.model, robot.data, robot.toe_ids[0]
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def pinocchio_calls():
+        for phase in (plan_base.stance, plan_base.flight):
+            stance = phase is plan_base.stance
+            for q, v, a in zip(phase.q, phase.v, phase.a, strict=True):
+                pin.computeRNEADerivatives(m, d, q, v, a)
+                if stance:
+                    pin.getFrameJacobian(m, d, toe, lwa)
+                    pin.getFrameJacobianTimeVariation(m, d, toe, lwa)
+                pin.computeCentroidalMomentumTimeVariation(m, d, q, v, a)  # the held torso's balance
+
+    floor = _cpu_best(pinocchio_calls, repeat)
+    ode = _cpu_best(stages["template ODE (solve_template, DOP853 rtol 1e-12)"], repeat)
+    n_samples = len(plan_base.stance.t) + len(plan_base.flight.t)
+    print(
+        f"  {'Pinocchio calls alone (' + str(n_samples) + ' samples, nothing stored)':<56s} {floor * 1e3:7.2f} ms"
+        f"   {floor / target:.0%} of the target; with the template ODE {(floor + ode) * 1e3:.2f} ms "
+        f"({(floor + ode) / target:.0%})"
+    )
     # a population: P gaits of one template (different swing knees) against each its own template
     P = 8
     knees = [base.theta_knee + 0.01 * k for k in range(P)]

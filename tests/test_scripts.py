@@ -36,6 +36,7 @@ def test_bench_quick_runs_and_prints_every_figure():
         "(g) issue 26's target",
         "run_gait: one new gait end to end",
         "sharing one template",
+        "Pinocchio calls alone",
         "(h) one co-optimization",
         "free / held",
         "the default comparison",
