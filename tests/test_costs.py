@@ -112,6 +112,26 @@ def test_positive_and_negative_parts_sum_to_absolute_and_differ_by_signed_on_ran
     assert_close(pos - neg, signed_work(t, p, axis=-2), 1e-14, "positive - negative - signed (random)")
 
 
+def test_a_flow_integrates_its_own_copy_once_and_the_callers_later_changes_do_not_reach_it():
+    rng = np.random.default_rng(11)
+    t = np.linspace(0.0, 0.3, 40)
+    force, velocity = rng.normal(size=(40, 3)), rng.normal(size=(40, 3))
+    flow = PhaseFlow(t, force, velocity)
+    p = force * velocity
+    expected = {
+        "work": absolute_work(t, p, axis=-2),
+        "positive": positive_work(t, p, axis=-2),
+        "margaria": positive_work(t, p, axis=-2) / 0.25 + negative_work(t, p, axis=-2) / 1.2,
+    }
+    for name, value in expected.items():  # the shared integrals are the quadrature's, bit for bit
+        assert np.array_equal(COST_MODELS[name].energy(flow), value), name
+    force *= -2.0  # the caller reuses its arrays; the flow keeps what it was given
+    velocity[:] = 0.0
+    for name, value in expected.items():
+        assert np.array_equal(COST_MODELS[name].energy(flow), value), f"{name} after the caller changed its arrays"
+    assert not flow.force.flags.writeable and not flow.velocity.flags.writeable and not flow.t.flags.writeable
+
+
 def test_joule_on_constant_torque():
     t = np.linspace(0.0, 0.2, 11)
     tau, omega = 120.0, -3.0  # the joint absorbs: P = -360 W

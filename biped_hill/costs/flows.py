@@ -55,9 +55,11 @@ class PhaseFlow:
     velocity: np.ndarray
 
     def __post_init__(self):
-        t = np.asarray(self.t, dtype=float)
-        force = np.asarray(self.force, dtype=float)
-        velocity = np.asarray(self.velocity, dtype=float)
+        # the flow's own read-only copies: its integrals are computed once (the properties below),
+        # so a caller changing its arrays afterwards must not change the flow
+        t, force, velocity = (np.array(x, dtype=float) for x in (self.t, self.force, self.velocity))
+        for x in (t, force, velocity):
+            x.flags.writeable = False
         if t.ndim != 1 or len(t) < 2:
             raise ParameterError("t", t.shape, "must be one-dimensional with at least 2 samples")
         if force.shape != velocity.shape:
