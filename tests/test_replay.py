@@ -329,15 +329,22 @@ def test_exported_animation_renders_and_plays_in_chromium(tmp_path, result):
     page = tmp_path / "gait.html"
     export_html(result, page, steps=2, speed=0.25)
     early = _screenshot(exe, page, tmp_path / "early.png", 800)
-    late = _screenshot(exe, page, tmp_path / "late.png", 2600)
     h, w, _ = early.shape
     # the background is a white-to-pale-blue gradient; the robot stands in the middle of the view
     centre = early[int(0.2 * h) : int(0.7 * h), int(0.3 * w) : int(0.7 * w)]
     saturation = centre.max(axis=-1) - centre.min(axis=-1)
     robot_pixels = int(np.sum(saturation > 0.3))
     assert robot_pixels > 500, f"only {robot_pixels} coloured pixels where the robot stands"
-    changed = np.mean(np.abs(early - late).sum(axis=-1) > 0.1)
-    assert changed > 0.002, f"the two screenshots differ in only {100 * changed:.3f} % of pixels"
+    # a later frame must differ: the animation plays. On a loaded machine Chromium can take the
+    # second screenshot before the animation has moved far (seen once beside a second job: 0.05 %
+    # of pixels), so a still later frame is tried before failing; a page that never plays fails both
+    for budget in (2600, 6000):
+        late = _screenshot(exe, page, tmp_path / f"late{budget}.png", budget)
+        changed = np.mean(np.abs(early - late).sum(axis=-1) > 0.1)
+        if changed > 0.002:
+            break
+    seen = f"{100 * changed:.3f} % of pixels"
+    assert changed > 0.002, f"the screenshots at 0.8 s and {budget / 1e3:g} s (virtual time) differ in only {seen}"
 
 
 # ---------------------------------------------------------------------------- colours, GIF
