@@ -161,13 +161,13 @@ def check_output_dir(path, what: str = "out") -> Path:
     """Create the folder ``path`` if missing and check that files can be written in it."""
     p = _as_path(path, what)
     if p.is_symlink() and not p.exists():
-        raise OutputError(f"{p}: a symlink to {os.path.realpath(p)}, which does not exist")
+        raise OutputError(f"{what} {p}: a symlink to {os.path.realpath(p)}, which does not exist")
     if p.exists() and not p.is_dir():
-        raise OutputError(f"{p}: exists and is not a folder")
+        raise OutputError(f"{what} {p}: exists and is not a folder")
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise OutputError(f"{p}: cannot create the folder ({_strerror(exc)})") from None
+        raise OutputError(f"{what} {p}: cannot create the folder ({_strerror(exc)})") from None
     _probe(p, p)
     return p
 

@@ -241,8 +241,53 @@ def test_a_resumed_comparison_writes_the_same_records(tmp_path):
     assert set(r["actuation"] for r in record_rows(spec, resumed)) == {"motors", "push-pull"}
     from biped_hill.errors import CheckpointError
 
-    with pytest.raises(CheckpointError, match="other options"):
+    with pytest.raises(CheckpointError, match=rf"other options than the comparison's: seed {spec.seed} \(now 1\)"):
         run_compare(dataclasses.replace(spec, seed=1), tmp_path / "part", resume=True)
+    with pytest.raises(CheckpointError, match=r"setting\.sampling\.samples 60 \(now 30\)"):  # nested, by its dotted key
+        setting = replace(HELD, sampling=Sampling(samples=30))
+        run_compare(dataclasses.replace(spec, setting=setting), tmp_path / "part", resume=True)
+
+
+def test_a_rerun_without_resume_keeps_an_interrupted_comparisons_tasks_and_bad_jobs_are_refused(tmp_path, capsys):
+    from biped_hill.errors import ParameterError
+
+    out = tmp_path / "cmp"
+    task = out / "checkpoint" / "tasks" / "motors-000.json"
+    task.parent.mkdir(parents=True)
+    task.write_text("{}")
+    argv = ["compare", "--speeds", "3", "--actuations", "motors", "--out", str(out), "-q"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "1 finished task(s) of an unfinished comparison" in err and "--resume" in err and len(err.splitlines()) == 1
+    assert task.read_text() == "{}", "the finished task was thrown away"
+    for jobs in ("0", "-1"):
+        assert main([*argv[:-1], "--out", str(tmp_path / f"j{jobs}"), "--jobs", jobs]) == 2
+        err = capsys.readouterr().err
+        assert f"jobs = {jobs}: must be a positive integer" in err, err
+        assert not (tmp_path / f"j{jobs}").exists(), "the folder is created only for a run that can start"
+    spec = CompareSpec(speeds=(3.0,), actuations=("motors",), setting=HELD, verify=False, **BUDGET)
+    with pytest.raises(ParameterError, match="jobs"):
+        run_compare(spec, tmp_path / "lib", jobs=0)
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    assert main([*argv[:-2], str(afile)]) == 2
+    assert f"--out {afile}: exists and is not a folder" in capsys.readouterr().err
+
+
+def test_force_replaces_the_earlier_comparisons_optima_and_keeps_other_files(tmp_path):
+    from biped_hill.cli.compare import write_outputs
+
+    spec = CompareSpec(speeds=(3.0,), actuations=("motors",), setting=HELD, verify=False, **BUDGET)
+    done = run_compare(spec, tmp_path / "checkpoint")
+    optima = tmp_path / "optima"
+    optima.mkdir()
+    for name in ("hill-001.json", "push-pull-000.json", "motors-1000.json", "notes.json", "hill-x.json"):
+        (optima / name).write_text("{}")
+    write_outputs(spec, done, tmp_path, 0.0)
+    have = sorted(p.name for p in optima.iterdir())
+    assert have == ["hill-x.json", "motors-000.json", "notes.json"], have
+    listed = json.loads((tmp_path / "compare.json").read_text())["optima"]
+    assert listed == ["optima/motors-000.json"]
 
 
 @pytest.mark.slow

@@ -85,7 +85,15 @@ def write_outputs(spec, done: dict, out: Path, elapsed: float) -> dict:
     import csv
     import io
 
-    from ..compare.run import HUMAN_BAND, HUMAN_SOURCE, compare_dataset, ordered, record_rows, task_name
+    from ..compare.run import (
+        HUMAN_BAND,
+        HUMAN_SOURCE,
+        compare_dataset,
+        is_task_name,
+        ordered,
+        record_rows,
+        task_name,
+    )
     from ..figures.compare import fig_cost_speed
     from ..files import atomic_write
     from ..report.compare import compare_blocks, write_compare_report
@@ -104,10 +112,15 @@ def write_outputs(spec, done: dict, out: Path, elapsed: float) -> dict:
     files["csv"] = atomic_write(out / "compare.csv", lambda p: Path(p).write_text(text))
     optima = out / "optima"
     optima.mkdir(exist_ok=True)
+    names = set()
     for rec in records:
         name = task_name(rec["index"], rec["actuation"])
+        names.add(f"{name}.json")
         body = json.dumps(rec, indent=1, allow_nan=False) + "\n"
         atomic_write(optima / f"{name}.json", lambda p, b=body: Path(p).write_text(b))
+    for old in optima.glob("*.json"):  # an earlier comparison's optima (--force): only the files it named
+        if old.name not in names and is_task_name(old.stem):
+            old.unlink()
     figs = out / "figures"
     figs.mkdir(exist_ok=True)
     fig = fig_cost_speed(rows, HUMAN_BAND, HUMAN_SOURCE)
@@ -134,22 +147,31 @@ def write_outputs(spec, done: dict, out: Path, elapsed: float) -> dict:
 
 
 def _cmd_compare(args) -> int:
-    from ..compare.run import run_compare
+    from ..compare.run import TASKS, run_compare
     from ..errors import BipedHillError
     from ..files import check_output_dir
+    from ..sweep.engine import check_jobs
     from .output import _configure_logging  # noqa: F401 (logging is set by main)
 
     spec = _spec(args)  # bad options are refused before anything is created
+    check_jobs(args.jobs)
     out = check_output_dir(args.out, "--out")
-    if (out / "compare.nc").exists() and not (args.resume or args.force):
-        raise BipedHillError(f"{out / 'compare.nc'}: exists; pass --force to replace it or --resume to finish it")
+    if not (args.resume or args.force):
+        if (out / "compare.nc").exists():
+            raise BipedHillError(f"{out / 'compare.nc'}: exists; pass --force to replace it or --resume to finish it")
+        saved = sorted((out / CHECKPOINT / TASKS).glob("*.json"))
+        if saved:  # an interrupted comparison: its finished tasks are not thrown away unasked
+            raise BipedHillError(
+                f"{out / CHECKPOINT}: holds {len(saved)} finished task(s) of an unfinished comparison; "
+                "pass --resume (with the same options) to finish it or --force to start again"
+            )
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     try:
         done = run_compare(
             spec,
             out / CHECKPOINT,
-            jobs=args.jobs or 1,
+            jobs=1 if args.jobs is None else args.jobs,
             scheduler=args.scheduler,
             resume=args.resume,
             progress=_progress(args),

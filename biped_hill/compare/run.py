@@ -132,6 +132,12 @@ def task_name(i: int, act: str) -> str:
     return f"{act}-{i:03d}"
 
 
+def is_task_name(name: str) -> bool:
+    """Whether ``name`` is a :func:`task_name` (a known actuation, a speed index of three digits or more)."""
+    act, sep, index = name.rpartition("-")
+    return bool(sep) and act in ACTUATIONS and len(index) >= 3 and index.isdigit()
+
+
 # ---------------------------------------------------------------------------- one task
 _ROBOT = {}
 
@@ -335,6 +341,16 @@ def _save(folder: Path, name: str, rec: dict) -> None:
     atomic_write(folder / TASKS / f"{name}.json", lambda p: Path(p).write_text(text))
 
 
+def _changes(old, new, prefix: str = "") -> str:
+    """The options two manifests differ in, each with its value in the checkpoint and now (nested
+    dictionaries by their dotted keys): ``setting.sampling.samples 100 (now 30)``."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        keys = sorted(set(old) | set(new))
+        parts = [_changes(old.get(k), new.get(k), f"{prefix}{k}.") for k in keys if old.get(k) != new.get(k)]
+        return "; ".join(parts)
+    return f"{prefix.rstrip('.')} {json.dumps(old)} (now {json.dumps(new)})"
+
+
 def open_checkpoint(folder: Path, spec: CompareSpec, resume: bool) -> dict:
     """The records already done (resume) after checking the manifest; a new checkpoint otherwise."""
     mpath = folder / MANIFEST
@@ -347,8 +363,8 @@ def open_checkpoint(folder: Path, spec: CompareSpec, resume: bool) -> dict:
         except (OSError, json.JSONDecodeError) as exc:
             raise CheckpointError(f"{mpath}: damaged ({exc})") from None
         if old != record:
-            changed = sorted(k for k in record if old.get(k) != record[k])
-            raise CheckpointError(f"{folder}: --resume with other options than the comparison's ({', '.join(changed)})")
+            changes = _changes(old, record)
+            raise CheckpointError(f"{folder}: --resume with other options than the comparison's: {changes}")
     else:
         (folder / TASKS).mkdir(parents=True, exist_ok=True)
         for old in (folder / TASKS).glob("*.json"):
@@ -428,7 +444,9 @@ def run_compare(
     ``spec.backward``); the checkpoint keeps the forward records, from which a resume runs it again.
     """
     from ..signals import sigterm_as_interrupt
+    from ..sweep.engine import check_jobs
 
+    check_jobs(jobs)
     folder = Path(folder)
     done = open_checkpoint(folder, spec, resume)
     total = len(spec.tasks())

@@ -13,7 +13,7 @@ import threading
 import time
 from pathlib import Path
 
-from ..errors import BipedHillError, error_line
+from ..errors import BipedHillError, ParameterError, error_line
 from ..limits import affordable_processes
 from ..params import Sampling
 from ..signals import hold, sigterm_as_interrupt, worker_signals
@@ -45,6 +45,12 @@ class _Stopped(Exception):
 def task_work(tasks) -> float:
     """The work of some tasks in gaits scored at 400 samples: each gait, plus PLAN_WORK a plan."""
     return sum((PLAN_WORK + t.size) * t.sampling.samples / DEFAULT_SAMPLES for t in tasks)
+
+
+def check_jobs(jobs) -> None:
+    """ParameterError unless ``jobs`` (worker processes) is None or a positive integer."""
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ParameterError("jobs", jobs, "must be a positive integer")
 
 
 def worker_count(jobs: int | None, tasks, scheduler: str | None = None, per_process: float | None = None) -> int:

@@ -14,15 +14,14 @@ from ..limits import check_gait_memory, gait_memory
 from ..params import FeasibilityRules, GaitParams, Sampling, TemplateParams, check_type
 from ..template import solve_template
 from .checkpoint import MANIFEST, _manifest, kept_gaits, open_checkpoint, sweep_from_manifest
-from .engine import _Stopped, execute, worker_count
+from .engine import _Stopped, check_jobs, execute, worker_count
 from .grid import SweepGrid, SweepResult, find_optimum
 from .output import _assemble, _attrs
 from .tasks import DEFAULT_CHUNK, _planned, _robot, _tasks, body_of
 
 
 def _check_counts(jobs, chunk) -> None:
-    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
-        raise ParameterError("jobs", jobs, "must be a positive integer")
+    check_jobs(jobs)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise ParameterError("chunk", chunk, "must be a positive integer")
 
