@@ -274,20 +274,55 @@ def test_a_rerun_without_resume_keeps_an_interrupted_comparisons_tasks_and_bad_j
     assert f"--out {afile}: exists and is not a folder" in capsys.readouterr().err
 
 
-def test_force_replaces_the_earlier_comparisons_optima_and_keeps_other_files(tmp_path):
+@pytest.fixture(scope="module")
+def held_comparison(tmp_path_factory):
+    """The motors and the push-pull actuators at 3 m/s with the torso held (records and files only)."""
+    spec = CompareSpec(speeds=(3.0,), actuations=("motors", "push-pull"), setting=HELD, verify=False, **BUDGET)
+    return spec, run_compare(spec, tmp_path_factory.mktemp("held") / "checkpoint")
+
+
+def test_a_record_keeps_only_the_levels_its_actuation_has(held_comparison):
+    from biped_hill.compare.actuations import HILL_BUDGET
+
+    assert ACTUATIONS["motors"].levels == ("joint",)
+    assert ACTUATIONS["push-pull"].levels == ("joint", "muscle_end")
+    assert ACTUATIONS["hill"].levels == ("joint", "muscle_end", "contractile")
+    spec, done = held_comparison
+    for (_, name), rec in done.items():
+        levels = set(ACTUATIONS[name].levels)
+        for key in ("costs", "costs_per_kg_m"):
+            have = {lv for by in rec[key].values() for lv in by}
+            assert have == levels, f"{name}: {key} at {sorted(have)}"
+        b = rec["energy_budget"]
+        assert not set(HILL_BUDGET) & set(b), f"{name}: Hill terms {sorted(set(HILL_BUDGET) & set(b))} in its budget"
+        assert set(b["work"]) == levels and b["body_change"] == b["net"]["joint"], name
+        assert ("muscle_end_residual" in b) == (name == "push-pull"), name
+    ds = compare_dataset(spec, done)
+    cot = ds["cot"].sel(speed=3.0, model="work")
+    assert np.isnan(cot.sel(actuation="motors", level=["muscle_end", "contractile"])).all(), "motors: no muscles"
+    assert np.isnan(cot.sel(actuation="push-pull", level="contractile")), "push-pull: no contractile element"
+    assert np.isfinite(cot.sel(actuation="push-pull", level=["joint", "muscle_end"])).all()
+    rows = {r["actuation"]: r for r in record_rows(spec, done)}
+    assert math.isnan(rows["motors"]["COT_contractile_work"]) and math.isfinite(rows["motors"]["COT_joint_joule"])
+
+
+def test_force_replaces_the_earlier_comparisons_optima_and_keeps_other_files(tmp_path, held_comparison):
     from biped_hill.cli.compare import write_outputs
 
-    spec = CompareSpec(speeds=(3.0,), actuations=("motors",), setting=HELD, verify=False, **BUDGET)
-    done = run_compare(spec, tmp_path / "checkpoint")
+    spec, done = held_comparison
     optima = tmp_path / "optima"
     optima.mkdir()
     for name in ("hill-001.json", "push-pull-000.json", "motors-1000.json", "notes.json", "hill-x.json"):
         (optima / name).write_text("{}")
     write_outputs(spec, done, tmp_path, 0.0)
     have = sorted(p.name for p in optima.iterdir())
-    assert have == ["hill-x.json", "motors-000.json", "notes.json"], have
+    assert have == ["hill-x.json", "motors-000.json", "notes.json", "push-pull-000.json"], have
     listed = json.loads((tmp_path / "compare.json").read_text())["optima"]
-    assert listed == ["optima/motors-000.json"]
+    assert listed == ["optima/motors-000.json", "optima/push-pull-000.json"]
+    md = (tmp_path / "report.md").read_text()
+    budget = md.split("## Energy budgets")[1].split("\n## ")[0]
+    motors = next(line for line in budget.splitlines() if "| motors |" in line)
+    assert motors.count(" - |") >= 6, f"the motors' budget row shows Hill terms: {motors}"
 
 
 @pytest.mark.slow

@@ -82,6 +82,17 @@ class Actuation:
         if not set(self.geometry) <= set(GEOMETRY):
             raise ParameterError("geometry", self.geometry, f"must be axes among {', '.join(GEOMETRY)}")
         cost_model(self.cost).check(self.level)
+        if self.level not in self.levels:
+            raise ParameterError("level", self.level, f"is not a level of this actuation ({', '.join(self.levels)})")
+
+    @property
+    def levels(self) -> tuple[str, ...]:
+        """The levels it has (of :data:`~biped_hill.costs.LEVELS`): the joints always, the muscle
+        ends where it has muscles, the contractile elements where they are Hill muscles. At the
+        others the gait layer's numbers belong to the muscles it is run with, not to it."""
+        return tuple(
+            level for level, has in (("joint", True), ("muscle_end", self.muscles), ("contractile", self.hill)) if has
+        )
 
     @property
     def cost_kind(self) -> str:
@@ -91,6 +102,41 @@ class Actuation:
             "muscle_end": "muscle-end work",
             "contractile": "contractile-element work",
         }[self.level]
+
+
+# the energy budget's terms of the Hill model (the damper, the springs, the contractile balance):
+# an actuation without Hill muscles has none of them
+HILL_BUDGET = (
+    "dissipation",
+    "tendon_stored",
+    "tendon_returned",
+    "tendon_change",
+    "spring_stored",
+    "spring_returned",
+    "spring_change",
+    "takeoff_jump",
+    "elastic_change",
+    "tendon_share",
+    "residual",
+    "parts",
+)
+
+
+def own_levels(act: Actuation, costs: dict | None, budget: dict | None) -> tuple[dict | None, dict | None]:
+    """A gait's costs (``{model: {level: value}}``) and energy budget (its ``to_dict``) with only
+    what belongs to ``act``: its :attr:`~Actuation.levels`, and the budget's Hill terms only for
+    Hill muscles (the muscle-end balance only where it has muscles)."""
+    if costs is not None:
+        costs = {m: {lv: v for lv, v in by.items() if lv in act.levels} for m, by in costs.items()}
+        costs = {m: by for m, by in costs.items() if by}
+    if budget is not None and not act.hill:
+        drop = set(HILL_BUDGET) | (set() if act.muscles else {"muscle_end_residual"})
+        budget = {
+            k: ({lv: x for lv, x in v.items() if lv in act.levels} if isinstance(v, dict) else v)
+            for k, v in budget.items()
+            if k not in drop
+        }
+    return costs, budget
 
 
 ACTUATIONS = {

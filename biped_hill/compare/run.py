@@ -31,14 +31,15 @@ from ..errors import BipedHillError, CheckpointError, ParameterError
 from ..files import atomic_write
 from ..jsonio import to_jsonable
 from ..runfile import GaitInputs
-from .actuations import ACTUATIONS, actuation
+from .actuations import ACTUATIONS, actuation, own_levels
 from .continuity import JUMP_TOLERANCE, TaskContinuity, by_task, speed_steps
 from .cooptimize import FIBRE_FRACTION, Setting, co_optimize, variables
 
 MANIFEST = "manifest.json"
 # the records' format: 2 adds each record's "neighbour" (the continuity check) and the search's
-# START; a checkpoint of another format is not resumed (its records would mix with these)
-FORMAT = 2
+# START; 3 keeps only the actuation's own levels in its costs and energy budget (own_levels); a
+# checkpoint of another format is not resumed (its records would mix with these)
+FORMAT = 3
 TASKS = "tasks"
 HUMAN_BAND = (
     3.5,
@@ -242,10 +243,10 @@ def _record(spec: CompareSpec, robot, i: int, a, opt, neighbour) -> dict:
         "neighbour": neighbour,
     }
     r = opt.result
-    if r is not None:
-        rec["costs"] = r.costs.to_dict()
-        rec["costs_per_kg_m"] = r.costs.to_dict(per_kg_m=True)
-        rec["energy_budget"] = None if r.energy_budget is None else r.energy_budget.to_dict()
+    if r is not None:  # only the levels (and budget terms) the actuation has
+        budget = None if r.energy_budget is None else r.energy_budget.to_dict()
+        rec["costs"], rec["energy_budget"] = own_levels(a, r.costs.to_dict(), budget)
+        rec["costs_per_kg_m"] = own_levels(a, r.costs.to_dict(per_kg_m=True), None)[0]
         rec["timing"] = gait_timing(r.template, leg_length(robot)).to_dict()
         rec["xd0"] = r.gait.template.xd0
         rec["verification"] = _verification(robot, r) if spec.verify and opt.found else None

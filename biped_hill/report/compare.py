@@ -13,7 +13,16 @@ from pathlib import Path
 from ..files import atomic_write
 from .blocks import Figure, Heading, Paragraph, Table, to_html, to_markdown
 
-BUDGET_KEYS = ("impact_loss", "dissipation", "tendon_change", "spring_change", "body_change", "residual")
+# the budget's columns; an actuation without Hill muscles has no damper, springs or contractile balance ("-")
+BUDGET_KEYS = (
+    "impact_loss",
+    "dissipation",
+    "tendon_change",
+    "spring_change",
+    "body_change",
+    "residual",
+    "muscle_end_residual",
+)
 
 
 def _fmt(x, spec=".3f") -> str:
@@ -188,6 +197,14 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
     blocks += [Heading(2, "Every optimum"), Table(header, tuple(table))]
     blocks += continuity_blocks(steps, spec.backward)
     blocks.append(Heading(2, "Energy budgets of the optima (J per step)"))
+    blocks.append(
+        Paragraph(
+            "Each actuation's own levels only: the motors have joints alone, the push-pull actuators "
+            "no contractile element, damper or springs (-). residual: the net contractile work less the "
+            "impact loss, damper dissipation, touch-down height residual and the springs' change; "
+            "muscle_end_residual: the net muscle-end (= joint) work less the impact loss and height residual."
+        )
+    )
     btab = []
     for rec in records:
         b = rec.get("energy_budget")
@@ -195,8 +212,8 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
             continue
         btab.append(
             (f"{rec['speed']:g}", rec["actuation"])
-            + tuple(_fmt(b["work"][lv], ".1f") for lv in ("joint", "muscle_end", "contractile"))
-            + tuple(_fmt(b[k], ".2f") for k in BUDGET_KEYS)
+            + tuple(_fmt(b["work"].get(lv), ".1f") for lv in ("joint", "muscle_end", "contractile"))
+            + tuple(_fmt(b.get(k), ".2f") for k in BUDGET_KEYS)
         )
     blocks.append(
         Table(
