@@ -37,12 +37,19 @@ def legs_from_hip(
     """
     l = robot.link_length
     r = jets.sqrt(x * x + z * z)
-    too_long = max(float(np.max(r.value)), r0 or 0.0)
-    if too_long >= 2.0 * l:
+    if r0 is not None and r0 >= 2.0 * l:
         raise ParameterError(
             "r0",
-            too_long if r0 is None else r0,
-            f"template leg reaches {too_long:.6g} m, as long as or longer than the leg can reach (2 l = {2 * l:.6g} m)",
+            r0,
+            f"template leg reaches {r0:.6g} m, as long as or longer than the leg can reach (2 l = {2 * l:.6g} m)",
+        )
+    farthest = float(np.max(r.value))
+    if farthest >= 2.0 * l:  # not r0 itself: where the stance carries the hip (named as what it is)
+        raise ParameterError(
+            "stance hip distance",
+            farthest,
+            f"the stance carries the hip {farthest:.6g} m from the toe, as far as or farther than the leg "
+            f"can reach (2 l = {2 * l:.6g} m)",
         )
     psi1 = jets.arctan2(-x, z)  # hip->toe line, from the downward vertical, + toward +x
     beta1 = jets.arccos(r / (2.0 * l)) * 2.0

@@ -132,6 +132,22 @@ def test_leg_too_long_is_a_parameter_error(robot):
             plan_step(robot, GaitParams(template=TemplateParams(r0=r0)))
 
 
+def test_a_hip_the_stance_carries_out_of_reach_is_named_as_such_not_as_r0(robot):
+    from biped_hill import jets
+    from biped_hill.stance import legs_from_hip
+
+    reach = 2.0 * robot.link_length
+    x = jets.Jet([np.array([-0.3, 0.0, 0.3 * reach])])
+    z = jets.Jet([np.array([0.9, 0.95, reach])])  # the last sample beyond the reach
+    farthest = float(np.hypot(0.3 * reach, reach))
+    for r0 in (None, 0.9):  # a touch-down in reach (or none given): the stance's hip is at fault
+        with pytest.raises(ParameterError, match=rf"stance hip distance = {farthest:.6g}.*carries the hip") as exc:
+            legs_from_hip(robot, x, z, 1.0, r0)
+        assert "r0" not in str(exc.value), str(exc.value)
+    with pytest.raises(ParameterError, match=r"^r0 = 1\.2: template leg reaches 1\.2 m"):
+        legs_from_hip(robot, x, z, 1.0, 1.2)
+
+
 def test_plan_of_other_knee_angle_changes_swing_only(robot):
     a = plan_step(robot, GaitParams.from_degrees(30.0), Sampling(samples=50))
     b = plan_step(robot, GaitParams.from_degrees(66.0), Sampling(samples=50))
