@@ -317,8 +317,13 @@ def test_force_replaces_the_earlier_comparisons_optima_and_keeps_other_files(tmp
     write_outputs(spec, done, tmp_path, 0.0)
     have = sorted(p.name for p in optima.iterdir())
     assert have == ["hill-x.json", "motors-000.json", "notes.json", "push-pull-000.json"], have
-    listed = json.loads((tmp_path / "compare.json").read_text())["optima"]
-    assert listed == ["optima/motors-000.json", "optima/push-pull-000.json"]
+    meta = json.loads((tmp_path / "compare.json").read_text())
+    assert meta["optima"] == ["optima/motors-000.json", "optima/push-pull-000.json"]
+    rows = record_rows(spec, done)
+    numeric = [k for k, v in rows[0].items() if isinstance(v, float | int) and not isinstance(v, bool)]
+    assert set(numeric) <= set(meta["units"]), f"columns without a unit: {sorted(set(numeric) - set(meta['units']))}"
+    assert meta["units"]["theta0"] == "rad" and meta["units"]["l_ex"] == "m" and meta["units"]["COT_joint_work"] == "1"
+    assert meta["units"]["COT_joint_force-time"] == "m" and meta["units"]["COT_muscle_end_force-time"] == "1"
     md = (tmp_path / "report.md").read_text()
     budget = md.split("## Energy budgets")[1].split("\n## ")[0]
     motors = next(line for line in budget.splitlines() if "| motors |" in line)
@@ -498,3 +503,27 @@ def test_the_backward_pass_gives_a_speed_its_upper_neighbours_cheaper_optimum(ro
         assert not st.missed_lower and not st.missed_upper, st.describe()
     with pytest.raises(ParameterError, match="backward"):
         CompareSpec(backward="yes")
+
+
+def test_the_cost_speed_figure_labels_each_line_and_its_legend_hides_no_point():
+    from biped_hill.figures.compare import fig_cost_speed
+
+    rows = []
+    for act, model, level, costs in (
+        ("motors", "joule", "joint", (27.3, 20.0, 18.0)),  # the costliest point at the lowest speed: upper left
+        ("hill", "margaria", "contractile", (7.6, 6.5, 6.2)),
+        ("antagonist", "margaria", "contractile", (19.5, 9.0, float("nan"))),
+    ):
+        for speed, c in zip((2.5, 3.0, 3.5), costs, strict=True):
+            rows.append(dict(speed=speed, actuation=act, found=c == c, cost_model=model, level=level, cost_per_kg_m=c))
+    fig = fig_cost_speed(rows, (3.5, 4.2), "Margaria et al. 1963")
+    fig.canvas.draw()
+    (legend,) = fig.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    for act, model in (("motors", "joule"), ("hill", "margaria")):
+        assert any(label.startswith(f"{act} ({model}") for label in labels), labels
+    box = legend.get_window_extent()
+    ax = fig.axes[0]
+    for line in ax.lines:
+        for x, y in ax.transData.transform(np.column_stack(line.get_data())):
+            assert not box.contains(x, y), f"the legend hides the point of {line.get_label()} at ({x:.0f}, {y:.0f}) px"

@@ -88,6 +88,7 @@ def write_outputs(spec, done: dict, out: Path, elapsed: float) -> dict:
     from ..compare.run import (
         HUMAN_BAND,
         HUMAN_SOURCE,
+        column_units,
         compare_dataset,
         is_task_name,
         ordered,
@@ -135,7 +136,7 @@ def write_outputs(spec, done: dict, out: Path, elapsed: float) -> dict:
     meta = {
         "spec": spec.to_dict(),
         "columns": list(rows[0]),
-        "units": {"speed": "m/s", "cost": "1 (COT)", "cost_per_kg_m": "J/(kg m)", "seconds": "s", "xd0": "m/s"},
+        "units": column_units(spec),
         "human_band_J_per_kg_m": list(HUMAN_BAND),
         "human_source": HUMAN_SOURCE,
         "optima": [f"optima/{task_name(r['index'], r['actuation'])}.json" for r in records],

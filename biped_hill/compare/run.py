@@ -607,6 +607,22 @@ def record_rows(spec: CompareSpec, done: dict) -> list[dict]:
     return rows
 
 
+def column_units(spec: CompareSpec) -> dict:
+    """The unit of every numeric column of :func:`record_rows` (the CSV's sidecar JSON): the
+    angles in radians, as the search's variables are stored (the command line takes degrees)."""
+    from ..costs import cost_model
+
+    units = {"speed": "m/s", "cost_per_kg_m": "J/(kg m)"}
+    units.update({name: unit for name, _, unit, _ in SCALARS})
+    units.update({n: _variable_meta(n)[0] for n in _variable_names(spec)})
+    for model in COST_MODELS:
+        time_normalized = cost_model(model).normalization == "time"
+        for level in LEVELS:  # force-time: the mean |force| per body weight, in metres at the joints
+            units[f"COT_{level}_{model}"] = "m" if time_normalized and level == "joint" else "1"
+    units["change_from_lower"] = "1"
+    return units
+
+
 def _variable_meta(name: str) -> tuple[str, str]:
     """(unit, what) of a search variable."""
     if name == FIBRE_FRACTION:

@@ -47,6 +47,7 @@ def fig_cost_speed(rows: list[dict], band: tuple, source: str):
     ax.set_title("Cost of transport against speed: each actuation's cheapest feasible gait")
     ax.set_xticks(speeds)
     ax.set_ylim(bottom=0.0)
-    ax.legend(fontsize=8, loc="upper left")
+    # below the axes, where it hides no point (inside, it covered the motors' costliest one)
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
     ax.text(0.99, 0.01, "x on the axis: none found at that speed", transform=ax.transAxes, ha="right", fontsize=7)
     return fig
