@@ -29,7 +29,7 @@ def fig_cost_speed(rows: list[dict], band: tuple, source: str):
     Figure
     """
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8.5, 5.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(10.5, 6.5), constrained_layout=True)
     speeds = sorted({r["speed"] for r in rows})
     ax.axhspan(*band, color="tab:gray", alpha=0.25, label=f"{HUMAN_LABEL} {band[0]:g}-{band[1]:g} J/(kg m) ({source})")
     acts = list(dict.fromkeys(r["actuation"] for r in rows))
@@ -47,7 +47,8 @@ def fig_cost_speed(rows: list[dict], band: tuple, source: str):
     ax.set_title("Cost of transport against speed: each actuation's cheapest feasible gait")
     ax.set_xticks(speeds)
     ax.set_ylim(bottom=0.0)
+    if any(not r["found"] for r in rows):  # a key entry, not a note inside the axes (it sat on the marks)
+        ax.plot([], [], "x", color="k", ms=9, label="x on the axis: none found at that speed")
     # below the axes, where it hides no point (inside, it covered the motors' costliest one)
     fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
-    ax.text(0.99, 0.01, "x on the axis: none found at that speed", transform=ax.transAxes, ha="right", fontsize=7)
     return fig
