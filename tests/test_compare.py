@@ -522,6 +522,7 @@ def test_the_cost_speed_figure_labels_each_line_and_its_legend_hides_no_point():
     labels = [t.get_text() for t in legend.get_texts()]
     for act, model in (("motors", "joule"), ("hill", "margaria")):
         assert any(label.startswith(f"{act} ({model}") for label in labels), labels
+    assert any("none found" in label for label in labels), "the antagonists' missing 3.5 m/s has a key"
     box = legend.get_window_extent()
     ax = fig.axes[0]
     for line in ax.lines:
