@@ -235,8 +235,9 @@ def compare_blocks(spec, rows: list[dict], records: list[dict], figure: Path, ba
         )
     blocks.append(
         Paragraph(
-            "Every optimum's complete inputs are in optima/<actuation>-<speed index>.json; "
-            "`biped-hill gait --params FILE` (and verify, replay) re-runs it and gives its costs exactly."
+            "Every optimum's record is in optima/<actuation>-<speed index>.json: a found optimum's with its "
+            "complete inputs, which `biped-hill gait --params FILE` (and verify, replay) re-runs to the same "
+            "costs exactly; a 'none found' record's with the closest point's variables and reasons only."
         )
     )
     return blocks
