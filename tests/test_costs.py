@@ -130,6 +130,8 @@ def test_a_flow_integrates_its_own_copy_once_and_the_callers_later_changes_do_no
     for name, value in expected.items():
         assert np.array_equal(COST_MODELS[name].energy(flow), value), f"{name} after the caller changed its arrays"
     assert not flow.force.flags.writeable and not flow.velocity.flags.writeable and not flow.t.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):  # the remembered integral is shared: not changed in place
+        COST_MODELS["work"].energy(flow)[0] = 0.0
 
 
 def test_joule_on_constant_torque():

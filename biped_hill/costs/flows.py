@@ -89,34 +89,42 @@ class PhaseFlow:
     @cached_property
     def power(self) -> np.ndarray:
         """force * velocity, W (or N m rad/s at a joint), shape (..., n, m)."""
-        return self.force * self.velocity
+        return _read_only(self.force * self.velocity)
 
     # the integrals several cost models share, computed once per flow (the flow is frozen):
     # each (..., m), J per actuator over the phase (quadrature's rules, exact at sign changes)
     @cached_property
     def absolute_work(self) -> np.ndarray:
         """int |P| dt per actuator, J, shape (..., m)."""
-        return absolute_work(self.t, self.power, axis=-2)
+        return _read_only(absolute_work(self.t, self.power, axis=-2))
 
     @cached_property
     def positive_work(self) -> np.ndarray:
         """int max(P, 0) dt per actuator, J, shape (..., m)."""
-        return positive_work(self.t, self.power, axis=-2)
+        return _read_only(positive_work(self.t, self.power, axis=-2))
 
     @cached_property
     def negative_work(self) -> np.ndarray:
         """int max(-P, 0) dt per actuator (a magnitude, >= 0), J, shape (..., m)."""
-        return negative_work(self.t, self.power, axis=-2)
+        return _read_only(negative_work(self.t, self.power, axis=-2))
 
     @cached_property
     def signed_work(self) -> np.ndarray:
         """int P dt per actuator (trapezoidal rule), J, shape (..., m)."""
-        return signed_work(self.t, self.power, axis=-2)
+        return _read_only(signed_work(self.t, self.power, axis=-2))
 
     @property
     def duration(self) -> float:
         """t[-1] - t[0], s."""
         return float(self.t[-1] - self.t[0])
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only (a flow's remembered integrals are shared by the cost models that read
+    them: changed in place, they would change every later cost)."""
+    a = np.asarray(a)
+    a.flags.writeable = False
+    return a
 
 
 def _plain(x):
