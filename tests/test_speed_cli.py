@@ -129,7 +129,8 @@ def test_gait_nc_records_the_speed(capsys, tmp_path):
     code, _, _ = run(capsys, "gait", "--speed", "3.3", "--out", str(tmp_path), *SAMPLES, "-q")
     assert code == 0
     attrs = read_netcdf(tmp_path / "gait.nc").attrs
-    assert json.loads(attrs["asked_speed"]) == 3.3
+    # numbers as numbers (a NetCDF attribute holds a float): the asked speed is no JSON text
+    assert isinstance(attrs["asked_speed"], float | np.floating) and attrs["asked_speed"] == 3.3, attrs["asked_speed"]
     assert attrs["speed"] == pytest.approx(3.3, rel=1e-10) and json.loads(attrs["timing"])["froude"] == attrs["froude"]
 
 

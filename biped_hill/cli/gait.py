@@ -242,10 +242,14 @@ def speed_keys(args, timing) -> dict:
 
 
 def speed_attrs(args, timing) -> dict:
-    """gait.nc's speed attributes: ``speed`` and ``froude`` (numbers), ``timing`` (JSON) and, when
-    --speed was given, ``asked_speed``."""
+    """gait.nc's speed attributes: ``speed`` and ``froude`` (numbers), ``timing`` (JSON: a NetCDF
+    attribute cannot hold an object) and, when --speed was given, ``asked_speed`` (a number, m/s;
+    absent without --speed)."""
     keys = speed_keys(args, timing)
-    return {"speed": timing.speed, "froude": timing.froude, **{k: dumps(v) for k, v in keys.items()}}
+    attrs = {"speed": timing.speed, "froude": timing.froude, "timing": dumps(keys["timing"])}
+    if "asked_speed" in keys:
+        attrs["asked_speed"] = keys["asked_speed"]
+    return attrs
 
 
 def _cmd_gait(args) -> int:
