@@ -35,11 +35,22 @@ def _gait_work(args) -> dict:
     from ..limits import check_gait_memory
     from .options import _gait_inputs
 
+    _check_params_speed(args)
     inputs = _gait_inputs(args)
     if getattr(args, "params", None):
         inputs = _params_inputs(args, inputs)
     check_gait_memory(inputs["sampling"].samples, 1, getattr(args, "arrangement", None) or "single")
     return inputs
+
+
+def _check_params_speed(args) -> None:
+    """Refuse --speed with --params: the file fixes the gait and so its speed (the file's xd0
+    would win, while the run recorded the asked speed as ``asked_speed``)."""
+    if getattr(args, "params", None) and getattr(args, "speed", None) is not None:
+        raise BipedHillError(
+            f"--speed {args.speed:g} cannot be combined with --params {args.params}: the file fixes the gait "
+            "and its speed (give one of them)"
+        )
 
 
 def _params_inputs(args, inputs: dict) -> dict:

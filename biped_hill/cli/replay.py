@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .gait import _scored_gait
 from .options import _add_arrangement_options, _add_gait_options, _add_tendon_option
-from .output import _gait_work
+from .output import _check_params_speed, _gait_work
 
 # the subcommand as ``biped-hill --help`` lists it
 NAME = "replay"
@@ -55,6 +55,7 @@ def _running_gait(args) -> dict:
 
     if args.speed is None:
         return _gait_work(args)
+    _check_params_speed(args)  # refused in one line, before the note
     print(SPEED_NOTE, file=sys.stderr)
     try:
         return _gait_work(args)
