@@ -7,9 +7,10 @@ parameters, the arrangement and sharing rule, the feasibility rules and the samp
 written as the shortest decimal that reads back as the same float, so a gait re-run from the file
 is the same gait bit for bit; an angle made in radians has no decimal in degrees that converts
 back exactly); :func:`read_inputs` reads such a file (``biped-hill compare`` writes one per
-optimum) and the optimum files written before it: ``optimize --json`` and reproduce's
-``optimum.json``, whose missing fields (the rules and sampling, and for ``optimize --json`` the
-plan's anchor and template where not searched) are taken from ``base``, the command line's.
+optimum, within its record: :func:`read_params` also gives the record) and the optimum files
+written before it: ``optimize --json`` and reproduce's ``optimum.json``, whose missing fields (the
+rules and sampling, and for ``optimize --json`` the plan's anchor and template where not searched)
+are taken from ``base``, the command line's.
 """
 
 from __future__ import annotations
@@ -184,12 +185,30 @@ def _from_reproduce(obj: dict, base: GaitInputs) -> GaitInputs:
     )
 
 
+def is_compare_record(obj) -> bool:
+    """Whether a file's JSON object is a record of ``biped-hill compare`` (``optima/*.json``: one
+    (speed, actuation), its ``actuation`` and its optimum's ``inputs``, null when none was planned)."""
+    return isinstance(obj, dict) and isinstance(obj.get("actuation"), str) and "inputs" in obj
+
+
+def _no_optimum(obj: dict) -> str:
+    """Why a compare record without inputs cannot be run."""
+    speed = obj.get("speed")
+    at = f" at {speed:g} m/s" if isinstance(speed, int | float) and not isinstance(speed, bool) else ""
+    return (
+        f"is a compare record that found no optimum for {obj['actuation']}{at} (its search planned no gait: "
+        "inputs null), so there is nothing to run"
+    )
+
+
 def inputs_from(obj: dict, base: GaitInputs | None = None) -> GaitInputs:
     """The GaitInputs of a file's JSON object: a gait-inputs file, a compare optimum (its
     ``inputs``), ``optimize --json``, or reproduce's ``optimum.json`` (missing fields from ``base``)."""
     base = base or GaitInputs()
     if not isinstance(obj, dict):
         raise ParameterError("params", _short(obj), "must be a JSON object")
+    if is_compare_record(obj) and obj["inputs"] is None:
+        raise ParameterError("params", "a compare record", _no_optimum(obj))
     try:
         if obj.get("kind") == KIND:
             return GaitInputs.from_dict(obj)
@@ -208,6 +227,13 @@ def inputs_from(obj: dict, base: GaitInputs | None = None) -> GaitInputs:
 
 def read_inputs(path, base: GaitInputs | None = None) -> GaitInputs:
     """The GaitInputs of the JSON file at ``path`` (see :func:`inputs_from`)."""
+    return read_params(path, base)[0]
+
+
+def read_params(path, base: GaitInputs | None = None) -> tuple[GaitInputs, object]:
+    """The GaitInputs of the JSON file at ``path`` (see :func:`inputs_from`) and the file's JSON
+    object, for what a file records beside the inputs (a compare record's actuation:
+    :func:`is_compare_record`). A file that is none of the files read is refused naming its path."""
     p = Path(path)
     try:
         obj = json.loads(p.read_text())
@@ -215,7 +241,12 @@ def read_inputs(path, base: GaitInputs | None = None) -> GaitInputs:
         raise ParameterError("params", str(p), f"cannot be read ({exc.strerror or exc})") from None
     except json.JSONDecodeError as exc:
         raise ParameterError("params", str(p), f"is not JSON ({exc.msg} at line {exc.lineno})") from None
-    return inputs_from(obj, base)
+    try:
+        return inputs_from(obj, base), obj
+    except ParameterError as exc:
+        if exc.name != "params":  # a field's value (a Hill parameter, a rule): its own name
+            raise
+        raise ParameterError("params", str(p), exc.requirement) from None
 
 
 def write_inputs(inputs: GaitInputs, path) -> Path:

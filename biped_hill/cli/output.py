@@ -54,15 +54,17 @@ def _check_params_speed(args) -> None:
 
 
 def _params_inputs(args, inputs: dict) -> dict:
-    """The gait's inputs from ``--params FILE`` (:func:`~biped_hill.runfile.read_inputs`; the options'
-    where the file has none); the file's arrangement and sharing rule become the options'."""
+    """The gait's inputs from ``--params FILE`` (:func:`~biped_hill.runfile.read_params`; the options'
+    where the file has none); the file's arrangement and sharing rule become the options', and a
+    compare record (:func:`~biped_hill.runfile.is_compare_record`) is kept as ``args.compare_record``."""
     from ..paper import PAPER_ARRANGEMENT
-    from ..runfile import GaitInputs, read_inputs
+    from ..runfile import GaitInputs, is_compare_record, read_params
 
     arrangement = getattr(args, "arrangement", None) or PAPER_ARRANGEMENT
     base = GaitInputs(**inputs, arrangement=arrangement, sharing=getattr(args, "sharing", None))
-    found = read_inputs(args.params, base)
+    found, obj = read_params(args.params, base)
     args.arrangement, args.sharing = found.arrangement, found.sharing
+    args.compare_record = obj if is_compare_record(obj) else None
     out = found.run_kwargs()
     del out["arrangement"], out["sharing"]
     return out
