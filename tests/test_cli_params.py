@@ -92,3 +92,50 @@ def test_a_file_that_is_none_of_the_files_is_refused_naming_its_path(capsys, tmp
     path.write_text('{"something": 1}')
     code, _, err = run(capsys, "gait", "--params", path)
     assert code == 2 and len(err.strip().splitlines()) == 1 and f"params = '{path}'" in err, err
+
+
+@pytest.fixture(scope="module")
+def motors_record():
+    """compare's record of the ideal joint motors at 3 m/s: feasible by its actuation's verdict (the
+    plan's rules), while the Table 1 tendons it carries fail the strict tendon-strain rule."""
+    rec = compare_record(3.0, "motors", verify=False)
+    assert rec["found"] and rec["inputs"]["arrangement"] == "single", rec["reasons"]
+    return rec
+
+
+def test_gait_params_of_a_compare_record_gives_compares_verdict_named(capsys, tmp_path, motors_record):
+    import json
+
+    path = tmp_path / "motors-000.json"
+    path.write_text(json.dumps(motors_record))
+    code, out, err = run(capsys, "gait", "--params", path, "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    every = obj["judged"]["every_rule"]
+    assert not every["feasible"] and any("tendon strain" in r for r in every["infeasible_reasons"]), (
+        "the premise: by every rule the motors' Table 1 tendons are too strained"
+    )
+    assert obj["feasible"] is True and obj["infeasible_reasons"] == [], "compare found it feasible"
+    assert obj["judged"]["actuation"] == "motors" and obj["judged"]["feasible"] is True
+    code, out, err = run(capsys, "gait", "--params", path)
+    assert code == 0, err
+    verdict = out.splitlines()[-1]
+    assert verdict.startswith("feasible: yes (compare's verdict for actuation motors"), verdict
+    assert "the plan's rules only" in verdict and "by every rule: NO" in verdict, verdict
+    code, out, err = run(capsys, "verify", "--params", path, "--level", "muscle-end")
+    assert code == 0, err
+    assert "feasible: yes (compare's verdict for actuation motors" in out, out
+
+
+def test_gait_params_of_the_same_inputs_alone_keeps_every_rule(capsys, tmp_path, motors_record):
+    """The record's inputs as a gait-inputs file (no actuation): judged by every rule, as before."""
+    import json
+
+    path = tmp_path / "inputs.json"
+    path.write_text(json.dumps(motors_record["inputs"]))
+    code, out, err = run(capsys, "gait", "--params", path)
+    assert code == 0, err
+    assert "feasible: NO\n" in out and "tendon strain" in out and "compare's verdict" not in out, out
+    code, out, _ = run(capsys, "gait", "--params", path, "--json")
+    obj = json.loads(out)
+    assert obj["feasible"] is False and "judged" not in obj

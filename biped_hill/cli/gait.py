@@ -72,10 +72,69 @@ def gait_timing_of(robot, result):
     return gait_timing(result.planned.plan.template, leg_length(robot))
 
 
-def format_summary(result, timing=None) -> str:
+def _judged_rules(act) -> str:
+    """The rules that judge an actuation (:class:`~biped_hill.compare.Actuation`), in words."""
+    if not act.muscles:
+        return "the plan's rules only (no muscles)"
+    if not act.hill:
+        return "the plan's rules and the muscles' paths and sharing (no Hill rules)"
+    return "every rule"
+
+
+def compare_judgement(result, record) -> dict | None:
+    """The verdict ``biped-hill compare`` gave the gait of its record ``record`` (a file's JSON
+    object; None: the file is no compare record, and so None): the verdict of the record's
+    actuation (:func:`biped_hill.compare.judged`, the one function compare judges with) with its
+    reasons, the actuation's name and label, the rules that judge it, and beside it the verdict
+    by every rule (``every_rule``), the one a gait-inputs file gets."""
+    if record is None:
+        return None
+    from ..compare.actuations import actuation, judged
+    from ..gait import gait_reasons
+
+    act = actuation(record["actuation"])
+    v = judged(result.verdict, act)
+    return {
+        "actuation": act.name,
+        "label": act.label,
+        "rules": _judged_rules(act),
+        "feasible": bool(v.feasible),
+        "infeasible_reasons": list(gait_reasons(v, result.arrangement)),
+        "every_rule": {
+            "feasible": bool(result.summary.feasible),
+            "infeasible_reasons": list(result.summary.infeasible_reasons),
+        },
+    }
+
+
+def judgement_phrase(judgement: dict) -> str:
+    """``compare's verdict for actuation NAME (LABEL): RULES``, and the verdict by every rule where it differs."""
+    every = judgement["every_rule"]
+    other = ""
+    if every["feasible"] != judgement["feasible"]:
+        n = len(every["infeasible_reasons"])
+        other = "; by every rule: " + ("yes" if every["feasible"] else f"NO ({n} reason{'' if n == 1 else 's'})")
+    name, label, rules = judgement["actuation"], judgement["label"], judgement["rules"]
+    return f"compare's verdict for actuation {name} ({label}): {rules}{other}"
+
+
+def _verdict_lines(result, judgement: dict | None) -> list[str]:
+    """``feasible: yes`` or ``feasible: NO`` and the reasons: the gait's verdict, or compare's
+    (``judgement``, :func:`compare_judgement`) named as such."""
+    if judgement is None:
+        feasible, reasons, note = result.summary.feasible, result.summary.infeasible_reasons, ""
+    else:
+        feasible, reasons = judgement["feasible"], judgement["infeasible_reasons"]
+        note = f" ({judgement_phrase(judgement)})"
+    if feasible:
+        return [f"feasible: yes{note}"]
+    return [f"feasible: NO{note}", *(f"  - {r}" for r in reasons)]
+
+
+def format_summary(result, timing=None, judgement=None) -> str:
     """A readable summary of a :class:`~biped_hill.gait.GaitResult` with the paper's numbers beside ours
-    (and, with ``timing``, the step's speed and Froude number)."""
-    s = result.summary
+    (and, with ``timing``, the step's speed and Froude number); with ``judgement``
+    (:func:`compare_judgement`) the verdict is compare's, named as such."""
     inp = dict(result.to_dict()["inputs"])
     for name in ("k1", "k2", "c1", "x_a0"):  # per-muscle values (a tendon rule's k2) shown as a range
         if isinstance(inp[name], list):
@@ -97,11 +156,7 @@ def format_summary(result, timing=None) -> str:
     for name, ours, paper in rows:
         lines.append(f"{name:<{width}}  {ours:>22}  {'' if paper is None else f'{paper:g}'}")
     lines.append("")
-    if s.feasible:
-        lines.append("feasible: yes")
-    else:
-        lines.append("feasible: NO")
-        lines.extend(f"  - {r}" for r in s.infeasible_reasons)
+    lines.extend(_verdict_lines(result, judgement))
     return "\n".join(lines)
 
 
@@ -126,9 +181,10 @@ def format_muscles(result) -> str:
     return "\n".join(lines)
 
 
-def format_gait(result, timing=None) -> str:
-    """The text output of ``biped-hill gait``: the summary table, then the per-muscle table."""
-    summary = format_summary(result, timing)
+def format_gait(result, timing=None, judgement=None) -> str:
+    """The text output of ``biped-hill gait``: the summary table, then the per-muscle table (the
+    verdict compare's with ``judgement``: :func:`compare_judgement`)."""
+    summary = format_summary(result, timing, judgement)
     head, sep, verdict = summary.rpartition("\n\nfeasible")
     return f"{head}\n\n{format_muscles(result)}{sep}{verdict}"
 
@@ -260,8 +316,12 @@ def _cmd_gait(args) -> int:
     robot = load_robot(args.urdf)
     result = _scored_gait(robot, args, inputs)
     timing = gait_timing_of(robot, result)
-    text = format_gait(result, timing)
+    judgement = compare_judgement(result, getattr(args, "compare_record", None))  # a compare record's verdict
+    text = format_gait(result, timing, judgement)
     obj = {**result.to_dict(), **body_dict(robot, result), **speed_keys(args, timing), "version": __version__}
+    if judgement is not None:  # the verdict compare gave, named: ``judged`` (the one by every rule in it)
+        obj["feasible"], obj["infeasible_reasons"] = judgement["feasible"], judgement["infeasible_reasons"]
+        obj["judged"] = judgement
     if out is not None:
         from ..sweep import write_netcdf
         from ..timeseries import gait_dataset

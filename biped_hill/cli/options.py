@@ -276,7 +276,8 @@ def _add_gait_options(p: argparse.ArgumentParser, free_torso: bool = True) -> No
         help="the gait's inputs from a file the package wrote (compare's optima/*.json, optimize --json, "
         "optimum.json); they replace the options above (a file's missing fields keep the options', but "
         "a sweep's optimum.json records its body and slack rule only when not the defaults: there an "
-        "absent one is the default); not with --speed: the file fixes the gait and its speed",
+        "absent one is the default); not with --speed: the file fixes the gait and its speed. A compare "
+        "record's gait is judged as compare judged it, by its actuation's rules",
     )
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import __version__
 from ..jsonio import dumps
-from .gait import _scored_gait, arrangement_heading
+from .gait import _scored_gait, _verdict_lines, arrangement_heading, compare_judgement
 from .options import _add_arrangement_options, _add_gait_options, _add_tendon_option
 from .output import _add_figure_options, _check_plot, _gait_work, _save_figure
 
@@ -47,14 +47,17 @@ def _level_lines(name, lv, planned_touchdown_time) -> list[str]:
     return lines
 
 
-def format_verification(verification, result=None) -> str:
+def format_verification(verification, result=None, judgement=None) -> str:
     """A readable report of a :class:`~biped_hill.verify.Verification`; ``result`` (the gait verified)
-    names its muscle arrangement."""
+    names its muscle arrangement, and ``judgement`` (:func:`~biped_hill.cli.gait.compare_judgement`,
+    with ``result``) adds the verdict compare gave the gait of its record."""
     target = verification.settings.target
     heading = f"biped-hill verify: open-loop forward dynamics against the plan (target {target:g} rad)"
     if result is not None:
         heading += f"; {arrangement_heading(result)}"
     lines = [heading]
+    if judgement is not None and result is not None:
+        lines += ["", *_verdict_lines(result, judgement)]
     for name, lv in verification.levels.items():
         lines += _level_lines(name, lv, verification.planned_touchdown_time)
     return "\n".join(lines + _steps_lines(verification))
@@ -79,14 +82,18 @@ def _steps_lines(verification) -> list[str]:
     return lines
 
 
-def verify_json(verification, result=None) -> dict:
+def verify_json(verification, result=None, judgement=None) -> dict:
     """The JSON object of ``biped-hill verify --json``: the verification's, with the arrangement,
-    sharing rule and muscle names of the gait verified, and the package version."""
+    sharing rule and muscle names of the gait verified, the verdict compare gave the gait of its
+    record (``judged``: ``judgement``, :func:`~biped_hill.cli.gait.compare_judgement`, when given),
+    and the package version."""
     out = verification.to_dict()
     if result is not None:
         out["arrangement"] = result.arrangement.name
         out["sharing"] = result.sharing
         out["muscles"] = list(result.arrangement.names)
+    if judgement is not None:
+        out["judged"] = judgement
     out["version"] = __version__
     return out
 
@@ -106,13 +113,14 @@ def _cmd_verify(args) -> int:
         from ..figures import plot_verification
 
         _save_figure(plot_verification(result, verification), args.plot, args.dpi)
+    judgement = compare_judgement(result, getattr(args, "compare_record", None))  # a compare record's verdict
     if args.json:
-        obj = verify_json(verification, result)
+        obj = verify_json(verification, result, judgement)
         if args.speed is not None:
             obj["asked_speed"] = float(args.speed)
         print(dumps(obj))
     else:
-        print(format_verification(verification, result))
+        print(format_verification(verification, result, judgement))
         if args.plot:
             print(f"\nplot written to {args.plot}")
     return 0
