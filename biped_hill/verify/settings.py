@@ -87,17 +87,32 @@ class _OverBudget(Exception):
 
 
 class _Budget:
-    """Counts right-hand-side evaluations over a level's integrations and checks each result."""
+    """Counts right-hand-side evaluations over a level's integrations and checks each result.
+
+    A trial stage of the integrator can diverge: on stiff muscles (a stiff tendon, c1 / k2 of
+    1e-8 s) an explicit method's too-long trial step reaches states of order 1e30, where a
+    muscle's two sites round to one point (its path length 0, its direction 0 / 0) and the
+    right-hand side is not finite. The step's error estimate is then not finite and solve_ivp
+    rejects the step, so such a value never enters the solution; it is counted here (``diverged``,
+    from ``first_diverged`` s), not left to numpy's warnings, and named when the integration fails.
+    A solution with a value that is not finite is refused (SolverError)."""
 
     def __init__(self, settings: VerifySettings, level: str):
         self.settings, self.level, self.used = settings, level, 0
+        self.diverged, self.first_diverged = 0, None
 
     def solve(self, fun, *args, **kwargs):
         def counted(t, y):
             self.used += 1
             if self.used > self.settings.max_evaluations:
                 raise _OverBudget
-            return fun(t, y)
+            with np.errstate(invalid="ignore", over="ignore", divide="ignore"):  # counted below instead
+                out = fun(t, y)
+            if not np.all(np.isfinite(out)):  # a diverged trial stage: its step is rejected
+                self.diverged += 1
+                if self.first_diverged is None:
+                    self.first_diverged = float(t)
+            return out
 
         st = self.settings
         try:
@@ -105,12 +120,27 @@ class _Budget:
         except _OverBudget:
             raise SolverError(
                 f"verify, level {self.level}: the integrator needed more than max_evaluations = "
-                f"{st.max_evaluations} evaluations (method {st.method}, rtol {st.rtol:g}, atol {st.atol:g}); "
-                "loosen the tolerances or use --method Radau for stiff muscles"
+                f"{st.max_evaluations} evaluations (method {st.method}, rtol {st.rtol:g}, atol {st.atol:g}"
+                f"{self._divergence()}); loosen the tolerances or use --method Radau for stiff muscles"
             ) from None
         if sol.status < 0:
             raise SolverError(
                 f"verify, level {self.level}: solve_ivp failed ({sol.message}; method {st.method}, "
-                f"rtol {st.rtol:g}, atol {st.atol:g})"
+                f"rtol {st.rtol:g}, atol {st.atol:g}{self._divergence()})"
+            )
+        if not np.all(np.isfinite(sol.y)):
+            raise SolverError(
+                f"verify, level {self.level}: the simulated state is not finite (method {st.method}, "
+                f"rtol {st.rtol:g}, atol {st.atol:g}{self._divergence()})"
             )
         return sol
+
+    def _divergence(self) -> str:
+        """The diverged trial stages, for a message (empty when none)."""
+        if not self.diverged:
+            return ""
+        n = self.diverged
+        return (
+            f"; {n} trial stage{'' if n == 1 else 's'} diverged to a right-hand side that is not finite, "
+            f"the first at t = {self.first_diverged:.6g} s: the muscles are too stiff for this method"
+        )
