@@ -98,8 +98,9 @@ def test_a_file_that_is_none_of_the_files_is_refused_naming_its_path(capsys, tmp
 def motors_record():
     """compare's record of the ideal joint motors at 3 m/s: feasible by its actuation's verdict (the
     plan's rules), while the Table 1 tendons it carries fail the strict tendon-strain rule."""
-    rec = compare_record(3.0, "motors", verify=False)
+    rec = compare_record(3.0, "motors")
     assert rec["found"] and rec["inputs"]["arrangement"] == "single", rec["reasons"]
+    assert rec["verification"]["level"] == "muscle-end", "compare verifies at the muscle ends"
     return rec
 
 
@@ -139,3 +140,35 @@ def test_gait_params_of_the_same_inputs_alone_keeps_every_rule(capsys, tmp_path,
     code, out, _ = run(capsys, "gait", "--params", path, "--json")
     obj = json.loads(out)
     assert obj["feasible"] is False and "judged" not in obj
+
+
+def test_verify_params_of_a_compare_record_checks_the_level_compare_verified(capsys, tmp_path, motors_record):
+    """Without --level, the level compare verified (its optima's stiff tendons exhaust DOP853 at the
+    contractile level), said in the output; a given --level is kept."""
+    import json
+
+    path = tmp_path / "motors-000.json"
+    path.write_text(json.dumps(motors_record))
+    code, out, err = run(capsys, "verify", "--params", path, "--json")
+    assert code == 0, err
+    assert list(json.loads(out)["levels"]) == ["muscle-end"]
+    code, out, err = run(capsys, "verify", "--params", path)
+    assert code == 0, err
+    assert "level contractile:" not in out and out.strip().splitlines()[-1].startswith(
+        "verified at the muscle-end level, as compare verified this record"
+    ), out
+    code, out, err = run(capsys, "verify", "--params", path, "--level", "contractile", "--json")
+    assert code == 0, err
+    assert list(json.loads(out)["levels"]) == ["contractile"], "an explicit --level is kept"
+    damaged = tmp_path / "damaged.json"
+    damaged.write_text(json.dumps({**motors_record, "verification": {"level": "somewhere"}}))
+    code, out, err = run(capsys, "verify", "--params", damaged)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and str(damaged) in err and "somewhere" in err, err
+
+
+def test_verify_of_a_gait_inputs_file_keeps_both_levels(capsys, inputs_file):
+    import json
+
+    code, out, err = run(capsys, "verify", "--params", inputs_file, "--json")
+    assert code == 0, err
+    assert list(json.loads(out)["levels"]) == ["muscle-end", "contractile"]

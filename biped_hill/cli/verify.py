@@ -108,6 +108,9 @@ def _cmd_verify(args) -> int:
     robot = load_robot(args.urdf)
     result = _scored_gait(robot, args, inputs)
     levels = LEVELS if args.level == "both" else (args.level,)
+    record, note = getattr(args, "compare_record", None), None
+    if record is not None and "level" not in getattr(args, "given", ()):  # an explicit --level is kept
+        levels, note = _compare_levels(record, args.params)
     verification = verify_gait(robot=robot, result=result, levels=levels, settings=settings, steps=args.steps)
     if args.plot:
         from ..figures import plot_verification
@@ -121,9 +124,30 @@ def _cmd_verify(args) -> int:
         print(dumps(obj))
     else:
         print(format_verification(verification, result, judgement))
+        if note:
+            print(f"\n{note}")
         if args.plot:
             print(f"\nplot written to {args.plot}")
     return 0
+
+
+def _compare_levels(record: dict, path) -> tuple[tuple, str]:
+    """The levels ``verify --params`` checks a compare record at without --level, and the note that
+    says so: the level compare verified it at (the record's ``verification``; compare verifies every
+    optimum it finds at the muscle-end level only, and that is the level of a record it did not
+    verify). The contractile level of compare's optima, whose stiff tendons (k2 up to 1e9 N/m) keep
+    the strict tendon-strain rule, exhausts DOP853's budget of evaluations."""
+    from ..errors import ParameterError
+    from ..verify import LEVELS
+
+    level = (record.get("verification") or {}).get("level", "muscle-end")
+    if level not in LEVELS:
+        raise ParameterError("params", str(path), f"records the verification level {level!r}, not one of {LEVELS}")
+    done = "verified this record" if record.get("verification") else "verifies its optima"
+    return (level,), (
+        f"verified at the {level} level, as compare {done} (the default for a compare record; --level "
+        "contractile or both for the Hill state, where a stiff tendon needs --method Radau)"
+    )
 
 
 # VerifySettings' defaults, typed here because biped_hill.verify imports scipy.integrate (0.7 s) that
@@ -140,7 +164,8 @@ def add_options(p) -> None:
         "--level",
         choices=["muscle-end", "contractile", "both"],
         default="both",
-        help="drive the simulation by the planned muscle-end tensions, the contractile forces, or both",
+        help="drive the simulation by the planned muscle-end tensions, the contractile forces, or both "
+        "(default both; for --params of a compare record, the level compare verified: muscle-end)",
     )
     p.add_argument("--rtol", type=float, default=SETTINGS_DEFAULTS["rtol"], help="integrator relative tolerance")
     p.add_argument("--atol", type=float, default=SETTINGS_DEFAULTS["atol"], help="integrator absolute tolerance")
