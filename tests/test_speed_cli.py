@@ -111,6 +111,35 @@ def test_replay_speed_is_the_running_speed_never_the_playback_rate(capsys, tmp_p
     assert not page.exists()
 
 
+@pytest.mark.parametrize("speed", ["-1", "nan", "0"])
+def test_replay_speed_hint_recommends_a_valid_playback_rate(capsys, tmp_path, speed):
+    """The hint of a refused --speed offers it as a playback rate only when it is a valid one."""
+    page = tmp_path / "a.html"
+    code, _, err = run(capsys, "replay", "--speed", speed, "--html", str(page), *SAMPLES)
+    assert code == 2
+    refusal = err.strip().splitlines()[-1]
+    assert refusal.startswith("biped-hill: error: speed = ") and "use --playback 0.5)" in refusal, refusal
+    assert not page.exists()
+
+
+@pytest.mark.parametrize("rate", ["-1", "nan", "0", "inf"])
+def test_replay_refuses_a_bad_playback_rate_naming_playback(capsys, tmp_path, rate, monkeypatch):
+    """Named as the option (the library's parameter is ``speed``, the running speed's option on the
+    command line), and before the gait is computed."""
+    import biped_hill.cli.replay as cli_replay
+
+    def never(*args, **kwargs):
+        raise AssertionError("the gait was computed before --playback was checked")
+
+    monkeypatch.setattr(cli_replay, "_scored_gait", never)
+    page = tmp_path / "a.html"
+    code, _, err = run(capsys, "replay", "--playback", rate, "--html", str(page), *SAMPLES)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"biped-hill: error: playback = {float(rate)!r}: "), err
+    assert not page.exists()
+
+
 def test_replay_playback_is_the_rate(capsys, tmp_path, monkeypatch):
     import sys
 

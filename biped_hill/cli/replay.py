@@ -18,9 +18,10 @@ MAX_WAIT = 86400.0  # s: --wait longer than a day is a typo
 def _check_outputs(args):
     """Check the requested file (or the Meshcat extra) before any work; the movie path or None."""
     from ..params import check_range
-    from ..replay import _meshcat
+    from ..replay import _check_playback, _meshcat
 
     check_range("wait", args.wait, 0.0, MAX_WAIT, lo_open=False, hi_open=False, unit="s")
+    _check_playback(args.playback, args.steps, "playback")  # named as the option, before the gait is computed
     movie = args.gif or args.mp4
     if movie:
         from ..replay import check_movie_path
@@ -65,8 +66,22 @@ def _running_gait(args) -> dict:
         raise ParameterError(
             "speed",
             exc.value,
-            f"{exc.requirement} (--speed is the running speed; for a playback rate use --playback {args.speed:g})",
+            f"{exc.requirement} (--speed is the running speed; for a playback rate use --playback "
+            f"{_playback_example(args.speed)})",
         ) from None
+
+
+def _playback_example(value: float) -> str:
+    """A playback rate to suggest for a --speed that was meant as one: the value when it is a
+    valid rate, else 0.5."""
+    from ..errors import ParameterError
+    from ..replay import _check_playback
+
+    try:
+        _check_playback(value, 1)
+    except ParameterError:
+        return "0.5"
+    return f"{value:g}"
 
 
 def _cmd_replay(args) -> int:

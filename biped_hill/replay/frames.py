@@ -64,11 +64,13 @@ class ReplayFrames:
     duration: float
 
 
-def _check_playback(speed, steps) -> None:
+def _check_playback(speed, steps, name: str = "speed") -> None:
+    """The playback rate ``speed`` (named ``name`` in the error: the functions' ``speed``, the
+    command's --playback) and the step count."""
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ParameterError("steps", steps, "must be a positive integer")
     if isinstance(speed, bool) or not (isinstance(speed, int | float) and math.isfinite(speed) and speed > 0):
-        raise ParameterError("speed", speed, "must be a finite number > 0")
+        raise ParameterError(name, speed, "must be a finite number > 0")
 
 
 MAX_FRAMES = 200_000  # about 55 min at 60 frames per second
