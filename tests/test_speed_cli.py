@@ -101,6 +101,14 @@ def test_an_unreachable_speed_is_refused_with_the_range(capsys):
     assert "unreachable" in err and "reachable" in err and "m/s" in err and len(err.strip().splitlines()) == 1, err
 
 
+def test_an_unreachable_sweep_speed_is_refused_before_out_is_created(capsys, tmp_path):
+    out = tmp_path / "new" / "sweep"
+    code, _, err = run(capsys, "sweep", "--speed", "0.1", "--out", str(out), *SAMPLES)
+    assert code == 2
+    assert "speed = 0.1: unreachable" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "new").exists(), "the refused sweep created its folder"
+
+
 def test_replay_speed_is_the_running_speed_never_the_playback_rate(capsys, tmp_path):
     page = tmp_path / "a.html"
     code, _, err = run(capsys, "replay", "--speed", "150", "--html", str(page), *SAMPLES)

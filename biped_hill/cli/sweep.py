@@ -232,6 +232,8 @@ def _start(args):
     anchor, clearance, rules = _physical_inputs(args)
     costs = _cost_inputs(args)
     speed = _check_speed(args)
+    if speed is not None:  # an unreachable speed is refused before the folder is created
+        _check_reachable(speed, grid, sampling, args.urdf, anchor, clearance, _body_inputs(args))
     out = check_output_dir(args.out, "--out")
     _final_files(out, ("sweep.nc", "sweep.csv", "sweep.json"))
     _refuse_finished(out, args.force)
@@ -251,6 +253,16 @@ def _start(args):
         **costs,
     )
     return out, result
+
+
+def _check_reachable(speed, grid, sampling, urdf, anchor, clearance, body: dict) -> None:
+    """ParameterError (one line) when the sweep's template cannot run at ``speed``: run_sweep's own
+    check (the xd0 it solves, about 30 ms), made before --out is created."""
+    from ..params import TemplateParams
+    from ..sweep.run import _template_at_speed
+    from ..sweep.tasks import body_of
+
+    _template_at_speed(speed, grid, TemplateParams(), sampling, urdf, anchor, clearance, body_of(**body))
 
 
 def _write_sweep_files(result, out: Path) -> list[Path]:
