@@ -101,6 +101,14 @@ def test_an_unreachable_speed_is_refused_with_the_range(capsys):
     assert "unreachable" in err and "reachable" in err and "m/s" in err and len(err.strip().splitlines()) == 1, err
 
 
+def test_an_unreachable_sweep_speed_is_refused_before_out_is_created(capsys, tmp_path):
+    out = tmp_path / "new" / "sweep"
+    code, _, err = run(capsys, "sweep", "--speed", "0.1", "--out", str(out), *SAMPLES)
+    assert code == 2
+    assert "speed = 0.1: unreachable" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "new").exists(), "the refused sweep created its folder"
+
+
 def test_replay_speed_is_the_running_speed_never_the_playback_rate(capsys, tmp_path):
     page = tmp_path / "a.html"
     code, _, err = run(capsys, "replay", "--speed", "150", "--html", str(page), *SAMPLES)
@@ -108,6 +116,35 @@ def test_replay_speed_is_the_running_speed_never_the_playback_rate(capsys, tmp_p
     lines = err.strip().splitlines()
     assert "--playback" in lines[0] and "running speed" in lines[0], "the note on stderr"
     assert "unreachable" in lines[1] and "--playback 150" in lines[1], "the refusal's hint"
+    assert not page.exists()
+
+
+@pytest.mark.parametrize("speed", ["-1", "nan", "0"])
+def test_replay_speed_hint_recommends_a_valid_playback_rate(capsys, tmp_path, speed):
+    """The hint of a refused --speed offers it as a playback rate only when it is a valid one."""
+    page = tmp_path / "a.html"
+    code, _, err = run(capsys, "replay", "--speed", speed, "--html", str(page), *SAMPLES)
+    assert code == 2
+    refusal = err.strip().splitlines()[-1]
+    assert refusal.startswith("biped-hill: error: speed = ") and "use --playback 0.5)" in refusal, refusal
+    assert not page.exists()
+
+
+@pytest.mark.parametrize("rate", ["-1", "nan", "0", "inf"])
+def test_replay_refuses_a_bad_playback_rate_naming_playback(capsys, tmp_path, rate, monkeypatch):
+    """Named as the option (the library's parameter is ``speed``, the running speed's option on the
+    command line), and before the gait is computed."""
+    import biped_hill.cli.replay as cli_replay
+
+    def never(*args, **kwargs):
+        raise AssertionError("the gait was computed before --playback was checked")
+
+    monkeypatch.setattr(cli_replay, "_scored_gait", never)
+    page = tmp_path / "a.html"
+    code, _, err = run(capsys, "replay", "--playback", rate, "--html", str(page), *SAMPLES)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"biped-hill: error: playback = {float(rate)!r}: "), err
     assert not page.exists()
 
 
@@ -129,7 +166,8 @@ def test_gait_nc_records_the_speed(capsys, tmp_path):
     code, _, _ = run(capsys, "gait", "--speed", "3.3", "--out", str(tmp_path), *SAMPLES, "-q")
     assert code == 0
     attrs = read_netcdf(tmp_path / "gait.nc").attrs
-    assert json.loads(attrs["asked_speed"]) == 3.3
+    # numbers as numbers (a NetCDF attribute holds a float): the asked speed is no JSON text
+    assert isinstance(attrs["asked_speed"], float | np.floating) and attrs["asked_speed"] == 3.3, attrs["asked_speed"]
     assert attrs["speed"] == pytest.approx(3.3, rel=1e-10) and json.loads(attrs["timing"])["froude"] == attrs["froude"]
 
 

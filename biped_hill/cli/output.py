@@ -35,6 +35,7 @@ def _gait_work(args) -> dict:
     from ..limits import check_gait_memory
     from .options import _gait_inputs
 
+    _check_params_speed(args)
     inputs = _gait_inputs(args)
     if getattr(args, "params", None):
         inputs = _params_inputs(args, inputs)
@@ -42,16 +43,28 @@ def _gait_work(args) -> dict:
     return inputs
 
 
+def _check_params_speed(args) -> None:
+    """Refuse --speed with --params: the file fixes the gait and so its speed (the file's xd0
+    would win, while the run recorded the asked speed as ``asked_speed``)."""
+    if getattr(args, "params", None) and getattr(args, "speed", None) is not None:
+        raise BipedHillError(
+            f"--speed {args.speed:g} cannot be combined with --params {args.params}: the file fixes the gait "
+            "and its speed (give one of them)"
+        )
+
+
 def _params_inputs(args, inputs: dict) -> dict:
-    """The gait's inputs from ``--params FILE`` (:func:`~biped_hill.runfile.read_inputs`; the options'
-    where the file has none); the file's arrangement and sharing rule become the options'."""
+    """The gait's inputs from ``--params FILE`` (:func:`~biped_hill.runfile.read_params`; the options'
+    where the file has none); the file's arrangement and sharing rule become the options', and a
+    compare record (:func:`~biped_hill.runfile.is_compare_record`) is kept as ``args.compare_record``."""
     from ..paper import PAPER_ARRANGEMENT
-    from ..runfile import GaitInputs, read_inputs
+    from ..runfile import GaitInputs, is_compare_record, read_params
 
     arrangement = getattr(args, "arrangement", None) or PAPER_ARRANGEMENT
     base = GaitInputs(**inputs, arrangement=arrangement, sharing=getattr(args, "sharing", None))
-    found = read_inputs(args.params, base)
+    found, obj = read_params(args.params, base)
     args.arrangement, args.sharing = found.arrangement, found.sharing
+    args.compare_record = obj if is_compare_record(obj) else None
     out = found.run_kwargs()
     del out["arrangement"], out["sharing"]
     return out
