@@ -215,6 +215,7 @@ def test_sweep_command_records_the_speed_and_resumes_it(capsys, tmp_path):
     code, stdout, err = run(capsys, *argv, "--theta-ex-hip", "155", *SAMPLES, "--out", str(out), "-q")
     assert code == 0, err
     ds = read_netcdf(out / "sweep.nc")
+    assert json.loads((out / "sweep.json").read_text())["speed"] == 3.4, "the CSV's sidecar records the speed"
     assert ds.attrs["speed"] == 3.4 and json.loads(ds.attrs["template"])["xd0"] == pytest.approx(
         float(ds["touchdown_xd0"].values.ravel()[0]), rel=0
     )

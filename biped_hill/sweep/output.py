@@ -211,12 +211,13 @@ def tidy_table(ds):
 
 def metadata(ds) -> dict:
     """What a sweep table was computed with: version, anchor, convention, clearance, rules, grid, ...
+    (and the asked average speed, m/s, of a sweep at a speed)
 
     The same record is in the NetCDF attributes (grid, sampling and template as JSON text)
     and in the JSON sidecar of the CSV (as JSON objects).
     """
     keys = ("biped_hill_version", "anchor", "hill_convention", "clearance", "rules", "grid", "sampling", "template")
-    meta = {k: ds.attrs[k] for k in (*keys, "urdf", "collapsed", "body") if k in ds.attrs}
+    meta = {k: ds.attrs[k] for k in (*keys, "urdf", "collapsed", "body", "speed") if k in ds.attrs}
     for k in ("clearance", "rules", "grid", "sampling", "template", "collapsed", "body"):
         if k in meta:
             meta[k] = json.loads(meta[k])
