@@ -166,6 +166,25 @@ def test_verify_params_of_a_compare_record_checks_the_level_compare_verified(cap
     assert code == 2 and len(err.strip().splitlines()) == 1 and str(damaged) in err and "somewhere" in err, err
 
 
+def test_an_explicit_level_that_fails_on_a_compare_record_names_the_level_compare_verified(
+    capsys, tmp_path, motors_record, monkeypatch
+):
+    import json
+
+    import biped_hill.verify as verify
+    from biped_hill.verify.settings import SolverError
+
+    def fails(**_):  # the integrator's failure at the level asked (a stiff tendon at the contractile level)
+        raise SolverError("verify, level contractile: the integrator needed more than max_evaluations")
+
+    path = tmp_path / "motors-000.json"
+    path.write_text(json.dumps(motors_record))
+    monkeypatch.setattr(verify, "verify_gait", fails)
+    code, _, err = run(capsys, "verify", "--params", path, "--level", "contractile")
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "max_evaluations (compare verified this record at the muscle-end level: omit --level for that)" in err
+
+
 def test_verify_of_a_gait_inputs_file_keeps_both_levels(capsys, inputs_file):
     import json
 

@@ -101,6 +101,7 @@ def verify_json(verification, result=None, judgement=None) -> dict:
 def _cmd_verify(args) -> int:
     from ..model import load_robot
     from ..verify import LEVELS, VerifySettings, verify_gait
+    from ..verify.settings import SolverError
 
     settings = VerifySettings(rtol=args.rtol, atol=args.atol, method=args.method)
     _check_plot(args.plot, "--plot", args.fig_format)
@@ -111,7 +112,13 @@ def _cmd_verify(args) -> int:
     record, note = getattr(args, "compare_record", None), None
     if record is not None and "level" not in getattr(args, "given", ()):  # an explicit --level is kept
         levels, note = _compare_levels(record, args.params)
-    verification = verify_gait(robot=robot, result=result, levels=levels, settings=settings, steps=args.steps)
+    try:
+        verification = verify_gait(robot=robot, result=result, levels=levels, settings=settings, steps=args.steps)
+    except SolverError as exc:
+        if record is None or note is not None:
+            raise
+        done = (record.get("verification") or {}).get("level", "muscle-end")  # an explicit --level failed
+        raise SolverError(f"{exc} (compare verified this record at the {done} level: omit --level for that)") from None
     if args.plot:
         from ..figures import plot_verification
 
