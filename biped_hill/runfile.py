@@ -159,14 +159,15 @@ def _from_reproduce(obj: dict, base: GaitInputs) -> GaitInputs:
     body (leg_reference, torso), slack rule and tendon strain, which the optimum records only when
     they are not the defaults, are the defaults when absent (not ``base``'s)."""
     o = obj["optimum"]
+    paper = GaitParams()  # the body's defaults
     gait = dataclasses.replace(
         base.gait,
         theta_knee=math.radians(o["theta_knee"]),
         template=TemplateParams(**o["template"]),
         anchor=o["anchor"],
         clearance=o["clearance"],
-        leg_reference=o.get("leg_reference", "anchor"),  # absent: the paper's body (the fields' defaults)
-        torso=o.get("torso", "held"),
+        leg_reference=o.get("leg_reference", paper.leg_reference),  # absent: the paper's body
+        torso=o.get("torso", paper.torso),
     )
     geometry = Geometry(o["l_ex"], math.radians(o["theta_ex_knee"]), math.radians(o["theta_ex_hip"]))
     defaults = HillParams()  # the sweep records its slack rule only when it is not the default

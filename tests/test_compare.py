@@ -298,6 +298,7 @@ def test_a_record_keeps_only_the_levels_its_actuation_has(held_comparison):
         assert set(b["work"]) == levels and b["body_change"] == b["net"]["joint"], name
         assert ("muscle_end_residual" in b) == (name == "push-pull"), name
     ds = compare_dataset(spec, done)
+    assert "force-time at the joints: m" in ds["cot"].attrs["long_name"], "the one model whose COT has a unit"
     cot = ds["cot"].sel(speed=3.0, model="work")
     assert np.isnan(cot.sel(actuation="motors", level=["muscle_end", "contractile"])).all(), "motors: no muscles"
     assert np.isnan(cot.sel(actuation="push-pull", level="contractile")), "push-pull: no contractile element"

@@ -72,15 +72,6 @@ def gait_timing_of(robot, result):
     return gait_timing(result.planned.plan.template, leg_length(robot))
 
 
-def _judged_rules(act) -> str:
-    """The rules that judge an actuation (:class:`~biped_hill.compare.Actuation`), in words."""
-    if not act.muscles:
-        return "the plan's rules only (no muscles)"
-    if not act.hill:
-        return "the plan's rules and the muscles' paths and sharing (no Hill rules)"
-    return "every rule"
-
-
 def compare_judgement(result, record) -> dict | None:
     """The verdict ``biped-hill compare`` gave the gait of its record ``record`` (a file's JSON
     object; None: the file is no compare record, and so None): the verdict of the record's
@@ -97,7 +88,7 @@ def compare_judgement(result, record) -> dict | None:
     return {
         "actuation": act.name,
         "label": act.label,
-        "rules": _judged_rules(act),
+        "rules": act.judged_by,
         "feasible": bool(v.feasible),
         "infeasible_reasons": list(gait_reasons(v, result.arrangement)),
         "every_rule": {

@@ -25,6 +25,7 @@ from .options import (
     _cost_inputs,
     _grid_from,
     _physical_inputs,
+    field_default,
 )
 from .output import _progress
 
@@ -60,6 +61,14 @@ SWEEP_DEFINING = (
 )
 
 
+def _recorded_body(d: dict) -> dict:
+    """leg_reference and torso from ``d`` (a sweep's record), GaitParams' defaults where absent
+    (a sweep records its body only when it is not the default)."""
+    from ..params import GaitParams
+
+    return {k: d.get(k, field_default(GaitParams, k)) for k in ("leg_reference", "torso")}
+
+
 def _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed=None, body=None, **costs) -> dict:
     """Each sweep-defining option's value (and the model's), to compare a resumed sweep's with."""
     return {
@@ -80,7 +89,7 @@ def _defining_values(grid, sampling, anchor, clearance, rules, urdf, speed=None,
         "physical": (anchor, clearance, rules),
         "urdf": urdf,
         "speed": speed,
-        **(body or {"leg_reference": "anchor", "torso": "held"}),
+        **_recorded_body(body or {}),
         **costs,
     }
 
@@ -135,7 +144,7 @@ def _check_resume_options(args, recorded: dict) -> None:
         recorded.get("rules") or FeasibilityRules(),
         recorded["urdf"],
         recorded.get("speed"),
-        {"leg_reference": recorded.get("leg_reference", "anchor"), "torso": recorded.get("torso", "held")},
+        _recorded_body(recorded),
         **had_costs,
     )
     for dest in sorted(given) + sorted(implied):

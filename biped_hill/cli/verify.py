@@ -110,15 +110,18 @@ def _cmd_verify(args) -> int:
     result = _scored_gait(robot, args, inputs)
     levels = LEVELS if args.level == "both" else (args.level,)
     record, note = getattr(args, "compare_record", None), None
-    if record is not None and "level" not in getattr(args, "given", ()):  # an explicit --level is kept
+    explicit = "level" in getattr(args, "given", ())  # an explicit --level is kept
+    if record is not None and not explicit:
         levels, note = _compare_levels(record, args.params)
     try:
         verification = verify_gait(robot=robot, result=result, levels=levels, settings=settings, steps=args.steps)
     except SolverError as exc:
-        if record is None or note is not None:
+        if record is None or not explicit:
             raise
-        done = (record.get("verification") or {}).get("level", "muscle-end")  # an explicit --level failed
-        raise SolverError(f"{exc} (compare verified this record at the {done} level: omit --level for that)") from None
+        from ..compare.run import verified_level
+
+        level = verified_level(record)
+        raise SolverError(f"{exc} (compare verified this record at the {level} level: omit --level for that)") from None
     if args.plot:
         from ..figures import plot_verification
 
@@ -144,10 +147,11 @@ def _compare_levels(record: dict, path) -> tuple[tuple, str]:
     optimum it finds at the muscle-end level only, and that is the level of a record it did not
     verify). The contractile level of compare's optima, whose stiff tendons (k2 up to 1e9 N/m) keep
     the strict tendon-strain rule, exhausts DOP853's budget of evaluations."""
+    from ..compare.run import verified_level
     from ..errors import ParameterError
     from ..verify import LEVELS
 
-    level = (record.get("verification") or {}).get("level", "muscle-end")
+    level = verified_level(record)
     if level not in LEVELS:
         raise ParameterError("params", str(path), f"records the verification level {level!r}, not one of {LEVELS}")
     done = "verified this record" if record.get("verification") else "verifies its optima"

@@ -95,6 +95,15 @@ class Actuation:
         )
 
     @property
+    def judged_by(self) -> str:
+        """The rules :func:`judged` keeps for it, in words (from the same two flags)."""
+        if not self.muscles:
+            return "the plan's rules only (no muscles)"
+        if not self.hill:
+            return "the plan's rules and the muscles' paths and sharing (no Hill rules)"
+        return "every rule"
+
+    @property
     def cost_kind(self) -> str:
         """What kind of cost it is, for a figure's label: the level's words."""
         return {

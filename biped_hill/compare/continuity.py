@@ -50,7 +50,9 @@ def _forward_cost(rec: dict) -> float:
     return math.nan if b.get("forward_cost") is None else float(b["forward_cost"])
 
 
-def _cheaper(other: float, feasible: bool, mine: float) -> bool:
+def cheaper(other: float, feasible: bool, mine: float) -> bool:
+    """Whether a point of cost ``other`` (feasible or not) beats an optimum of cost ``mine`` (NaN:
+    none found) by more than :data:`CHEAPER`: the one rule of the check and the backward pass."""
     return feasible and (math.isnan(mine) or other < mine * (1.0 - CHEAPER))
 
 
@@ -174,8 +176,8 @@ def speed_steps(records: list[dict], tolerance: float = JUMP_TOLERANCE) -> list[
                     lower_optimum_feasible_at_upper=ok_hi,
                     upper_optimum_feasible_at_lower=ok_lo,
                     jump=bool(math.isfinite(change) and abs(change) > tolerance),
-                    missed_lower=_cheaper(at_lo, ok_lo, c_lo),
-                    missed_upper=_cheaper(at_hi, ok_hi, c_hi),
+                    missed_lower=cheaper(at_lo, ok_lo, c_lo),
+                    missed_upper=cheaper(at_hi, ok_hi, c_hi),
                     feasibility_changes=math.isfinite(c_lo) != math.isfinite(c_hi),
                     tolerance=tolerance,
                     adopted=lo.get("backward") is not None,
@@ -221,4 +223,4 @@ def by_task(steps: list[SpeedStep]) -> dict:
     return out
 
 
-__all__ = ["CHEAPER", "JUMP_TOLERANCE", "SpeedStep", "TaskContinuity", "by_task", "speed_steps"]
+__all__ = ["CHEAPER", "JUMP_TOLERANCE", "SpeedStep", "TaskContinuity", "by_task", "cheaper", "speed_steps"]

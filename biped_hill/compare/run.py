@@ -41,6 +41,7 @@ MANIFEST = "manifest.json"
 # checkpoint of another format is not resumed (its records would mix with these)
 FORMAT = 3
 TASKS = "tasks"
+VERIFIED_LEVEL = "muscle-end"  # the level compare verifies its optima at (the contractile one: verify --params)
 HUMAN_BAND = (
     3.5,
     4.2,
@@ -160,10 +161,16 @@ def _verification(robot, result) -> dict:
     from ..verify import verify_gait
 
     try:
-        d = verify_gait(robot=robot, result=result, levels=("muscle-end",)).to_dict()
+        d = verify_gait(robot=robot, result=result, levels=(VERIFIED_LEVEL,)).to_dict()
     except BipedHillError as exc:
-        return {"level": "muscle-end", "passed": None, "error": str(exc)}
-    return {"level": "muscle-end", "passed": d["passed"], "lands_on_plan": d["lands_on_plan"], "check": d}
+        return {"level": VERIFIED_LEVEL, "passed": None, "error": str(exc)}
+    return {"level": VERIFIED_LEVEL, "passed": d["passed"], "lands_on_plan": d["lands_on_plan"], "check": d}
+
+
+def verified_level(record: dict) -> str:
+    """The level a record's optimum was verified at (its ``verification``), or the one compare
+    verifies at (:data:`VERIFIED_LEVEL`) where it was not verified."""
+    return (record.get("verification") or {}).get("level", VERIFIED_LEVEL)
 
 
 def _scored_at(spec: CompareSpec, robot, i: int, a, unit):
@@ -273,7 +280,7 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
         Every task's record by (speed index, actuation) (:func:`run_compare`'s forward records).
     robot : Robot, optional
     """
-    from .continuity import CHEAPER
+    from .continuity import cheaper
     from .cooptimize import CompareOptimum
 
     robot = robot or _robot()
@@ -300,7 +307,7 @@ def backward_pass(spec: CompareSpec, done: dict, robot=None) -> dict:
             if not upper["found"]:
                 continue
             p = scored(i, act, upper["unit"])
-            if not p.feasible or (rec["found"] and not p.cost < rec["cost"] * (1.0 - CHEAPER)):
+            if not cheaper(p.cost, p.feasible, rec["cost"] if rec["found"] else math.nan):
                 continue
             opt = CompareOptimum(
                 speed=spec.speeds[i],
@@ -707,7 +714,11 @@ def compare_dataset(spec: CompareSpec, done: dict):
                 for lv, level in enumerate(levels):
                     cot[i, j, k, lv] = _get(r.get("costs") or {}, (m, level))
                     per[i, j, k, lv] = _get(r.get("costs_per_kg_m") or {}, (m, level))
-    data["cot"] = (dims + ("model", "level"), cot, {"units": "1", "long_name": "cost of transport by model and level"})
+    data["cot"] = (
+        dims + ("model", "level"),
+        cot,
+        {"units": "1", "long_name": "cost of transport by model and level (force-time at the joints: m)"},
+    )
     data["cot_per_kg_m"] = (
         dims + ("model", "level"),
         per,
